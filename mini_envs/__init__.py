@@ -1,0 +1,1 @@
+"""Small pymunk environments behind the Gymnasium API, with terminal rendering."""

@@ -1,0 +1,115 @@
+"""The `tutor` command: one Typer app with the learn, calc, envs and train modes.
+
+Heavy libraries (jax, textual, pymunk) are imported inside the commands that need them, never at
+module level here or in the sub-apps, so `tutor calc ...` starts fast.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from typing import Any
+
+import click
+import typer
+from typer.core import TyperGroup
+
+
+class InputError(click.UsageError):
+    """Bad input from the user: shown as one line naming the option and the rule, exit code 2."""
+
+    def __init__(self, option: str, rule: str) -> None:
+        self.option = option
+        self.rule = rule
+        super().__init__(f"{option}: {rule}" if option else rule)
+
+
+def _wants_json(args: list[str]) -> bool:
+    return "--json" in args
+
+
+def _one_line_error(message: str, args: list[str], option: str = "") -> None:
+    message = " ".join(message.split())
+    if _wants_json(args):
+        sys.stderr.write(json.dumps({"error": {"option": option, "message": message}}) + "\n")
+    else:
+        sys.stderr.write(f"tutor: error: {message}\n")
+
+
+class TutorGroup(TyperGroup):
+    """The root group: turns every usage error into a single line and exit code 2."""
+
+    def main(self, args: Any = None, prog_name: str | None = None, **extra: Any) -> Any:  # type: ignore[override]
+        arg_list = list(sys.argv[1:] if args is None else args)
+        standalone = extra.pop("standalone_mode", True)
+        try:
+            return super().main(arg_list, prog_name or "tutor", standalone_mode=False, **extra)
+        except click.exceptions.NoArgsIsHelpError as exc:
+            click.echo(exc.ctx.get_help() if exc.ctx else str(exc))
+            code = 2
+        except InputError as exc:
+            _one_line_error(exc.format_message(), arg_list, exc.option)
+            code = 2
+        except click.UsageError as exc:
+            option = ""
+            param = getattr(exc, "param", None)
+            if param is not None and getattr(param, "opts", None):
+                option = param.opts[0]
+            _one_line_error(exc.format_message(), arg_list, option)
+            code = exc.exit_code
+        except click.ClickException as exc:
+            _one_line_error(exc.format_message(), arg_list)
+            code = exc.exit_code
+        except click.exceptions.Abort:
+            sys.stderr.write("tutor: aborted\n")
+            code = 130
+        except click.exceptions.Exit as exc:
+            code = exc.exit_code
+        except KeyboardInterrupt:
+            sys.stderr.write("tutor: interrupted\n")
+            code = 130
+        if standalone:
+            sys.exit(code)
+        return code
+
+
+app = typer.Typer(
+    cls=TutorGroup,
+    name="tutor",
+    help="An offline tutor for advanced model-free RL: learn, calculate, train.",
+    add_completion=False,
+    no_args_is_help=False,
+    invoke_without_command=True,
+    context_settings={"help_option_names": ["-h", "--help"]},
+    pretty_exceptions_enable=False,
+)
+
+
+@app.callback()
+def root(
+    ctx: typer.Context,
+    ascii_only: bool = typer.Option(
+        False, "--ascii", help="Draw every plot with plain ASCII (also TUTOR_ASCII=1)."
+    ),
+) -> None:
+    """With no command, open the tutor (the Learn mode)."""
+    if ascii_only:
+        import os
+
+        os.environ["TUTOR_ASCII"] = "1"
+    if ctx.invoked_subcommand is None:
+        from tutor.welcome import run_default
+
+        run_default()
+
+
+# --- sub-apps: each module keeps its heavy imports inside its commands ---------------------------
+from tutor.calc_cli import app as calc_app  # noqa: E402
+
+app.add_typer(calc_app, name="calc")
+# (envs, train/runs/eval, learn/progress register below as they land)
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()

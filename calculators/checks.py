@@ -1,0 +1,81 @@
+"""Input checks shared by the calculators: each failure names the parameter and the rule."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+
+class CalcInputError(ValueError):
+    """A calculator input broke a rule. ``param`` is the argument name (``logp_new``), which the
+    CLI shows as its flag (``--logp-new``)."""
+
+    def __init__(self, param: str, rule: str) -> None:
+        self.param = param
+        self.rule = rule
+        super().__init__(f"{param}: {rule}")
+
+    @property
+    def option(self) -> str:
+        return "--" + self.param.replace("_", "-")
+
+
+def finite(param: str, x: float) -> float:
+    x = float(x)
+    if not math.isfinite(x):
+        raise CalcInputError(param, f"must be a finite number (got {x})")
+    return x
+
+
+def positive(param: str, x: float) -> float:
+    x = finite(param, x)
+    if x <= 0:
+        raise CalcInputError(param, f"must be > 0 (got {x:g})")
+    return x
+
+
+def epsilon(param: str, x: float) -> float:
+    x = finite(param, x)
+    if not 0 < x < 1:
+        raise CalcInputError(param, f"ε must lie in (0, 1) (got {x:g})")
+    return x
+
+
+def unit_interval(param: str, x: float) -> float:
+    x = finite(param, x)
+    if not 0 <= x <= 1:
+        raise CalcInputError(param, f"must lie in [0, 1] (got {x:g})")
+    return x
+
+
+def vector(param: str, xs: Sequence[float], min_len: int = 1) -> list[float]:
+    out = [finite(param, x) for x in xs]
+    if len(out) < min_len:
+        raise CalcInputError(param, f"needs at least {min_len} number{'s' if min_len > 1 else ''}")
+    return out
+
+
+def probabilities(param: str, ps: Sequence[float], normalize: bool = False,
+                  min_len: int = 2) -> list[float]:
+    """Check a probability vector: each ≥ 0 and summing to 1 (or rescale with ``normalize``)."""
+    out = vector(param, ps, min_len=min_len)
+    if any(p < 0 for p in out):
+        raise CalcInputError(param, "probabilities must be ≥ 0")
+    total = math.fsum(out)
+    if normalize:
+        if total <= 0:
+            raise CalcInputError(param, "probabilities must not all be 0")
+        return [p / total for p in out]
+    if abs(total - 1.0) > 1e-6:
+        raise CalcInputError(
+            param, f"probabilities must sum to 1 (they sum to {total:.6g}); or pass --normalize"
+        )
+    return out
+
+
+def same_length(params: Sequence[str], *vectors: Sequence[float]) -> None:
+    lengths = {len(v) for v in vectors}
+    if len(lengths) > 1:
+        names = " and ".join("--" + p.replace("_", "-") for p in params)
+        detail = ", ".join(str(len(v)) for v in vectors)
+        raise CalcInputError(params[0], f"{names} must have equal length (got {detail})")

@@ -1,0 +1,253 @@
+"""The Derivation value: ordered steps, a result and what it means, rendered as Rich, plain text or JSON.
+
+Every calculator returns one of these, and the CLI, the chapters, the TUI and the code labs all
+show the same object, so a number is computed once and printed the same way everywhere.
+
+JSON schema ``rl-tutor.derivation/1`` (stable; new keys may be added, none removed or renamed)::
+
+    {
+      "schema": "rl-tutor.derivation/1",
+      "kind": "clip",                       # the calculator's name
+      "title": "PPO clipped objective",     # a heading
+      "inputs": {"r": 1.5, "adv": 2.0, "eps": 0.2},
+      "steps": [                            # in the order they are worked
+        {"key": "unclipped",                # stable machine name of the step
+         "label": "unclipped term",         # what is computed
+         "formula": "r·A",                  # the formula in the lecture's notation
+         "substituted": "1.5 × 2",          # the same formula with the numbers put in
+         "value": 3.0,                      # number, bool, string, or list of numbers
+         "display": "3"}                    # the value as shown
+      ],
+      "result": {"key": "loss", "label": "...", "value": 2.4, "display": "2.4"},
+      "meaning": "One line saying what the result means.",
+      "tables": [{"title": "...", "columns": ["..."], "rows": [["..."]], "values": [[...]]}],
+      "notes": ["extra remarks, e.g. the tanh-squashing caveat"]
+    }
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+SCHEMA = "rl-tutor.derivation/1"
+
+Value = float | int | bool | str | tuple[float, ...]
+
+
+def fmt(value: Any, places: int | None = None) -> str:
+    """Format a value for display: up to 4 significant decimals, or fixed ``places`` decimals."""
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int | float):
+        x = float(value)
+        if math.isnan(x):
+            return "nan"
+        if math.isinf(x):
+            return "∞" if x > 0 else "−∞"
+        if places is not None:
+            text = f"{x:.{places}f}"
+        elif x != 0 and (abs(x) >= 1e6 or abs(x) < 1e-4):
+            text = f"{x:.4g}"
+        else:
+            text = f"{x:.4f}".rstrip("0").rstrip(".")
+        if text in ("-0", "-0.0") or (text.startswith("-") and float(text) == 0):
+            text = text[1:]
+        return text.replace("-", "−")
+    if isinstance(value, list | tuple):
+        return "(" + ", ".join(fmt(v, places) for v in value) + ")"
+    return str(value)
+
+
+def fmtp(value: Any, places: int | None = None) -> str:
+    """Like ``fmt`` but a negative number comes in parentheses, for use after an operator."""
+    text = fmt(value, places)
+    return f"({text})" if text.startswith("−") else text
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, tuple | list):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    return value
+
+
+@dataclass(frozen=True)
+class Step:
+    """One line of working: what, the formula, the numbers put in, and the value."""
+
+    key: str
+    label: str
+    formula: str
+    substituted: str
+    value: Value
+    display: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.display:
+            object.__setattr__(self, "display", fmt(self.value))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "key": self.key,
+            "label": self.label,
+            "formula": self.formula,
+            "substituted": self.substituted,
+            "value": _jsonable(self.value),
+            "display": self.display,
+        }
+
+
+@dataclass(frozen=True)
+class Table:
+    """A sweep shown as one table (e.g. the clip at several ratios)."""
+
+    title: str
+    columns: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]  # displayed cells
+    values: tuple[tuple[Value, ...], ...] = ()  # raw values behind the cells
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "title": self.title,
+            "columns": list(self.columns),
+            "rows": [list(r) for r in self.rows],
+            "values": [[_jsonable(v) for v in r] for r in self.values],
+        }
+
+
+@dataclass(frozen=True)
+class Derivation:
+    """A worked calculation: inputs, ordered steps, the result and one line on what it means."""
+
+    kind: str
+    title: str
+    inputs: dict[str, Any]
+    steps: tuple[Step, ...]
+    result_key: str
+    meaning: str
+    tables: tuple[Table, ...] = ()
+    notes: tuple[str, ...] = ()
+    children: tuple[Derivation, ...] = field(default=())  # e.g. one derivation per row of a sweep
+
+    # --- access -------------------------------------------------------------------------------
+    def step(self, key: str) -> Step:
+        for s in self.steps:
+            if s.key == key:
+                return s
+        raise KeyError(f"{self.kind} has no step {key!r}; steps: {[s.key for s in self.steps]}")
+
+    def value(self, key: str | None = None) -> Any:
+        """The value of step ``key`` (the result if omitted); tuples come back as lists."""
+        v = self.step(key or self.result_key).value
+        return list(v) if isinstance(v, tuple) else v
+
+    @property
+    def result(self) -> Step:
+        return self.step(self.result_key)
+
+    def keys(self) -> list[str]:
+        return [s.key for s in self.steps]
+
+    # --- renderings ---------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "schema": SCHEMA,
+            "kind": self.kind,
+            "title": self.title,
+            "inputs": {k: _jsonable(v) for k, v in self.inputs.items()},
+            "steps": [s.to_dict() for s in self.steps],
+            "result": {
+                "key": self.result.key,
+                "label": self.result.label,
+                "value": _jsonable(self.result.value),
+                "display": self.result.display,
+            },
+            "meaning": self.meaning,
+            "tables": [t.to_dict() for t in self.tables],
+            "notes": list(self.notes),
+        }
+
+    def to_json(self, indent: int | None = 2) -> str:
+        return json.dumps(self.to_dict(), indent=indent, ensure_ascii=False)
+
+    def to_plain(self, width: int = 80) -> str:
+        """Plain text: no colour, no box drawing; aligned columns."""
+        lines = [self.title, "=" * min(len(self.title), width)]
+        if self.inputs:
+            lines.append("inputs: " + ", ".join(f"{k} = {fmt(v)}" for k, v in self.inputs.items()))
+        lines.append("")
+        for table in self.tables:
+            lines.extend(_plain_table(table))
+            lines.append("")
+        if self.steps and not self.tables:
+            lw = max(len(s.label) for s in self.steps)
+            fw = max(len(s.formula) for s in self.steps)
+            for i, s in enumerate(self.steps, 1):
+                sub = f" = {s.substituted}" if s.substituted and s.substituted != s.display else ""
+                lines.append(f"{i:>2}. {s.label:<{lw}}  {s.formula:<{fw}}{sub} = {s.display}")
+            lines.append("")
+        lines.append(f"result: {self.result.label} = {self.result.display}")
+        lines.append(self.meaning)
+        for note in self.notes:
+            lines.append(f"note: {note}")
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.to_plain()
+
+    def __rich_console__(self, console: Any, options: Any) -> Any:
+        from rich.table import Table as RichTable
+        from rich.text import Text
+
+        yield Text(self.title, style="bold")
+        if self.inputs:
+            yield Text("inputs: " + ", ".join(f"{k} = {fmt(v)}" for k, v in self.inputs.items()),
+                       style="dim")
+        for table in self.tables:
+            grid = RichTable(title=table.title, title_justify="left", show_edge=False,
+                             header_style="bold", pad_edge=False)
+            for i, col in enumerate(table.columns):
+                grid.add_column(col, justify="right" if i < len(table.columns) - 1 else "left")
+            for row in table.rows:
+                style = "yellow" if row[-1].startswith("edge") else None
+                grid.add_row(*row, style=style)
+            yield grid
+        if self.steps and not self.tables:
+            grid = RichTable(show_header=False, show_edge=False, box=None, pad_edge=False)
+            grid.add_column(justify="right", style="dim")
+            grid.add_column()
+            grid.add_column(style="cyan")
+            grid.add_column()
+            grid.add_column(justify="right")
+            for i, s in enumerate(self.steps, 1):
+                sub = s.substituted if s.substituted and s.substituted != s.display else ""
+                is_result = s.key == self.result_key
+                grid.add_row(f"{i}.", s.label, s.formula, f"= {sub}" if sub else "",
+                             Text(f"= {s.display}", style="bold green" if is_result else "bold"))
+            yield grid
+        yield Text.assemble(("result: ", "bold"), (f"{self.result.label} = ", ""),
+                            (self.result.display, "bold reverse green"))
+        yield Text(self.meaning, style="italic")
+        for note in self.notes:
+            yield Text(f"note: {note}", style="dim")
+
+
+def _plain_table(table: Table) -> list[str]:
+    widths = [max(len(c), *(len(r[i]) for r in table.rows)) for i, c in enumerate(table.columns)]
+
+    def line(cells: Sequence[str]) -> str:
+        out = []
+        for i, (cell, w) in enumerate(zip(cells, widths, strict=True)):
+            out.append(cell.rjust(w) if i < len(cells) - 1 else cell.ljust(w))
+        return "  ".join(out).rstrip()
+
+    rows = [table.title] if table.title else []
+    rows.append(line(table.columns))
+    rows.append("  ".join("-" * w for w in widths))
+    rows.extend(line(r) for r in table.rows)
+    return rows

@@ -9,7 +9,11 @@ Each algorithm module (``algorithms.ppo``, ``algorithms.sac``, ...) defines:
   ``gymnasium.make`` (``import mini_envs`` first so our ids exist), runs until ``config.total_steps``
   env steps are spent, and yields the events below as it goes. Closing the generator (``.close()``,
   e.g. after Ctrl-C) stops it after the current update; the caller keeps what it has written.
-  The last event is always a ``Finished``.
+  The last event is always a ``Finished``. A caller that wants the parameters of a stopped run
+  throws ``StopTraining`` into the generator instead (``event = gen.throw(StopTraining())``); an
+  algorithm that supports this catches it at its yield and yields ``Finished(reason="stopped")``
+  with the current parameters (one that does not lets it propagate; the caller then keeps what
+  it has written, without final parameters).
 * ``make_policy(params, env_id, config) -> Callable[[np.ndarray], np.ndarray]``: a deterministic
   action function for evaluation (mean action / argmax), from the ``params`` a ``Finished`` carried.
 
@@ -76,6 +80,10 @@ class Finished:
 
 
 Event = EpisodeEvent | UpdateEvent | Finished
+
+
+class StopTraining(Exception):
+    """Thrown into a ``train()`` generator to ask for a ``Finished(reason="stopped")`` event."""
 
 
 def event_to_json(event: Event) -> dict[str, Any]:

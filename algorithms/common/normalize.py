@@ -1,0 +1,47 @@
+"""Running observation normalisation: s ↦ clip((s − μ) / √(σ² + ε), −c, c), statistics on the host."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class RunningMeanStd:
+    """Mean and variance of everything seen so far, merged batch by batch (Chan et al.'s formula)."""
+
+    def __init__(self, shape: tuple[int, ...], clip: float = 10.0, epsilon: float = 1e-8) -> None:
+        self.mean = np.zeros(shape, np.float64)
+        self.var = np.ones(shape, np.float64)
+        self.count = 1e-4
+        self.clip = clip
+        self.epsilon = epsilon
+
+    def update(self, batch: np.ndarray) -> None:
+        batch_mean = batch.mean(axis=0)
+        batch_var = batch.var(axis=0)
+        n = batch.shape[0]
+        delta = batch_mean - self.mean
+        total = self.count + n
+        # μ ← μ + δ n / N;  M2 ← M2_a + M2_b + δ² n_a n_b / N
+        self.mean = self.mean + delta * n / total
+        m2 = self.var * self.count + batch_var * n + delta**2 * self.count * n / total
+        self.var = m2 / total
+        self.count = total
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        z = (obs - self.mean) / np.sqrt(self.var + self.epsilon)
+        return np.clip(z, -self.clip, self.clip).astype(np.float32)
+
+    def state(self) -> dict[str, np.ndarray]:
+        return {
+            "mean": self.mean.astype(np.float32),
+            "var": self.var.astype(np.float32),
+            "count": np.asarray(self.count, np.float64),
+        }
+
+    @classmethod
+    def from_state(cls, state: dict[str, np.ndarray], clip: float = 10.0) -> RunningMeanStd:
+        rms = cls(np.shape(state["mean"]), clip=clip)
+        rms.mean = np.asarray(state["mean"], np.float64)
+        rms.var = np.asarray(state["var"], np.float64)
+        rms.count = float(state["count"])
+        return rms

@@ -1,0 +1,171 @@
+"""The on-policy agent's networks: a stochastic policy π_θ(a|s) and a value function V_φ(s).
+
+The policy is an MLP giving categorical logits (Discrete actions) or the mean of a diagonal Gaussian
+with a learned, state-independent log σ (Box actions). A distribution is passed around as a tuple
+(``(logits,)`` or ``(mean, log_std)``) so it is a pytree and jit-friendly.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from algorithms.common import distributions as D
+from algorithms.common.mlp import apply_mlp, init_mlp
+
+
+class UnsupportedSpaceError(ValueError):
+    """The env's observation or action space is one these algorithms cannot handle."""
+
+
+@dataclass(frozen=True)
+class ActionSpec:
+    """What the policy head must produce: ``n`` logits, or an ``n``-dimensional Gaussian."""
+
+    discrete: bool
+    n: int
+    low: tuple[float, ...] = ()
+    high: tuple[float, ...] = ()
+
+
+def spaces_of(observation_space, action_space) -> tuple[int, ActionSpec]:
+    """(obs_dim, ActionSpec) for a Box observation and a Discrete or 1-D Box action."""
+    import gymnasium as gym
+
+    if not isinstance(observation_space, gym.spaces.Box):
+        raise UnsupportedSpaceError(
+            f"observation space {observation_space} is not a Box; only Box observations are supported"
+        )
+    obs_dim = int(np.prod(observation_space.shape))
+    if isinstance(action_space, gym.spaces.Discrete):
+        return obs_dim, ActionSpec(discrete=True, n=int(action_space.n))
+    if isinstance(action_space, gym.spaces.Box) and len(action_space.shape) == 1:
+        return obs_dim, ActionSpec(
+            discrete=False,
+            n=int(action_space.shape[0]),
+            low=tuple(float(x) for x in action_space.low),
+            high=tuple(float(x) for x in action_space.high),
+        )
+    raise UnsupportedSpaceError(
+        f"action space {action_space} is not supported; use Discrete or a 1-D Box"
+    )
+
+
+def init_policy(key, obs_dim: int, spec: ActionSpec, hidden, init_log_std: float = 0.0) -> dict:
+    params = {"net": init_mlp(key, [obs_dim, *hidden, spec.n], final_scale=0.01)}
+    if not spec.discrete:
+        params["log_std"] = jnp.full((spec.n,), init_log_std, jnp.float32)
+    return params
+
+
+def init_value(key, obs_dim: int, hidden) -> list:
+    return init_mlp(key, [obs_dim, *hidden, 1], final_scale=1.0)
+
+
+def value(params, obs: jax.Array) -> jax.Array:
+    """V_φ(s), shape ``obs.shape[:-1]``."""
+    return apply_mlp(params, obs)[..., 0]
+
+
+def distribution(params, obs: jax.Array, spec: ActionSpec) -> tuple:
+    out = apply_mlp(params["net"], obs)
+    if spec.discrete:
+        return (out,)
+    return (out, jnp.broadcast_to(params["log_std"], out.shape))
+
+
+def sample(key, dist: tuple, spec: ActionSpec) -> jax.Array:
+    return D.categorical_sample(key, *dist) if spec.discrete else D.gaussian_sample(key, *dist)
+
+
+def mode(dist: tuple, spec: ActionSpec) -> jax.Array:
+    """The deterministic action used for evaluation: argmax of the logits, or the mean."""
+    return jnp.argmax(dist[0], axis=-1) if spec.discrete else dist[0]
+
+
+def log_prob(dist: tuple, actions: jax.Array, spec: ActionSpec) -> jax.Array:
+    if spec.discrete:
+        return D.categorical_log_prob(dist[0], actions)
+    return D.gaussian_log_prob(dist[0], dist[1], actions)
+
+
+def entropy(dist: tuple, spec: ActionSpec) -> jax.Array:
+    return D.categorical_entropy(dist[0]) if spec.discrete else D.gaussian_entropy(*dist)
+
+
+def kl(dist_p: tuple, dist_q: tuple, spec: ActionSpec) -> jax.Array:
+    """KL(p‖q) per state."""
+    if spec.discrete:
+        return D.categorical_kl(dist_p[0], dist_q[0])
+    return D.gaussian_kl(dist_p[0], dist_p[1], dist_q[0], dist_q[1])
+
+
+def to_env_action(actions: np.ndarray, spec: ActionSpec) -> np.ndarray:
+    """What the env receives: the integer action, or the Gaussian sample clipped to the Box.
+
+    The unclipped sample is what the log-prob is computed on, so the gradient stays exact.
+    """
+    if spec.discrete:
+        return np.asarray(actions, dtype=np.int64)
+    return np.clip(actions, np.asarray(spec.low), np.asarray(spec.high)).astype(np.float32)
+
+
+@functools.cache
+def _jitted_mode(spec: ActionSpec):
+    return jax.jit(lambda p, obs: mode(distribution(p, obs, spec), spec))
+
+
+def make_deterministic_policy(params, spec: ActionSpec, obs_rms=None):
+    """numpy obs ``[N, obs_dim]`` (or one ``[obs_dim]``) -> env actions, argmax or mean, jitted.
+
+    ``params`` is the policy pytree; ``obs_rms`` (a RunningMeanStd or None) is applied first with
+    frozen statistics, as during training.
+    """
+    policy_params = jax.tree_util.tree_map(jnp.asarray, params)
+    act = _jitted_mode(spec)
+
+    def policy_fn(obs: np.ndarray) -> np.ndarray:
+        obs = np.asarray(obs, np.float32)
+        single = obs.ndim == 1
+        batch = obs.reshape(1 if single else obs.shape[0], -1)
+        if obs_rms is not None:
+            batch = obs_rms.normalize(batch)
+        actions = to_env_action(np.asarray(act(policy_params, batch)), spec)
+        return actions[0] if single else actions
+
+    return policy_fn
+
+
+@functools.cache
+def make_act(spec: ActionSpec):
+    """Jitted ``act(params, obs, key) -> (action, log π(a|s), V(s), next key)`` for a batch."""
+
+    def act(params, obs, key):
+        key, sample_key = jax.random.split(key)
+        dist = distribution(params["policy"], obs, spec)
+        action = sample(sample_key, dist, spec)
+        return action, log_prob(dist, action, spec), value(params["value"], obs), key
+
+    return jax.jit(act)
+
+
+@functools.cache
+def make_value_fn():
+    """Jitted ``value_fn(params, obs) -> V(s)`` on the agent's ``params["value"]``."""
+    return jax.jit(lambda params, obs: value(params["value"], obs))
+
+
+def policy_from_flat(flat_params: dict, obs_dim: int, spec: ActionSpec):
+    """The deterministic policy of a saved run's flat params (see ``params_io``)."""
+    from algorithms.common.normalize import RunningMeanStd
+    from algorithms.common.params_io import unflatten_params
+
+    tree = unflatten_params(flat_params)
+    obs_rms = RunningMeanStd.from_state(tree["obs_rms"]) if "obs_rms" in tree else None
+    if obs_rms is not None and np.shape(obs_rms.mean) != (obs_dim,):
+        raise UnsupportedSpaceError("saved observation statistics do not match the env")
+    return make_deterministic_policy(tree["policy"], spec, obs_rms)

@@ -1,0 +1,232 @@
+"""PPO: maximise the clipped surrogate with several epochs of minibatch SGD on each rollout.
+
+The chapter's objective, for r_t(θ) = π_θ(a_t|s_t) / π_θold(a_t|s_t):
+
+    L^CLIP(θ) = E_t[ min(r_t Â_t, clip(r_t, 1−ε, 1+ε) Â_t) ]
+
+maximised together with a value loss and an entropy bonus,
+
+    L(θ, φ) = −L^CLIP + c_v · ½ E_t[(V_φ(s_t) − R̂_t)²] − c_H · E_t[H(π_θ(·|s_t))],
+
+with Â from GAE(γ, λ). One call of the jitted ``update`` does every epoch and minibatch of one
+rollout (``lax.scan`` over both), so the Python loop only steps the envs.
+
+Pseudo-code, following the chapter:
+    for k = 1, 2, ...:
+        collect T steps in each of N envs with π_θk (one batched action call per step)
+        compute Â_t, R̂_t by GAE with V_φk
+        for each epoch, for each minibatch:  one Adam step on L, gradient norm clipped
+            (stop the whole update early once the approximate KL exceeds target_kl)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+
+from algorithms.common import policy as pi
+from algorithms.common.gae import gae
+from algorithms.common.loop import (
+    Clock,
+    PeriodicEvaluation,
+    all_finite,
+    episode_events,
+    finished,
+    host_metrics,
+)
+from algorithms.common.rollout import Rollout, RolloutCollector, spaces_for
+from algorithms.interface import Event, StopTraining, UpdateEvent
+
+
+@dataclass(frozen=True)
+class Config:
+    """PPO's knobs; the defaults solve the cart-pole in about 100k steps (chapter 6)."""
+
+    total_steps: int = 100_000  # env steps over all envs together
+    seed: int = 0  # seeds the networks, the action sampling and the envs (env i gets seed + i)
+    num_envs: int = 8  # N parallel envs in the vector env
+    num_steps: int = 32  # T steps per env per rollout; batch = N·T
+    gamma: float = 0.98  # discount γ (chapter 1)
+    gae_lambda: float = 0.8  # GAE's λ: 0 = one-step TD, 1 = Monte Carlo (chapter 3)
+    learning_rate: float = 1e-3  # Adam step size α
+    anneal_lr: bool = True  # α decays linearly to 0 over the run
+    update_epochs: int = 10  # K passes over each rollout
+    num_minibatches: int = 4  # minibatches per epoch
+    clip_eps: float = 0.2  # ε of the clipped surrogate (chapter 6)
+    vf_coef: float = 0.5  # c_v, weight of the value loss
+    ent_coef: float = 0.0  # c_H, weight of the entropy bonus
+    max_grad_norm: float = 0.5  # the gradient's global norm is clipped to this
+    target_kl: float | None = None  # stop the epochs once approx KL exceeds this (None = never)
+    normalize_advantages: bool = True  # Â ← (Â − mean) / std within each minibatch
+    normalize_obs: bool = False  # running mean/std normalisation of observations
+    hidden: tuple[int, ...] = (64, 64)  # hidden layer widths of the policy and value MLPs
+    init_log_std: float = 0.0  # initial log σ of a Gaussian policy (Box actions)
+    eval_every: int = 0  # deterministic evaluation every this many env steps (0 = off)
+    eval_episodes: int = 10  # episodes per evaluation
+
+
+def clipped_surrogate(ratio: jax.Array, advantage: jax.Array, eps: float) -> jax.Array:
+    """Per-sample L^CLIP = min(r Â, clip(r, 1−ε, 1+ε) Â) (to be maximised)."""
+    return jnp.minimum(ratio * advantage, jnp.clip(ratio, 1.0 - eps, 1.0 + eps) * advantage)
+
+
+def explained_variance(values: jax.Array, returns: jax.Array) -> jax.Array:
+    """1 − Var[R̂ − V] / Var[R̂]: 1 is a perfect critic, 0 no better than a constant."""
+    return 1.0 - jnp.var(returns - values) / (jnp.var(returns) + 1e-8)
+
+
+def ppo_loss(params, batch, spec: pi.ActionSpec, config: Config):
+    """L(θ, φ) on one minibatch, and the diagnostics the chapter plots."""
+    dist = pi.distribution(params["policy"], batch["obs"], spec)
+    log_ratio = pi.log_prob(dist, batch["actions"], spec) - batch["log_probs"]
+    # r_t(θ) = π_θ(a|s) / π_θold(a|s)
+    ratio = jnp.exp(log_ratio)
+    adv = batch["advantages"]
+    if config.normalize_advantages:
+        adv = (adv - adv.mean()) / (adv.std() + 1e-8)
+    policy_loss = -clipped_surrogate(ratio, adv, config.clip_eps).mean()
+    # ½ E[(V_φ(s) − R̂)²]
+    value_loss = 0.5 * jnp.mean((pi.value(params["value"], batch["obs"]) - batch["returns"]) ** 2)
+    entropy = pi.entropy(dist, spec).mean()
+    loss = policy_loss + config.vf_coef * value_loss - config.ent_coef * entropy
+    aux = {
+        "loss": loss,
+        "policy_loss": policy_loss,
+        "value_loss": value_loss,
+        "entropy": entropy,
+        # KL(old‖new) ≈ E[(r − 1) − log r], always ≥ 0
+        "approx_kl": jnp.mean((ratio - 1.0) - log_ratio),
+        "clip_fraction": jnp.mean((jnp.abs(ratio - 1.0) > config.clip_eps).astype(jnp.float32)),
+    }
+    return loss, aux
+
+
+def make_optimizer(config: Config, num_updates: int) -> optax.GradientTransformation:
+    steps = num_updates * config.update_epochs * config.num_minibatches
+    lr = optax.linear_schedule(config.learning_rate, 0.0, steps) if config.anneal_lr else config.learning_rate
+    return optax.chain(optax.clip_by_global_norm(config.max_grad_norm), optax.adam(lr, eps=1e-5))
+
+
+def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTransformation):
+    """The jitted ``update((params, opt_state), rollout, key) -> ((params, opt_state), metrics)``."""
+    target_kl = jnp.inf if config.target_kl is None else config.target_kl
+    grad_fn = jax.value_and_grad(partial(ppo_loss, spec=spec, config=config), has_aux=True)
+
+    def update(state, rollout: dict, key):
+        params, opt_state = state
+        advantages, returns = gae(
+            rollout["rewards"], rollout["values"], rollout["dones"], rollout["last_values"],
+            config.gamma, config.gae_lambda,
+        )
+        flat = lambda x: x.reshape((-1, *x.shape[2:]))  # noqa: E731  [T, N, ...] -> [T·N, ...]
+        batch = {
+            "obs": flat(rollout["obs"]),
+            "actions": flat(rollout["actions"]),
+            "log_probs": flat(rollout["log_probs"]),
+            "advantages": flat(advantages),
+            "returns": flat(returns),
+        }
+        batch_size = batch["obs"].shape[0]
+
+        def minibatch_step(carry, indices):
+            params, opt_state, stopped = carry
+            minibatch = jax.tree_util.tree_map(lambda x: x[indices], batch)
+            (_, aux), grads = grad_fn(params, minibatch)
+            # the KL is measured before this step: past target_kl, no further step is applied
+            stopped = stopped | (aux["approx_kl"] > target_kl)
+            updates, new_opt_state = optimizer.update(grads, opt_state, params)
+            new_params = optax.apply_updates(params, updates)
+            keep = lambda new, old: jnp.where(stopped, old, new)  # noqa: E731
+            params = jax.tree_util.tree_map(keep, new_params, params)
+            opt_state = jax.tree_util.tree_map(keep, new_opt_state, opt_state)
+            aux["grad_norm"] = optax.global_norm(grads)
+            aux["applied"] = 1.0 - stopped.astype(jnp.float32)
+            return (params, opt_state, stopped), aux
+
+        def epoch(carry, epoch_key):
+            perm = jax.random.permutation(epoch_key, batch_size)
+            minibatches = perm.reshape(config.num_minibatches, -1)
+            return jax.lax.scan(minibatch_step, carry, minibatches)
+
+        keys = jax.random.split(key, config.update_epochs)
+        (params, opt_state, _), aux = jax.lax.scan(
+            epoch, (params, opt_state, jnp.asarray(False)), keys
+        )
+        metrics = {k: v.mean() for k, v in aux.items() if k != "applied"}
+        metrics["minibatch_steps"] = aux["applied"].sum()
+        metrics["explained_variance"] = explained_variance(
+            flat(rollout["values"]), batch["returns"]
+        )
+        return (params, opt_state), metrics
+
+    return jax.jit(update)
+
+
+def rollout_to_device(rollout: Rollout) -> dict[str, jax.Array]:
+    """The whole rollout in one host->device transfer."""
+    return jax.device_put(vars(rollout))
+
+
+def train(config: Config, env_id: str) -> Iterator[Event]:
+    """Run PPO on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
+    clock = Clock()
+    collector = RolloutCollector(
+        env_id, config.num_envs, config.seed, config.gamma, config.normalize_obs
+    )
+    spec = collector.spec
+    key, policy_key, value_key = jax.random.split(jax.random.PRNGKey(config.seed), 3)
+    params = {
+        "policy": pi.init_policy(
+            policy_key, collector.obs_dim, spec, config.hidden, config.init_log_std
+        ),
+        "value": pi.init_value(value_key, collector.obs_dim, config.hidden),
+    }
+    batch_size = config.num_envs * config.num_steps
+    if batch_size % config.num_minibatches:
+        raise ValueError(
+            f"num_envs·num_steps = {batch_size} is not divisible by num_minibatches = "
+            f"{config.num_minibatches}"
+        )
+    num_updates = max(1, config.total_steps // batch_size)
+    optimizer = make_optimizer(config, num_updates)
+    state = (params, optimizer.init(params))
+    update_fn = make_update(config, spec, optimizer)
+    act, value_fn = pi.make_act(spec), pi.make_value_fn()
+    evaluate = PeriodicEvaluation(env_id, config.eval_every, config.eval_episodes, config.seed)
+    try:
+        for update in range(1, num_updates + 1):
+            params = state[0]
+            rollout, episodes, key = collector.collect(act, value_fn, params, key, config.num_steps)
+            key, update_key = jax.random.split(key)
+            new_state, metrics = update_fn(state, rollout_to_device(rollout), update_key)
+            metrics = host_metrics(metrics)
+            if not all_finite(metrics):
+                yield from episode_events(episodes, clock)
+                yield finished(
+                    params, collector, clock, "nan",
+                    f"NaN in the loss at update {update} (step {collector.steps}); "
+                    "the parameters are those before it",
+                )
+                return
+            state = new_state
+            metrics.update(evaluate(state[0], collector))
+            try:
+                yield from episode_events(episodes, clock)
+                yield UpdateEvent(collector.steps, update, clock(), metrics)
+            except StopTraining:
+                yield finished(state[0], collector, clock, "stopped")
+                return
+        yield finished(state[0], collector, clock)
+    finally:
+        collector.close()
+
+
+def make_policy(params: dict[str, np.ndarray], env_id: str, config: Config) -> Callable:
+    """The deterministic (argmax / mean) policy of saved flat ``params``: obs -> env action."""
+    return pi.policy_from_flat(params, *spaces_for(env_id))

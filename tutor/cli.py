@@ -10,12 +10,26 @@ import json
 import sys
 from typing import Any
 
-import click
 import typer
 from typer.core import TyperGroup
 
+try:  # typer >= 0.2x carries its own copy of click; its exceptions are the ones raised
+    from typer._click import exceptions as click_exceptions
+except ImportError:  # pragma: no cover - older typer uses click itself
+    import click.exceptions as click_exceptions
 
-class InputError(click.UsageError):
+try:  # code may also raise the real click's errors; treat them the same way
+    import click.exceptions as _real_click
+
+    _USAGE_ERRORS: tuple[type[Exception], ...] = (click_exceptions.UsageError, _real_click.UsageError)
+    _CLICK_ERRORS: tuple[type[Exception], ...] = (click_exceptions.ClickException,
+                                                  _real_click.ClickException)
+except ImportError:  # pragma: no cover
+    _USAGE_ERRORS = (click_exceptions.UsageError,)
+    _CLICK_ERRORS = (click_exceptions.ClickException,)
+
+
+class InputError(click_exceptions.UsageError):
     """Bad input from the user: shown as one line naming the option and the rule, exit code 2."""
 
     def __init__(self, option: str, rule: str) -> None:
@@ -44,26 +58,26 @@ class TutorGroup(TyperGroup):
         standalone = extra.pop("standalone_mode", True)
         try:
             return super().main(arg_list, prog_name or "tutor", standalone_mode=False, **extra)
-        except click.exceptions.NoArgsIsHelpError as exc:
-            click.echo(exc.ctx.get_help() if exc.ctx else str(exc))
+        except click_exceptions.NoArgsIsHelpError as exc:
+            sys.stdout.write((exc.ctx.get_help() if exc.ctx else str(exc)) + "\n")
             code = 2
         except InputError as exc:
             _one_line_error(exc.format_message(), arg_list, exc.option)
             code = 2
-        except click.UsageError as exc:
+        except _USAGE_ERRORS as exc:
             option = ""
             param = getattr(exc, "param", None)
             if param is not None and getattr(param, "opts", None):
                 option = param.opts[0]
             _one_line_error(exc.format_message(), arg_list, option)
-            code = exc.exit_code
-        except click.ClickException as exc:
+            code = getattr(exc, "exit_code", 2)
+        except _CLICK_ERRORS as exc:
             _one_line_error(exc.format_message(), arg_list)
             code = exc.exit_code
-        except click.exceptions.Abort:
+        except click_exceptions.Abort:
             sys.stderr.write("tutor: aborted\n")
             code = 130
-        except click.exceptions.Exit as exc:
+        except click_exceptions.Exit as exc:
             code = exc.exit_code
         except KeyboardInterrupt:
             sys.stderr.write("tutor: interrupted\n")

@@ -1,0 +1,289 @@
+"""The pymunk cart-pole: a cart on a groove joint and a pole on a pivot, behind the Gymnasium API.
+
+Two envs share the physics: `CartPoleEnv` (`mini_envs/CartPole-v0`, `Discrete(2)`: 0 pushes the cart
+left with 10 N, 1 pushes it right) and `CartPoleContinuousEnv` (`mini_envs/CartPoleContinuous-v0`,
+`Box(-1, 1, (1,))`: the force is ``FORCE_MAG * clip(a, -1, 1)`` newtons, so a = 1 is the discrete
+env's right push; out-of-range actions, including ±inf, are clipped, NaN raises `ValueError`).
+
+The constants are those of Gymnasium's CartPole-v1 so results compare: cart 1.0 kg, pole 0.1 kg with
+half-length 0.5 m, g = 9.8 m/s², control step 0.02 s, start state uniform in ±0.05 (drawn with the
+same `np_random.uniform(-0.05, 0.05, size=(4,))` call, so a seed gives CartPole-v1's start state),
+termination at |x| > 2.4 m or |θ| > 12°, reward +1 per step including the last, truncation at 500
+steps (by the `TimeLimit` that `gymnasium.make` adds from the registration), reward threshold 475.
+The observation is (x, ẋ, θ, θ̇) as float32, θ measured from upright with positive θ leaning right
+(toward +x), the same signs as CartPole-v1. Its bounds are finite: |x| ≤ 4.8 m and |θ| ≤ 24° (twice the
+termination limits, as in CartPole-v1), |ẋ| ≤ 10 m/s and |θ̇| ≤ 10 rad/s, which no state before or at
+termination comes near (a 10 N push cannot swing the pole faster than about 5 rad/s inside ±12°; the
+tests drive the env with random and bang-bang policies and check every observation is in the space).
+
+Physics. The engine, not hand-written equations, moves the bodies: the cart is a pymunk body of
+infinite moment (it slides, never spins) held on the track by a `GrooveJoint`, the pole a uniform rod
+(moment m(2l)²/12 about its centre, i.e. (4/3)ml² about the pivot: the 4/3 in CartPole-v1's
+equation) hung on the cart by a `PivotJoint`; gravity acts on both and the push is a force on the
+cart. What still differs from the analytic equations that CartPole-v1 integrates:
+
+- Integrator: Chipmunk's semi-implicit Euler, run `SUBSTEPS` times per 0.02 s control step, against
+  CartPole-v1's explicit Euler with one 0.02 s step. Both are first order; from the same states and
+  pushes, ours stays closer to an exact (fine RK4) solution of the equations than CartPole-v1 does
+  (`tests/test_envs_physics.py` states the tolerance and horizon and checks both).
+- Constraints: the joints are solved by `ITERATIONS` sequential-impulse iterations with Chipmunk's
+  default error correction, so the pivot and the groove drift by micrometres instead of holding
+  exactly; the analytic model has no joint error at all.
+- Termination and the 12° limit use the pole body's angle, which is the analytic θ up to that drift.
+
+After ``terminated=True`` the state is outside the task, and Gymnasium's `Env.step` says the user
+must call `reset()` then; `step` raises `gymnasium.error.ResetNeeded` instead of returning undefined
+data (CartPole-v1 warns and carries on). Stepping before the first `reset` raises the same error.
+
+Speed. `step` runs Chipmunk through pymunk's own cffi handles (`pymunk.cp` with `Space._space` and
+`Body._body`): the same C calls `Space.step` and `Body.force` make, without their per-call Python
+bookkeeping (which this env never needs: no shapes, no callbacks, no bodies added mid-step). A test
+checks this path gives bitwise the same trajectory as the public pymunk calls. `reset` builds a
+fresh `pymunk.Space`, so no warm-started joint impulse or bias velocity leaks between episodes.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pymunk
+from gymnasium import spaces
+from gymnasium.error import InvalidAction, ResetNeeded
+from pymunk import cp, ffi
+
+from mini_envs._render import BrailleCanvas, Raster
+
+GRAVITY = 9.8  # m/s²
+CART_MASS = 1.0  # kg
+POLE_MASS = 0.1  # kg
+POLE_HALF_LENGTH = 0.5  # m (the pole is 1 m long)
+FORCE_MAG = 10.0  # N, the discrete push and the continuous force at |a| = 1
+DT = 0.02  # s per control step
+SUBSTEPS = 4  # engine steps per control step
+ITERATIONS = 10  # Chipmunk solver iterations per engine step (its default)
+X_THRESHOLD = 2.4  # m
+THETA_THRESHOLD = 12 * 2 * math.pi / 360  # 12° in radians, as CartPole-v1 writes it
+TRACK_HALF_LENGTH = 2 * X_THRESHOLD  # the groove: long enough that the cart never reaches its ends
+START_BOUND = 0.05
+OBS_HIGH = np.array([2 * X_THRESHOLD, 10.0, 2 * THETA_THRESHOLD, 10.0], dtype=np.float32)
+
+
+def _validated_state(state: Any) -> tuple[float, float, float, float]:
+    values = np.asarray(state, dtype=np.float64)
+    if values.shape != (4,) or not np.all(np.isfinite(values)):
+        raise ValueError(f"options['state'] must be 4 finite numbers (x, x_dot, theta, theta_dot), got {state!r}")
+    x, x_dot, theta, theta_dot = (float(v) for v in values)
+    return x, x_dot, theta, theta_dot
+
+
+class _CartPoleBase(gym.Env):
+    """The shared physics, reset and rendering; subclasses turn an action into a force and step."""
+
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": round(1 / DT)}
+
+    def __init__(self, render_mode: str | None = None) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.observation_space = spaces.Box(-OBS_HIGH, OBS_HIGH, dtype=np.float32)
+        self._space: pymunk.Space | None = None
+        self._live = False  # True between reset() and the terminating step
+        self._steps = 0
+        # The force is written into this one cpVect and handed to Chipmunk every engine step
+        # (Chipmunk zeroes body forces after each step); the pointer keeps its memory alive.
+        self._force_ptr = ffi.new("cpVect *")
+        self._force = self._force_ptr[0]
+        self._h = DT / SUBSTEPS
+        self._substeps = range(SUBSTEPS)
+        # cffi functions cached once: attribute lookups on `cp` cost more than the calls themselves
+        self._cp_step = cp.cpSpaceStep
+        self._cp_set_force = cp.cpBodySetForce
+        self._cp_position = cp.cpBodyGetPosition
+        self._cp_velocity = cp.cpBodyGetVelocity
+        self._cp_angle = cp.cpBodyGetAngle
+        self._cp_angular_velocity = cp.cpBodyGetAngularVelocity
+
+    # --- episode --------------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Start an episode; ``options={"state": (x, ẋ, θ, θ̇)}`` starts from that state instead."""
+        super().reset(seed=seed)
+        if options and "state" in options:
+            state = _validated_state(options["state"])
+        else:
+            state = tuple(float(v) for v in self.np_random.uniform(-START_BOUND, START_BOUND, size=(4,)))
+        self._build(*state)
+        self._live = True
+        self._steps = 0
+        return np.array(state, dtype=np.float32), {}
+
+    def _build(self, x: float, x_dot: float, theta: float, theta_dot: float) -> None:
+        space = pymunk.Space()
+        space.gravity = (0.0, -GRAVITY)
+        space.iterations = ITERATIONS
+        cart = pymunk.Body(CART_MASS, math.inf)
+        cart.position = (x, 0.0)
+        cart.velocity = (x_dot, 0.0)
+        pole = pymunk.Body(POLE_MASS, POLE_MASS * (2 * POLE_HALF_LENGTH) ** 2 / 12)
+        sin, cos = math.sin(theta), math.cos(theta)
+        # pymunk angles turn counter-clockwise, θ turns clockwise (leaning toward +x): angle = -θ.
+        # Pole centre = pivot + l(sin θ, cos θ); its velocity = ẋ + d/dt of that offset.
+        pole.position = (x + POLE_HALF_LENGTH * sin, POLE_HALF_LENGTH * cos)
+        pole.angle = -theta
+        pole.velocity = (x_dot + POLE_HALF_LENGTH * cos * theta_dot, -POLE_HALF_LENGTH * sin * theta_dot)
+        pole.angular_velocity = -theta_dot
+        track = pymunk.GrooveJoint(
+            space.static_body, cart, (-TRACK_HALF_LENGTH, 0.0), (TRACK_HALF_LENGTH, 0.0), (0.0, 0.0)
+        )
+        pivot = pymunk.PivotJoint(cart, pole, (0.0, 0.0), (0.0, -POLE_HALF_LENGTH))
+        space.add(cart, pole, track, pivot)
+        self._space, self._cart, self._pole, self._joints = space, cart, pole, (track, pivot)
+        self._space_handle, self._cart_handle, self._pole_handle = space._space, cart._body, pole._body
+
+    def _refuse_step(self) -> None:
+        if self._space is None:
+            raise ResetNeeded("call reset() before step()")
+        raise ResetNeeded("the episode has terminated (pole past 12° or cart past 2.4 m); call reset() before step()")
+
+    def _advance(self, force: float):
+        """Push the cart with `force` newtons for one control step; return Gymnasium's step tuple."""
+        self._force.x = force
+        space, cart, h = self._space_handle, self._cart_handle, self._h
+        set_force, engine_step = self._cp_set_force, self._cp_step
+        for _ in self._substeps:
+            set_force(cart, self._force)
+            engine_step(space, h)
+        x = self._cp_position(cart).x
+        x_dot = self._cp_velocity(cart).x
+        theta = -self._cp_angle(self._pole_handle)
+        theta_dot = -self._cp_angular_velocity(self._pole_handle)
+        self._steps += 1
+        terminated = not (-X_THRESHOLD <= x <= X_THRESHOLD and -THETA_THRESHOLD <= theta <= THETA_THRESHOLD)
+        if terminated:
+            self._live = False
+        return np.array([x, x_dot, theta, theta_dot], dtype=np.float32), 1.0, terminated, False, {}
+
+    # --- state for tests and rendering ------------------------------------------------------------
+    def physical_state(self) -> tuple[float, float, float, float]:
+        """(x, ẋ, θ, θ̇) in float64, read from the pymunk bodies."""
+        if self._space is None:
+            raise ResetNeeded("call reset() first")
+        return (
+            self._cart.position.x,
+            self._cart.velocity.x,
+            -self._pole.angle,
+            -self._pole.angular_velocity,
+        )
+
+    # --- rendering --------------------------------------------------------------------------------
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='ansi' or 'rgb_array' to make()")
+            return None
+        if self._space is None:
+            raise ResetNeeded("call reset() before render()")
+        x, _, theta, _ = self.physical_state()
+        if self.render_mode == "ansi":
+            return self._render_text(x, theta)
+        return self._render_rgb(x, theta)
+
+    def _render_text(self, x: float, theta: float) -> str:
+        columns, x_min, x_max = 76, -3.04, 3.04
+        dots_per_m = 2 * columns / (x_max - x_min)
+        rows = 8
+        canvas = BrailleCanvas(columns, rows, (x_min, x_max), (0.0, 4 * rows / dots_per_m))
+        length = 2 * POLE_HALF_LENGTH
+        canvas.line(x, 0.0, x + length * math.sin(theta), length * math.cos(theta))
+        cart_line = [" "] * columns
+        track_line = ["─"] * columns
+        label_line = [" "] * columns
+
+        def column(at: float) -> int:
+            return min(columns - 1, max(0, int((at - x_min) / (x_max - x_min) * columns)))
+
+        for limit, label in ((-X_THRESHOLD, "-2.4"), (0.0, "0"), (X_THRESHOLD, "+2.4")):
+            c = column(limit)
+            track_line[c] = "┼" if limit else "┴"
+            start = max(0, min(columns - len(label), c - len(label) // 2))
+            label_line[start : start + len(label)] = list(label)
+        centre = column(x)
+        for c in range(centre - 3, centre + 4):
+            if 0 <= c < columns:
+                cart_line[c] = "█"
+        cart_line[centre] = "◘"
+        status = f" step {self._steps:3d}   x = {x:+.3f} m   θ = {math.degrees(theta):+6.2f}°"
+        if not self._live:
+            status += "   (terminated)"
+        return "\n".join([status, *canvas.lines(), "".join(cart_line), "".join(track_line), "".join(label_line)])
+
+    def _render_rgb(self, x: float, theta: float) -> np.ndarray:
+        raster = Raster(160, 320, (-3.0, 3.0), (-0.6, 2.4))
+        raster.rect(-3.0, -0.01, 3.0, 0.01, (0, 0, 0))
+        for limit in (-X_THRESHOLD, X_THRESHOLD):
+            raster.rect(limit - 0.01, -0.15, limit + 0.01, 0.15, (200, 40, 40))
+        raster.rect(x - 0.2, -0.12, x + 0.2, 0.12, (30, 30, 30))
+        length = 2 * POLE_HALF_LENGTH
+        raster.segment(x, 0.0, x + length * math.sin(theta), length * math.cos(theta), 0.04, (202, 152, 101))
+        raster.disc(x, 0.0, 0.05, (129, 132, 203))
+        return raster.image
+
+    def close(self) -> None:
+        self._space = None
+        self._live = False
+
+
+class CartPoleEnv(_CartPoleBase):
+    """Balance a pole on a cart by pushing it left or right with 10 N (pymunk physics)."""
+
+    def __init__(self, render_mode: str | None = None) -> None:
+        super().__init__(render_mode)
+        self.action_space = spaces.Discrete(2)
+
+    def step(self, action):
+        if not self._live:
+            self._refuse_step()
+        kind = action.__class__
+        if (kind is int or kind is np.int64) and 0 <= action <= 1:
+            push = action
+        elif self.action_space.contains(action):
+            push = int(action)
+        else:
+            raise InvalidAction(f"action {action!r} is not in Discrete(2): use 0 (push left) or 1 (push right)")
+        return self._advance(FORCE_MAG if push else -FORCE_MAG)
+
+
+class CartPoleContinuousEnv(_CartPoleBase):
+    """Balance a pole on a cart with a continuous force of 10·clip(a, -1, 1) N (pymunk physics)."""
+
+    def __init__(self, render_mode: str | None = None) -> None:
+        super().__init__(render_mode)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+
+    def step(self, action):
+        if not self._live:
+            self._refuse_step()
+        if action.__class__ is np.ndarray and action.shape == (1,):
+            a = float(action[0])
+        else:
+            a = _one_number(action)
+        if a != a:
+            raise ValueError("action is NaN; the cart-pole force must be a number (it is clipped to [-1, 1])")
+        # clip(a, -1, 1): ±inf become full force
+        if a > 1.0:
+            a = 1.0
+        elif a < -1.0:
+            a = -1.0
+        return self._advance(FORCE_MAG * a)
+
+
+def _one_number(action: Any) -> float:
+    """The single number in a size-1 action (list, tuple, scalar or array), else a clear error."""
+    try:
+        values = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"action {action!r} is not a number") from exc
+    if values.size != 1:
+        raise ValueError(f"action {action!r} has {values.size} numbers; this env takes an array of shape (1,)")
+    return float(values.reshape(()))

@@ -227,6 +227,11 @@ def train(config: Config, env_id: str) -> Iterator[Event]:
         collector.close()
 
 
+def check_spaces(observation_space, action_space) -> None:
+    """Raise ValueError unless the spaces are a Box observation and a Discrete or 1-D Box action."""
+    pi.spaces_of(observation_space, action_space)
+
+
 def make_policy(params: dict[str, np.ndarray], env_id: str, config: Config) -> Callable:
     """The deterministic (argmax / mean) policy of saved flat ``params``: obs -> env action."""
     return pi.policy_from_flat(params, *spaces_for(env_id))

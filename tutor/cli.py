@@ -122,6 +122,9 @@ from tutor.calc_cli import app as calc_app  # noqa: E402
 
 app.add_typer(calc_app, name="calc")
 # (envs, train/runs/eval, learn/progress register below as they land)
+from tutor.train_cli import register as register_train  # noqa: E402
+
+register_train(app)
 
 
 def main() -> None:

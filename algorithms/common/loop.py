@@ -17,9 +17,7 @@ from algorithms.common.params_io import flatten_params
 from algorithms.common.policy import make_deterministic_policy
 from algorithms.common.rollout import FinishedEpisode, RolloutCollector, evaluate_policy
 from algorithms.interface import EpisodeEvent, Finished
-
-#: Evaluation episodes are seeded from here on (seed + EVAL_SEED_OFFSET + i), away from training.
-EVAL_SEED_OFFSET = 10_000
+from algorithms.trainer import EVAL_SEED_OFFSET
 
 
 class Clock:

@@ -1,0 +1,334 @@
+"""`tutor train`, `tutor runs`, `tutor eval`: train an algorithm headless, list runs, replay a policy.
+
+Only typer and click are imported here; jax, gymnasium and the algorithms load inside the
+commands, so `tutor calc ...` (which imports tutor.cli) stays fast.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import typer
+
+_BLOCKS = " ▁▂▃▄▅▆▇█"
+_ASCII_BLOCKS = " .:-=+*#@"
+
+
+def _ascii() -> bool:
+    return os.environ.get("TUTOR_ASCII", "").lower() in ("1", "true", "yes", "on")
+
+
+def return_curve(
+    steps: Sequence[float], returns: Sequence[float], width: int = 60, height: int = 6
+) -> list[str]:
+    """A small bar chart of episode return against env steps (mean per column), as text lines."""
+    if not returns:
+        return ["(no finished episodes)"]
+    blocks = _ASCII_BLOCKS if _ascii() else _BLOCKS
+    lo_step, hi_step = min(steps), max(steps)
+    span = max(hi_step - lo_step, 1)
+    columns: list[list[float]] = [[] for _ in range(width)]
+    for s, r in zip(steps, returns, strict=True):
+        columns[min(width - 1, int((s - lo_step) / span * width))].append(r)
+    means: list[float | None] = [sum(c) / len(c) if c else None for c in columns]
+    filled: list[float] = []
+    last = means[next(i for i, m in enumerate(means) if m is not None)]
+    for m in means:  # an empty column repeats the one before
+        last = m if m is not None else last
+        filled.append(last)
+    lo, hi = min(filled), max(filled)
+    scale = (hi - lo) or 1.0
+    levels = [(v - lo) / scale * height * 8 for v in filled]
+    lines = []
+    for row in range(height - 1, -1, -1):
+        chars = []
+        for level in levels:
+            eighths = int(round(min(max(level - row * 8, 0), 8)))
+            chars.append(blocks[eighths])
+        label = f"{hi:8.1f} " if row == height - 1 else (f"{lo:8.1f} " if row == 0 else " " * 9)
+        lines.append(label + "│" + "".join(chars))
+    lines.append(" " * 9 + "└" + "─" * width)
+    left, right = f"{int(lo_step):,}", f"{int(hi_step):,} steps"
+    lines.append(" " * 10 + left + " " * max(1, width - len(left) - len(right)) + right)
+    return lines
+
+
+def _input_error(exc: Exception):
+    from tutor.cli import InputError
+
+    return InputError(getattr(exc, "option", ""), getattr(exc, "rule", str(exc)))
+
+
+def _fmt(value: Any, digits: int = 3) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            return str(value)
+        return f"{value:.{digits}g}" if abs(value) < 1e4 else f"{value:,.0f}"
+    return str(value)
+
+
+def _summary_table(summary: dict[str, Any]):
+    from rich.table import Table
+
+    table = Table(title=f"{summary.get('algo')} on {summary.get('env_id')}", show_header=False)
+    table.add_column("", style="bold")
+    table.add_column("")
+    ev = summary.get("eval") or {}
+    rows = [
+        ("run", summary.get("run_dir", "")),
+        ("status", summary.get("status", "") + (f" ({summary['message']})" if summary.get("message") else "")),
+        ("env steps", f"{summary.get('steps', 0):,}"),
+        ("updates", summary.get("updates", 0)),
+        ("episodes", summary.get("episodes", 0)),
+        ("wall time", f"{summary.get('wall_time', 0.0):.1f} s"),
+        ("return (last 10 training episodes)", _fmt(summary.get("recent_return"), 4)),
+        ("best return (10-episode mean)", _fmt(summary.get("best_recent_return"), 4)),
+    ]
+    if ev:
+        rows.append(
+            (f"eval return ({ev['episodes']} deterministic episodes)",
+             f"{ev['mean_return']:.1f}  (min {min(ev['returns']):.1f}, max {max(ev['returns']):.1f})")
+        )
+        if "success_rate" in ev:
+            rows.append(("eval success rate", f"{ev['success_rate']:.0%}"))
+    for key in ("policy_loss", "value_loss", "approx_kl", "kl", "entropy", "clip_fraction",
+                "explained_variance", "backtracks"):
+        if key in summary.get("last_metrics", {}):
+            rows.append((f"last {key}", _fmt(summary["last_metrics"][key])))
+    for name, value in rows:
+        table.add_row(name, str(value))
+    return table
+
+
+def _print_curve(console, run_dir: Path) -> None:
+    from algorithms.trainer import read_metrics
+
+    episodes = [e for e in read_metrics(run_dir) if e.get("kind") == "episode"]
+    console.print("episode return")
+    for line in return_curve([e["step"] for e in episodes], [e["episode_return"] for e in episodes]):
+        console.print(line, highlight=False, markup=False)
+
+
+def train(
+    algo: str = typer.Argument(..., help="reinforce, npg, trpo, ppo (ddpg, td3, sac as they land)."),
+    env: str = typer.Option("mini_envs/CartPole-v0", "--env", help="A Gymnasium env id."),
+    steps: int | None = typer.Option(None, "--steps", help="Env steps to train for (default: the config's total_steps)."),
+    seed: int | None = typer.Option(None, "--seed", help="Seed of the networks, sampling and envs."),
+    settings: list[str] = typer.Option([], "--set", help="Config override key=value (repeatable); see the algorithm's Config."),
+    out: Path | None = typer.Option(None, "--out", help="Run directory (default: a new one under the user data dir)."),
+    headless: bool = typer.Option(False, "--headless", help="Print a progress bar instead of opening the TUI. (The TUI is not there yet: without --headless the run is headless too.)"),
+    eval_episodes: int = typer.Option(10, "--eval-episodes", min=1, help="Deterministic episodes evaluated at the end."),
+) -> None:
+    """Train ALGO on ENV, writing config.json, metrics.jsonl, params.npz and summary.json.
+
+    Ctrl-C stops after the current update and keeps everything written.
+
+    Without --headless this will open the TUI's training view once it exists; for now it runs headless.
+    """
+    from algorithms import trainer
+
+    try:
+        config = trainer.make_config(algo, settings, steps, seed)
+        trainer.check_env(algo, env)
+    except trainer.TrainerError as exc:
+        raise _input_error(exc) from None
+    run_dir = out if out is not None else trainer.default_run_dir(algo, env)
+    if (run_dir / "config.json").exists():
+        from tutor.cli import InputError
+
+        raise InputError("--out", f"{run_dir} already holds a run; choose another directory")
+
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn
+
+    console = Console(stderr=False)
+    progress = Progress(
+        TextColumn(f"[bold]{algo}[/] {env}"),
+        BarColumn(),
+        TaskProgressColumn(),
+        TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"),
+        TextColumn("{task.fields[stats]}"),
+        TimeElapsedColumn(),
+        console=console,
+        transient=False,
+        refresh_per_second=4,
+    )
+    task = progress.add_task("train", total=config.total_steps, stats="compiling...")
+    last_wall = [0.0, 0]
+
+    def on_event(event, state) -> None:
+        if event.kind != "update" and event.kind != "finished":
+            return
+        rate = (state.steps - last_wall[1]) / max(event.wall_time - last_wall[0], 1e-9)
+        last_wall[0], last_wall[1] = event.wall_time, state.steps
+        m = getattr(event, "metrics", {}) or state.last_metrics
+        kl = m.get("approx_kl", m.get("kl"))
+        loss = m.get("policy_loss")
+        stats = (
+            f"return {_fmt(state.recent_return, 4)}  len {_fmt(state.recent_length, 4)}  "
+            f"KL {_fmt(kl, 2)}  π-loss {_fmt(loss, 2)}  V-loss {_fmt(m.get('value_loss'), 3)}  "
+            f"{rate:,.0f} steps/s"
+        )
+        progress.update(task, completed=min(state.steps, config.total_steps), stats=stats)
+
+    with progress:
+        state = trainer.train_run(algo, env, config, run_dir, on_event=on_event,
+                                  eval_episodes=eval_episodes)
+    console.print(_summary_table(vars(state)))
+    _print_curve(console, run_dir)
+    if state.status == "nan":
+        console.print(f"[bold red]stopped:[/] {state.message}")
+        raise typer.Exit(1)
+    if state.status == "stopped":
+        console.print("[yellow]stopped by Ctrl-C after the current update; everything so far is saved[/]")
+
+
+runs_app = typer.Typer(help="List and inspect training runs.", invoke_without_command=True)
+
+
+@runs_app.callback()
+def runs(
+    ctx: typer.Context,
+    root: Path | None = typer.Option(None, "--root", help="Where to look (default: the user data dir)."),
+) -> None:
+    """List the runs, newest first."""
+    ctx.obj = {"root": root}
+    if ctx.invoked_subcommand is not None:
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    from algorithms import trainer
+
+    listed = trainer.list_runs(root)
+    console = Console()
+    if not listed:
+        console.print(f"no runs under {root or trainer.runs_root()}")
+        return
+    table = Table("run", "algo", "env", "status", "steps", "return", "eval")
+    for s in listed:
+        ev = s.get("eval") or {}
+        table.add_row(
+            s["name"], str(s.get("algo", "")), str(s.get("env_id", "")), str(s.get("status", "?")),
+            f"{s.get('steps', 0):,}", _fmt(s.get("recent_return"), 4),
+            _fmt(ev.get("mean_return"), 4) if ev else "-",
+        )
+    console.print(table)
+
+
+@runs_app.command("show")
+def runs_show(ctx: typer.Context, run: str = typer.Argument(..., help="A run name (or unique prefix) or directory.")) -> None:
+    """Print a run's summary and its return curve."""
+    from rich.console import Console
+
+    from algorithms import trainer
+
+    root = (ctx.obj or {}).get("root")
+    try:
+        loaded = trainer.load_run(run, root)
+    except trainer.TrainerError as exc:
+        raise _input_error(exc) from None
+    console = Console()
+    summary = dict(loaded.summary)
+    summary.setdefault("algo", loaded.algo)
+    summary.setdefault("env_id", loaded.env_id)
+    summary.setdefault("run_dir", str(loaded.run_dir))
+    console.print(_summary_table(summary))
+    _print_curve(console, loaded.run_dir)
+
+
+def evaluate(
+    run: str = typer.Argument(..., help="A run name (or unique prefix) or directory."),
+    episodes: int = typer.Option(10, "--episodes", min=1, help="Deterministic episodes to run."),
+    render: bool = typer.Option(False, "--render", help="Draw the first episode's frames in the terminal."),
+    root: Path | None = typer.Option(None, "--root", help="Where runs live (default: the user data dir)."),
+) -> None:
+    """Run a saved policy deterministically (the same seeds as the trainer's final evaluation)."""
+    from rich.console import Console
+
+    from algorithms import trainer
+
+    try:
+        loaded = trainer.load_run(run, root)
+        console = Console()
+        if render:
+            _render_episode(loaded, console)
+        result = trainer.evaluate_run(loaded, episodes)
+    except trainer.TrainerError as exc:
+        raise _input_error(exc) from None
+    returns = ", ".join(f"{r:.1f}" for r in result["returns"])
+    console.print(f"{loaded.algo} on {loaded.env_id}: mean return {result['mean_return']:.2f} "
+                  f"over {episodes} episodes  [{returns}]")
+    if "success_rate" in result:
+        console.print(f"success rate {result['success_rate']:.0%}")
+
+
+def _render_episode(loaded, console) -> None:
+    """One episode drawn frame by frame: the env's own terminal ('ansi') rendering if it has one,
+    else its rgb_array frames as half-block characters."""
+    import time
+
+    import gymnasium as gym
+    import numpy as np
+
+    import mini_envs  # noqa: F401
+    from algorithms.trainer import EVAL_SEED_OFFSET, TrainerError
+
+    probe = gym.make(loaded.env_id)
+    modes = probe.metadata.get("render_modes", [])
+    probe.close()
+    mode = "ansi" if "ansi" in modes else ("rgb_array" if "rgb_array" in modes else None)
+    if mode is None:
+        raise TrainerError("--render", f"{loaded.env_id} has neither 'ansi' nor 'rgb_array' rendering")
+    try:
+        env = gym.make(loaded.env_id, render_mode=mode)
+        policy = loaded.policy()
+        obs, _ = env.reset(seed=loaded.config.seed + EVAL_SEED_OFFSET)
+        frame = env.render()
+    except (ImportError, gym.error.DependencyNotInstalled) as exc:
+        raise TrainerError("--render", f"{loaded.env_id} cannot render here ({exc})") from None
+    total, done, t = 0.0, False, 0
+    while not done:
+        text = frame if mode == "ansi" else _half_blocks(np.asarray(frame))
+        console.clear()
+        console.print(text, highlight=False, markup=False)
+        console.print(f"t={t}  return {total:.1f}")
+        action = policy(np.asarray(obs, np.float32).reshape(-1))
+        obs, reward, terminated, truncated, _ = env.step(action)
+        total += float(reward)
+        done = terminated or truncated
+        t += 1
+        frame = env.render()
+        time.sleep(1 / 30)
+    env.close()
+
+
+def _half_blocks(rgb, width: int = 80):
+    """An RGB frame as rows of '▀' with foreground = upper pixel, background = lower pixel."""
+    from rich.text import Text
+
+    h, w, _ = rgb.shape
+    step = max(1, w // width)
+    small = rgb[::step, ::step]
+    if small.shape[0] % 2:
+        small = small[:-1]
+    text = Text()
+    for y in range(0, small.shape[0], 2):
+        for x in range(small.shape[1]):
+            top, bottom = small[y, x], small[y + 1, x]
+            text.append("▀", style=f"rgb({top[0]},{top[1]},{top[2]}) on rgb({bottom[0]},{bottom[1]},{bottom[2]})")
+        text.append("\n")
+    return text
+
+
+def register(app: typer.Typer) -> None:
+    """Add `train`, `runs` (with `runs show`) and `eval` to the root app."""
+    app.command("train")(train)
+    app.add_typer(runs_app, name="runs")
+    app.command("eval")(evaluate)

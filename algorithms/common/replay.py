@@ -1,4 +1,4 @@
-"""A NumPy ring replay buffer: fixed memory, uniform sampling of stored transitions.
+"""Experience replay: a NumPy ring buffer, and the collect-and-learn loop DDPG, TD3 and SAC share.
 
 Off-policy methods (chapter 6) learn from every transition many times. The buffer keeps the last
 ``capacity`` transitions ``(s, a, r, s', done)`` in preallocated arrays; when it is full the oldest
@@ -12,9 +12,23 @@ e.g. 100 000 transitions of a 4-d observation and 1-d action take 4.4 MB.
 by a time limit (Gymnasium's ``truncated``) is not terminal: its last transition bootstraps from
 Q(s', a') like any other, which is why the caller passes ``terminated``, not ``terminated or
 truncated``.
+
+``run_off_policy`` is the part of chapter 6's pseudo-code that is the same for all three algorithms:
+act (uniformly at random during warm-up, then with the algorithm's exploration), store the
+transition, and every ``update_every`` steps run ``update_every · updates_per_step`` fused gradient
+updates on minibatches drawn from the buffer. It also measures overestimation: the critic's
+Q(s₀, μ(s₀)) on the start states of the last few episodes next to the discounted return
+Σₜ γᵗ rₜ actually observed from them.
 """
 
 from __future__ import annotations
+
+import math
+import time
+from collections import deque
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -79,3 +93,125 @@ class ReplayBuffer:
             "next_obs": self.next_obs[idx],
             "done": self.done[idx],
         }
+
+
+def make_continuous_env(env_id: str, algorithm: str):
+    """``gymnasium.make(env_id)`` after checking both spaces are bounded Boxes.
+
+    Raises ValueError, with a self-contained one-line message naming the action space, for a
+    Discrete (or otherwise unsupported) env.
+    """
+    import gymnasium as gym
+
+    import mini_envs  # noqa: F401  (registers the mini_envs/... ids)
+
+    env = gym.make(env_id)
+    act_space, obs_space = env.action_space, env.observation_space
+    if not isinstance(act_space, gym.spaces.Box):
+        env.close()
+        raise ValueError(
+            f"{algorithm} needs a continuous Box action space, but {env_id} has {act_space}; "
+            "use an on-policy algorithm (reinforce, npg, trpo, ppo) for discrete actions"
+        )
+    if not (np.all(np.isfinite(act_space.low)) and np.all(np.isfinite(act_space.high))):
+        env.close()
+        raise ValueError(
+            f"{algorithm} squashes actions into the Box bounds, but {env_id}'s action space "
+            f"{act_space} is unbounded"
+        )
+    if not isinstance(obs_space, gym.spaces.Box):
+        env.close()
+        raise ValueError(f"{algorithm} needs a Box observation space, but {env_id} has {obs_space}")
+    return env
+
+
+@dataclass
+class OffPolicyAgent:
+    """What ``run_off_policy`` needs from an algorithm: its state and three jitted functions.
+
+    Attributes:
+        state: the algorithm's training state (params, targets, optimiser states, PRNG key).
+        explore: ``(state, obs) -> (action, state)``, one exploration action for one observation.
+        update: ``(state, batches) -> (state, metrics)``, several updates fused with ``lax.scan``
+            over batches of shape ``(n_updates, batch_size, ...)``; metrics are means over them.
+        q_value: ``(state, obs) -> Q(s, μ(s))`` for a batch of states (the first critic).
+        export: ``state -> flat dict of numpy arrays`` (what ``Finished.params`` carries).
+    """
+
+    state: Any
+    explore: Callable[[Any, np.ndarray], tuple[np.ndarray, Any]]
+    update: Callable[[Any, dict], tuple[Any, dict]]
+    q_value: Callable[[Any, np.ndarray], Any]
+    export: Callable[[Any], dict[str, np.ndarray]]
+
+
+def run_off_policy(env, agent: OffPolicyAgent, config) -> Iterator:
+    """Collect transitions into a replay buffer and learn from it; yields the interface's events.
+
+    A ``StopTraining`` thrown in at any yield ends the run with ``Finished(reason="stopped")``
+    carrying the current parameters.
+
+    ``config`` must have the fields ``total_steps, seed, gamma, batch_size, buffer_size,
+    warmup_steps, update_every, updates_per_step, probe_episodes``.
+    """
+    from algorithms.interface import EpisodeEvent, Finished, StopTraining, UpdateEvent
+
+    start_time = time.perf_counter()
+    obs_dim = int(np.prod(env.observation_space.shape))
+    act_dim = int(np.prod(env.action_space.shape))
+    buffer = ReplayBuffer(obs_dim, act_dim, config.buffer_size, seed=config.seed)
+    env.action_space.seed(config.seed)
+    # (start state, discounted return observed from it) of the last few finished episodes
+    probes: deque[tuple[np.ndarray, float]] = deque(maxlen=config.probe_episodes)
+    probe_obs = np.zeros((config.probe_episodes, obs_dim), dtype=np.float32)
+    updates_per_call = max(1, round(config.update_every * config.updates_per_step))
+    low, high = env.action_space.low, env.action_space.high
+
+    state = agent.state
+    obs = np.asarray(env.reset(seed=config.seed)[0], dtype=np.float32).reshape(-1)
+    start_obs, ep_return, ep_discounted, discount, ep_length = obs, 0.0, 0.0, 1.0, 0
+    step, n_updates, reason, message = 0, 0, "budget", ""
+    try:
+        for step in range(1, config.total_steps + 1):
+            if step <= config.warmup_steps:
+                action = env.action_space.sample()
+            else:
+                action, state = agent.explore(state, obs)
+                action = np.clip(np.asarray(action), low, high)
+            next_obs, reward, terminated, truncated, info = env.step(action.reshape(env.action_space.shape))
+            next_obs = np.asarray(next_obs, dtype=np.float32).reshape(-1)
+            buffer.add(obs, action, float(reward), next_obs, bool(terminated))
+            ep_return += float(reward)
+            ep_discounted += discount * float(reward)  # G₀ = Σₜ γᵗ rₜ
+            discount *= config.gamma
+            ep_length += 1
+            obs = next_obs
+            if terminated or truncated:
+                extra = {"is_success": float(info["is_success"])} if "is_success" in info else {}
+                yield EpisodeEvent(step, ep_return, ep_length, time.perf_counter() - start_time, extra)
+                probes.append((start_obs, ep_discounted))
+                obs = np.asarray(env.reset()[0], dtype=np.float32).reshape(-1)
+                start_obs, ep_return, ep_discounted, discount, ep_length = obs, 0.0, 0.0, 1.0, 0
+
+            if step >= config.warmup_steps and step % config.update_every == 0:
+                batches = buffer.sample(config.batch_size, updates_per_call)
+                state, metrics = agent.update(state, batches)
+                metrics = {k: float(v) for k, v in metrics.items()}
+                n_updates += updates_per_call
+                if probes:
+                    k = len(probes)
+                    probe_obs[:k] = np.stack([p[0] for p in probes])
+                    q = np.asarray(agent.q_value(state, probe_obs))[:k]
+                    metrics["q_estimate"] = float(q.mean())  # Q(s₀, μ(s₀)) averaged over start states
+                    metrics["observed_return"] = float(np.mean([p[1] for p in probes]))
+                    metrics["overestimation"] = metrics["q_estimate"] - metrics["observed_return"]
+                elapsed = time.perf_counter() - start_time
+                yield UpdateEvent(step, n_updates, elapsed, metrics)
+                if not all(math.isfinite(v) for v in metrics.values()):
+                    reason, message = "nan", f"non-finite metric after {n_updates} updates at step {step}"
+                    break
+    except StopTraining:  # thrown in at a yield: finish with the current parameters
+        reason, message = "stopped", f"stopped at step {step} after {n_updates} updates"
+    finally:
+        env.close()
+    yield Finished(step, time.perf_counter() - start_time, agent.export(state), reason, message)

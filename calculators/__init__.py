@@ -1,37 +1,66 @@
 """Pure math with step-by-step derivations: every number the tutor shows comes from here.
 
-No jax, textual or pymunk; the standard library only, so ``tutor calc`` starts fast.
+No jax, textual or pymunk; the standard library only, so ``tutor calc`` starts fast. Names are
+loaded on first use (PEP 562), so a command pays only for the calculator it runs.
 """
 
-from calculators.action_grad import action_grad, quadratic_q
-from calculators.checks import CalcInputError
-from calculators.derivation import Derivation, Step, Table, fmt
-from calculators.information import (
-    categorical_entropy,
-    categorical_kl,
-    entropy,
-    entropy_gaussian,
-    gaussian_kl_1d,
-    kl,
-    kl_gaussian,
-    softmax,
-)
-from calculators.npg import npg, quadratic_kl, solve_spd
-from calculators.policy import (
-    clip,
-    clip_table,
-    clip_value,
-    clipped_objective,
-    clipped_objective_grad,
-    ratio,
-)
-from calculators.returns import gae, returns
-from calculators.targets import sac_target, td3_target
+from __future__ import annotations
 
-__all__ = [
-    "CalcInputError", "Derivation", "Step", "Table", "action_grad", "categorical_entropy",
-    "categorical_kl", "clip", "clip_table", "clip_value", "clipped_objective",
-    "clipped_objective_grad", "entropy", "entropy_gaussian", "fmt", "gae", "gaussian_kl_1d", "kl",
-    "kl_gaussian", "npg", "quadratic_kl", "quadratic_q", "ratio", "returns", "sac_target",
-    "softmax", "solve_spd", "td3_target",
-]
+import importlib
+from typing import TYPE_CHECKING, Any
+
+_WHERE = {
+    "action_grad": "action_grad", "quadratic_q": "action_grad",
+    "CalcInputError": "checks",
+    "Derivation": "derivation", "Step": "derivation", "Table": "derivation", "fmt": "derivation",
+    "categorical_entropy": "information", "categorical_kl": "information",
+    "entropy": "information", "entropy_gaussian": "information", "gaussian_kl_1d": "information",
+    "kl": "information", "kl_gaussian": "information", "softmax": "information",
+    "npg": "npg", "quadratic_kl": "npg", "solve_spd": "npg",
+    "clip": "policy", "clip_table": "policy", "clip_value": "policy",
+    "clipped_objective": "policy", "clipped_objective_grad": "policy", "ratio": "policy",
+    "gae": "returns", "returns": "returns",
+    "sac_target": "targets", "td3_target": "targets",
+}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str) -> Any:
+    module = _WHERE.get(name)
+    if module is None:
+        raise AttributeError(f"module 'calculators' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"calculators.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__
+
+
+if TYPE_CHECKING:  # pragma: no cover - for type checkers and editors
+    from calculators.action_grad import action_grad, quadratic_q  # noqa: F401
+    from calculators.checks import CalcInputError  # noqa: F401
+    from calculators.derivation import Derivation, Step, Table, fmt  # noqa: F401
+    from calculators.information import (  # noqa: F401
+        categorical_entropy,
+        categorical_kl,
+        entropy,
+        entropy_gaussian,
+        gaussian_kl_1d,
+        kl,
+        kl_gaussian,
+        softmax,
+    )
+    from calculators.npg import npg, quadratic_kl, solve_spd  # noqa: F401
+    from calculators.policy import (  # noqa: F401
+        clip,
+        clip_table,
+        clip_value,
+        clipped_objective,
+        clipped_objective_grad,
+        ratio,
+    )
+    from calculators.returns import gae, returns  # noqa: F401
+    from calculators.targets import sac_target, td3_target  # noqa: F401

@@ -36,7 +36,7 @@ def _input_error(option: str, rule: str) -> Exception:
 @contextmanager
 def _checked() -> Iterator[None]:
     """Turn a calculator's CalcInputError into the CLI's one-line error."""
-    from calculators import CalcInputError
+    from calculators.checks import CalcInputError
 
     try:
         yield
@@ -109,10 +109,12 @@ def ratio(
 
     with _checked():
         d = calc.ratio(new, old, logp_new=logp_new, logp_old=logp_old, eps=eps)
-    from tutor.figures import ratio_figure
+    def figure():
+        from tutor.figures import ratio_figure
 
-    emit(d, plain, as_json, (lambda: ratio_figure(d.value(), eps, ascii=ascii_only or None))
-         if plot else None)
+        return ratio_figure(d.value(), eps, ascii=ascii_only or None)
+
+    emit(d, plain, as_json, figure if plot else None)
 
 
 @app.command()
@@ -131,10 +133,12 @@ def clip(
     rs = floats("--r", r) or []
     with _checked():
         d = calc.clip(rs[0], adv, eps) if len(rs) == 1 else calc.clip_table(rs, adv, eps)
-    from tutor.figures import clip_figure
+    def figure():
+        from tutor.figures import clip_figure
 
-    emit(d, plain, as_json, (lambda: clip_figure(rs, adv, eps, ascii=ascii_only or None))
-         if plot else None)
+        return clip_figure(rs, adv, eps, ascii=ascii_only or None)
+
+    emit(d, plain, as_json, figure if plot else None)
 
 
 def _gaussian_spec(option: str, text: str) -> tuple[list[float], list[float]]:

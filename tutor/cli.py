@@ -18,15 +18,10 @@ try:  # typer >= 0.2x carries its own copy of click; its exceptions are the ones
 except ImportError:  # pragma: no cover - older typer uses click itself
     import click.exceptions as click_exceptions
 
-try:  # code may also raise the real click's errors; treat them the same way
-    import click.exceptions as _real_click
 
-    _USAGE_ERRORS: tuple[type[Exception], ...] = (click_exceptions.UsageError, _real_click.UsageError)
-    _CLICK_ERRORS: tuple[type[Exception], ...] = (click_exceptions.ClickException,
-                                                  _real_click.ClickException)
-except ImportError:  # pragma: no cover
-    _USAGE_ERRORS = (click_exceptions.UsageError,)
-    _CLICK_ERRORS = (click_exceptions.ClickException,)
+def _named_in_mro(exc: BaseException, name: str) -> bool:
+    """True if exc is a ``name`` of typer's click copy or of click itself (not imported here)."""
+    return any(cls.__name__ == name for cls in type(exc).__mro__)
 
 
 class InputError(click_exceptions.UsageError):
@@ -64,16 +59,19 @@ class TutorGroup(TyperGroup):
         except InputError as exc:
             _one_line_error(exc.format_message(), arg_list, exc.option)
             code = 2
-        except _USAGE_ERRORS as exc:
-            option = ""
-            param = getattr(exc, "param", None)
-            if param is not None and getattr(param, "opts", None):
-                option = param.opts[0]
-            _one_line_error(exc.format_message(), arg_list, option)
-            code = getattr(exc, "exit_code", 2)
-        except _CLICK_ERRORS as exc:
-            _one_line_error(exc.format_message(), arg_list)
-            code = exc.exit_code
+        except Exception as exc:
+            if _named_in_mro(exc, "UsageError"):
+                option = ""
+                param = getattr(exc, "param", None)
+                if param is not None and getattr(param, "opts", None):
+                    option = param.opts[0]
+                _one_line_error(exc.format_message(), arg_list, option)
+                code = getattr(exc, "exit_code", 2)
+            elif _named_in_mro(exc, "ClickException"):
+                _one_line_error(exc.format_message(), arg_list)
+                code = getattr(exc, "exit_code", 1)
+            else:
+                raise
         except click_exceptions.Abort:
             sys.stderr.write("tutor: aborted\n")
             code = 130

@@ -31,7 +31,12 @@ import optax
 from algorithms.common.mlp import apply_mlp, init_mlp
 from algorithms.common.params_io import flatten_params, unflatten_params
 from algorithms.common.polyak import polyak_update
-from algorithms.common.replay import OffPolicyAgent, make_continuous_env, run_off_policy
+from algorithms.common.replay import (
+    OffPolicyAgent,
+    check_continuous_spaces,
+    make_continuous_env,
+    run_off_policy,
+)
 
 
 @dataclass(frozen=True)
@@ -178,6 +183,10 @@ def make_agent(config: Config, env) -> OffPolicyAgent:
     return OffPolicyAgent(state, explore, update, q_of_policy, export)
 
 
+#: The trainer's space check: Box observations and a bounded Box action, else a one-line ValueError.
+check_spaces = check_continuous_spaces
+
+
 def train(config: Config, env_id: str) -> Iterator:
     """Train DDPG on ``env_id`` for ``config.total_steps`` env steps, yielding interface events."""
     env = make_continuous_env(env_id, "ddpg")
@@ -194,12 +203,16 @@ def actor_policy(params: dict[str, Any], env_id: str, algorithm: str):
     env = make_continuous_env(env_id, algorithm)
     low = np.asarray(env.action_space.low, np.float32).reshape(-1)
     high = np.asarray(env.action_space.high, np.float32).reshape(-1)
-    shape = env.action_space.shape
+    shape, obs_shape = env.action_space.shape, env.observation_space.shape
     env.close()
     actor = jax.tree.map(jnp.asarray, unflatten_params(params)["actor"])
     act = jax.jit(lambda obs: policy(actor, obs, (high - low) / 2.0, (high + low) / 2.0))
 
     def act_fn(obs: np.ndarray) -> np.ndarray:
-        return np.asarray(act(jnp.asarray(obs, jnp.float32).reshape(-1))).reshape(shape)
+        """One observation -> one action; a batch (n, obs_dim) -> n actions."""
+        obs = np.asarray(obs, np.float32)
+        batch = obs.reshape(-1, int(np.prod(obs_shape)))
+        actions = np.asarray(act(jnp.asarray(batch)))
+        return actions.reshape(shape) if obs.shape == obs_shape else actions.reshape(-1, *shape)
 
     return act_fn

@@ -25,7 +25,12 @@ import optax
 
 from algorithms.common.params_io import flatten_params
 from algorithms.common.polyak import polyak_update
-from algorithms.common.replay import OffPolicyAgent, make_continuous_env, run_off_policy
+from algorithms.common.replay import (
+    OffPolicyAgent,
+    check_continuous_spaces,
+    make_continuous_env,
+    run_off_policy,
+)
 from algorithms.ddpg import (
     actor_policy,
     deterministic_policy_gradient,
@@ -196,6 +201,10 @@ def make_agent(config: Config, env) -> OffPolicyAgent:
         return flatten_params(jax.device_get({"actor": state.actor, "critics": list(state.critics)}))
 
     return OffPolicyAgent(state, explore, update, q_of_policy, export)
+
+
+#: The trainer's space check: Box observations and a bounded Box action, else a one-line ValueError.
+check_spaces = check_continuous_spaces
 
 
 def train(config: Config, env_id: str) -> Iterator:

@@ -95,33 +95,43 @@ class ReplayBuffer:
         }
 
 
-def make_continuous_env(env_id: str, algorithm: str):
-    """``gymnasium.make(env_id)`` after checking both spaces are bounded Boxes.
+def check_continuous_spaces(observation_space, action_space) -> None:
+    """Raise ValueError unless both spaces are Boxes and the action Box is bounded.
 
-    Raises ValueError, with a self-contained one-line message naming the action space, for a
-    Discrete (or otherwise unsupported) env.
+    The message names the offending space and stands alone as one line (the trainer prefixes
+    "<algo> cannot train on <env>: ").
+    """
+    import gymnasium as gym
+
+    if not isinstance(action_space, gym.spaces.Box):
+        raise ValueError(
+            f"its action space {action_space} is not a continuous Box; DDPG, TD3 and SAC need "
+            "continuous actions (use reinforce, npg, trpo or ppo for discrete ones)"
+        )
+    if not (np.all(np.isfinite(action_space.low)) and np.all(np.isfinite(action_space.high))):
+        raise ValueError(
+            f"its action space {action_space} is unbounded; actions are squashed into the Box bounds"
+        )
+    if not isinstance(observation_space, gym.spaces.Box):
+        raise ValueError(f"its observation space {observation_space} is not a Box")
+
+
+def make_continuous_env(env_id: str, algorithm: str):
+    """``gymnasium.make(env_id)`` after ``check_continuous_spaces``.
+
+    Raises ValueError("<algorithm> cannot train on <env_id>: ...") naming the action space, e.g.
+    for a Discrete env.
     """
     import gymnasium as gym
 
     import mini_envs  # noqa: F401  (registers the mini_envs/... ids)
 
     env = gym.make(env_id)
-    act_space, obs_space = env.action_space, env.observation_space
-    if not isinstance(act_space, gym.spaces.Box):
+    try:
+        check_continuous_spaces(env.observation_space, env.action_space)
+    except ValueError as exc:
         env.close()
-        raise ValueError(
-            f"{algorithm} needs a continuous Box action space, but {env_id} has {act_space}; "
-            "use an on-policy algorithm (reinforce, npg, trpo, ppo) for discrete actions"
-        )
-    if not (np.all(np.isfinite(act_space.low)) and np.all(np.isfinite(act_space.high))):
-        env.close()
-        raise ValueError(
-            f"{algorithm} squashes actions into the Box bounds, but {env_id}'s action space "
-            f"{act_space} is unbounded"
-        )
-    if not isinstance(obs_space, gym.spaces.Box):
-        env.close()
-        raise ValueError(f"{algorithm} needs a Box observation space, but {env_id} has {obs_space}")
+        raise ValueError(f"{algorithm} cannot train on {env_id}: {exc}") from None
     return env
 
 

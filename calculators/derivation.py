@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import json
 import math
+import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -188,13 +189,14 @@ class Derivation:
             lw = max(len(s.label) for s in self.steps)
             fw = max(len(s.formula) for s in self.steps)
             for i, s in enumerate(self.steps, 1):
-                sub = f" = {s.substituted}" if s.substituted and s.substituted != s.display else ""
+                shown = s.substituted not in ("", s.display, fmt(s.value))
+                sub = f" = {s.substituted}" if shown else ""
                 lines.append(f"{i:>2}. {s.label:<{lw}}  {s.formula:<{fw}}{sub} = {s.display}")
             lines.append("")
         lines.append(f"result: {self.result.label} = {self.result.display}")
-        lines.append(self.meaning)
+        lines.extend(textwrap.wrap(self.meaning, width))
         for note in self.notes:
-            lines.append(f"note: {note}")
+            lines.extend(textwrap.wrap(f"note: {note}", width, subsequent_indent="      "))
         return "\n".join(lines)
 
     def __str__(self) -> str:
@@ -225,7 +227,7 @@ class Derivation:
             grid.add_column()
             grid.add_column(justify="right")
             for i, s in enumerate(self.steps, 1):
-                sub = s.substituted if s.substituted and s.substituted != s.display else ""
+                sub = s.substituted if s.substituted not in ("", s.display, fmt(s.value)) else ""
                 is_result = s.key == self.result_key
                 grid.add_row(f"{i}.", s.label, s.formula, f"= {sub}" if sub else "",
                              Text(f"= {s.display}", style="bold green" if is_result else "bold"))

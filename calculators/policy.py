@@ -115,7 +115,7 @@ def ratio(new: float | None = None, old: float | None = None, *, logp_new: float
         Step("upper", "upper edge of the band", "1 + ε", f"1 + {fmtp(eps)}", upper),
         Step("inside", "inside the band?", "1 − ε ≤ r ≤ 1 + ε",
              f"{fmt(lower)} ≤ {fmt(r)} ≤ {fmt(upper)}", inside),
-        Step("weight", "weight relative to an on-policy sample", "r", fmt(r), r,
+        Step("weight", "weight relative to an on-policy sample", "r", "", r,
              display=f"{fmt(r)}×"),
     ]
     if inside:
@@ -156,7 +156,7 @@ def clip(r: float, adv: float, eps: float = DEFAULT_EPS) -> Derivation:
         Step("picked", "term the min kept", "argmin", f"{fmt(unclipped)} vs {fmtp(clipped)}", picked),
         Step("grad", "gradient of L in r", "∂L/∂r", "A if r·A is kept, else 0", grad,
              display=grad_display),
-        Step("flat", "flat (zero gradient)?", "∂L/∂r = 0", fmt(grad), flat),
+        Step("flat", "flat (zero gradient)?", "∂L/∂r = 0", "", flat),
     )
     if adv == 0:
         meaning = "A = 0: the sample carries no signal, so L = 0 and nothing moves."

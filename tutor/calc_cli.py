@@ -17,6 +17,7 @@ import typer
 app = typer.Typer(
     help="Work RL quantities line by line: ratios, the clip, KL, entropy, GAE, NPG, targets.",
     no_args_is_help=True,
+    add_completion=False,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 

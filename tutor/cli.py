@@ -6,7 +6,6 @@ module level here or in the sub-apps, so `tutor calc ...` starts fast.
 
 from __future__ import annotations
 
-import json
 import sys
 from typing import Any
 
@@ -40,13 +39,38 @@ def _wants_json(args: list[str]) -> bool:
 def _one_line_error(message: str, args: list[str], option: str = "") -> None:
     message = " ".join(message.split())
     if _wants_json(args):
+        import json
+
         sys.stderr.write(json.dumps({"error": {"option": option, "message": message}}) + "\n")
     else:
         sys.stderr.write(f"tutor: error: {message}\n")
 
 
+#: Sub-apps loaded only when their name is on the command line (or for the full --help), so
+#: `tutor calc ...` never builds or imports the train or envs commands: name -> (module, help).
+LAZY_SUBAPPS: dict[str, tuple[str, str]] = {
+    "calc": ("tutor.calc_cli", "Work RL quantities line by line: ratio, clip, KL, entropy, GAE, NPG, targets."),
+}
+
+
 class TutorGroup(TyperGroup):
-    """The root group: turns every usage error into a single line and exit code 2."""
+    """The root group: loads sub-apps lazily and turns every usage error into one line, exit 2."""
+
+    def list_commands(self, ctx: Any) -> list[str]:
+        return sorted(set(super().list_commands(ctx)) | set(LAZY_SUBAPPS))
+
+    def get_command(self, ctx: Any, cmd_name: str) -> Any:
+        if cmd_name in LAZY_SUBAPPS and cmd_name not in self.commands:
+            import importlib
+
+            from typer.main import get_command
+
+            module, help_text = LAZY_SUBAPPS[cmd_name]
+            sub = get_command(importlib.import_module(module).app)
+            sub.name = cmd_name
+            sub.help = sub.help or help_text
+            self.add_command(sub, cmd_name)
+        return super().get_command(ctx, cmd_name)
 
     def main(self, args: Any = None, prog_name: str | None = None, **extra: Any) -> Any:  # type: ignore[override]
         arg_list = list(sys.argv[1:] if args is None else args)
@@ -116,9 +140,7 @@ def root(
 
 
 # --- sub-apps: each module keeps its heavy imports inside its commands ---------------------------
-from tutor.calc_cli import app as calc_app  # noqa: E402
-
-app.add_typer(calc_app, name="calc")
+# `calc` is in LAZY_SUBAPPS above.
 # (envs, train/runs/eval, learn/progress register below as they land)
 from tutor.train_cli import register as register_train  # noqa: E402
 

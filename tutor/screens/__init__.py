@@ -1,0 +1,1 @@
+"""The Learn mode screens: home, chapter, help."""

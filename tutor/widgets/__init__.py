@@ -1,0 +1,1 @@
+"""Reusable Textual widgets: plots, sliders, simulations, code labs, quizzes, derivations."""

@@ -1,0 +1,1 @@
+"""The chapters code labs: the learner computes, the calculators check."""

@@ -1,0 +1,29 @@
+"""Which widget class implements each `::: sim NAME` and `::: lab NAME` directive."""
+
+from __future__ import annotations
+
+import importlib
+
+SIMULATIONS: dict[str, str] = {
+    "cliff": "tutor.widgets.sims.cliff:CliffSim",
+    "fisher-ellipse": "tutor.widgets.sims.fisher:FisherEllipseSim",
+    "trust-region": "tutor.widgets.sims.trust_region:TrustRegionSim",
+    "ratio": "tutor.widgets.sims.ratio:RatioSim",
+    "clip-curve": "tutor.widgets.sims.clip_curve:ClipCurveSim",
+    "action-gradient": "tutor.widgets.sims.action_gradient:ActionGradientSim",
+    "temperature": "tutor.widgets.sims.temperature:TemperatureSim",
+    "map": "tutor.widgets.sims.quadrant_map:QuadrantMapSim",
+}
+
+LABS: dict[str, str] = {
+    "clip-by-hand": "tutor.widgets.labs.clip_by_hand:ClipByHandLab",
+    "finite-difference": "tutor.widgets.labs.finite_difference:FiniteDifferenceLab",
+    "entropy": "tutor.widgets.labs.entropy_lab:EntropyLab",
+}
+
+
+def widget_class(kind: str, slug: str):
+    """The class for a directive; raises KeyError for an unknown name."""
+    table = SIMULATIONS if kind == "sim" else LABS
+    module, _, name = table[slug].partition(":")
+    return getattr(importlib.import_module(module), name)

@@ -1,0 +1,1 @@
+"""The chapters simulations: one interactive widget per file."""

@@ -1,0 +1,162 @@
+"""DDPG, TD3 and SAC: they learn, TD3 without its patches is DDPG, α tracks the target entropy,
+same seed gives the same run, and a discrete env is refused. All seeded; nothing asserts wall time."""
+
+import dataclasses
+import subprocess
+import sys
+
+import jax
+import numpy as np
+import pytest
+
+from algorithms import ddpg, sac, td3
+from algorithms.common.replay import ReplayBuffer
+from algorithms.common.rollout import evaluate_policy
+from algorithms.interface import EpisodeEvent, Finished, StopTraining, UpdateEvent
+
+CARTPOLE = "mini_envs/CartPoleContinuous-v0"
+SMALL = dict(hidden_sizes=(64, 64), warmup_steps=500, batch_size=128)
+
+
+def _run(module, config, env_id=CARTPOLE):
+    events = list(module.train(config, env_id))
+    assert isinstance(events[-1], Finished)
+    return events
+
+
+def _random_return(env_id, episodes=10, seed=10_000):
+    import gymnasium as gym
+
+    import mini_envs  # noqa: F401
+
+    env = gym.make(env_id)
+    env.action_space.seed(seed)
+    total = []
+    for i in range(episodes):
+        env.reset(seed=seed + i)
+        done, ret = False, 0.0
+        while not done:
+            _, r, term, trunc, _ = env.step(env.action_space.sample())
+            ret, done = ret + r, term or trunc
+        total.append(ret)
+    return float(np.mean(total))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("module", "steps"),
+    [(ddpg, 5_000), (td3, 5_000), (sac, 4_000)],
+    ids=["ddpg", "td3", "sac"],
+)
+def test_beats_random_on_continuous_cartpole(module, steps):
+    config = dataclasses.replace(module.Config(), total_steps=steps, seed=0, **SMALL)
+    events = _run(module, config)
+    finished = events[-1]
+    assert finished.reason == "budget" and finished.step == steps
+    policy = module.make_policy(finished.params, CARTPOLE, config)
+    trained = float(np.mean(evaluate_policy(policy, CARTPOLE, episodes=10, seed=10_000)["returns"]))
+    random = _random_return(CARTPOLE)
+    assert random < 40  # the uniform policy drops the pole within a few dozen steps
+    assert trained > 4 * random, (trained, random)
+    # every run measures overestimation: Q(s0, mu(s0)) next to the observed discounted return
+    updates = [e for e in events if isinstance(e, UpdateEvent)]
+    last = updates[-1].metrics
+    assert {"q_estimate", "observed_return", "critic_loss"} <= set(last)
+    assert np.isfinite(last["q_estimate"]) and last["observed_return"] > 0
+
+
+def _tiny(module, **extra):
+    return dataclasses.replace(
+        module.Config(), total_steps=700, seed=3, hidden_sizes=(32, 32), warmup_steps=200,
+        batch_size=32, update_every=25, **extra,
+    )
+
+
+def test_td3_with_patches_off_is_ddpg():
+    """Same seed, same data: TD3 without twin critics, smoothing and delay reproduces DDPG."""
+    off = _tiny(td3, twin_critics=False, target_policy_smoothing=False, policy_delay=1)
+    ddpg_events = _run(ddpg, _tiny(ddpg), "Pendulum-v1")
+    td3_events = _run(td3, off, "Pendulum-v1")
+    ddpg_params, td3_params = ddpg_events[-1].params, td3_events[-1].params
+    assert set(td3_params) == {k.replace("critic/", "critics/0/") for k in ddpg_params}
+    for name, value in ddpg_params.items():
+        np.testing.assert_allclose(td3_params[name.replace("critic/", "critics/0/")], value,
+                                   rtol=1e-4, atol=1e-5, err_msg=name)
+    ddpg_returns = [e.episode_return for e in ddpg_events if isinstance(e, EpisodeEvent)]
+    td3_returns = [e.episode_return for e in td3_events if isinstance(e, EpisodeEvent)]
+    np.testing.assert_allclose(td3_returns, ddpg_returns, rtol=1e-4)
+    # and with the patches on it is a different algorithm on the same data
+    full = _run(td3, _tiny(td3), "Pendulum-v1")[-1].params
+    assert not np.allclose(full["actor/0/w"], td3_params["actor/0/w"])
+
+
+def test_same_seed_same_run_and_stop_keeps_params():
+    config = _tiny(sac)
+    first, second = _run(sac, config, "Pendulum-v1"), _run(sac, config, "Pendulum-v1")
+    for name, value in first[-1].params.items():
+        np.testing.assert_array_equal(second[-1].params[name], value, err_msg=name)
+    # a StopTraining thrown in at a yield ends the run with the current parameters
+    gen = sac.train(config, "Pendulum-v1")
+    event = next(gen)
+    while not isinstance(event, UpdateEvent):
+        event = next(gen)
+    stopped = gen.throw(StopTraining())
+    assert isinstance(stopped, Finished) and stopped.reason == "stopped"
+    assert set(stopped.params) == set(first[-1].params)
+
+
+def _filled_buffer(env_id="Pendulum-v1", n=2_000, seed=0):
+    import gymnasium as gym
+
+    env = gym.make(env_id)
+    env.action_space.seed(seed)
+    obs, _ = env.reset(seed=seed)
+    buffer = ReplayBuffer(3, 1, n, seed=seed)
+    for _ in range(n):
+        action = env.action_space.sample()
+        next_obs, reward, term, trunc, _ = env.step(action)
+        buffer.add(obs, action, reward, next_obs, term)
+        obs = env.reset()[0] if term or trunc else next_obs
+    return env, buffer
+
+
+@pytest.mark.parametrize(("target_entropy", "direction"), [(1.3, +1), (-6.0, -1)])
+def test_sac_alpha_moves_toward_the_target_entropy(target_entropy, direction):
+    """H̄ above the policy's entropy must raise α; far below it must lower α. Fixed α stays put."""
+    env, buffer = _filled_buffer()
+    config = dataclasses.replace(sac.Config(), hidden_sizes=(32, 32), target_entropy=target_entropy)
+    agent = sac.make_agent(config, env)
+    state, metrics = agent.update(agent.state, buffer.sample(64, 200))
+    entropy, alpha = float(metrics["entropy"]), float(np.exp(state.log_alpha))
+    # the squashed Gaussian in [-2, 2] has entropy at most log 4 ≈ 1.39 and starts near 0.5-1.2
+    assert (target_entropy - entropy) * direction > 0
+    assert (alpha - config.alpha) * direction > 0.01, alpha
+
+    fixed = dataclasses.replace(config, autotune_alpha=False)
+    agent = sac.make_agent(fixed, env)
+    state, _ = agent.update(agent.state, buffer.sample(64, 50))
+    assert float(np.exp(state.log_alpha)) == pytest.approx(config.alpha)
+
+
+def test_sac_default_target_entropy_is_minus_action_dim():
+    """With target_entropy=None, α's gradient vanishes exactly when log π = dim(A)."""
+    logp = jax.numpy.full((10,), 2.0)
+    grad = jax.grad(sac.alpha_loss)(0.3, logp, -2.0)
+    assert float(grad) == 0.0
+
+
+@pytest.mark.parametrize("module", [ddpg, td3, sac], ids=["ddpg", "td3", "sac"])
+def test_discrete_env_is_refused(module):
+    with pytest.raises(ValueError, match=r"action space Discrete\(2\)"):
+        next(module.train(module.Config(total_steps=10), "mini_envs/CartPole-v0"))
+
+
+def test_cli_refuses_a_discrete_env_in_one_line_with_exit_2():
+    proc = subprocess.run(
+        [sys.executable, "-m", "tutor", "train", "sac", "--env", "mini_envs/CartPole-v0",
+         "--steps", "100", "--headless"],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Discrete(2)" in lines[0], proc.stderr

@@ -147,6 +147,54 @@ from tutor.train_cli import register as register_train  # noqa: E402
 register_train(app)
 
 
+@app.command()
+def learn(
+    chapter: str = typer.Argument(None, help="Chapter number (0-9) or name, e.g. 4 or ppo."),
+) -> None:
+    """Open the tutor, optionally at a chapter (the same as plain `tutor`)."""
+    start = None
+    if chapter is not None:
+        from chapters.loader import find_chapter, load_chapters
+
+        try:
+            start = find_chapter(chapter).id
+        except KeyError:
+            names = ", ".join(f"{c.id} {c.slug}" for c in load_chapters())
+            raise InputError("CHAPTER", f"no chapter {chapter!r}; choose one of: {names}") from None
+    from tutor.app import run_app
+
+    run_app(start)
+
+
+@app.command()
+def progress(
+    reset: bool = typer.Option(False, "--reset", help="Delete all saved progress."),
+) -> None:
+    """Show where saved progress lives and a summary of it; --reset clears it."""
+    from tutor import progress as store
+
+    path = store.default_path()
+    if reset:
+        existed = store.reset(path)
+        print(f"Progress cleared ({path})." if existed else f"No saved progress at {path}.")
+        return
+    from chapters.loader import load_chapters
+
+    saved = store.Progress.load(path)
+    if saved.notice:
+        print(saved.notice)
+    print(f"Progress file: {path}")
+    for ch in load_chapters():
+        mine = saved.chapters.get(ch.id)
+        if mine is None:
+            continue
+        right, total = mine.score(len(ch.quiz))
+        print(f"  {ch.id} {ch.title}: {'read' if mine.read else 'opened'}, "
+              f"{len(mine.sims)} simulation(s) tried, quiz {right}/{total}")
+    if saved.last_chapter is not None:
+        print(f"Continue at chapter {saved.last_chapter}.")
+
+
 def main() -> None:
     """Console-script entry point."""
     app()

@@ -1,0 +1,170 @@
+"""The Learn mode: a Textual app through the ten chapters, with a command palette and saved progress."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from functools import partial
+from pathlib import Path
+
+from textual.app import App, SystemCommand
+from textual.binding import Binding
+from textual.command import DiscoveryHit, Hit, Hits, Provider
+from textual.screen import Screen
+
+from chapters.loader import load_chapters
+from tutor.progress import Progress
+
+
+class JumpProvider(Provider):
+    """Command palette entries: every chapter, every simulation and lab, every calculator."""
+
+    def _entries(self) -> list[tuple[str, str, object]]:
+        from tutor.screens.calculator import EXAMPLES
+        from tutor.widgets.registry import LABS, SIMULATIONS
+
+        app: TutorApp = self.app  # type: ignore[assignment]
+        entries = []
+        for ch in load_chapters():
+            entries.append((f"Chapter {ch.id}: {ch.title}", ch.summary, partial(app.open_chapter, ch.id)))
+            for block in ch.blocks:
+                if block.kind in ("sim", "lab") and block.text in (SIMULATIONS | LABS):
+                    kind = "Simulation" if block.kind == "sim" else "Lab"
+                    entries.append((f"{kind}: {block.text} (chapter {ch.id})", ch.title,
+                                    partial(app.open_chapter, ch.id, focus=block.text)))
+        for name, example in EXAMPLES.items():
+            entries.append((f"Calculator: {name}", example, partial(app.open_calculator, name)))
+        return entries
+
+    async def discover(self) -> Hits:
+        for title, help_text, callback in self._entries():
+            yield DiscoveryHit(title, callback, help=help_text)
+
+    async def search(self, query: str) -> Hits:
+        matcher = self.matcher(query)
+        for title, help_text, callback in self._entries():
+            score = matcher.match(title)
+            if score > 0:
+                yield Hit(score, matcher.highlight(title), callback, help=help_text)
+
+
+class TutorApp(App):
+    """rl-tutor's Learn mode."""
+
+    TITLE = "rl-tutor"
+    CSS_PATH = "styles/app.tcss"
+    COMMANDS = App.COMMANDS | {JumpProvider}
+    ENABLE_COMMAND_PALETTE = True
+    BINDINGS = [
+        Binding("question_mark", "show_help_screen", "Help", id="app.help", show=False),
+        Binding("ctrl+q", "quit", "Quit", id="app.quit", show=False),
+    ]
+
+    def __init__(self, start_chapter: int | None = None, progress_path: Path | None = None) -> None:
+        super().__init__()
+        self.progress = Progress.load(progress_path)
+        self.start_chapter = start_chapter
+        self._too_small = False
+
+    # --- lifecycle ----------------------------------------------------------------------------
+    def on_mount(self) -> None:
+        from tutor.screens.home import HomeScreen
+
+        self.push_screen(HomeScreen())
+        if self.start_chapter is not None:
+            self.open_chapter(self.start_chapter)
+        self.check_size()
+
+    def on_resize(self) -> None:
+        self.check_size()
+
+    def check_size(self) -> None:
+        from tutor.screens.small import MIN_HEIGHT, MIN_WIDTH, TooSmallScreen
+
+        small = self.size.width < MIN_WIDTH or self.size.height < MIN_HEIGHT
+        if small and not self._too_small:
+            self._too_small = True
+            self.push_screen(TooSmallScreen())
+        elif not small and self._too_small:
+            self._too_small = False
+            if isinstance(self.screen, TooSmallScreen):
+                self.pop_screen()
+
+    def save_progress(self) -> None:
+        try:
+            self.progress.save()
+        except OSError as exc:
+            self.notify(f"Could not save progress: {exc}", severity="error", timeout=6)
+
+    def on_unmount(self) -> None:
+        self._remember_chapter_position()
+        self.save_progress()
+
+    # --- navigation ---------------------------------------------------------------------------
+    def _remember_chapter_position(self) -> None:
+        from tutor.screens.chapter import ChapterScreen
+
+        for screen in self.screen_stack:
+            if isinstance(screen, ChapterScreen) and screen.is_mounted:
+                screen.remember_position()
+
+    def open_chapter(self, chapter_id: int, focus: str | None = None) -> None:
+        from tutor.screens.chapter import ChapterScreen
+
+        chapters = load_chapters()
+        chapter_id = max(0, min(int(chapter_id), len(chapters) - 1))
+        self._remember_chapter_position()
+        screen = ChapterScreen(chapters[chapter_id])
+        self._replace_top(screen)
+        if focus:
+            self.call_after_refresh(partial(self._focus_part, screen, focus))
+
+    def _focus_part(self, screen: Screen, slug: str) -> None:
+        from tutor.widgets.base import Interactive
+
+        for widget in screen.query(Interactive):
+            if widget.slug == slug:
+                widget.scroll_visible(top=True, animate=False)
+                widget.focus()
+                return
+
+    def open_calculator(self, start: str = "clip") -> None:
+        from tutor.screens.calculator import CalculatorScreen
+
+        self._remember_chapter_position()
+        self._replace_top(CalculatorScreen(start))
+
+    def _replace_top(self, screen: Screen) -> None:
+        from tutor.screens.home import HomeScreen
+
+        if isinstance(self.screen, HomeScreen):
+            self.push_screen(screen)
+        else:
+            self.switch_screen(screen)
+
+    def go_home(self) -> None:
+        from tutor.screens.home import HomeScreen
+
+        self._remember_chapter_position()
+        while len(self.screen_stack) > 2 and not isinstance(self.screen, HomeScreen):
+            self.pop_screen()
+        if not isinstance(self.screen, HomeScreen):
+            self.pop_screen()
+
+    def action_go_home(self) -> None:
+        self.go_home()
+
+    def action_show_help_screen(self) -> None:
+        from tutor.screens.help import HelpScreen
+
+        if not isinstance(self.screen, HelpScreen):
+            self.push_screen(HelpScreen())
+
+    def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
+        yield from super().get_system_commands(screen)
+        yield SystemCommand("Home", "Back to the chapter list", self.go_home)
+        yield SystemCommand("Help", "Every key of the tutor", self.action_show_help_screen)
+
+
+def run_app(chapter: int | None = None) -> None:
+    """Open the tutor (optionally at a chapter)."""
+    TutorApp(start_chapter=chapter).run()

@@ -1,0 +1,77 @@
+"""The chapters' experiments: which runs each `::: try NAME` block starts, as trainer commands.
+
+Each run is an algorithm, an env, a step budget and config overrides (``--set key=value``); the
+test suite checks every key against the algorithm's ``Config`` so these never drift.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+CARTPOLE = "mini_envs/CartPole-v0"
+CARTPOLE_CONT = "mini_envs/CartPoleContinuous-v0"
+
+
+@dataclass(frozen=True)
+class Run:
+    algo: str
+    env: str
+    steps: int
+    overrides: dict[str, str] = field(default_factory=dict)
+    label: str = ""
+
+    def command(self) -> str:
+        sets = "".join(f" --set {k}={v}" for k, v in self.overrides.items())
+        return f"tutor train {self.algo} --env {self.env} --steps {self.steps}{sets} --headless"
+
+
+@dataclass(frozen=True)
+class Experiment:
+    title: str
+    question: str
+    runs: tuple[Run, ...]
+
+    def commands(self) -> list[str]:
+        return [run.command() for run in self.runs]
+
+
+EXPERIMENTS: dict[str, Experiment] = {
+    "cliff": Experiment(
+        "the cliff, for real",
+        "REINFORCE with a ten times larger step rises, then collapses; PPO's clip holds.",
+        (Run("reinforce", CARTPOLE, 300_000, label="REINFORCE, default step"),
+         Run("reinforce", CARTPOLE, 300_000, {"learning_rate": "0.1"}, "REINFORCE, step ×10"),
+         Run("ppo", CARTPOLE, 100_000, label="PPO")),
+    ),
+    "trpo-vs-ppo": Experiment(
+        "TRPO against PPO on the cart-pole",
+        "Both keep each update's KL small: one with a hard cap, one with a clip. Compare KL per update.",
+        (Run("trpo", CARTPOLE, 150_000, label="TRPO"), Run("ppo", CARTPOLE, 100_000, label="PPO")),
+    ),
+    "ppo-eps": Experiment(
+        "PPO with ε = 0.1, 0.2 and 0.4",
+        "A wider band lets each update move further: faster, until it is not.",
+        tuple(Run("ppo", CARTPOLE, 100_000, {"clip_eps": eps}, f"PPO ε = {eps}")
+              for eps in ("0.1", "0.2", "0.4")),
+    ),
+    "ddpg-vs-td3": Experiment(
+        "DDPG against TD3 on the continuous cart-pole",
+        "Watch each critic's estimate against the return actually observed: who overestimates?",
+        (Run("ddpg", CARTPOLE_CONT, 50_000, label="DDPG"),
+         Run("td3", CARTPOLE_CONT, 30_000, label="TD3")),
+    ),
+    "sac-alpha": Experiment(
+        "SAC with a fixed α against automatic α",
+        "The tuned temperature lets entropy fall as the task is learned; a fixed α holds it.",
+        (Run("sac", CARTPOLE_CONT, 30_000, {"autotune_alpha": "false", "alpha": "0.2"},
+             "SAC, α = 0.2 fixed"),
+         Run("sac", CARTPOLE_CONT, 30_000, label="SAC, automatic α")),
+    ),
+    "quadrants": Experiment(
+        "one algorithm per filled quadrant, same env and budget",
+        "Sample efficiency against wall-clock time: plot both x-axes.",
+        (Run("ppo", CARTPOLE_CONT, 30_000, label="PPO (on-policy, stochastic)"),
+         Run("sac", CARTPOLE_CONT, 30_000, label="SAC (off-policy, stochastic)"),
+         Run("td3", CARTPOLE_CONT, 30_000, label="TD3 (off-policy, deterministic)")),
+    ),
+}

@@ -1,0 +1,164 @@
+"""The learner's progress: chapters read, simulations tried, labs solved, quiz answers, position.
+
+Stored as JSON in the XDG state directory (``$XDG_STATE_HOME/rl-tutor/progress.json``), written
+atomically (a temp file in the same folder, then ``os.replace``), so a crash mid-write never leaves
+a half file. A file that cannot be read or parsed is moved aside to ``progress.json.corrupt-N``
+with a one-line notice, and the tutor starts fresh.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+VERSION = 1
+
+
+def state_dir() -> Path:
+    from platformdirs import user_state_dir
+
+    return Path(user_state_dir("rl-tutor", appauthor=False))
+
+
+def default_path() -> Path:
+    return state_dir() / "progress.json"
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` so that readers see the old file or the new one, never half."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+@dataclass
+class ChapterProgress:
+    read: bool = False
+    sims: list[str] = field(default_factory=list)
+    labs: dict[str, list[str]] = field(default_factory=dict)  # lab slug -> solved task ids
+    quiz: dict[str, int] = field(default_factory=dict)  # question id -> chosen option
+    quiz_correct: dict[str, bool] = field(default_factory=dict)
+    scroll: float = 0.0
+
+    def score(self, total: int) -> tuple[int, int]:
+        return sum(1 for ok in self.quiz_correct.values() if ok), total
+
+
+@dataclass
+class Progress:
+    """Everything saved between sessions; ``notice`` says if a bad file was moved aside."""
+
+    path: Path
+    chapters: dict[int, ChapterProgress] = field(default_factory=dict)
+    last_chapter: int | None = None
+    notice: str = ""
+
+    # --- loading and saving -------------------------------------------------------------------
+    @classmethod
+    def load(cls, path: Path | None = None) -> Progress:
+        path = path or default_path()
+        if not path.exists():
+            return cls(path)
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            if not isinstance(data, dict) or data.get("version") != VERSION:
+                raise ValueError("unknown format")
+            chapters = {}
+            for key, value in data.get("chapters", {}).items():
+                chapters[int(key)] = ChapterProgress(
+                    read=bool(value.get("read", False)),
+                    sims=[str(s) for s in value.get("sims", [])],
+                    labs={str(k): [str(t) for t in v] for k, v in value.get("labs", {}).items()},
+                    quiz={str(k): int(v) for k, v in value.get("quiz", {}).items()},
+                    quiz_correct={str(k): bool(v) for k, v in value.get("quiz_correct", {}).items()},
+                    scroll=float(value.get("scroll", 0.0)),
+                )
+            last = data.get("last_chapter")
+            return cls(path, chapters, int(last) if last is not None else None)
+        except (OSError, ValueError, TypeError, AttributeError) as exc:
+            aside = _aside_name(path)
+            try:
+                os.replace(path, aside)
+                where = f"moved to {aside.name}"
+            except OSError:
+                where = "left in place"
+            reason = exc.__class__.__name__
+            return cls(path, notice=f"Progress file was unreadable ({reason}); {where}. Starting fresh.")
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "version": VERSION,
+            "last_chapter": self.last_chapter,
+            "chapters": {
+                str(k): {"read": c.read, "sims": c.sims, "labs": c.labs, "quiz": c.quiz,
+                         "quiz_correct": c.quiz_correct, "scroll": c.scroll}
+                for k, c in sorted(self.chapters.items())
+            },
+        }
+
+    def save(self) -> None:
+        atomic_write_text(self.path, json.dumps(self.to_dict(), indent=1) + "\n")
+
+    # --- updates ------------------------------------------------------------------------------
+    def chapter(self, chapter_id: int) -> ChapterProgress:
+        return self.chapters.setdefault(chapter_id, ChapterProgress())
+
+    def visit(self, chapter_id: int) -> None:
+        self.last_chapter = chapter_id
+        self.chapter(chapter_id)
+
+    def mark_read(self, chapter_id: int) -> None:
+        self.chapter(chapter_id).read = True
+
+    def try_sim(self, chapter_id: int, slug: str) -> None:
+        sims = self.chapter(chapter_id).sims
+        if slug not in sims:
+            sims.append(slug)
+
+    def solve_lab(self, chapter_id: int, slug: str, task: str) -> None:
+        tasks = self.chapter(chapter_id).labs.setdefault(slug, [])
+        if task not in tasks:
+            tasks.append(task)
+
+    def answer(self, chapter_id: int, question_id: str, option: int, correct: bool) -> None:
+        ch = self.chapter(chapter_id)
+        ch.quiz[question_id] = option
+        ch.quiz_correct[question_id] = correct
+
+    def reset_quiz(self, chapter_id: int) -> None:
+        ch = self.chapter(chapter_id)
+        ch.quiz.clear()
+        ch.quiz_correct.clear()
+
+
+def _aside_name(path: Path) -> Path:
+    n = 1
+    while True:
+        candidate = path.with_name(f"{path.name}.corrupt-{n}")
+        if not candidate.exists():
+            return candidate
+        n += 1
+
+
+def reset(path: Path | None = None) -> bool:
+    """Delete saved progress; True if there was any."""
+    path = path or default_path()
+    try:
+        path.unlink()
+        return True
+    except FileNotFoundError:
+        return False

@@ -1,0 +1,102 @@
+"""The home screen: the ten chapters with the learner's progress, "continue" first."""
+
+from __future__ import annotations
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.screen import Screen
+from textual.widgets import Footer, OptionList, Static
+from textual.widgets.option_list import Option
+
+from chapters.loader import Chapter, load_chapters
+
+
+def progress_cells(app, chapter: Chapter) -> tuple[str, str, str]:
+    """The read / simulations / quiz columns of one chapter's row."""
+    ch = app.progress.chapters.get(chapter.id)
+    parts = len(chapter.directives("sim")) + len(chapter.directives("lab"))
+    tried = 0
+    if ch:
+        tried = len(ch.sims) + len([lab for lab, tasks in ch.labs.items() if tasks])
+    read = "✓ read" if ch and ch.read else ("… open" if ch else "")
+    sims = f"{tried}/{parts} tried" if parts else ""
+    right = sum(1 for ok in ch.quiz_correct.values() if ok) if ch else 0
+    quiz = f"quiz {right}/{len(chapter.quiz)}" if chapter.quiz else ""
+    return read, sims, quiz
+
+
+class HomeScreen(Screen):
+    """Pick a chapter. Enter opens it; the first row continues where you left off."""
+
+    BINDINGS = [
+        Binding("q", "app.quit", "Quit", id="home.quit"),
+        Binding("question_mark", "app.show_help_screen", "Help", id="home.help"),
+        Binding("c", "calculator", "Calculator", id="home.calculator"),
+    ]
+
+    def compose(self) -> ComposeResult:
+        yield Static(" rl-tutor · advanced model-free RL: NPG, TRPO, PPO, DDPG, TD3, SAC",
+                     id="title-bar")
+        yield OptionList(id="chapters")
+        yield Static("", id="home-hint")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.refresh_list()
+        notice = self.app.progress.notice
+        if notice:
+            self.notify(notice, severity="warning", timeout=8)
+            self.app.progress.notice = ""
+
+    def on_screen_resume(self) -> None:
+        self.refresh_list()
+
+    def refresh_list(self) -> None:
+        options = self.query_one("#chapters", OptionList)
+        highlighted = options.highlighted
+        options.clear_options()
+        chapters = load_chapters()
+        last = self.app.progress.last_chapter
+        rows = []
+        if last is not None and 0 <= last < len(chapters):
+            rows.append(Option(Text.assemble(("▶ Continue: ", "bold"),
+                                             f"chapter {last} · {chapters[last].title}"),
+                               id="continue"))
+        for ch in chapters:
+            read, sims, quiz = progress_cells(self.app, ch)
+            title = ch.title if len(ch.title) <= 44 else ch.title[:43] + "…"
+            line = Text.assemble((f"{ch.id} ", "bold"), f"{title:<45}", (f"{read:<7}", "green"),
+                                 f"{sims:<9} ", (quiz, "cyan"))
+            rows.append(Option(line, id=f"chapter-{ch.id}"))
+        options.add_options(rows)
+        options.highlighted = highlighted if highlighted is not None else 0
+        options.focus()
+        self._show_summary()
+
+    def _show_summary(self) -> None:
+        options = self.query_one("#chapters", OptionList)
+        hint = self.query_one("#home-hint", Static)
+        index = options.highlighted
+        if index is None:
+            return
+        option_id = options.get_option_at_index(index).id or ""
+        chapters = load_chapters()
+        if option_id == "continue":
+            chapter = chapters[self.app.progress.last_chapter]
+        else:
+            chapter = chapters[int(option_id.split("-")[1])]
+        hint.update(f" {chapter.summary}")
+
+    def on_option_list_option_highlighted(self, _event: OptionList.OptionHighlighted) -> None:
+        self._show_summary()
+
+    def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
+        option_id = event.option.id or ""
+        if option_id == "continue":
+            self.app.open_chapter(self.app.progress.last_chapter)
+        elif option_id.startswith("chapter-"):
+            self.app.open_chapter(int(option_id.split("-")[1]))
+
+    def action_calculator(self) -> None:
+        self.app.open_calculator()

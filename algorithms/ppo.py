@@ -32,33 +32,26 @@ import optax
 
 from algorithms.common import policy as pi
 from algorithms.common.gae import gae
-from algorithms.common.loop import (
-    Clock,
-    PeriodicEvaluation,
-    all_finite,
-    episode_events,
-    finished,
-    host_metrics,
-)
-from algorithms.common.rollout import Rollout, RolloutCollector, spaces_for
-from algorithms.interface import Event, StopTraining, UpdateEvent
+from algorithms.common.loop import run_on_policy
+from algorithms.common.rollout import spaces_for
+from algorithms.interface import Event
 
 
 @dataclass(frozen=True)
 class Config:
-    """PPO's knobs; the defaults solve the cart-pole in about 100k steps (chapter 6)."""
+    """PPO's knobs; the defaults solve the cart-pole in about 100k steps (chapter 4)."""
 
     total_steps: int = 100_000  # env steps over all envs together
     seed: int = 0  # seeds the networks, the action sampling and the envs (env i gets seed + i)
     num_envs: int = 8  # N parallel envs in the vector env
     num_steps: int = 32  # T steps per env per rollout; batch = N·T
-    gamma: float = 0.98  # discount γ (chapter 1)
-    gae_lambda: float = 0.8  # GAE's λ: 0 = one-step TD, 1 = Monte Carlo (chapter 3)
+    gamma: float = 0.98  # discount γ
+    gae_lambda: float = 0.8  # GAE's λ: 0 = one-step TD, 1 = Monte Carlo
     learning_rate: float = 1e-3  # Adam step size α
     anneal_lr: bool = True  # α decays linearly to 0 over the run
     update_epochs: int = 10  # K passes over each rollout
     num_minibatches: int = 4  # minibatches per epoch
-    clip_eps: float = 0.2  # ε of the clipped surrogate (chapter 6)
+    clip_eps: float = 0.2  # ε of the clipped surrogate (chapters 4 and 5)
     vf_coef: float = 0.5  # c_v, weight of the value loss
     ent_coef: float = 0.0  # c_H, weight of the entropy bonus
     max_grad_norm: float = 0.5  # the gradient's global norm is clipped to this
@@ -168,63 +161,30 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
     return jax.jit(update)
 
 
-def rollout_to_device(rollout: Rollout) -> dict[str, jax.Array]:
-    """The whole rollout in one host->device transfer."""
-    return jax.device_put(vars(rollout))
-
-
 def train(config: Config, env_id: str) -> Iterator[Event]:
     """Run PPO on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
-    clock = Clock()
-    collector = RolloutCollector(
-        env_id, config.num_envs, config.seed, config.gamma, config.normalize_obs
-    )
-    spec = collector.spec
-    key, policy_key, value_key = jax.random.split(jax.random.PRNGKey(config.seed), 3)
-    params = {
-        "policy": pi.init_policy(
-            policy_key, collector.obs_dim, spec, config.hidden, config.init_log_std
-        ),
-        "value": pi.init_value(value_key, collector.obs_dim, config.hidden),
-    }
     batch_size = config.num_envs * config.num_steps
     if batch_size % config.num_minibatches:
         raise ValueError(
             f"num_envs·num_steps = {batch_size} is not divisible by num_minibatches = "
             f"{config.num_minibatches}"
         )
-    num_updates = max(1, config.total_steps // batch_size)
-    optimizer = make_optimizer(config, num_updates)
-    state = (params, optimizer.init(params))
-    update_fn = make_update(config, spec, optimizer)
-    act, value_fn = pi.make_act(spec), pi.make_value_fn()
-    evaluate = PeriodicEvaluation(env_id, config.eval_every, config.eval_episodes, config.seed)
-    try:
-        for update in range(1, num_updates + 1):
-            params = state[0]
-            rollout, episodes, key = collector.collect(act, value_fn, params, key, config.num_steps)
-            key, update_key = jax.random.split(key)
-            new_state, metrics = update_fn(state, rollout_to_device(rollout), update_key)
-            metrics = host_metrics(metrics)
-            if not all_finite(metrics):
-                yield from episode_events(episodes, clock)
-                yield finished(
-                    params, collector, clock, "nan",
-                    f"NaN in the loss at update {update} (step {collector.steps}); "
-                    "the parameters are those before it",
-                )
-                return
-            state = new_state
-            metrics.update(evaluate(state[0], collector))
-            try:
-                yield from episode_events(episodes, clock)
-                yield UpdateEvent(collector.steps, update, clock(), metrics)
-            except StopTraining:
-                yield finished(state[0], collector, clock, "stopped")
-                return
-        yield finished(state[0], collector, clock)
-    finally:
-        collector.close()
+    optimizer: optax.GradientTransformation | None = None
+
+    def init_state(key, obs_dim, spec, num_updates):
+        nonlocal optimizer
+        policy_key, value_key = jax.random.split(key)
+        params = {
+            "policy": pi.init_policy(policy_key, obs_dim, spec, config.hidden, config.init_log_std),
+            "value": pi.init_value(value_key, obs_dim, config.hidden),
+        }
+        optimizer = make_optimizer(config, num_updates)
+        return params, optimizer.init(params)
+
+    def build_update(spec, num_updates):
+        return make_update(config, spec, optimizer)
+
+    yield from run_on_policy(config, env_id, init_state, build_update)
 
 
 def check_spaces(observation_space, action_space) -> None:

@@ -7,16 +7,16 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import jax
 import numpy as np
 
 from algorithms.common.params_io import flatten_params
-from algorithms.common.policy import make_deterministic_policy
+from algorithms.common.policy import ActionSpec, make_act, make_deterministic_policy, make_value_fn
 from algorithms.common.rollout import FinishedEpisode, RolloutCollector, evaluate_policy
-from algorithms.interface import EpisodeEvent, Finished
+from algorithms.interface import EpisodeEvent, Event, Finished, StopTraining, UpdateEvent
 from algorithms.trainer import EVAL_SEED_OFFSET
 
 
@@ -90,3 +90,66 @@ class PeriodicEvaluation:
         if "successes" in result:
             out["eval_success"] = float(np.mean(result["successes"]))
         return out
+
+
+def rollout_to_device(rollout) -> dict[str, jax.Array]:
+    """The whole rollout in one host->device transfer."""
+    return jax.device_put(vars(rollout))
+
+
+def run_on_policy(
+    config: Any,
+    env_id: str,
+    init_state: Callable[[jax.Array, int, ActionSpec, int], Any],
+    make_update: Callable[[ActionSpec, int], Callable],
+) -> Iterator[Event]:
+    """The loop every on-policy algorithm shares:
+
+        for k = 1 .. total_steps / (num_envs · num_steps):
+            rollout ← num_steps steps of num_envs envs with π_θk   (one batched jitted call per step)
+            state, metrics ← update(state, rollout)              (one jitted call)
+            yield the finished episodes, then an UpdateEvent
+
+    ``init_state(key, obs_dim, spec, num_updates)`` returns the algorithm's state, whose first
+    element is the agent params ``{"policy", "value"}``; ``make_update(spec, num_updates)``
+    returns the jitted ``update(state, rollout, key) -> (state, metrics)``. A NaN in the metrics
+    stops the run with the parameters from before that update.
+    """
+    clock = Clock()
+    collector = RolloutCollector(
+        env_id, config.num_envs, config.seed, config.gamma, config.normalize_obs
+    )
+    try:
+        batch_size = config.num_envs * config.num_steps
+        num_updates = max(1, config.total_steps // batch_size)
+        key, init_key = jax.random.split(jax.random.PRNGKey(config.seed))
+        state = init_state(init_key, collector.obs_dim, collector.spec, num_updates)
+        update_fn = make_update(collector.spec, num_updates)
+        act, value_fn = make_act(collector.spec), make_value_fn()
+        evaluate = PeriodicEvaluation(env_id, config.eval_every, config.eval_episodes, config.seed)
+        for update in range(1, num_updates + 1):
+            params = state[0]
+            rollout, episodes, key = collector.collect(act, value_fn, params, key, config.num_steps)
+            key, update_key = jax.random.split(key)
+            new_state, metrics = update_fn(state, rollout_to_device(rollout), update_key)
+            metrics = host_metrics(metrics)
+            if not all_finite(metrics):
+                bad = ", ".join(k for k, v in metrics.items() if not math.isfinite(v))
+                yield from episode_events(episodes, clock)
+                yield finished(
+                    params, collector, clock, "nan",
+                    f"NaN in {bad} at update {update} (step {collector.steps}); "
+                    "kept the parameters from before it",
+                )
+                return
+            state = new_state
+            metrics.update(evaluate(state[0], collector))
+            try:
+                yield from episode_events(episodes, clock)
+                yield UpdateEvent(collector.steps, update, clock(), metrics)
+            except StopTraining:
+                yield finished(state[0], collector, clock, "stopped")
+                return
+        yield finished(state[0], collector, clock)
+    finally:
+        collector.close()

@@ -1,0 +1,177 @@
+"""Natural policy gradient: step along F⁻¹g, scaled so the quadratic KL estimate equals δ.
+
+For the surrogate L(θ) = E_t[π_θ(a_t|s_t) / π_θold(a_t|s_t) · Â_t], with g = ∇L(θold) and F the
+Fisher matrix (the Hessian of the mean KL(π_θold ‖ π_θ) at θold), the chapter's update is
+
+    θ_{k+1} = θ_k + √(2δ / (xᵀF x)) · x,     x = F⁻¹g,
+
+so that ½ΔᵀFΔ = δ. x comes from conjugate gradient with Fisher-vector products (F is never
+formed); V_φ is fitted by regression on the GAE returns.
+
+Pseudo-code:
+    for k = 1, 2, ...:
+        collect a rollout with π_θk; Â, R̂ by GAE with V_φk
+        g = ∇_θ L(θk);  x ≈ F⁻¹g by CG;  θk+1 = θk + √(2δ / xᵀFx) x
+        fit V_φ to R̂ with a few epochs of Adam
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+from jax.flatten_util import ravel_pytree
+
+from algorithms.common import policy as pi
+from algorithms.common.cg import conjugate_gradient
+from algorithms.common.critic import fit_value
+from algorithms.common.fisher import fisher_vector_product
+from algorithms.common.gae import gae
+from algorithms.common.loop import run_on_policy
+from algorithms.common.rollout import spaces_for
+from algorithms.interface import Event
+
+
+@dataclass(frozen=True)
+class Config:
+    """NPG's knobs; the defaults reach 400+ on the cart-pole within 200k steps (chapter 2)."""
+
+    total_steps: int = 200_000  # env steps over all envs together
+    seed: int = 0  # seeds the networks, the action sampling and the envs (env i gets seed + i)
+    num_envs: int = 8  # N parallel envs
+    num_steps: int = 128  # T steps per env per update; batch = N·T
+    gamma: float = 0.99  # discount γ
+    gae_lambda: float = 0.97  # GAE's λ
+    delta: float = 0.02  # trust region size δ: ½ΔᵀFΔ = δ (chapter 2)
+    cg_iters: int = 10  # conjugate-gradient iterations for x ≈ F⁻¹g
+    cg_damping: float = 0.1  # F + damping·I, keeps CG stable where F is nearly singular
+    normalize_advantages: bool = True  # Â ← (Â − mean) / std over the batch
+    value_learning_rate: float = 1e-3  # Adam step size for V_φ
+    value_epochs: int = 5  # passes over the batch fitting V_φ
+    value_minibatches: int = 8  # minibatches per value epoch
+    normalize_obs: bool = False  # running mean/std normalisation of observations
+    hidden: tuple[int, ...] = (64, 64)  # hidden layer widths of the policy and value MLPs
+    init_log_std: float = 0.0  # initial log σ of a Gaussian policy (Box actions)
+    eval_every: int = 0  # deterministic evaluation every this many env steps (0 = off)
+    eval_episodes: int = 10  # episodes per evaluation
+
+
+def flat_batch(rollout: dict, gamma: float, lam: float, normalize: bool) -> dict:
+    """GAE on the [T, N] rollout, then everything flattened to [T·N, ...]."""
+    advantages, returns = gae(
+        rollout["rewards"], rollout["values"], rollout["dones"], rollout["last_values"], gamma, lam
+    )
+    if normalize:
+        advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+    flat = lambda x: x.reshape((-1, *x.shape[2:]))  # noqa: E731
+    return {
+        "obs": flat(rollout["obs"]),
+        "actions": flat(rollout["actions"]),
+        "log_probs": flat(rollout["log_probs"]),
+        "advantages": flat(advantages),
+        "returns": flat(returns),
+    }
+
+
+def surrogate_and_kl(policy_params, batch: dict, spec: pi.ActionSpec):
+    """Per-parameter functions of the flat policy vector θ: L(θ) and KL̄(θ) from π_θold.
+
+    Returns ``(theta_old, unravel, surrogate, mean_kl)``.
+    """
+    theta_old, unravel = ravel_pytree(policy_params)
+    old_dist = jax.lax.stop_gradient(pi.distribution(policy_params, batch["obs"], spec))
+
+    def surrogate(theta):
+        dist = pi.distribution(unravel(theta), batch["obs"], spec)
+        # L(θ) = E[π_θ(a|s) / π_θold(a|s) · Â]
+        ratio = jnp.exp(pi.log_prob(dist, batch["actions"], spec) - batch["log_probs"])
+        return jnp.mean(ratio * batch["advantages"])
+
+    def mean_kl(theta):
+        # KL̄(θ) = E_s[KL(π_θold(·|s) ‖ π_θ(·|s))]
+        return jnp.mean(pi.kl(old_dist, pi.distribution(unravel(theta), batch["obs"], spec), spec))
+
+    return theta_old, unravel, surrogate, mean_kl
+
+
+def natural_step(surrogate, mean_kl, theta_old, delta: float, cg_iters: int, damping: float):
+    """Δ = √(2δ / xᵀFx) · x with x ≈ F⁻¹g; returns ``(Δ, g, fvp)`` (fvp: v ↦ (F + damping·I)v)."""
+    g = jax.grad(surrogate)(theta_old)
+    fvp = fisher_vector_product(mean_kl, theta_old, damping)
+    x = conjugate_gradient(fvp, g, cg_iters)
+    xfx = jnp.dot(x, fvp(x))
+    # Δ = √(2δ / xᵀFx) x, so ½ΔᵀFΔ = δ
+    step = jnp.sqrt(2.0 * delta / (xfx + 1e-12)) * x
+    return step, g, fvp
+
+
+def make_value_optimizer(config) -> optax.GradientTransformation:
+    return optax.adam(config.value_learning_rate)
+
+
+def make_update(config: Config, spec: pi.ActionSpec, value_optimizer):
+    """The jitted ``update((params, value_opt_state), rollout, key)``."""
+
+    def update(state, rollout: dict, key):
+        params, value_opt_state = state
+        batch = flat_batch(rollout, config.gamma, config.gae_lambda, config.normalize_advantages)
+        theta_old, unravel, surrogate, mean_kl = surrogate_and_kl(params["policy"], batch, spec)
+        step, g, fvp = natural_step(
+            surrogate, mean_kl, theta_old, config.delta, config.cg_iters, config.cg_damping
+        )
+        theta_new = theta_old + step
+        value_params, value_opt_state, v_loss, _ = fit_value(
+            params["value"], value_opt_state, value_optimizer, batch["obs"], batch["returns"],
+            key, config.value_epochs, config.value_minibatches,
+        )
+        new_policy = unravel(theta_new)
+        dist = pi.distribution(new_policy, batch["obs"], spec)
+        metrics = {
+            "policy_loss": -surrogate(theta_old),
+            "surrogate_improvement": surrogate(theta_new) - surrogate(theta_old),
+            "kl": mean_kl(theta_new),  # measured KL̄ of the step taken
+            "quadratic_kl": 0.5 * jnp.dot(step, fvp(step)),  # ½ΔᵀFΔ, = δ by construction
+            "grad_norm": jnp.linalg.norm(g),
+            "step_norm": jnp.linalg.norm(step),
+            "value_loss": v_loss,
+            "entropy": pi.entropy(dist, spec).mean(),
+        }
+        return ({"policy": new_policy, "value": value_params}, value_opt_state), metrics
+
+    return jax.jit(update)
+
+
+def init_agent(key, obs_dim: int, spec: pi.ActionSpec, config) -> dict:
+    policy_key, value_key = jax.random.split(key)
+    return {
+        "policy": pi.init_policy(policy_key, obs_dim, spec, config.hidden, config.init_log_std),
+        "value": pi.init_value(value_key, obs_dim, config.hidden),
+    }
+
+
+def train(config: Config, env_id: str) -> Iterator[Event]:
+    """Run NPG on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
+    value_optimizer = make_value_optimizer(config)
+
+    def init_state(key, obs_dim, spec, num_updates):
+        params = init_agent(key, obs_dim, spec, config)
+        return params, value_optimizer.init(params["value"])
+
+    def build_update(spec, num_updates):
+        return make_update(config, spec, value_optimizer)
+
+    yield from run_on_policy(config, env_id, init_state, build_update)
+
+
+def check_spaces(observation_space, action_space) -> None:
+    """Raise ValueError unless the spaces are a Box observation and a Discrete or 1-D Box action."""
+    pi.spaces_of(observation_space, action_space)
+
+
+def make_policy(params: dict[str, np.ndarray], env_id: str, config: Config) -> Callable:
+    """The deterministic (argmax / mean) policy of saved flat ``params``: obs -> env action."""
+    return pi.policy_from_flat(params, *spaces_for(env_id))

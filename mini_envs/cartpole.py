@@ -27,8 +27,8 @@ cart. What still differs from the analytic equations that CartPole-v1 integrates
   pushes, ours stays closer to an exact (fine RK4) solution of the equations than CartPole-v1 does
   (`tests/test_envs_physics.py` states the tolerance and horizon and checks both).
 - Constraints: the joints are solved by `ITERATIONS` sequential-impulse iterations with Chipmunk's
-  default error correction, so the pivot and the groove drift by micrometres instead of holding
-  exactly; the analytic model has no joint error at all.
+  default error correction, so the pivot and the groove open by up to ~0.1 mm (the error correction is
+  raised to half the error per engine step) instead of holding exactly; the analytic model has no joint error at all.
 - Termination and the 12° limit use the pole body's angle, which is the analytic θ up to that drift.
 
 After ``terminated=True`` the state is outside the task, and Gymnasium's `Env.step` says the user
@@ -38,8 +38,10 @@ data (CartPole-v1 warns and carries on). Stepping before the first `reset` raise
 Speed. `step` runs Chipmunk through pymunk's own cffi handles (`pymunk.cp` with `Space._space` and
 `Body._body`): the same C calls `Space.step` and `Body.force` make, without their per-call Python
 bookkeeping (which this env never needs: no shapes, no callbacks, no bodies added mid-step). A test
-checks this path gives bitwise the same trajectory as the public pymunk calls. `reset` builds a
-fresh `pymunk.Space`, so no warm-started joint impulse or bias velocity leaks between episodes.
+checks this path gives bitwise the same trajectory as the public pymunk calls. The first `reset`
+builds the `pymunk.Space`; later ones restore it (`_forget_solver_cache` zeroes the joints'
+warm-start impulses, then every body's state is set), so no solver state leaks between episodes: a
+test checks that episode k of a used env is bitwise episode 1 of a fresh one.
 """
 
 from __future__ import annotations
@@ -64,6 +66,9 @@ FORCE_MAG = 10.0  # N, the discrete push and the continuous force at |a| = 1
 DT = 0.02  # s per control step
 SUBSTEPS = 4  # engine steps per control step
 ITERATIONS = 10  # Chipmunk solver iterations per engine step (its default)
+# Fraction of a joint's position error (pivot gap, cart off the groove) removed per engine step.
+# Chipmunk's default, 10% per 1/60 s, leaves the pivot ~0.5 mm open while the pole swings.
+JOINT_ERROR_CORRECTION = 0.5
 X_THRESHOLD = 2.4  # m
 THETA_THRESHOLD = 12 * 2 * math.pi / 360  # 12° in radians, as CartPole-v1 writes it
 TRACK_HALF_LENGTH = 2 * X_THRESHOLD  # the groove: long enough that the cart never reaches its ends
@@ -113,34 +118,63 @@ class _CartPoleBase(gym.Env):
         if options and "state" in options:
             state = _validated_state(options["state"])
         else:
-            state = tuple(float(v) for v in self.np_random.uniform(-START_BOUND, START_BOUND, size=(4,)))
-        self._build(*state)
+            state = tuple(self.np_random.uniform(-START_BOUND, START_BOUND, size=(4,)).tolist())
+        if self._space is None:
+            self._build()
+        else:
+            self._forget_solver_cache()
+        self._set_state(*state)
         self._live = True
         self._steps = 0
         return np.array(state, dtype=np.float32), {}
 
-    def _build(self, x: float, x_dot: float, theta: float, theta_dot: float) -> None:
+    def _build(self) -> None:
         space = pymunk.Space()
         space.gravity = (0.0, -GRAVITY)
         space.iterations = ITERATIONS
         cart = pymunk.Body(CART_MASS, math.inf)
-        cart.position = (x, 0.0)
-        cart.velocity = (x_dot, 0.0)
         pole = pymunk.Body(POLE_MASS, POLE_MASS * (2 * POLE_HALF_LENGTH) ** 2 / 12)
-        sin, cos = math.sin(theta), math.cos(theta)
-        # pymunk angles turn counter-clockwise, θ turns clockwise (leaning toward +x): angle = -θ.
-        # Pole centre = pivot + l(sin θ, cos θ); its velocity = ẋ + d/dt of that offset.
-        pole.position = (x + POLE_HALF_LENGTH * sin, POLE_HALF_LENGTH * cos)
-        pole.angle = -theta
-        pole.velocity = (x_dot + POLE_HALF_LENGTH * cos * theta_dot, -POLE_HALF_LENGTH * sin * theta_dot)
-        pole.angular_velocity = -theta_dot
         track = pymunk.GrooveJoint(
             space.static_body, cart, (-TRACK_HALF_LENGTH, 0.0), (TRACK_HALF_LENGTH, 0.0), (0.0, 0.0)
         )
         pivot = pymunk.PivotJoint(cart, pole, (0.0, 0.0), (0.0, -POLE_HALF_LENGTH))
+        # Chipmunk removes 1 - error_bias**dt of the error per step: error_bias = (1 - β)**(1/h)
+        track.error_bias = pivot.error_bias = (1.0 - JOINT_ERROR_CORRECTION) ** (1.0 / self._h)
         space.add(cart, pole, track, pivot)
         self._space, self._cart, self._pole, self._joints = space, cart, pole, (track, pivot)
         self._space_handle, self._cart_handle, self._pole_handle = space._space, cart._body, pole._body
+
+    def _forget_solver_cache(self) -> None:
+        """Zero what the solver carries from one step to the next, so no episode leaks into the next.
+
+        Bodies keep no hidden state here (forces are zeroed after each step; bias velocities are only
+        used by collisions and there are no shapes), but every joint keeps its accumulated impulse
+        to warm-start the next step. One engine step with the joints' max force at 0 clamps that
+        impulse to exactly 0; the motion of that step is then overwritten by `_set_state`. This costs
+        a few microseconds where building a new space costs ~40, and the tests check it gives
+        bitwise the trajectories of a fresh env.
+        """
+        handles = [joint._constraint for joint in self._joints]
+        for handle in handles:
+            cp.cpConstraintSetMaxForce(handle, 0.0)
+        self._cp_step(self._space_handle, self._h)
+        for handle in handles:
+            cp.cpConstraintSetMaxForce(handle, math.inf)
+
+    def _set_state(self, x: float, x_dot: float, theta: float, theta_dot: float) -> None:
+        c, p = self._cart_handle, self._pole_handle
+        sin, cos = math.sin(theta), math.cos(theta)
+        # The setters Body.position etc. call, minus their Python wrappers. pymunk angles turn
+        # counter-clockwise and θ clockwise (leaning toward +x), so angle = -θ. Pole centre =
+        # pivot + l(sin θ, cos θ); its velocity is ẋ plus the time derivative of that offset.
+        cp.cpBodySetAngle(c, 0.0)
+        cp.cpBodySetPosition(c, (x, 0.0))
+        cp.cpBodySetVelocity(c, (x_dot, 0.0))
+        cp.cpBodySetAngularVelocity(c, 0.0)
+        cp.cpBodySetAngle(p, -theta)
+        cp.cpBodySetPosition(p, (x + POLE_HALF_LENGTH * sin, POLE_HALF_LENGTH * cos))
+        cp.cpBodySetVelocity(p, (x_dot + POLE_HALF_LENGTH * cos * theta_dot, -POLE_HALF_LENGTH * sin * theta_dot))
+        cp.cpBodySetAngularVelocity(p, -theta_dot)
 
     def _refuse_step(self) -> None:
         if self._space is None:

@@ -1,0 +1,230 @@
+"""Off-policy benchmarks (issue 6): steps to the goal and wall time for DDPG, TD3 and SAC.
+
+Each (row, seed) trains in a fresh Python process, so its wall time includes Python and JAX
+start-up and every compilation (no persistent compilation cache). Every ``--eval-every`` env steps
+the current actor is evaluated deterministically over 10 episodes (seeds 10 000 + seed + i, as the
+trainer does); the first evaluation that meets the goal gives "steps to goal". Evaluation time is
+measured and left out of the training wall time. Rows with a speed comparison (Pendulum-v1) always
+run their full budget; the others stop at the goal.
+
+    python bench/train_offpolicy.py                          # every row, seeds 0 1 2
+    python bench/train_offpolicy.py --rows sac-cartpole td3-pendulum --seeds 0
+    python bench/train_offpolicy.py --rows sac-pendulum --sb3  # + SB3 SAC, rl-baselines3-zoo settings
+
+``--sb3`` needs the optional ``compare`` extra (stable-baselines3 + torch==2.13.0); without it the
+comparison is skipped and the output says so.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import os
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+
+_T0 = time.perf_counter()  # the worker's clock starts before jax is imported
+
+CARTPOLE = "mini_envs/CartPoleContinuous-v0"
+REACHER = "mini_envs/Reacher-v0"
+PENDULUM = "Pendulum-v1"
+EVAL_SEED_OFFSET = 10_000  # the trainer's convention (algorithms.trainer.EVAL_SEED_OFFSET)
+
+
+@dataclass(frozen=True)
+class Row:
+    algo: str
+    env_id: str
+    metric: str  # "return" (mean eval return) or "success" (mean eval is_success)
+    goal: float
+    budget: int  # env steps
+    seeds_needed: int  # of the seeds run
+    overrides: dict = field(default_factory=dict)  # Config fields changed from the defaults
+    full_budget: bool = False  # run the whole budget even after the goal (speed comparisons)
+
+
+ROWS: dict[str, Row] = {
+    "sac-cartpole": Row("sac", CARTPOLE, "return", 475.0, 30_000, 3),
+    "td3-cartpole": Row("td3", CARTPOLE, "return", 475.0, 30_000, 3),
+    "ddpg-cartpole": Row("ddpg", CARTPOLE, "return", 475.0, 50_000, 2),
+    "sac-reacher": Row("sac", REACHER, "success", 0.8, 100_000, 3),
+    "td3-reacher": Row("td3", REACHER, "success", 0.8, 100_000, 3),
+    "sac-pendulum": Row("sac", PENDULUM, "return", -200.0, 20_000, 3, full_budget=True),
+    "td3-pendulum": Row("td3", PENDULUM, "return", -200.0, 20_000, 3, full_budget=True),
+}
+
+
+def worker(name: str, seed: int, eval_every: int, settings: dict | None = None) -> dict:
+    """Train one row with one seed in this process; returns the measurements as a dict."""
+    import dataclasses
+    import importlib
+
+    import numpy as np
+
+    from algorithms.common.replay import make_continuous_env, run_off_policy
+    from algorithms.common.rollout import evaluate_policy
+    from algorithms.interface import Finished, UpdateEvent
+
+    row = ROWS[name]
+    module = importlib.import_module(f"algorithms.{row.algo}")
+    overrides = {**row.overrides, **(settings or {})}
+    config = dataclasses.replace(module.Config(), total_steps=row.budget, seed=seed, **overrides)
+    env = make_continuous_env(row.env_id, row.algo)
+    agent = module.make_agent(config, env)
+    latest = {"state": agent.state}
+    inner_update = agent.update
+
+    def update(state, batches):  # remember the newest state so the bench can evaluate it
+        state, metrics = inner_update(state, batches)
+        latest["state"] = state
+        return state, metrics
+
+    agent.update = update
+    eval_seconds, evals, goal_step, goal_wall = 0.0, [], None, None
+    next_eval = eval_every
+    events = run_off_policy(env, agent, config)
+    for event in events:
+        if isinstance(event, Finished):
+            break
+        if not (isinstance(event, UpdateEvent) and event.step >= next_eval):
+            continue
+        next_eval += eval_every
+        t_eval = time.perf_counter()
+        policy = module.make_policy(agent.export(latest["state"]), row.env_id, config)
+        result = evaluate_policy(policy, row.env_id, 10, seed + EVAL_SEED_OFFSET)
+        score = float(np.mean(result["successes"] if row.metric == "success" else result["returns"]))
+        eval_seconds += time.perf_counter() - t_eval
+        evals.append((event.step, score))
+        if goal_step is None and score >= row.goal:
+            goal_step, goal_wall = event.step, time.perf_counter() - _T0 - eval_seconds
+            if not row.full_budget:
+                events.close()
+                break
+    return {
+        "row": name,
+        "seed": seed,
+        "steps_to_goal": goal_step,
+        "wall_to_goal": goal_wall,
+        "wall_train": time.perf_counter() - _T0 - eval_seconds,
+        "eval_seconds": eval_seconds,
+        "final_score": evals[-1][1] if evals else None,
+        "evals": evals,
+    }
+
+
+def sb3_worker(seed: int) -> dict:
+    """SB3 SAC on Pendulum-v1 with rl-baselines3-zoo's settings (20k steps, learning_rate 1e-3,
+    SB3 defaults otherwise), then the same deterministic 10-episode evaluation."""
+    import numpy as np
+    from stable_baselines3 import SAC
+
+    from algorithms.common.rollout import evaluate_policy
+
+    model = SAC("MlpPolicy", PENDULUM, learning_rate=1e-3, seed=seed, verbose=0, device="cpu")
+    model.learn(total_timesteps=20_000)
+    wall = time.perf_counter() - _T0
+
+    def policy(obs):
+        return model.predict(obs, deterministic=True)[0]
+
+    result = evaluate_policy(policy, PENDULUM, 10, seed + EVAL_SEED_OFFSET)
+    return {"row": "sb3-sac-pendulum", "seed": seed, "wall_train": wall,
+            "final_score": float(np.mean(result["returns"]))}
+
+
+def _spawn(args: list[str]) -> dict:
+    here = os.path.dirname(os.path.abspath(__file__))
+    env = dict(os.environ, PYTHONPATH=os.path.dirname(here) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.run([sys.executable, os.path.abspath(__file__), *args], capture_output=True,
+                          text=True, env=env)
+    if proc.returncode != 0:
+        return {"error": proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else "failed"}
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def _fmt_steps(results: list[dict]) -> str:
+    return ", ".join("—" if r.get("steps_to_goal") is None else f"{r['steps_to_goal']:,}" for r in results)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rows", nargs="+", default=list(ROWS), choices=list(ROWS))
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    parser.add_argument("--eval-every", type=int, default=2_000)
+    parser.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                        help="Config overrides for every row, e.g. hidden_sizes=(64,64) (Python literals)")
+    parser.add_argument("--sb3", action="store_true", help="add SB3 SAC on Pendulum-v1 (compare extra)")
+    parser.add_argument("--json", metavar="PATH", help="also write every run's measurements (all evals)")
+    parser.add_argument("--worker", nargs=2, metavar=("ROW", "SEED"), help=argparse.SUPPRESS)
+    parser.add_argument("--sb3-worker", type=int, metavar="SEED", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    settings = {k: ast.literal_eval(v) for k, v in (kv.split("=", 1) for kv in args.set)}
+    if args.worker:
+        print(json.dumps(worker(args.worker[0], int(args.worker[1]), args.eval_every, settings)))
+        return
+    if args.sb3_worker is not None:
+        print(json.dumps(sb3_worker(args.sb3_worker)))
+        return
+
+    if settings:
+        print(f"# config overrides for every row: {settings}")
+    print(f"# off-policy benchmarks, seeds {args.seeds}, deterministic eval (10 episodes) every "
+          f"{args.eval_every:,} steps; wall time per run includes start-up and compilation, not eval")
+    print("| row | env | goal | budget | steps to goal (per seed) | met | wall to goal s (per seed) "
+          "| train wall s (per seed) | last eval (per seed) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    ours: dict[str, list[dict]] = {}
+    for name in args.rows:
+        row = ROWS[name]
+        results = [_spawn(["--worker", name, str(s), "--eval-every", str(args.eval_every),
+                           "--set", *args.set]) for s in args.seeds]
+        ours[name] = results
+        errors = [r["error"] for r in results if "error" in r]
+        if errors:
+            print(f"| {name} | {row.env_id} | — | — | error: {errors[0]} | | | | |", flush=True)
+            continue
+        met = sum(r["steps_to_goal"] is not None for r in results)
+        needed = row.seeds_needed if len(args.seeds) == 3 else len(args.seeds)
+        verdict = f"{met}/{len(results)} ({'pass' if met >= needed else 'FAIL'}, need {needed})"
+        unit = "success" if row.metric == "success" else "return"
+        goal = f"{unit} ≥ {row.goal:g}"
+        to_goal = ", ".join("—" if r["wall_to_goal"] is None else f"{r['wall_to_goal']:.0f}" for r in results)
+        train = ", ".join(f"{r['wall_train']:.0f}" for r in results)
+        last = ", ".join("—" if r["final_score"] is None else f"{r['final_score']:.2f}" if unit == "success"
+                         else f"{r['final_score']:.0f}" for r in results)
+        print(f"| {name} | {row.env_id} | {goal} | {row.budget:,} | {_fmt_steps(results)} | {verdict} "
+              f"| {to_goal} | {train} | {last} |", flush=True)
+
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(ours, fh, indent=1)
+    if not args.sb3:
+        return
+    try:
+        import stable_baselines3  # noqa: F401
+        import torch  # noqa: F401
+    except ImportError:
+        print("\nSB3 comparison skipped: stable-baselines3/torch are not installed "
+              "(pip install -e '.[compare]').")
+        return
+    sb3 = [_spawn(["--sb3-worker", str(s)]) for s in args.seeds]
+    print("\n| SAC, Pendulum-v1, 20k steps | train wall s (per seed) | mean | final eval return (per seed) | mean |")
+    print("|---|---|---|---|---|")
+    for label, results in (("rl-tutor (JAX)", ours.get("sac-pendulum")), ("SB3 + torch, zoo settings", sb3)):
+        if not results or any("error" in r for r in results):
+            print(f"| {label} | not run | | | |")
+            continue
+        walls = [r["wall_train"] for r in results]
+        finals = [r["final_score"] for r in results]
+        print(f"| {label} | {', '.join(f'{w:.0f}' for w in walls)} | {sum(walls) / len(walls):.0f} | "
+              f"{', '.join(f'{f:.0f}' for f in finals)} | {sum(finals) / len(finals):.0f} |")
+    if ours.get("sac-pendulum") and not any("error" in r for r in ours["sac-pendulum"] + sb3):
+        ratio = sum(r["wall_train"] for r in sb3) / sum(r["wall_train"] for r in ours["sac-pendulum"])
+        print(f"\nSB3 / rl-tutor wall-time ratio: {ratio:.1f}x (goal: ≥ 5x at an equal or better return)")
+
+
+if __name__ == "__main__":
+    main()

@@ -133,9 +133,9 @@ class ReacherEnv(gym.Env):
         phi = rng.uniform(0.0, 2 * math.pi)
         target = (radius * math.cos(phi), radius * math.sin(phi))
         if options:
-            q = _pair(options.get("qpos", q), "qpos")
-            q_dot = _pair(options.get("qvel", q_dot), "qvel")
-            target = _pair(options.get("target", target), "target")
+            q = _pair(options.get("qpos", q), "options['qpos']", finite=True)
+            q_dot = _pair(options.get("qvel", q_dot), "options['qvel']", finite=True)
+            target = _pair(options.get("target", target), "options['target']", finite=True)
             if math.hypot(*target) > TARGET_RADIUS:
                 raise ValueError(f"options['target'] must lie within {TARGET_RADIUS} m of the shoulder")
             if max(abs(v) for v in q_dot) > self.max_joint_speed:
@@ -330,7 +330,7 @@ class ReacherEnv(gym.Env):
         self._space = None
 
 
-def _pair(values: Any, name: str) -> tuple[float, float]:
+def _pair(values: Any, name: str, finite: bool = False) -> tuple[float, float]:
     """Two numbers from a list, tuple or array, else a clear error."""
     try:
         array = np.asarray(values, dtype=np.float64)
@@ -338,5 +338,7 @@ def _pair(values: Any, name: str) -> tuple[float, float]:
         raise ValueError(f"{name} {values!r} is not two numbers") from exc
     if array.size != 2:
         raise ValueError(f"{name} {values!r} has {array.size} numbers; expected 2 (shape (2,))")
+    if finite and not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} {values!r} must be finite")
     a, b = array.reshape(2)
     return float(a), float(b)

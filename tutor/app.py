@@ -64,15 +64,17 @@ class TutorApp(App):
         self.progress = Progress.load(progress_path)
         self.start_chapter = start_chapter
         self._too_small = False
+        self._home_shown = False  # screens go on the stack only after the home screen is there
 
     # --- lifecycle ----------------------------------------------------------------------------
-    def on_mount(self) -> None:
+    async def on_mount(self) -> None:
         from tutor.screens.home import HomeScreen
 
-        self.push_screen(HomeScreen())
+        await self.push_screen(HomeScreen())
         if self.start_chapter is not None:
             self.open_chapter(self.start_chapter)
-        self.check_size()
+        self._home_shown = True
+        self.call_after_refresh(self.check_size)
 
     def on_resize(self) -> None:
         self.check_size()
@@ -80,6 +82,8 @@ class TutorApp(App):
     def check_size(self) -> None:
         from tutor.screens.small import MIN_HEIGHT, MIN_WIDTH, TooSmallScreen
 
+        if not self._home_shown:
+            return
         small = self.size.width < MIN_WIDTH or self.size.height < MIN_HEIGHT
         if small and not self._too_small:
             self._too_small = True

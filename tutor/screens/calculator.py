@@ -6,10 +6,10 @@ from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import VerticalScroll
-from textual.screen import Screen
 from textual.widgets import Footer, Input, Static
 
 from chapters.loader import ChapterError, compute, parse_reference
+from tutor.screens.base import TutorScreen
 
 #: The calculators with an example each (the lecture's numbers).
 EXAMPLES: dict[str, str] = {
@@ -25,7 +25,7 @@ EXAMPLES: dict[str, str] = {
 }
 
 
-class CalculatorScreen(Screen):
+class CalculatorScreen(TutorScreen):
     BINDINGS = [Binding("escape", "app.go_home", "Home", id="calc.home")]
 
     def __init__(self, start: str = "clip") -> None:

@@ -8,11 +8,11 @@ from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import VerticalScroll
-from textual.screen import Screen
 from textual.widgets import Footer, Markdown, Static
 
 from chapters.loader import Block, Chapter, load_chapters
 from tutor.experiments import EXPERIMENTS
+from tutor.screens.base import TutorScreen
 from tutor.widgets.base import Interactive
 from tutor.widgets.quiz import Quiz, QuizQuestion
 
@@ -39,7 +39,7 @@ def try_renderable(name: str) -> Group:
     return Group(*lines)
 
 
-class ChapterScreen(Screen):
+class ChapterScreen(TutorScreen):
     """One chapter. n/p move between chapters, q goes home, Tab walks the interactive parts."""
 
     BINDINGS = [

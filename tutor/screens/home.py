@@ -5,11 +5,11 @@ from __future__ import annotations
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.screen import Screen
 from textual.widgets import Footer, OptionList, Static
 from textual.widgets.option_list import Option
 
 from chapters.loader import Chapter, load_chapters
+from tutor.screens.base import TutorScreen
 
 
 def progress_cells(app, chapter: Chapter) -> tuple[str, str, str]:
@@ -26,7 +26,7 @@ def progress_cells(app, chapter: Chapter) -> tuple[str, str, str]:
     return read, sims, quiz
 
 
-class HomeScreen(Screen):
+class HomeScreen(TutorScreen):
     """Pick a chapter. Enter opens it; the first row continues where you left off."""
 
     BINDINGS = [

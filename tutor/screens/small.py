@@ -18,6 +18,7 @@ class TooSmallScreen(Screen):
 
     def on_resize(self) -> None:
         self.show_size()
+        self.app.call_after_refresh(self.app.check_size)
 
     def show_size(self) -> None:
         w, h = self.app.size

@@ -1,0 +1,97 @@
+"""The chapter content: it loads, every number is computed, every directive is known."""
+
+import re
+
+import pytest
+
+import calculators as calc
+from chapters.loader import ChapterError, Option, load_chapters, parse_chapter, render_text
+from tutor.experiments import EXPERIMENTS
+from tutor.widgets.registry import LABS, SIMULATIONS
+
+CHAPTERS = load_chapters()
+
+
+def test_ten_chapters_in_order():
+    assert [c.id for c in CHAPTERS] == list(range(10))
+    assert [c.slug for c in CHAPTERS][:3] == ["cliff", "taxonomy", "natural-gradient"]
+    assert all(c.title and c.summary for c in CHAPTERS)
+
+
+def test_every_directive_is_known():
+    for ch in CHAPTERS:
+        for block in ch.blocks:
+            if block.kind == "sim":
+                assert block.text in SIMULATIONS, (ch.slug, block.text)
+            elif block.kind == "lab":
+                assert block.text in LABS, (ch.slug, block.text)
+            elif block.kind == "try":
+                assert block.text in EXPERIMENTS, (ch.slug, block.text)
+
+
+def test_every_simulation_and_lab_is_placed_somewhere():
+    placed = {(b.kind, b.text) for ch in CHAPTERS for b in ch.blocks}
+    assert {("sim", s) for s in SIMULATIONS} <= placed
+    assert {("lab", s) for s in LABS} <= placed
+
+
+def test_quizzes_have_at_least_two_questions_with_explanations():
+    for ch in CHAPTERS:
+        assert len(ch.quiz) >= 2, ch.slug
+        for q in ch.quiz:
+            assert 3 <= len(q.options) <= 4
+            assert all(isinstance(o, Option) and o.text and o.why for o in q.options)
+            assert 0 <= q.correct < len(q.options)
+
+
+def test_no_reference_is_left_unresolved():
+    for ch in CHAPTERS:
+        for block in ch.blocks:
+            assert "{{" not in block.text and "}}" not in block.text
+        for q in ch.quiz:
+            assert "{{" not in q.prompt
+            assert all("{{" not in o.text + o.why for o in q.options)
+
+
+def test_chapter_five_tables_are_the_calculators_tables():
+    tables = CHAPTERS[5].directives("table")
+    assert len(tables) == 2
+    good, bad = (t.derivation().tables[0] for t in tables)
+    assert good.rows == calc.clip_table([0.9, 1.0, 1.1, 1.2, 1.5, 2.0], 2).tables[0].rows
+    assert bad.rows == calc.clip_table([1.0, 0.8, 0.5, 1.5], -2).tables[0].rows
+    assert bad.rows[-1][-1] == "yes — punished!"
+
+
+def test_references_render_the_calculator_value():
+    assert render_text("{{ ratio new=0.99 old=0.05 }}") == "19.8"
+    assert render_text("L = {{ clip r=1.5 adv=2 }}") == "L = 2.4"
+    assert render_text("{{ clip r=1.5 adv=-2 @picked }}") == "unclipped"
+    assert render_text("{{ entropy p=0.9,0.05,0.05 :.3f }}") == "0.394"
+    assert render_text("{{ clip r=1.5 adv=-2 :.2f }}") == "−3.00"
+
+
+def test_bad_reference_or_directive_fails_at_load():
+    with pytest.raises(ChapterError):
+        render_text("{{ clip r=1.5 }}")
+    with pytest.raises(ChapterError):
+        render_text("{{ nosuch x=1 }}")
+    with pytest.raises(ChapterError):
+        parse_chapter('+++\nid = 0\nslug = "x"\ntitle = "x"\n+++\n::: dance now\n')
+
+
+# Values the lecture computes; if one appears typed into a chapter's raw text, it was not computed.
+COMPUTED = ["19.8", "1.8", "2.4", "2.40", "0.394", "1.098", "0.079", "0.22", "1.60", "3.00"]
+
+
+def test_computed_numbers_are_never_typed_into_the_text():
+    from importlib import resources
+
+    root = resources.files("chapters")
+    for entry in root.iterdir():
+        if not entry.name.endswith(".md"):
+            continue
+        raw = re.sub(r"\{\{.*?\}\}", "", entry.read_text(encoding="utf-8"), flags=re.S)
+        raw = "\n".join(line for line in raw.splitlines() if not line.startswith("::: "))
+        for number in COMPUTED:
+            pattern = rf"(?<![\d.]){re.escape(number)}(?![\d])"
+            assert not re.search(pattern, raw), f"{entry.name} types {number}"

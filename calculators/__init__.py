@@ -21,6 +21,11 @@ _WHERE = {
     "clipped_objective": "policy", "clipped_objective_grad": "policy", "ratio": "policy",
     "gae": "returns", "returns": "returns",
     "sac_target": "targets", "td3_target": "targets",
+    "cliff": "scenes", "cliff_return": "scenes", "cliff_slope": "scenes",
+    "fisher_ellipse": "scenes", "ellipse_points": "scenes",
+    "trust_region_step": "scenes", "surface_return": "scenes", "surface_grad": "scenes",
+    "clip_region": "scenes", "temperature_policy": "scenes",
+    "quadrant": "scenes", "placement": "scenes", "quadrant_algorithms": "scenes",
 }
 
 __all__ = sorted(_WHERE)

@@ -228,6 +228,25 @@ class Plot:
         xs = [x0 + (x1 - x0) * i / (n - 1) for i in range(n)]
         return self.add(xs, [fn(x) for x in xs], **kw)
 
+    def margin(self) -> int:
+        """Columns taken by the y tick labels and the axis."""
+        lo_y, hi_y = _ticks(*self.ylim) if self.yticks else ("", "")
+        return max(len(lo_y), len(hi_y), len(self.ylabel)) + 1
+
+    def fit_aspect(self, xcenter: float = 0.0) -> Plot:
+        """Set ``xlim`` around ``xcenter`` so one unit is as long across as it is up (circles stay
+        round): a braille dot is square, an ASCII cell is twice as tall as it is wide."""
+        plot_w = max(8, self.width - self.margin())
+        plot_h = max(3, self.height - 2)
+        if ascii_mode(self.ascii):
+            px_w, px_h, cell_aspect = plot_w, plot_h, 2.0
+        else:
+            px_w, px_h, cell_aspect = plot_w * 2, plot_h * 4, 1.0
+        yspan = self.ylim[1] - self.ylim[0]
+        xspan = yspan * (px_w - 1) / ((px_h - 1) * cell_aspect)
+        self.xlim = (xcenter - xspan / 2, xcenter + xspan / 2)
+        return self
+
     def render(self) -> Frame:
         use_ascii = ascii_mode(self.ascii)
         lo_y, hi_y = _ticks(*self.ylim) if self.yticks else ("", "")
@@ -322,6 +341,17 @@ def bars(labels: Sequence[str], values: Sequence[float], width: int = 40, vmax: 
                 frame.put(lw + 1 + whole, r, _EIGHTHS[part], st)
         frame.put(lw + bar_w + 2, r, num, "text")
     return frame
+
+
+_ARROWS_UNICODE = "→↗↑↖←↙↓↘"
+_ARROWS_ASCII = ">/^\\<\\v/"
+
+
+def arrow_head(dx: float, dy: float, ascii: bool | None = None) -> str:
+    """The arrow glyph closest to the direction (dx, dy), with dy pointing up."""
+    chars = _ARROWS_ASCII if ascii_mode(ascii) else _ARROWS_UNICODE
+    octant = round(math.atan2(dy, dx) / (math.pi / 4)) % 8
+    return chars[octant]
 
 
 def shade(value: float, ascii: bool | None = None) -> str:

@@ -1,0 +1,425 @@
+"""The math behind the TUI's simulations: small worked scenes, each returned as a Derivation.
+
+Pure standard-library Python like the rest of ``calculators``. A widget draws a scene's curve or
+surface with the plain functions here (``cliff_return``, ``surface_return``, ...) and shows the
+numbers of the ``Derivation`` a scene function returns, so every number on screen is computed once.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from calculators import checks
+from calculators.derivation import Derivation, Step, fmt, fmtp
+
+# --- chapter 0: the cliff -----------------------------------------------------------------------
+
+#: Where the cliff edge sits along the gradient direction, how sharp it is and how deep it drops.
+CLIFF_AT = 1.5
+CLIFF_WIDTH = 0.04
+CLIFF_DROP = 3.0
+#: "promise held" when the true gain is at least this share of the gain the tangent promised.
+PROMISE_KEPT = 0.8
+
+
+def _sigmoid(x: float) -> float:
+    if x >= 0:
+        return 1.0 / (1.0 + math.exp(-x))
+    e = math.exp(x)
+    return e / (1.0 + e)
+
+
+def cliff_return(step: float) -> float:
+    """J(s) = 1 + 2s − s² − D·σ((s − s_c)/w): a hill with its peak at s = 1, then a cliff at s_c."""
+    return 1.0 + 2.0 * step - step * step - CLIFF_DROP * _sigmoid((step - CLIFF_AT) / CLIFF_WIDTH)
+
+
+def cliff_slope(step: float) -> float:
+    """J′(s) = 2 − 2s − (D/w)·σ(1 − σ), in closed form."""
+    sig = _sigmoid((step - CLIFF_AT) / CLIFF_WIDTH)
+    return 2.0 - 2.0 * step - CLIFF_DROP / CLIFF_WIDTH * sig * (1.0 - sig)
+
+
+def cliff(step: float) -> Derivation:
+    """Step s along the gradient: the tangent's promise J(0) + s·J′(0) against the true J(s).
+
+    Verdict: "promise held" when the true gain J(s) − J(0) is at least ``PROMISE_KEPT`` (80%) of
+    the promised gain s·J′(0); "over the cliff" when the step ends below where it started
+    (J(s) < J(0)); "overshot" in between (still up, but well short of the promise).
+    """
+    step = checks.finite("step", step)
+    if step < 0:
+        raise checks.CalcInputError("step", f"the step size must be ≥ 0 (got {step:g})")
+    j0 = cliff_return(0.0)
+    slope = cliff_slope(0.0)
+    promised = j0 + step * slope
+    true = cliff_return(step)
+    promised_gain = promised - j0
+    true_gain = true - j0
+    kept = true_gain / promised_gain if promised_gain > 0 else 1.0
+    if true < j0:
+        verdict = "over the cliff"
+    elif kept >= PROMISE_KEPT:
+        verdict = "promise held"
+    else:
+        verdict = "overshot"
+    steps = (
+        Step("j0", "return before the step", "J(0)", "", j0),
+        Step("slope", "slope along the gradient", "J′(0)", "", slope),
+        Step("promised", "the tangent's promise", "J(0) + s·J′(0)",
+             f"{fmt(j0)} + {fmt(step)} × {fmtp(slope)}", promised),
+        Step("true", "the true return there", "J(s)", f"J({fmt(step)})", true),
+        Step("gap", "promise minus truth", "J(0) + s·J′(0) − J(s)",
+             f"{fmt(promised)} − {fmtp(true)}", promised - true),
+        Step("kept", "share of the promised gain kept", "(J(s) − J(0)) / (s·J′(0))",
+             f"{fmt(true_gain)} / {fmtp(promised_gain)}" if promised_gain > 0 else "no step yet",
+             kept),
+        Step("cliff_at", "where the cliff edge is", "s_c", "", CLIFF_AT),
+        Step("verdict", "verdict", f"kept ≥ {fmt(PROMISE_KEPT)}: held; J(s) < J(0): cliff",
+             "", verdict),
+    )
+    if verdict == "promise held":
+        meaning = (f"A step of {fmt(step)} lands at J = {fmt(true)} against the promised "
+                   f"{fmt(promised)}: close enough, the first-order model holds here.")
+    elif verdict == "overshot":
+        meaning = (f"A step of {fmt(step)} still gains, but only {fmt(true)} of the promised "
+                   f"{fmt(promised)}: the curve has bent away from the tangent.")
+    else:
+        meaning = (f"A step of {fmt(step)} promised {fmt(promised)} but lands at {fmt(true)}, "
+                   f"below the start {fmt(j0)}: the gradient knew nothing of the cliff.")
+    return Derivation("cliff", "One step along the gradient", {"step": step}, steps, "verdict",
+                      meaning)
+
+
+# --- chapter 2: parameter ball vs policy ellipse ------------------------------------------------
+
+FISHER_GRAD = (1.0, 1.0)
+FISHER_DELTA = 0.05
+
+
+def fisher_ellipse(anisotropy: float, grad: Sequence[float] = FISHER_GRAD,
+                   delta: float = FISHER_DELTA) -> Derivation:
+    """F = diag(k, 1/k): the ball ‖Δ‖ ≤ √(2δ), the ellipse ½ΔᵀFΔ ≤ δ, and the two steps on them.
+
+    The vanilla step goes ‖Δ‖ = √(2δ) along g (the edge of the ball); the natural step is TRPO's
+    βF⁻¹g (the edge of the ellipse). Both come from ``calculators.npg``; with k = 1 they agree.
+    """
+    from calculators.npg import npg
+
+    k = checks.positive("anisotropy", anisotropy)
+    delta = checks.positive("delta", delta)
+    grad = checks.vector("grad", grad)
+    if len(grad) != 2:
+        raise checks.CalcInputError("grad", "the picture is two-dimensional: give two numbers")
+    radius = math.sqrt(2 * delta)
+    g_norm = math.hypot(*grad)
+    if g_norm == 0:
+        raise checks.CalcInputError("grad", "g must not be the zero vector")
+    fisher = [[k, 0.0], [0.0, 1.0 / k]]
+    d = npg(fisher, grad, delta=delta, alpha=radius / g_norm)
+    vanilla, natural = d.value("vanilla_step"), d.value("trpo_step")
+    vanilla_kl, natural_kl = d.value("vanilla_kl"), d.value("trpo_kl")
+    gain_v = math.fsum(g * x for g, x in zip(grad, vanilla, strict=True))
+    gain_n = math.fsum(g * x for g, x in zip(grad, natural, strict=True))
+    steps = (
+        Step("fisher", "Fisher matrix", "F = diag(k, 1/k)", f"k = {fmt(k)}",
+             (k, 0.0, 0.0, 1.0 / k), display=f"diag({fmt(k)}, {fmt(1 / k)})"),
+        Step("radius", "parameter-ball radius", "√(2δ)", f"√(2 × {fmtp(delta)})", radius),
+        Step("semi_axis_1", "ellipse half-width along θ1", "√(2δ / k)",
+             f"√(2 × {fmtp(delta)} / {fmtp(k)})", math.sqrt(2 * delta / k)),
+        Step("semi_axis_2", "ellipse half-height along θ2", "√(2δ·k)",
+             f"√(2 × {fmtp(delta)} × {fmtp(k)})", math.sqrt(2 * delta * k)),
+        Step("vanilla_step", "vanilla step (edge of the ball)", "√(2δ)·g/‖g‖",
+             f"{fmt(radius)} × {fmtp(tuple(grad))} / {fmtp(g_norm)}", tuple(vanilla)),
+        Step("vanilla_kl", "KL the vanilla step costs", "½ ΔᵀFΔ", "", vanilla_kl),
+        Step("natural_step", "natural step (edge of the ellipse)", "√(2δ / gᵀF⁻¹g)·F⁻¹g",
+             f"{fmt(d.value('max_step'))} × {fmtp(tuple(d.value('natural')))}", tuple(natural)),
+        Step("natural_kl", "KL the natural step costs", "½ ΔᵀFΔ", "= δ by construction",
+             natural_kl),
+        Step("kl_ratio", "vanilla KL over the budget", "KL_vanilla / δ",
+             f"{fmt(vanilla_kl)} / {fmtp(delta)}", vanilla_kl / delta),
+        Step("gain_vanilla", "first-order gain, vanilla", "gᵀΔ", "", gain_v),
+        Step("gain_natural", "first-order gain, natural", "gᵀΔ", "", gain_n),
+    )
+    if math.isclose(k, 1.0):
+        meaning = ("F = I: the ball and the ellipse coincide, and both steps are the same step "
+                   f"with KL = δ = {fmt(delta)}.")
+    else:
+        meaning = (f"The vanilla step stays in the ball but costs KL {fmt(vanilla_kl)}, "
+                   f"{fmt(vanilla_kl / delta)}× the budget δ = {fmt(delta)}; the natural step "
+                   f"spends exactly δ, leaning into the cheap direction θ{1 if k < 1 else 2}.")
+    return Derivation("fisher-ellipse", "Parameter ball vs policy ellipse",
+                      {"anisotropy": k, "grad": tuple(grad), "delta": delta}, steps, "vanilla_kl",
+                      meaning)
+
+
+def ellipse_points(semi_x: float, semi_y: float, n: int = 96) -> list[tuple[float, float]]:
+    """Points (a·cos t, b·sin t) around an axis-aligned ellipse, closed (first point repeated)."""
+    return [(semi_x * math.cos(2 * math.pi * i / n), semi_y * math.sin(2 * math.pi * i / n))
+            for i in range(n + 1)]
+
+
+# --- chapter 3: the trust region on a return surface --------------------------------------------
+
+#: The return surface J(θ) = H / (1 + (θ1 − p1)²/s1 + (θ2 − p2)²/s2): one smooth hill.
+SURFACE_PEAK = (1.5, 0.4)
+SURFACE_SCALE = (2.0, 0.6)
+SURFACE_HEIGHT = 3.0
+SURFACE_START = (-2.5, -1.0)
+#: The fixed Fisher matrix of this scene: the identity, so the ball KL ≤ δ is a circle.
+SURFACE_FISHER = ((1.0, 0.0), (0.0, 1.0))
+#: The step "fell short" when the true gain is below this share of the predicted gain.
+SURROGATE_KEPT = 0.5
+
+
+def _surface_u(x: float, y: float) -> float:
+    return ((x - SURFACE_PEAK[0]) ** 2 / SURFACE_SCALE[0]
+            + (y - SURFACE_PEAK[1]) ** 2 / SURFACE_SCALE[1])
+
+
+def surface_return(x: float, y: float) -> float:
+    """J(θ1, θ2) of the trust-region scene."""
+    return SURFACE_HEIGHT / (1.0 + _surface_u(x, y))
+
+
+def surface_grad(x: float, y: float) -> tuple[float, float]:
+    """∇J = −H/(1 + u)² · ∇u, with ∇u = (2(θ1 − p1)/s1, 2(θ2 − p2)/s2)."""
+    factor = -SURFACE_HEIGHT / (1.0 + _surface_u(x, y)) ** 2
+    return (factor * 2 * (x - SURFACE_PEAK[0]) / SURFACE_SCALE[0],
+            factor * 2 * (y - SURFACE_PEAK[1]) / SURFACE_SCALE[1])
+
+
+def _best_inside(theta: Sequence[float], radius: float) -> tuple[tuple[float, float], float]:
+    """The highest true return on a polar grid over the disc of the given radius (for contrast)."""
+    best = (tuple(theta), surface_return(*theta))
+    for i in range(1, 13):
+        rho = radius * i / 12
+        for j in range(72):
+            t = 2 * math.pi * j / 72
+            p = (theta[0] + rho * math.cos(t), theta[1] + rho * math.sin(t))
+            v = surface_return(*p)
+            if v > best[1]:
+                best = (p, v)
+    return best
+
+
+def trust_region_step(theta: Sequence[float], delta: float) -> Derivation:
+    """TRPO's step from θ: maximise the linear surrogate gᵀΔ subject to ½ΔᵀFΔ ≤ δ (F fixed = I).
+
+    The step is β·F⁻¹g with β = √(2δ / gᵀF⁻¹g) (from ``calculators.npg``). The readout compares
+    the surrogate's prediction J(θ) + gᵀΔ with the true J(θ + Δ). Verdict: "overshot" when the
+    true return falls; "fell short" when it rises by less than ``SURROGATE_KEPT`` (half) of the
+    prediction; "as predicted" otherwise; "at the peak" when the gradient vanishes.
+    """
+    from calculators.npg import npg
+
+    theta = checks.vector("theta", theta)
+    if len(theta) != 2:
+        raise checks.CalcInputError("theta", "θ has two entries in this scene")
+    delta = checks.positive("delta", delta)
+    j_now = surface_return(*theta)
+    grad = surface_grad(*theta)
+    radius = math.sqrt(2 * delta)
+    best_point, best_value = _best_inside(theta, radius)
+    steps = [
+        Step("theta", "where we stand", "θ", "", tuple(theta)),
+        Step("j_now", "return here", "J(θ)", "", j_now),
+        Step("grad", "gradient", "g = ∇θJ(θ)", "", tuple(grad)),
+        Step("radius", "radius of the circle KL ≤ δ", "√(2δ) (F = I)", f"√(2 × {fmtp(delta)})",
+             radius),
+    ]
+    if math.hypot(*grad) < 1e-12:
+        steps += [Step("new_theta", "θ after the step", "θ", "", tuple(theta)),
+                  Step("predicted", "surrogate's prediction", "J(θ)", "", j_now),
+                  Step("true", "true return there", "J(θ)", "", j_now),
+                  Step("verdict", "verdict", "g = 0", "", "at the peak")]
+        return Derivation("trust-region", "One TRPO step", {"theta": tuple(theta), "delta": delta},
+                          tuple(steps), "verdict", "The gradient is zero: nowhere to go.")
+    d = npg([list(row) for row in SURFACE_FISHER], grad, delta=delta)
+    delta_theta = d.value("trpo_step")
+    new = (theta[0] + delta_theta[0], theta[1] + delta_theta[1])
+    predicted = j_now + math.fsum(g * s for g, s in zip(grad, delta_theta, strict=True))
+    true = surface_return(*new)
+    gain_pred, gain_true = predicted - j_now, true - j_now
+    if true < j_now:
+        verdict = "overshot"
+    elif gain_true < SURROGATE_KEPT * gain_pred:
+        verdict = "fell short"
+    else:
+        verdict = "as predicted"
+    steps += [
+        Step("beta", "step size", "β = √(2δ / gᵀF⁻¹g)", "", d.value("max_step")),
+        Step("step", "the step", "Δθ = β F⁻¹g", "", tuple(delta_theta)),
+        Step("kl", "its KL", "½ ΔθᵀFΔθ", "= δ by construction", d.value("trpo_kl")),
+        Step("new_theta", "θ after the step", "θ + Δθ", "", new),
+        Step("predicted", "surrogate's prediction", "J(θ) + gᵀΔθ",
+             f"{fmt(j_now)} + {fmtp(gain_pred)}", predicted),
+        Step("true", "true return there", "J(θ + Δθ)", "", true),
+        Step("best_inside", "best true return inside the circle", "max J over KL ≤ δ",
+             f"at {fmt(best_point)}", best_value),
+        Step("verdict", "verdict",
+             f"J falls: overshot; gain < {fmt(SURROGATE_KEPT)}×predicted: fell short", "", verdict),
+    ]
+    if verdict == "overshot":
+        meaning = (f"Overshot: the surrogate promised {fmt(predicted)} but the true return falls "
+                   f"from {fmt(j_now)} to {fmt(true)}; δ = {fmt(delta)} is too large here.")
+    elif verdict == "fell short":
+        meaning = (f"Still up, to {fmt(true)}, but well short of the predicted {fmt(predicted)}: "
+                   "the linear surrogate is losing its grip.")
+    else:
+        meaning = (f"The step lands at {fmt(true)} against the predicted {fmt(predicted)}: "
+                   "inside this circle the surrogate can be trusted.")
+    return Derivation("trust-region", "One TRPO step", {"theta": tuple(theta), "delta": delta},
+                      tuple(steps), "verdict", meaning)
+
+
+# --- chapter 4: the clip curve ------------------------------------------------------------------
+
+def clip_region(r: float, adv: float, eps: float = 0.2) -> Derivation:
+    """The flat (zero-gradient) stretch of L_CLIP for this advantage's sign, and the point at r."""
+    from calculators.policy import clip
+
+    d = clip(r, adv, eps)
+    lo, hi = 1 - eps, 1 + eps
+    if adv > 0:
+        flat_lo, flat_hi, where = hi, math.inf, f"r > 1+ε = {fmt(hi)}"
+        why = "a good action already made more likely: no reward for pushing further"
+    elif adv < 0:
+        flat_lo, flat_hi, where = 0.0, lo, f"r < 1−ε = {fmt(lo)}"
+        why = "a bad action already made rarer: no reward for driving it to zero"
+    else:
+        flat_lo, flat_hi, where = 0.0, math.inf, "everywhere"
+        why = "A = 0 carries no signal"
+    steps = (
+        Step("lower", "lower edge of the band", "1 − ε", f"1 − {fmtp(eps)}", lo),
+        Step("upper", "upper edge of the band", "1 + ε", f"1 + {fmtp(eps)}", hi),
+        Step("flat_from", "flat region starts at", "r", "", flat_lo),
+        Step("flat_to", "flat region ends at", "r", "", flat_hi),
+        Step("flat_region", "the flat region", "∂L/∂r = 0", "", where),
+        Step("loss", "L at this r", "min(r·A, clip(r)·A)", "", d.value("loss")),
+        Step("unclipped", "r·A at this r", "r·A", "", d.value("unclipped")),
+        Step("grad", "slope at this r", "∂L/∂r", "", d.value("grad"), display=d.step("grad").display),
+        Step("flat", "is this r in the flat region?", "∂L/∂r = 0", "", d.value("flat")),
+        Step("picked", "term the min kept", "argmin", "", d.value("picked")),
+    )
+    meaning = f"Flat where {where}: {why}. At r = {fmt(d.inputs['r'])}: {d.meaning}"
+    return Derivation("clip-region", "Where the clipped objective goes flat",
+                      dict(d.inputs), steps, "flat_region", meaning)
+
+
+# --- chapter 7: the temperature dial ------------------------------------------------------------
+
+TEMPERATURE_VALUES = (1.0, 2.0, 3.0)
+
+
+def temperature_policy(alpha: float, values: Sequence[float] = TEMPERATURE_VALUES) -> Derivation:
+    """π(a) ∝ exp(Q(a)/α) over a few actions, its entropy H and SAC's bonus αH."""
+    from calculators.information import entropy
+
+    alpha = checks.positive("alpha", alpha)
+    values = checks.vector("values", values, min_len=2)
+    e = entropy(logits=values, temperature=alpha, alpha=alpha)
+    probs = e.value("p_probs")
+    best = max(range(len(values)), key=lambda i: values[i])
+    steps = (
+        Step("probs", "the policy", "π(a) = softmax(Q/α)",
+             f"Q = {fmt(tuple(values))}, α = {fmt(alpha)}", tuple(probs)),
+        Step("best_prob", f"probability of the best action a{best + 1}", f"π(a{best + 1})", "",
+             probs[best]),
+        Step("entropy", "entropy", "H = −Σ π ln π", "", e.value("entropy")),
+        Step("max_entropy", "the ceiling", "ln n", f"ln {len(values)}", e.value("max_entropy")),
+        Step("bonus", "entropy bonus", "α·H", f"{fmt(alpha)} × {fmtp(e.value('entropy'))}",
+             e.value("bonus")),
+    )
+    share = e.value("normalised")
+    if share > 0.9:
+        shape = "nearly uniform: hot, exploring everything"
+    elif probs[best] > 0.9:
+        shape = f"nearly greedy: cold, a{best + 1} takes almost everything"
+    else:
+        shape = "in between: the better actions get more, none get nothing"
+    steps += (Step("shape", "shape of the policy", "H / ln n and the best action's share", "",
+                   shape),)
+    meaning = f"α = {fmt(alpha)}: the policy is {shape}; H = {fmt(e.value('entropy'))} nats."
+    return Derivation("temperature", "Softmax policy at temperature α",
+                      {"alpha": alpha, "values": tuple(values)}, steps, "entropy", meaning)
+
+
+# --- chapter 8: the 2x2 map ---------------------------------------------------------------------
+
+QUADRANT_DATA = ("on", "off")
+QUADRANT_POLICY = ("stochastic", "deterministic")
+
+_CELLS: dict[tuple[str, str], tuple[tuple[str, ...], str]] = {
+    ("on", "stochastic"): (
+        ("REINFORCE", "A2C", "NPG", "TRPO", "PPO"),
+        "The policy-gradient family: each update needs fresh rollouts of a policy that is a "
+        "distribution, so log πθ(a|s) exists and the data is thrown away after the step."),
+    ("off", "stochastic"): (
+        ("SAC",),
+        "An actor-critic on replayed data whose policy is a distribution: the entropy bonus "
+        "needs one, and the critic lets old transitions be reused."),
+    ("off", "deterministic"): (
+        ("DDPG", "TD3"),
+        "Actor-critics on replayed data whose actor returns one action μθ(s) and follows the "
+        "critic's gradient ∇aQ; exploration is noise added from outside."),
+    ("on", "deterministic"): (
+        (),
+        "Empty: a method here would throw its data away after every update like the on-policy "
+        "family, and have no randomness of its own to explore with, like DDPG without its noise. "
+        "It would pay both costs and collect neither benefit."),
+}
+
+_ALGORITHMS: dict[str, tuple[str, str, str]] = {
+    "REINFORCE": ("on", "stochastic", "plain gradient of log πθ from fresh rollouts"),
+    "A2C": ("on", "stochastic", "REINFORCE with a learned baseline, still on fresh rollouts"),
+    "NPG": ("on", "stochastic", "the same gradient bent by F⁻¹, the Fisher of a distribution"),
+    "TRPO": ("on", "stochastic", "surrogate on fresh data, KL(πold‖πnew) ≤ δ between distributions"),
+    "PPO": ("on", "stochastic", "clipped ratio πnew/πold on fresh data, a few epochs, then thrown away"),
+    "DDPG": ("off", "deterministic", "actor μθ(s) follows ∇aQ on replayed data"),
+    "TD3": ("off", "deterministic", "DDPG plus twin critics, delayed actor, target smoothing"),
+    "SAC": ("off", "stochastic", "replayed data; the entropy bonus needs a distribution"),
+}
+
+
+def quadrant(data: str, policy: str) -> Derivation:
+    """One cell of the 2x2 map (on/off-policy × stochastic/deterministic): who lives there, and why."""
+    data, policy = data.lower().removesuffix("-policy"), policy.lower()
+    if data not in QUADRANT_DATA:
+        raise checks.CalcInputError("data", f"must be 'on' or 'off' (got {data!r})")
+    if policy not in QUADRANT_POLICY:
+        raise checks.CalcInputError("policy", f"must be 'stochastic' or 'deterministic' (got {policy!r})")
+    algorithms, why = _CELLS[(data, policy)]
+    names = ", ".join(algorithms) or "(empty)"
+    steps = (
+        Step("data", "data", "on-policy or off-policy?", "", f"{data}-policy"),
+        Step("policy", "policy", "πθ(a|s) or μθ(s)?", "", policy),
+        Step("algorithms", "who lives here", "", "", names),
+        Step("count", "how many", "", "", len(algorithms)),
+        Step("empty", "is the cell empty?", "", "", not algorithms),
+        Step("why", "why", "", "", why),
+    )
+    return Derivation("quadrant", f"{data}-policy × {policy}", {"data": data, "policy": policy},
+                      steps, "algorithms", why)
+
+
+def placement(algorithm: str) -> Derivation:
+    """Where one algorithm sits on the 2x2 map, and the one-line reason."""
+    key = algorithm.upper()
+    if key not in _ALGORITHMS:
+        raise checks.CalcInputError("algorithm", f"one of {', '.join(_ALGORITHMS)} (got {algorithm!r})")
+    data, policy, why = _ALGORITHMS[key]
+    steps = (
+        Step("algorithm", "algorithm", "", "", key),
+        Step("data", "data", "on-policy or off-policy?", "", f"{data}-policy"),
+        Step("policy", "policy", "πθ(a|s) or μθ(s)?", "", policy),
+        Step("why", "why it sits there", "", "", why),
+    )
+    return Derivation("placement", f"{key} on the map", {"algorithm": key}, steps, "why",
+                      f"{key}: {data}-policy, {policy} — {why}.")
+
+
+def quadrant_algorithms(data: str, policy: str) -> tuple[str, ...]:
+    """The names in one cell, in the order the chapter lists them."""
+    return _CELLS[(data, policy)][0]

@@ -6,7 +6,7 @@ import math
 
 from textual.binding import Binding
 
-import calculators as calc
+from calculators.action_grad import action_grad, quadratic_q
 from calculators.derivation import fmt
 from tutor.plot import Frame, arrow_head, field_plot
 from tutor.widgets.sims._common import SimBase, glyph
@@ -49,7 +49,7 @@ class ActionGradientSim(SimBase):
         return self.path[-1]
 
     def derivation(self):
-        return calc.action_grad(self.action, TARGET, CURVATURE, lr=self.lr)
+        return action_grad(self.action, TARGET, CURVATURE, lr=self.lr)
 
     def action_step(self) -> None:
         self.path.append(tuple(self.derivation().value("next_action")))
@@ -67,7 +67,7 @@ class ActionGradientSim(SimBase):
 
     def _field(self, grad: list[float]) -> Frame:
         def q(x: float, y: float) -> float:
-            return calc.quadratic_q((x, y), TARGET, CURVATURE)
+            return quadratic_q((x, y), TARGET, CURVATURE)
 
         frame, locate = field_plot(q, XLIM, YLIM, FIELD_W, FIELD_H)
 

@@ -1,0 +1,264 @@
+"""Chapter 5 lab: the clip by hand. Fill r·A, clip(r), the min and "gradient?" for each table row."""
+
+from __future__ import annotations
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal
+from textual.widgets import Input, Label, Static
+
+import calculators as calc
+from calculators.derivation import Derivation, fmt
+from calculators.policy import kink
+from tutor.widgets.base import Interactive
+from tutor.widgets.derivation_view import DerivationView
+from tutor.widgets.labs._common import LAB_CSS, close, parse_number
+
+EPS = 0.2
+#: The chapter's two tables: (advantage, ratios).
+TABLES = ((2.0, (0.9, 1.0, 1.1, 1.2, 1.5, 2.0)), (-2.0, (1.0, 0.8, 0.5, 1.5)))
+#: Numbers within this distance of the calculator's value count as right (the tables use 2 places).
+TOLERANCE = 0.005
+CELLS = ("unclipped", "clipped_ratio", "loss", "gradient")
+CELL_LABELS = {"unclipped": "r·A", "clipped_ratio": "clip(r)", "loss": "min", "gradient": "grad? y/n"}
+YES, NO, EDGE = ("y", "yes", "1", "true"), ("n", "no", "0", "false"), ("e", "edge")
+
+
+def rows() -> list[tuple[int, Derivation]]:
+    """(table number, the row's clip Derivation), from ``calculators.clip_table``."""
+    out = []
+    for t, (adv, rs) in enumerate(TABLES):
+        out += [(t, child) for child in calc.clip_table(list(rs), adv, EPS).children]
+    return out
+
+
+def expected_gradient(d: Derivation) -> str:
+    r, adv, eps = d.inputs["r"], d.inputs["adv"], d.inputs["eps"]
+    if kink(r, adv, eps):
+        return "edge"
+    return "no" if d.value("flat") else "yes"
+
+
+def check_cell(d: Derivation, cell: str, text: str) -> tuple[bool, str]:
+    """Check one typed cell of a row against the calculator; a wrong answer gets the step that slipped."""
+    r, adv, eps = d.inputs["r"], d.inputs["adv"], d.inputs["eps"]
+    lo, hi = 1 - eps, 1 + eps
+    band = f"[{fmt(lo)}, {fmt(hi)}]"
+    unclipped, cr, clipped = d.value("unclipped"), d.value("clipped_ratio"), d.value("clipped")
+    loss = d.value("loss")
+    if cell == "gradient":
+        typed = text.strip().lower()
+        want = expected_gradient(d)
+        said = "yes" if typed in YES else "no" if typed in NO else "edge" if typed in EDGE else None
+        if said is None:
+            return False, "type y (a gradient remains), n (flat) or edge."
+        if want == "edge":
+            if said in ("edge", "yes"):
+                return True, (f"edge: r sits on {fmt(r)}; from inside the band the slope is "
+                              f"A = {fmt(adv)}, one step further out it is 0.")
+            return False, (f"r = {fmt(r)} is the band's edge itself: from inside the band the "
+                           f"slope is still A = {fmt(adv)}; answer edge.")
+        if said == want:
+            if want == "no":
+                return True, "flat: the min keeps clip(r)·A, which no longer moves with r."
+            outside = r > hi or r < lo
+            return True, ("yes, and punished: r moved against A, so the min keeps r·A."
+                          if outside else f"yes: the min keeps r·A, whose slope is A = {fmt(adv)}.")
+        if want == "no":
+            return False, (f"the min keeps clip(r)·A = {fmt(clipped)}; clip(r) is the constant "
+                           f"{fmt(cr)} here, so its slope in r is 0 — flat.")
+        return False, (f"the min keeps r·A = {fmt(unclipped)}, whose slope in r is A = {fmt(adv)}, "
+                       "so a gradient remains.")
+    value = parse_number(text)
+    if value is None:
+        return False, "type a number, e.g. 1.2 or −2.4."
+    if cell == "unclipped":
+        if close(value, unclipped, TOLERANCE):
+            return True, f"r·A = {fmt(r)} × {fmt(adv)} = {fmt(unclipped)}."
+        if close(value, -unclipped, TOLERANCE):
+            return False, f"mind the sign: A = {fmt(adv)}, so r·A = {fmt(r)} × ({fmt(adv)})."
+        if close(value, clipped, TOLERANCE) and cr != r:
+            return False, ("that is clip(r)·A; the unclipped term multiplies the raw ratio "
+                           f"r = {fmt(r)} by A.")
+        if close(value, r + adv, TOLERANCE):
+            return False, "multiply r by A, don't add them."
+        return False, f"r·A is the ratio times the advantage: {fmt(r)} × ({fmt(adv)})."
+    if cell == "clipped_ratio":
+        if close(value, cr, TOLERANCE):
+            return True, f"clip({fmt(r)}, {fmt(lo)}, {fmt(hi)}) = {fmt(cr)}."
+        if close(value, r, TOLERANCE):
+            return False, f"r = {fmt(r)} lies outside the band {band}: move it to the nearest edge."
+        if close(value, lo if cr == hi else hi, TOLERANCE) and cr != r:
+            return False, "wrong edge: above the band clip gives 1+ε, below it 1−ε."
+        if close(value, clipped, TOLERANCE):
+            return False, "clip(r) is the ratio alone; multiply by A only in the next step."
+        if lo <= r <= hi:
+            return False, f"r = {fmt(r)} is inside the band {band}, so clip leaves it unchanged."
+        return False, f"clip(r) keeps r inside {band}: the nearest point of the band to r."
+    if cell == "loss":
+        if close(value, loss, TOLERANCE):
+            return True, (f"min({fmt(unclipped)}, {fmt(clipped)}) = {fmt(loss)}, the "
+                          f"{d.value('picked')} term.")
+        if close(value, unclipped, TOLERANCE):
+            return False, (f"you multiplied the unclipped ratio — clip r to {band} first: "
+                           f"clip(r)·A = {fmt(clipped)} is the smaller term.")
+        if close(value, clipped, TOLERANCE):
+            return False, (f"you kept the clipped term, but r·A = {fmt(unclipped)} is smaller and "
+                           "the min keeps it: a move against A is never clipped away.")
+        if close(value, cr, TOLERANCE) and cr != clipped:
+            return False, f"multiply clip(r) by A first: clip(r)·A = {fmt(cr)} × ({fmt(adv)})."
+        if close(value, max(unclipped, clipped), TOLERANCE):
+            return False, "that is the larger term; L takes the min of r·A and clip(r)·A."
+        return False, f"L = min(r·A, clip(r)·A) = min({fmt(unclipped)}, {fmt(clipped)})."
+    raise KeyError(cell)
+
+
+class ClipByHandLab(Interactive):
+    """The learner works the chapter's A = +2 and A = −2 tables one row at a time."""
+
+    kind = "lab"
+    slug = "clip-by-hand"
+    title = "the clip by hand"
+
+    BINDINGS = [
+        Binding("ctrl+n", "row(1)", "Next row", id="clip-lab.next"),
+        Binding("ctrl+b", "row(-1)", "Prev row", id="clip-lab.previous"),
+        Binding("ctrl+o,f2", "toggle_working", "Working", id="clip-lab.working"),
+    ]
+
+    DEFAULT_CSS = LAB_CSS + """
+    .answer-row Input, .answer-row Input:focus { width: 9; }
+    #table { height: auto; }
+    """
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.rows = rows()
+        self.index = 0
+        self.right: set[tuple[int, str]] = set()
+        self._feedback = ""
+
+    @property
+    def row(self) -> Derivation:
+        return self.rows[self.index][1]
+
+    def compose(self) -> ComposeResult:
+        yield Static(id="prompt")
+        yield Static(id="table")
+        with Horizontal(classes="answer-row"):
+            for cell in CELLS:
+                yield Label(CELL_LABELS[cell])
+                yield Input(id=f"cell-{cell}")
+        yield Static(id="feedback")
+        yield DerivationView(id="working")
+
+    def on_mount(self) -> None:
+        self.show_row()
+
+    # --- state --------------------------------------------------------------------------------
+    def row_solved(self, index: int | None = None) -> bool:
+        i = self.index if index is None else index
+        return all((i, cell) in self.right for cell in CELLS)
+
+    def task_name(self, index: int | None = None) -> str:
+        d = self.rows[self.index if index is None else index][1]
+        sign = "+" if d.inputs["adv"] > 0 else ""
+        return f"A={sign}{fmt(d.inputs['adv'])} r={fmt(d.inputs['r'])}"
+
+    def readout(self) -> str:
+        return self._feedback
+
+    def state(self) -> dict:
+        return {"row": self.task_name(), "index": self.index,
+                "right": sorted(c for i, c in self.right if i == self.index),
+                "solved": [self.task_name(i) for i in range(len(self.rows)) if self.row_solved(i)]}
+
+    # --- drawing ------------------------------------------------------------------------------
+    def _table_text(self) -> Text:
+        table_no = self.rows[self.index][0]
+        adv = TABLES[table_no][0]
+        title = calc.clip_table(list(TABLES[table_no][1]), adv, EPS).tables[0]
+        text = Text(title.title, style="bold")
+        text.append(f"\n  {'r':>5} {'r·A':>7} {'clip(r)':>8} {'min → L':>8}  gradient?")
+        for i, (t, d) in enumerate(self.rows):
+            if t != table_no:
+                continue
+            cells = [fmt(d.inputs["r"], 2)]
+            shown = {
+                "unclipped": fmt(d.value("unclipped"), 2),
+                "clipped_ratio": fmt(d.value("clipped_ratio"), 2),
+                "loss": fmt(d.value("loss"), 2),
+                "gradient": expected_gradient(d),
+            }
+            cells += [shown[c] if (i, c) in self.right else "?" for c in CELLS]
+            marker = ">" if i == self.index else " "
+            line = f"\n{marker} {cells[0]:>5} {cells[1]:>7} {cells[2]:>8} {cells[3]:>8}  {cells[4]}"
+            text.append(line, style="bold" if i == self.index else "")
+        return text
+
+    def show_row(self) -> None:
+        d = self.row
+        sign = "+" if d.inputs["adv"] > 0 else ""
+        done = " ✓ solved" if self.row_solved() else ""
+        self.query_one("#prompt", Static).update(Text(
+            f"Row {self.index + 1} of {len(self.rows)}{done} · A = {sign}{fmt(d.inputs['adv'])}, "
+            f"ε = {fmt(EPS)}, r = {fmt(d.inputs['r'])} · Enter checks a cell"))
+        self.query_one("#table", Static).update(self._table_text())
+        for cell in CELLS:
+            box = self.query_one(f"#cell-{cell}", Input)
+            box.value = ""
+            box.set_class((self.index, cell) in self.right, "-right")
+        self.set_feedback("")
+        self.show_working(self.row_solved())
+
+    def set_feedback(self, text: str) -> None:
+        self._feedback = text
+        self.query_one("#feedback", Static).update(Text(text))
+
+    def show_working(self, visible: bool) -> None:
+        self.query_one("#working", DerivationView).show(self.row if visible else None)
+        self.query_one("#table", Static).display = not visible
+
+    # --- keys and answers ---------------------------------------------------------------------
+    def submit(self, cell: str, text: str) -> bool:
+        """Check one cell of the current row (what Enter does); True if it was right."""
+        self.mark_tried()
+        right, message = check_cell(self.row, cell, text)
+        label = CELL_LABELS[cell]
+        if right:
+            self.right.add((self.index, cell))
+            self.query_one(f"#cell-{cell}", Input).add_class("-right")
+            self.query_one("#table", Static).update(self._table_text())
+            if self.row_solved():
+                self.set_feedback(f"Row solved. {label}: {message}")
+                self.mark_solved(self.task_name())
+                self.show_working(True)
+            else:
+                self.set_feedback(f"{label}: right. {message}")
+                self._focus_next_open(cell)
+        else:
+            self.set_feedback(f"{label}: not yet — {message}")
+        return right
+
+    def _focus_next_open(self, cell: str) -> None:
+        start = CELLS.index(cell)
+        for c in CELLS[start + 1:] + CELLS[:start]:
+            if (self.index, c) not in self.right:
+                self.query_one(f"#cell-{c}", Input).focus()
+                return
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        event.stop()
+        cell = (event.input.id or "").removeprefix("cell-")
+        if cell in CELLS:
+            self.submit(cell, event.value)
+
+    def action_row(self, direction: int) -> None:
+        self.index = (self.index + direction) % len(self.rows)
+        self.show_row()
+        self.query_one(f"#cell-{CELLS[0]}", Input).focus()
+
+    def action_toggle_working(self) -> None:
+        showing = self.query_one("#working", DerivationView).derivation is not None
+        self.show_working(not showing)

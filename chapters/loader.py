@@ -237,6 +237,42 @@ def parse_quiz(source: str, name: str = "<quiz>") -> tuple[Question, ...]:
     return tuple(questions)
 
 
+@dataclass(frozen=True)
+class ChapterInfo:
+    """What the home screen lists, read without computing any number."""
+
+    id: int
+    slug: str
+    title: str
+    summary: str
+    parts: int  # simulations plus labs
+    questions: int
+
+
+_DIRECTIVE_LINE = re.compile(r"^::: (sim|lab) ", re.M)
+_QUESTION_LINE = re.compile(r"^\[\[questions\]\]", re.M)
+
+
+@cache
+def chapter_index() -> tuple[ChapterInfo, ...]:
+    """The chapters' front matter and counts, fast (no references resolved)."""
+    root = resources.files("chapters")
+    infos = []
+    for entry in sorted(root.iterdir(), key=lambda e: e.name):
+        if not (entry.name.endswith(".md") and entry.name[:2].isdigit()):
+            continue
+        source = entry.read_text(encoding="utf-8")
+        _, front, body = source.split("+++", 2)
+        meta = tomllib.loads(front)
+        quiz_file = root / "quizzes" / f"{entry.name[:2]}.toml"
+        questions = 0
+        if quiz_file.is_file():  # counted, not parsed: the full parse waits for the chapter
+            questions = len(_QUESTION_LINE.findall(quiz_file.read_text(encoding="utf-8")))
+        infos.append(ChapterInfo(int(meta["id"]), meta["slug"], meta["title"], meta.get("summary", ""),
+                                 len(_DIRECTIVE_LINE.findall(body)), questions))
+    return tuple(infos)
+
+
 @cache
 def load_chapters() -> tuple[Chapter, ...]:
     """All chapters shipped in this package, in order."""

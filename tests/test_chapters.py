@@ -95,3 +95,13 @@ def test_computed_numbers_are_never_typed_into_the_text():
         for number in COMPUTED:
             pattern = rf"(?<![\d.]){re.escape(number)}(?![\d])"
             assert not re.search(pattern, raw), f"{entry.name} types {number}"
+
+
+def test_fast_index_agrees_with_the_full_load():
+    from chapters.loader import chapter_index
+
+    index = chapter_index()
+    assert [(i.id, i.slug, i.title) for i in index] == [(c.id, c.slug, c.title) for c in CHAPTERS]
+    assert [i.questions for i in index] == [len(c.quiz) for c in CHAPTERS]
+    assert [i.parts for i in index] == [len(c.directives("sim")) + len(c.directives("lab"))
+                                        for c in CHAPTERS]

@@ -13,7 +13,6 @@ from tutor.screens.home import HomeScreen
 from tutor.widgets.quiz import Quiz, QuizQuestion
 
 
-
 @pytest.fixture
 def progress_path(tmp_path):
     return tmp_path / "state" / "progress.json"

@@ -51,7 +51,7 @@ class TutorApp(App):
     """rl-tutor's Learn mode."""
 
     TITLE = "rl-tutor"
-    CSS_PATH = "styles/app.tcss"
+    CSS_PATH = Path(__file__).parent / "styles" / "app.tcss"
     COMMANDS = App.COMMANDS | {JumpProvider}
     ENABLE_COMMAND_PALETTE = True
     BINDINGS = [
@@ -105,11 +105,11 @@ class TutorApp(App):
 
     # --- navigation ---------------------------------------------------------------------------
     def _remember_chapter_position(self) -> None:
-        from tutor.screens.chapter import ChapterScreen
-
+        # duck-typed so quitting from home never imports the chapter screen (and Markdown)
         for screen in self.screen_stack:
-            if isinstance(screen, ChapterScreen) and screen.is_mounted:
-                screen.remember_position()
+            remember = getattr(screen, "remember_position", None)
+            if remember is not None and screen.is_mounted:
+                remember()
 
     def open_chapter(self, chapter_id: int, focus: str | None = None) -> None:
         from tutor.screens.chapter import ChapterScreen

@@ -8,21 +8,21 @@ from textual.binding import Binding
 from textual.widgets import Footer, OptionList, Static
 from textual.widgets.option_list import Option
 
-from chapters.loader import Chapter, load_chapters
+from chapters.loader import ChapterInfo, chapter_index
 from tutor.screens.base import TutorScreen
 
 
-def progress_cells(app, chapter: Chapter) -> tuple[str, str, str]:
+def progress_cells(app, chapter: ChapterInfo) -> tuple[str, str, str]:
     """The read / simulations / quiz columns of one chapter's row."""
     ch = app.progress.chapters.get(chapter.id)
-    parts = len(chapter.directives("sim")) + len(chapter.directives("lab"))
+    parts = chapter.parts
     tried = 0
     if ch:
         tried = len(ch.sims) + len([lab for lab, tasks in ch.labs.items() if tasks])
     read = "✓ read" if ch and ch.read else ("… open" if ch else "")
     sims = f"{tried}/{parts} tried" if parts else ""
     right = sum(1 for ok in ch.quiz_correct.values() if ok) if ch else 0
-    quiz = f"quiz {right}/{len(chapter.quiz)}" if chapter.quiz else ""
+    quiz = f"quiz {right}/{chapter.questions}" if chapter.questions else ""
     return read, sims, quiz
 
 
@@ -56,7 +56,7 @@ class HomeScreen(TutorScreen):
         options = self.query_one("#chapters", OptionList)
         highlighted = options.highlighted
         options.clear_options()
-        chapters = load_chapters()
+        chapters = chapter_index()
         last = self.app.progress.last_chapter
         rows = []
         if last is not None and 0 <= last < len(chapters):
@@ -81,7 +81,7 @@ class HomeScreen(TutorScreen):
         if index is None:
             return
         option_id = options.get_option_at_index(index).id or ""
-        chapters = load_chapters()
+        chapters = chapter_index()
         if option_id == "continue":
             chapter = chapters[self.app.progress.last_chapter]
         else:

@@ -1,7 +1,8 @@
 """Pure math with step-by-step derivations: every number the tutor shows comes from here.
 
 No jax, textual or pymunk; the standard library only, so ``tutor calc`` starts fast. Names are
-loaded on first use (PEP 562), so a command pays only for the calculator it runs.
+loaded on first use (PEP 562), so a command pays only for the calculator it runs. No module is
+named like a function it exports, so importing a submodule never shadows a name here.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 _WHERE = {
-    "action_grad": "action_grad", "quadratic_q": "action_grad",
+    "action_grad": "critic", "quadratic_q": "critic",
     "CalcInputError": "checks",
     "Derivation": "derivation", "Step": "derivation", "Table": "derivation", "fmt": "derivation",
     "categorical_entropy": "information", "categorical_kl": "information",
@@ -19,7 +20,7 @@ _WHERE = {
     "npg": "npg", "quadratic_kl": "npg", "solve_spd": "npg",
     "clip": "policy", "clip_table": "policy", "clip_value": "policy",
     "clipped_objective": "policy", "clipped_objective_grad": "policy", "ratio": "policy",
-    "gae": "returns", "returns": "returns",
+    "gae": "advantages", "returns": "advantages",
     "sac_target": "targets", "td3_target": "targets",
     "cliff": "scenes", "cliff_return": "scenes", "cliff_slope": "scenes",
     "fisher_ellipse": "scenes", "ellipse_points": "scenes",
@@ -45,8 +46,9 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and editors
-    from calculators.action_grad import action_grad, quadratic_q  # noqa: F401
+    from calculators.advantages import gae, returns  # noqa: F401
     from calculators.checks import CalcInputError  # noqa: F401
+    from calculators.critic import action_grad, quadratic_q  # noqa: F401
     from calculators.derivation import Derivation, Step, Table, fmt  # noqa: F401
     from calculators.information import (  # noqa: F401
         categorical_entropy,
@@ -67,5 +69,4 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and editors
         clipped_objective_grad,
         ratio,
     )
-    from calculators.returns import gae, returns  # noqa: F401
     from calculators.targets import sac_target, td3_target  # noqa: F401

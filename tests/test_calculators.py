@@ -251,3 +251,13 @@ def test_json_schema_is_stable():
     assert data["result"]["key"] == "loss" and data["result"]["value"] == pytest.approx(2.4)
     table = json.loads(calc.clip_table([1.0, 1.5], 2).to_json())["tables"][0]
     assert table["rows"][1][4] == "2.40 (clipped)"
+
+
+def test_importing_a_submodule_never_shadows_a_calculator():
+    import importlib
+    import pkgutil
+
+    for info in pkgutil.iter_modules(calc.__path__):
+        importlib.import_module(f"calculators.{info.name}")
+    for name in calc.__all__:
+        assert not isinstance(getattr(calc, name), type(calc)), name

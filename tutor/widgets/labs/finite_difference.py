@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from calculators.action_grad import action_grad, quadratic_q
+from calculators.critic import action_grad, quadratic_q
 from calculators.derivation import fmt
 from tutor.widgets.labs._common import Task, TaskLab, close, number_check
 

@@ -6,7 +6,7 @@ import math
 
 from textual.binding import Binding
 
-from calculators.action_grad import action_grad, quadratic_q
+from calculators.critic import action_grad, quadratic_q
 from calculators.derivation import fmt
 from tutor.plot import Frame, arrow_head, field_plot
 from tutor.widgets.sims._common import SimBase, glyph

@@ -142,6 +142,9 @@ def root(
 # --- sub-apps: each module keeps its heavy imports inside its commands ---------------------------
 # `calc` is in LAZY_SUBAPPS above.
 # (envs, train/runs/eval, learn/progress register below as they land)
+from tutor.envs_cli import app as envs_app  # noqa: E402
+
+app.add_typer(envs_app, name="envs")
 from tutor.train_cli import register as register_train  # noqa: E402
 
 register_train(app)

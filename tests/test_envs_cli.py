@@ -1,0 +1,102 @@
+"""`tutor envs` and `tutor envs show` driven through the real root app."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+from typer.testing import CliRunner
+
+import tutor.envs_cli as envs_cli
+from tutor.cli import app
+
+runner = CliRunner()
+
+
+def test_envs_lists_every_env_with_its_spaces():
+    result = runner.invoke(app, ["envs"])
+    assert result.exit_code == 0, result.output
+    for name, env_id in envs_cli.NAMES.items():
+        assert name in result.output and env_id in result.output
+    assert "Discrete(2)" in result.output
+    assert "Box(-1, 1, (1,)) float32" in result.output and "Box(-1, 1, (2,)) float32" in result.output
+    assert "500 steps, solved at return 475" in result.output and "50 steps" in result.output
+
+
+def test_show_cartpole_plays_an_episode_and_prints_the_return():
+    result = runner.invoke(app, ["envs", "show", "cartpole", "--policy", "random", "--episodes", "1"])
+    assert result.exit_code == 0, result.output
+    assert "┼" in result.output and "◘" in result.output  # the last frame: track and cart
+    lines = [line for line in result.output.splitlines() if line.startswith("episode 1: return ")]
+    assert len(lines) == 1
+    total, steps = lines[0].split()[3], lines[0].split()[5]
+    assert float(total) == float(steps) > 0  # +1 per step
+
+
+@pytest.mark.parametrize("name", ["cartpole", "cartpole-continuous", "reacher"])
+def test_show_without_animation_prints_one_line_per_episode(name):
+    result = runner.invoke(app, ["envs", "show", name, "--policy", "zero", "--episodes", "2", "--no-animate"])
+    assert result.exit_code == 0, result.output
+    lines = result.output.strip().splitlines()
+    assert [line.split(":")[0] for line in lines] == ["episode 1", "episode 2", "mean return over 2 episodes"]
+    if name == "reacher":
+        assert "over 50 steps (time limit), final distance" in lines[0]
+
+
+def test_show_is_reproducible_with_a_seed():
+    args = ["envs", "show", "cartpole-continuous", "--episodes", "3", "--no-animate", "--seed", "7"]
+    assert runner.invoke(app, args).output == runner.invoke(app, args).output
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["show", "carpole"], "ENV: must be one of cartpole, cartpole-continuous, reacher"),
+        (["show", "cartpole", "--policy", "greedy"], "--policy: must be one of random, zero"),
+        (["show", "cartpole", "--episodes", "0"], "--episodes: must be at least 1"),
+        (["show", "cartpole", "--fps", "-5"], "--fps: must be a positive"),
+        (["show", "cartpole", "--episodes", "many"], "'many' is not a valid int"),
+        (["show"], "Missing argument 'ENV'"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_code_2(args, message):
+    result = runner.invoke(app, ["envs", *args])
+    assert result.exit_code == 2
+    errors = result.stderr.strip().splitlines()
+    assert len(errors) == 1 and errors[0].startswith("tutor: error: ") and message in errors[0]
+
+
+def test_animation_redraws_in_place_on_a_terminal(monkeypatch):
+    monkeypatch.setattr(envs_cli, "_is_terminal", lambda: True)
+    monkeypatch.setattr(envs_cli.time, "sleep", lambda seconds: None)
+    result = runner.invoke(app, ["envs", "show", "cartpole", "--fps", "1000"])
+    assert result.exit_code == 0, result.output
+    steps = int(result.output.split("over ")[1].split()[0])
+    frame_height = 12
+    assert result.output.count(f"\x1b[{frame_height}F") == steps  # every frame after the first
+    assert result.output.endswith("(terminated: the pole passed 12° or the cart passed 2.4 m)\n\x1b[?25h")
+
+
+def test_ctrl_c_stops_cleanly(monkeypatch):
+    calls = []
+
+    def sleep(seconds):
+        calls.append(seconds)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(envs_cli, "_is_terminal", lambda: True)
+    monkeypatch.setattr(envs_cli.time, "sleep", sleep)
+    result = runner.invoke(app, ["envs", "show", "reacher", "--fps", "20"])
+    assert result.exit_code == 130
+    assert calls == [0.05] * 3
+    assert "stopped in episode 1 after 2 steps, return so far" in result.output
+    assert result.output.index("\x1b[?25h") > result.output.index("stopped")  # cursor shown again
+    assert result.stderr == "tutor: error: interrupted by Ctrl-C\n"
+
+
+def test_envs_cli_import_stays_light():
+    code = "import sys, tutor.envs_cli; print(sorted({'gymnasium', 'pymunk', 'mini_envs', 'numpy'} & set(sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"

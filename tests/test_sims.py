@@ -1,0 +1,215 @@
+"""The eight simulations driven by key presses at 80x24; every number checked against calculators."""
+
+import pytest
+from snapshot_apps.sim_app import SimHost
+
+import calculators as calc
+from calculators import action_grad
+from calculators.derivation import fmt
+from calculators.scenes import SURFACE_START
+from tutor.widgets.registry import SIMULATIONS
+from tutor.widgets.sims import action_gradient as ag_module
+from tutor.widgets.slider import Slider
+
+BRAILLE = {chr(c) for c in range(0x2801, 0x2900)}
+
+
+def tried(app):
+    return [m for m in app.messages if type(m).__name__ == "Tried"]
+
+
+async def test_cliff_slider_moves_the_landing_point_and_the_verdict():
+    app = SimHost("sim", "cliff")
+    async with app.run_test(size=(80, 24)) as pilot:
+        sim = app.widget
+        start = sim.state()["step"]
+        before = sim.picture()
+        assert not tried(app)
+        await pilot.press("right", "right", "l")
+        step = sim.state()["step"]
+        assert step == pytest.approx(start + 3 * 0.05)
+        d = calc.cliff(step)
+        for key in ("promised", "true", "verdict"):
+            assert fmt(d.value(key)) in sim.readout()
+        assert sim.picture() != before
+        assert len(tried(app)) == 1 and tried(app)[0].slug == "cliff"
+        for _ in range(30):
+            await pilot.press("right")
+        far = calc.cliff(sim.state()["step"])
+        assert far.value("verdict") == "over the cliff"
+        assert "over the cliff" in sim.readout()
+        assert fmt(far.value("promised")) in sim.readout()
+        assert len(tried(app)) == 1  # Tried is posted once
+
+
+async def test_fisher_anisotropy_changes_both_steps_and_their_kl():
+    app = SimHost("sim", "fisher-ellipse")
+    async with app.run_test(size=(80, 24)) as pilot:
+        sim = app.widget
+        k0 = sim.state()["anisotropy"]
+        await pilot.press("right")
+        k = sim.state()["anisotropy"]
+        assert k > k0
+        d = calc.fisher_ellipse(k)
+        text = sim.readout()
+        assert fmt(d.value("vanilla_kl")) in text and fmt(d.value("natural_kl")) in text
+        assert fmt(d.value("natural_step")) in text and fmt(d.value("vanilla_step")) in text
+        assert sim.state()["natural_step"] == d.value("natural_step")
+        for _ in range(10):
+            await pilot.press("h")
+        assert sim.state()["anisotropy"] == 1.0
+        same = calc.fisher_ellipse(1.0)
+        assert sim.state()["vanilla_step"] == pytest.approx(same.value("natural_step"))
+
+
+async def test_trust_region_steps_draw_a_path_and_a_big_delta_overshoots():
+    app = SimHost("sim", "trust-region")
+    async with app.run_test(size=(80, 24)) as pilot:
+        sim = app.widget
+        delta = sim.state()["delta"]
+        await pilot.press("s")
+        d = calc.trust_region_step(SURFACE_START, delta)
+        state = sim.state()
+        assert state["steps"] == 1 and state["theta"] == pytest.approx(d.value("new_theta"))
+        assert fmt(d.value("predicted")) in sim.readout()
+        assert fmt(d.value("true")) in sim.readout()
+        assert "•" in sim.picture() or "x" in sim.picture()  # the path so far
+        await pilot.press("r")
+        assert sim.state()["steps"] == 0
+        for _ in range(10):
+            await pilot.press("right")
+        big = sim.state()["delta"]
+        theta, verdicts = SURFACE_START, []
+        for _ in range(6):
+            await pilot.press("s")
+            step = calc.trust_region_step(theta, big)
+            theta = tuple(step.value("new_theta"))
+            verdicts.append(step.value("verdict"))
+            assert sim.state()["verdict"] == step.value("verdict")
+            if step.value("verdict") == "overshot":
+                assert "overshot" in sim.readout() and "too big" in sim.readout()
+        assert "overshot" in verdicts
+
+
+async def test_ratio_sliders_and_the_chapter_examples():
+    app = SimHost("sim", "ratio")
+    async with app.run_test(size=(80, 24)) as pilot:
+        sim = app.widget
+        await pilot.press("right")  # the active slider is πnew
+        state = sim.state()
+        d = calc.ratio(new=state["new"], old=state["old"])
+        assert state["new"] == 0.95 and fmt(d.value("ratio")) in sim.readout()
+        await pilot.press("x")  # 0.05 -> 0.99
+        d = calc.ratio(new=0.99, old=0.05)
+        assert sim.state()["ratio"] == pytest.approx(d.value("ratio"))
+        assert fmt(d.value("ratio")) in sim.readout() and "outside" in sim.readout()
+        sim.query_one("#old", Slider).focus()
+        await pilot.press("right")
+        state = sim.state()
+        assert state["old"] == 0.1
+        assert fmt(calc.ratio(new=state["new"], old=0.1).value("ratio")) in sim.readout()
+
+
+async def test_clip_curve_flip_and_sliders_name_the_flat_region():
+    app = SimHost("sim", "clip-curve")
+    async with app.run_test(size=(80, 24)) as pilot:
+        sim = app.widget
+        s = sim.state()
+        d = calc.clip_region(s["r"], s["adv"], s["eps"])
+        assert d.value("flat_region") in sim.readout() and s["flat"] == d.value("flat")
+        await pilot.press("a")
+        s = sim.state()
+        assert s["adv"] == -2.0
+        d = calc.clip_region(s["r"], s["adv"], s["eps"])
+        assert "r < 1−ε" in sim.readout() and fmt(d.value("loss")) in sim.readout()
+        assert "slope" in sim.readout() and not d.value("flat")
+        sim.query_one("#eps", Slider).focus()
+        await pilot.press("right")
+        s = sim.state()
+        assert s["eps"] == pytest.approx(0.25)
+        assert calc.clip_region(s["r"], s["adv"], s["eps"]).value("flat_region") in sim.readout()
+
+
+async def test_action_gradient_actor_steps_follow_the_critic():
+    app = SimHost("sim", "action-gradient")
+    async with app.run_test(size=(80, 24)) as pilot:
+        sim = app.widget
+        start = sim.state()["action"]
+        expected = action_grad(start, ag_module.TARGET, ag_module.CURVATURE, lr=sim.state()["lr"])
+        await pilot.press("s")
+        s = sim.state()
+        assert s["action"] == pytest.approx(expected.value("next_action"))
+        now = action_grad(s["action"], ag_module.TARGET, ag_module.CURVATURE, lr=s["lr"])
+        assert s["analytic"] == pytest.approx(now.value("analytic"))
+        assert s["finite_difference"] == pytest.approx(now.value("analytic"), abs=1e-6)
+        for g in now.value("analytic") + now.value("finite_difference"):
+            assert fmt(g) in sim.readout()
+        assert fmt(now.value("q_value")) in sim.readout()
+        assert now.value("q_value") > expected.value("q_value") - 1e-12  # Q went up
+        await pilot.press("r")
+        assert sim.state()["steps"] == 0 and sim.state()["action"] == start
+
+
+async def test_temperature_slider_changes_the_bars_entropy_and_bonus():
+    app = SimHost("sim", "temperature")
+    async with app.run_test(size=(80, 24)) as pilot:
+        sim = app.widget
+        h_before = sim.state()["entropy"]
+        await pilot.press("right")
+        s = sim.state()
+        d = calc.temperature_policy(s["alpha"])
+        assert s["entropy"] == pytest.approx(d.value("entropy")) and s["entropy"] > h_before
+        assert fmt(d.value("entropy")) in sim.readout() and fmt(d.value("bonus")) in sim.readout()
+        for p in d.value("probs"):
+            assert f"{p:.3f}" in sim.picture()
+
+
+async def test_map_arrows_and_enter_explain_cells_and_algorithms():
+    app = SimHost("sim", "map")
+    async with app.run_test(size=(80, 24)) as pilot:
+        sim = app.widget
+        await pilot.press("down", "enter")  # on-policy × deterministic
+        s = sim.state()
+        assert (s["data"], s["policy"]) == ("on", "deterministic")
+        assert calc.quadrant("on", "deterministic").meaning in sim.readout()
+        assert "(empty)" in sim.readout()
+        await pilot.press("right", "up", "space")
+        assert calc.quadrant("off", "stochastic").meaning in sim.readout()
+        await pilot.press("left", "a", "a", "enter")
+        assert sim.state()["algorithm"] == "A2C"
+        assert sim.readout() == calc.placement("A2C").meaning
+        assert len(tried(app)) == 1
+
+
+@pytest.mark.parametrize("slug", sorted(SIMULATIONS))
+async def test_every_sim_fits_80x24_and_draws_plain_ascii(slug, monkeypatch):
+    monkeypatch.setenv("TUTOR_ASCII", "1")
+    app = SimHost("sim", slug)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        sim = app.widget
+        assert sim.outer_size.height <= 16, sim.outer_size
+        assert sim.outer_size.width <= 80
+        shown = "".join(s.text for s in app.screen._compositor.render_strips())
+        assert not (set(shown) & BRAILLE), slug
+        assert sim.readout()
+        keys = [b.key for b in sim.BINDINGS] + [b.key for b in Slider.BINDINGS]
+        for key in ",".join(keys).split(","):
+            assert not key.startswith(("alt+", "meta+")), key
+
+
+async def test_slider_snaps_clamps_and_posts_changed():
+    app = SimHost("sim", "cliff")
+    async with app.run_test(size=(80, 24)) as pilot:
+        slider = app.widget.query_one(Slider)
+        seen = []
+        app.widget.on_slider_changed = lambda event: seen.append(event.value)
+        slider.focus()
+        await pilot.press("left")
+        assert slider.value == pytest.approx(0.15)
+        slider.value = 0.333
+        assert slider.value == pytest.approx(0.35)
+        slider.value = 99
+        assert slider.value == slider.maximum
+        await pilot.pause()
+        assert fmt(slider.maximum) in slider.render().plain

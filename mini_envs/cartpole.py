@@ -25,14 +25,15 @@ cart. What still differs from the analytic equations that CartPole-v1 integrates
 - Integrator: Chipmunk's semi-implicit Euler, run `SUBSTEPS` times per 0.02 s control step, against
   CartPole-v1's explicit Euler with one 0.02 s step. Both are first order; from the same states and
   pushes, ours stays closer to an exact (fine RK4) solution of the equations than CartPole-v1 does.
-  Over 25 control steps (0.5 s) of random ±10 N pushes from the start distribution, ours is within
-  0.01 m, 0.002 m/s, 0.025 rad and 0.02 rad/s of the exact solution (measured worst: 0.007, 0.0006,
-  0.018, 0.009), CartPole-v1 within 0.03 m, 0.05 m/s, 0.11 rad and 0.28 rad/s;
-  `tests/test_envs_physics.py` checks both. Later the fallen pole swings chaotically and any two
-  integrators part ways.
-- Constraints: the joints are solved by `ITERATIONS` sequential-impulse iterations with Chipmunk's
-  default error correction, so the pivot and the groove open by up to ~0.1 mm (the error correction is
-  raised to half the error per engine step) instead of holding exactly; the analytic model has no joint error at all.
+  Over episodes of random ±10 N pushes from the start distribution (up to 25 control steps, 0.5 s),
+  ours stays within 1 cm, 1 cm/s, 0.01 rad and 0.01 rad/s of the exact solution (measured worst:
+  0.004 m, 0.0001 m/s, 0.006 rad, 0.001 rad/s), where CartPole-v1 is off by up to 0.018 m,
+  0.006 m/s, 0.032 rad and 0.14 rad/s; `tests/test_envs_physics.py` checks both. Once the pole has
+  fallen it swings chaotically and any two integrators part ways.
+- Constraints: the joints are solved by `ITERATIONS` sequential-impulse iterations, with the error
+  correction raised from Chipmunk's default to half the position error per engine step
+  (`JOINT_ERROR_CORRECTION`), so the pivot and the groove open by up to ~0.1 mm instead of holding
+  exactly; the analytic model has no joint error at all.
 - Termination and the 12° limit use the pole body's angle, which is the analytic θ up to that drift.
 
 After ``terminated=True`` the state is outside the task, and Gymnasium's `Env.step` says the user

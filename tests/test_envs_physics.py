@@ -53,11 +53,13 @@ def test_reference_equations_are_gymnasiums():
     assert np.allclose(gym_env.state, rk4_control_step(state, 10.0), atol=2e-4)
 
 
-HORIZON = 25  # control steps (0.5 s) of random ±10 N pushes from CartPole-v1's start distribution
-# Worst absolute error over 20 starts and push sequences, for (x, ẋ, θ, θ̇); measured 0.0072 m,
-# 0.0006 m/s, 0.018 rad, 0.0087 rad/s with 4 substeps. Past ~1 s of random pushes the pole has
-# fallen and swings chaotically, where any two integrators part ways.
-TOLERANCE = np.array([0.01, 0.002, 0.025, 0.02])
+HORIZON = 25  # control steps (0.5 s) of random ±10 N pushes from CartPole-v1's start distribution,
+# or fewer when the episode ends first (random pushes drop the pole in 10-25 steps; past that it
+# swings chaotically and any two integrators part ways).
+# Tolerance on (x, ẋ, θ, θ̇): 1 cm, 1 cm/s, 0.01 rad (0.6°), 0.01 rad/s. Measured worst over the 20
+# trials: 0.0039 m, 0.0001 m/s, 0.0064 rad, 0.0012 rad/s; CartPole-v1's Euler step: 0.018 m,
+# 0.0064 m/s, 0.032 rad, 0.14 rad/s.
+TOLERANCE = np.array([0.01, 0.01, 0.01, 0.01])
 
 
 def _worst_errors(trials: int = 20) -> tuple[np.ndarray, np.ndarray]:
@@ -75,14 +77,15 @@ def _worst_errors(trials: int = 20) -> tuple[np.ndarray, np.ndarray]:
         gym_env.reset()
         gym_env.state = start.copy()
         exact = start.copy()
-        for push in pushes:  # until either env ends the episode (pole past 12°)
+        ours_live = gym_live = True
+        for push in pushes:  # each env until it ends its episode (pole past 12° or cart past 2.4 m)
             exact = rk4_control_step(exact, 10.0 if push else -10.0)
-            ended = ours.step(int(push))[2]
-            worst_ours = np.maximum(worst_ours, np.abs(np.array(ours.physical_state()) - exact))
-            ended |= gym_env.step(int(push))[2]
-            worst_gym = np.maximum(worst_gym, np.abs(np.asarray(gym_env.state) - exact))
-            if ended:
-                break
+            if ours_live:
+                ours_live = not ours.step(int(push))[2]
+                worst_ours = np.maximum(worst_ours, np.abs(np.array(ours.physical_state()) - exact))
+            if gym_live:
+                gym_live = not gym_env.step(int(push))[2]
+                worst_gym = np.maximum(worst_gym, np.abs(np.asarray(gym_env.state) - exact))
     return worst_ours, worst_gym
 
 
@@ -264,3 +267,19 @@ def test_mass_matrix_matches_the_bodies_kinetic_energy():
     )
     assert _kinetic_energy(env) == pytest.approx(from_bodies, rel=1e-9)
     assert env._upper.mass == LINK_MASSES[0] and env._fore.mass == LINK_MASSES[1]
+
+
+def test_cartpole_joints_hold_to_a_fraction_of_a_millimetre():
+    """The pivot stays on the cart and the cart on the track, up to the solver's drift (< 0.2 mm)."""
+    env = CartPoleEnv()
+    rng = np.random.default_rng(0)
+    worst = 0.0
+    for seed in range(40):
+        env.reset(seed=seed)
+        terminated = False
+        while not terminated:
+            terminated = env.step(int(rng.integers(2)))[2]
+            pivot = env._pole.local_to_world((0.0, -0.5))
+            cart = env._cart.position
+            worst = max(worst, math.hypot(pivot.x - cart.x, pivot.y - cart.y), abs(cart.y))
+    assert worst < 2e-4

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from rich.console import Group
+from rich.table import Table
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
@@ -21,7 +23,7 @@ class QuizQuestion(Widget, can_focus=True):
         Binding("up", "move(-1)", "Option up", show=False),
         Binding("down", "move(1)", "Option down", show=False),
         Binding("enter,space", "choose", "Answer"),
-        Binding("1", "pick(0)", "1-4 pick", show=True),
+        Binding("1", "pick(0)", "Pick", key_display="1-4"),
         Binding("2", "pick(1)", show=False),
         Binding("3", "pick(2)", show=False),
         Binding("4", "pick(3)", show=False),
@@ -49,31 +51,32 @@ class QuizQuestion(Widget, can_focus=True):
         self.number = number
         self.set_reactive(QuizQuestion.chosen, chosen)
 
-    def render(self) -> Text:
+    def render(self) -> Group:
         q = self.question
-        out = Text()
-        out.append(f"Q{self.number}. ", style="bold")
-        out.append(q.prompt + "\n", style="bold")
+        prompt = Text.assemble((f"Q{self.number}. ", "bold"), (q.prompt, "bold"))
+        grid = Table.grid(padding=(0, 1))
+        grid.add_column(width=3, no_wrap=True)
+        grid.add_column(ratio=1)
         for i, option in enumerate(q.options):
-            pointer = "›" if self.has_focus and i == self.cursor and self.chosen is None else " "
+            cursor_here = self.has_focus and i == self.cursor and self.chosen is None
             if self.chosen is None:
-                mark = f"{i + 1})"
-                style = "reverse" if self.has_focus and i == self.cursor else ""
+                mark, style = f"{i + 1})", "reverse" if cursor_here else ""
             elif i == q.correct:
-                mark, style = "✓ ", "bold green"
+                mark, style = "✓", "bold green"
             elif i == self.chosen:
-                mark, style = "✗ ", "bold red"
+                mark, style = "✗", "bold red"
             else:
                 mark, style = f"{i + 1})", "dim"
-            out.append(f"{pointer}{mark} ", style=style)
-            out.append(option.text + "\n", style=style)
-            if self.chosen is not None and i in (self.chosen, q.correct):
-                out.append(f"     {'Right' if i == q.correct else 'Wrong'}: {option.why}\n",
-                           style="italic")
+            cell = Text(option.text, style=style)
+            if self.chosen is not None:  # after an answer, every option says why
+                cell.append("\n" + option.why,
+                            style="italic" if i in (self.chosen, q.correct) else "dim italic")
+            grid.add_row(Text(("›" if cursor_here else " ") + mark, style=style), cell)
+        parts: list = [prompt, grid]
         if self.chosen is not None:
-            verdict = "Correct." if self.chosen == q.correct else "Not quite: the ✓ option is right."
-            out.append(f"  {verdict} (r to retry)", style="bold")
-        return out
+            verdict = "Correct." if self.chosen == q.correct else "Not quite: ✓ marks the right one."
+            parts.append(Text(f"{verdict} (r to retry)", style="bold"))
+        return Group(*parts)
 
     def action_move(self, delta: int) -> None:
         if self.chosen is None:

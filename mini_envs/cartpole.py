@@ -188,11 +188,12 @@ class _CartPoleBase(gym.Env):
 
     def _advance(self, force: float):
         """Push the cart with `force` newtons for one control step; return Gymnasium's step tuple."""
-        self._force.x = force
+        vector = self._force
+        vector.x = force
         space, cart, h = self._space_handle, self._cart_handle, self._h
         set_force, engine_step = self._cp_set_force, self._cp_step
         for _ in self._substeps:
-            set_force(cart, self._force)
+            set_force(cart, vector)
             engine_step(space, h)
         x = self._cp_position(cart).x
         x_dot = self._cp_velocity(cart).x

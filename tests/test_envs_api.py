@@ -46,6 +46,7 @@ def test_registration_carries_limits_once():
 def test_reacher_episode_is_50_steps_then_truncated():
     env = gym.make("mini_envs/Reacher-v0")
     env.reset(seed=0)
+    env.action_space.seed(0)
     ends = [env.step(env.action_space.sample())[2:4] for _ in range(50)]
     assert ends[:-1] == [(False, False)] * 49 and ends[-1] == (False, True)
 
@@ -114,6 +115,7 @@ def test_common_wrappers():
         gym.wrappers.NormalizeObservation(gym.wrappers.FrameStackObservation(gym.make("mini_envs/CartPole-v0"), 4))
     )
     env.reset(seed=0)
+    env.action_space.seed(0)
     terminated = truncated = False
     while not (terminated or truncated):
         _, _, terminated, truncated, info = env.step(env.action_space.sample())
@@ -249,8 +251,10 @@ def test_reacher_reward_and_success():
 def test_ansi_frame_fits_80_by_24(env_id):
     env = gym.make(env_id, render_mode="ansi")
     env.reset(seed=0)
+    env.action_space.seed(0)
     for _ in range(10):
-        env.step(env.action_space.sample())
+        if env.step(env.action_space.sample())[2]:
+            break
     frame = env.render()
     lines = frame.split("\n")
     assert isinstance(frame, str) and len(lines) <= 24 and max(map(len, lines)) <= 80

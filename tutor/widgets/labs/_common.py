@@ -21,7 +21,7 @@ LAB_CSS = """
 .answer-row { height: 1; margin: 1 0 0 0; }
 .answer-row Label { width: auto; padding: 0 1 0 0; }
 .answer-row Input, .answer-row Input:focus {
-    width: 14; height: 1; border: none; padding: 0 1; text-style: underline;
+    width: 14; height: 1; border: none; padding: 0 1; background: $boost;
 }
 #feedback { height: auto; min-height: 1; margin: 1 0 0 0; }
 #prompt { height: auto; }
@@ -71,6 +71,13 @@ class TaskLab(Interactive):
 
     DEFAULT_CSS = LAB_CSS
 
+
+    can_focus = False  # Tab goes straight into the answer boxes; the border shows focus-within
+
+    def focus(self, scroll_visible: bool = True):
+        """Focusing the lab (e.g. a palette jump) puts the cursor in its first answer box."""
+        self.query(Input).first().focus(scroll_visible)
+        return self
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self.tasks = self.make_tasks()
@@ -89,7 +96,7 @@ class TaskLab(Interactive):
         yield Static(id="prompt")
         with Horizontal(classes="answer-row"):
             yield Label("", id="answer-label")
-            yield Input(placeholder="type, Enter", id="answer")
+            yield Input(placeholder="________", id="answer")
         yield Static(id="feedback")
         yield DerivationView(id="working")
 

@@ -132,6 +132,13 @@ class ClipByHandLab(Interactive):
     #table { height: auto; }
     """
 
+    can_focus = False  # Tab goes straight into the answer boxes; the border shows focus-within
+
+    def focus(self, scroll_visible: bool = True):
+        """Focusing the lab (e.g. a palette jump) puts the cursor in its first answer box."""
+        self.query(Input).first().focus(scroll_visible)
+        return self
+
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self.rows = rows()
@@ -149,7 +156,7 @@ class ClipByHandLab(Interactive):
         with Horizontal(classes="answer-row"):
             for cell in CELLS:
                 yield Label(CELL_LABELS[cell])
-                yield Input(id=f"cell-{cell}")
+                yield Input(placeholder="_____", id=f"cell-{cell}")
         yield Static(id="feedback")
         yield DerivationView(id="working")
 

@@ -26,7 +26,7 @@ class QuadrantMapSim(Interactive):
         Binding("left,h", "move(0, -1)", "←", id="map.left", show=False),
         Binding("right,l", "move(0, 1)", "→", id="map.right", show=False),
         Binding("up,k", "move(-1, 0)", "↑", id="map.up", show=False),
-        Binding("down,j", "move(1, 0)", "Move", id="map.down"),
+        Binding("down,j", "move(1, 0)", "Move", id="map.down", key_display="←↑↓→"),
         Binding("a", "next_algorithm", "Algorithm", id="map.algorithm"),
         Binding("enter,space", "explain", "Explain", id="map.explain"),
     ]

@@ -88,7 +88,7 @@ class TrustRegionSim(SimBase):
         legend_text = glyph("brighter = higher J · ○ KL ≤ δ · • path · ● θ · ▲ peak",
                             "denser = higher J | o KL<=delta | x path | O theta | ^ peak")
         j = calc.surface_return(*self.theta)
-        lines = [f"δ = {fmt(self.delta)} · radius √(2δ) = {fmt(math.sqrt(2 * self.delta))}",
+        lines = [f"δ = {fmt(self.delta)}, radius √(2δ) = {fmt(math.sqrt(2 * self.delta))}",
                  f"θ = {fmt(self.theta)}",
                  f"J(θ) = {fmt(j)} · steps: {len(self.path) - 1}"]
         if self.last is None:

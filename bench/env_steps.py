@@ -2,12 +2,14 @@
 
 Every env is made with `gymnasium.make` (so each carries the same TimeLimit, OrderEnforcing and
 PassiveEnvChecker wrappers) and driven by uniformly random actions drawn beforehand, resetting
-whenever an episode ends, so the figures include resets at their natural rate. The envs take turns
-in short rounds and each ratio is the median of the per-round ratios: on a shared, noisy machine
-that is steadier than comparing two long runs made at different moments.
+whenever an episode ends, so the figures include resets at their natural rate. Time is this
+process's CPU time, so other jobs on a shared machine are not counted; the envs also take turns in
+short rounds and each ratio is the median of the per-round ratios, which is steadier than comparing
+two long runs made at different moments.
 
     python bench/env_steps.py            # 9 rounds of 20 000 steps per env
     python bench/env_steps.py --rounds 3 --steps 5000
+    python bench/env_steps.py --unwrapped   # the envs alone, without make's wrappers
 """
 
 from __future__ import annotations
@@ -41,15 +43,35 @@ def random_actions(env: gym.Env, count: int, seed: int) -> list:
     return list(draws)
 
 
+class _Limited:
+    """env.unwrapped plus a bare step counter, so episodes still end at the registered limit."""
+
+    def __init__(self, env: gym.Env, limit: int) -> None:
+        self.env, self.limit, self.count = env, limit, 0
+        self.action_space = env.action_space
+
+    def reset(self, **kwargs):
+        self.count = 0
+        return self.env.reset(**kwargs)
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self.count += 1
+        return obs, reward, terminated, truncated or self.count >= self.limit, info
+
+    def close(self) -> None:
+        self.env.close()
+
+
 def steps_per_second(env: gym.Env, actions: list, seed: int) -> float:
     step, reset = env.step, env.reset
     reset(seed=seed)
-    start = time.perf_counter()
+    start = time.process_time()
     for action in actions:
         _, _, terminated, truncated, _ = step(action)
         if terminated or truncated:
             reset()
-    return len(actions) / (time.perf_counter() - start)
+    return len(actions) / (time.process_time() - start)
 
 
 def main() -> None:
@@ -57,10 +79,15 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=9)
     parser.add_argument("--steps", type=int, default=20_000, help="steps per env per round")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--unwrapped", action="store_true", help="time env.unwrapped (the loop still ends episodes at the step limit)"
+    )
     args = parser.parse_args()
 
     ids = {"gymnasium_cartpole": GYM_CARTPOLE, **OURS}
     envs = {name: gym.make(env_id) for name, env_id in ids.items()}
+    if args.unwrapped:  # the envs alone, without make's TimeLimit/OrderEnforcing/PassiveEnvChecker
+        envs = {name: _Limited(env.unwrapped, env.spec.max_episode_steps) for name, env in envs.items()}
     actions = {name: random_actions(env, args.steps, args.seed) for name, env in envs.items()}
     for name, env in envs.items():  # warm-up: imports, first-call checks of the passive checker
         steps_per_second(env, actions[name][:1000], args.seed)
@@ -75,7 +102,8 @@ def main() -> None:
 
     print(
         f"python {platform.python_version()}, gymnasium {gym.__version__}, pymunk {pymunk.version}, "
-        f"numpy {np.__version__}; {args.rounds} rounds x {args.steps} random-action steps per env"
+        f"numpy {np.__version__}; {args.rounds} rounds x {args.steps} random-action steps per env; "
+        + ("env.unwrapped" if args.unwrapped else "gymnasium.make with its default wrappers")
     )
     print(f"{'env':34} {'median steps/s':>15} {'min':>10} {'max':>10}")
     for name, env_id in ids.items():

@@ -22,7 +22,8 @@ sin q₁, sin q₂, target x, target y, q̇₁, q̇₂, fingertip x - target x, 
 angle of link 1 from +x and q₂ the elbow angle (link 2 relative to link 1). Bounds: ±1, ±0.2 m,
 ±`max_joint_speed` rad/s and ±0.42 m. The speed bound is an energy bound: the joint torque does
 work τ·q̇ and the damping removes c‖q̇‖², so the kinetic energy ½q̇ᵀM(q)q̇ stops growing once
-‖q̇‖ > ‖τ‖/c, and ‖q̇‖ ≤ √(λmax(M)/λmin(M))·‖τ_max‖/c (about 92 rad/s here; reached never in practice).
+‖q̇‖ > ‖τ‖/c, and ‖q̇‖ ≤ √(λmax(M)/λmin(M))·‖τ_max‖/c: 92 rad/s here, 97 with the 5% margin of
+`joint_speed_bound` (bang-bang torques in the tests reach about 7).
 
 Steps run Chipmunk through pymunk's cffi handles like the cart-pole, and `reset` restores the space
 the same way (see `mini_envs.cartpole`), so episodes cannot leak solver state.

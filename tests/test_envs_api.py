@@ -10,6 +10,8 @@ import pymunk
 import pytest
 from gymnasium.error import InvalidAction, ResetNeeded
 from gymnasium.utils.env_checker import check_env
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import mini_envs
 from mini_envs.cartpole import CartPoleEnv, _CartPoleBase
@@ -300,3 +302,25 @@ def test_render_before_reset_and_without_mode():
     env.reset(seed=0)
     with pytest.warns(UserWarning, match="render_mode"):
         assert env.render() is None
+
+
+@settings(max_examples=40, deadline=None)
+@given(a=st.floats(allow_nan=False, width=32), b=st.floats(allow_nan=False, width=32))
+def test_any_number_acts_as_its_clip_to_the_unit_box(a, b):
+    """Every non-NaN action, ±inf included, steps exactly like clip(action, -1, 1)."""
+    raw, clipped = ReacherEnv(), ReacherEnv()
+    raw.reset(seed=1)
+    clipped.reset(seed=1)
+    out_raw = raw.step(np.array([a, b], dtype=np.float32))
+    out_clipped = clipped.step(np.clip(np.array([a, b], dtype=np.float32), -1, 1))
+    assert out_raw[0].tobytes() == out_clipped[0].tobytes() and out_raw[1] == out_clipped[1]
+
+
+@settings(max_examples=40, deadline=None)
+@given(action=st.integers().filter(lambda n: n not in (0, 1)))
+def test_every_other_integer_is_rejected_by_the_discrete_cartpole(action):
+    env = CartPoleEnv()
+    env.reset(seed=0)
+    with pytest.raises(InvalidAction):
+        env.step(action)
+    env.step(1)  # the refused action changed nothing: the episode goes on

@@ -213,3 +213,27 @@ async def test_slider_snaps_clamps_and_posts_changed():
         assert slider.value == slider.maximum
         await pilot.pause()
         assert fmt(slider.maximum) in slider.render().plain
+
+
+async def test_slider_takes_a_mouse_click_on_its_track():
+    app = SimHost("sim", "ratio")
+    async with app.run_test(size=(80, 24)) as pilot:
+        slider = app.widget.query_one("#new", Slider)
+        track_start = slider.label_width + 3  # focus marker, label, space, end cap
+        await pilot.click(slider, offset=(track_start, 0))
+        assert slider.value == slider.minimum
+        await pilot.click(slider, offset=(track_start + slider.track_width - 1, 0))
+        assert slider.value == slider.maximum
+        assert app.widget.state()["new"] == slider.maximum
+
+
+async def test_a_sim_renders_the_same_readout_without_colour(monkeypatch):
+    monkeypatch.setenv("NO_COLOR", "1")
+    app = SimHost("sim", "clip-curve")
+    async with app.run_test(size=(80, 24)) as pilot:
+        assert app.no_color
+        await pilot.press("a")
+        s = app.widget.state()
+        assert calc.clip_region(s["r"], s["adv"], s["eps"]).value("flat_region") in app.widget.readout()
+        shown = "".join(strip.text for strip in app.screen._compositor.render_strips())
+        assert "▁ flat region" in shown and "dashed: r·A" in shown  # glyphs, not colours, name parts

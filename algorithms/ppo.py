@@ -138,7 +138,7 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
             keep = lambda new, old: jnp.where(stopped, old, new)  # noqa: E731
             params = jax.tree_util.tree_map(keep, new_params, params)
             opt_state = jax.tree_util.tree_map(keep, new_opt_state, opt_state)
-            aux["grad_norm"] = optax.global_norm(grads)
+            aux["grad_norm"] = optax.tree.norm(grads)
             aux["applied"] = 1.0 - stopped.astype(jnp.float32)
             return (params, opt_state, stopped), aux
 

@@ -107,7 +107,7 @@ def make_update(config: Config, spec: pi.ActionSpec, policy_optimizer, value_opt
             "value_loss": v_loss,
             "kl": pi.kl(old_dist, new_dist, spec).mean(),  # how far this one step moved π
             "entropy": pi.entropy(new_dist, spec).mean(),
-            "grad_norm": optax.global_norm(grads),
+            "grad_norm": optax.tree.norm(grads),
         }
         new_params = {"policy": new_policy, "value": value_params}
         return (new_params, policy_opt_state, value_opt_state), metrics

@@ -5,6 +5,7 @@ The algorithms' own loops stay in their modules; this holds only what would othe
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Iterator
@@ -97,6 +98,20 @@ def rollout_to_device(rollout) -> dict[str, jax.Array]:
     return jax.device_put(vars(rollout))
 
 
+#: Jitted updates by (config without its seed, action spec, number of updates): a second run that
+#: differs only in its seed (the benches' three seeds, the tests) reuses the compiled function.
+_UPDATES: dict[tuple, Callable] = {}
+
+
+def _cached_update(config: Any, spec: ActionSpec, num_updates: int, make_update: Callable):
+    key = (type(config), dataclasses.replace(config, seed=0), spec, num_updates)
+    if key not in _UPDATES:
+        if len(_UPDATES) > 32:
+            _UPDATES.clear()
+        _UPDATES[key] = make_update(spec, num_updates)
+    return _UPDATES[key]
+
+
 def run_on_policy(
     config: Any,
     env_id: str,
@@ -124,7 +139,7 @@ def run_on_policy(
         num_updates = max(1, config.total_steps // batch_size)
         key, init_key = jax.random.split(jax.random.PRNGKey(config.seed))
         state = init_state(init_key, collector.obs_dim, collector.spec, num_updates)
-        update_fn = make_update(collector.spec, num_updates)
+        update_fn = _cached_update(config, collector.spec, num_updates, make_update)
         act, value_fn = make_act(collector.spec), make_value_fn()
         evaluate = PeriodicEvaluation(env_id, config.eval_every, config.eval_episodes, config.seed)
         for update in range(1, num_updates + 1):

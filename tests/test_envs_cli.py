@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 
@@ -100,3 +101,21 @@ def test_envs_cli_import_stays_light():
     code = "import sys, tutor.envs_cli; print(sorted({'gymnasium', 'pymunk', 'mini_envs', 'numpy'} & set(sys.modules)))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_a_real_sigint_stops_a_running_show():
+    """The process gets SIGINT mid-run (after its first episode line) and ends cleanly with 130."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "tutor", "envs", "show", "cartpole", "--episodes", "1000000", "--no-animate"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert process.stdout.readline().startswith("episode 1: return ")
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=30)
+    finally:
+        process.kill()
+    assert process.returncode == 130
+    assert "stopped in episode" in out and err == "tutor: error: interrupted by Ctrl-C\n"

@@ -205,12 +205,7 @@ class ClipByHandLab(Interactive):
         return text
 
     def show_row(self) -> None:
-        d = self.row
-        sign = "+" if d.inputs["adv"] > 0 else ""
-        done = " ✓ solved" if self.row_solved() else ""
-        self.query_one("#prompt", Static).update(Text(
-            f"Row {self.index + 1} of {len(self.rows)}{done} · A = {sign}{fmt(d.inputs['adv'])}, "
-            f"ε = {fmt(EPS)}, r = {fmt(d.inputs['r'])} · Enter checks a cell"))
+        self.show_row_header()
         self.query_one("#table", Static).update(self._table_text())
         for cell in CELLS:
             box = self.query_one(f"#cell-{cell}", Input)
@@ -218,6 +213,15 @@ class ClipByHandLab(Interactive):
             box.set_class((self.index, cell) in self.right, "-right")
         self.set_feedback("")
         self.show_working(self.row_solved())
+
+    def show_row_header(self) -> None:
+        d = self.row
+        sign = "+" if d.inputs["adv"] > 0 else ""
+        done = " ✓" if self.row_solved() else ""
+        count = sum(self.row_solved(i) for i in range(len(self.rows)))
+        self.query_one("#prompt", Static).update(Text(
+            f"Row {self.index + 1} of {len(self.rows)}{done} · A = {sign}{fmt(d.inputs['adv'])}, "
+            f"ε = {fmt(EPS)}, r = {fmt(d.inputs['r'])} · solved {count}/{len(self.rows)} · Enter checks"))
 
     def set_feedback(self, text: str) -> None:
         self._feedback = text
@@ -232,14 +236,18 @@ class ClipByHandLab(Interactive):
         """Check one cell of the current row (what Enter does); True if it was right."""
         self.mark_tried()
         right, message = check_cell(self.row, cell, text)
-        label = CELL_LABELS[cell]
+        label = CELL_LABELS[cell].removesuffix(" y/n")
         if right:
             self.right.add((self.index, cell))
             self.query_one(f"#cell-{cell}", Input).add_class("-right")
             self.query_one("#table", Static).update(self._table_text())
             if self.row_solved():
-                self.set_feedback(f"Row solved. {label}: {message}")
                 self.mark_solved(self.task_name())
+                count = sum(self.row_solved(i) for i in range(len(self.rows)))
+                left = (f"{len(self.rows) - count} rows to go; ctrl+n for the next."
+                        if count < len(self.rows) else "All ten rows solved: both tables by hand.")
+                self.set_feedback(f"Row solved. {label}: {message} {left}")
+                self.show_row_header()
                 self.show_working(True)
             else:
                 self.set_feedback(f"{label}: right. {message}")

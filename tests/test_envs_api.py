@@ -94,10 +94,18 @@ def test_reset_leaves_no_solver_cache_behind(env_class, monkeypatch):
     assert _rollout(leaky, seed=11) != _rollout(env_class(), seed=11)
 
 
-@pytest.mark.parametrize("mode", ["sync", "async"])
+@pytest.mark.parametrize(
+    "mode,autoreset",
+    [("sync", "NEXT_STEP"), ("sync", "SAME_STEP"), ("sync", "DISABLED"), ("async", "NEXT_STEP")],
+)
 @pytest.mark.parametrize("env_id", IDS)
-def test_vector_envs_step_and_autoreset(env_id, mode):
-    envs = gym.make_vec(env_id, num_envs=2, vectorization_mode=mode)
+def test_vector_envs_step_and_autoreset(env_id, mode, autoreset):
+    envs = gym.make_vec(
+        env_id,
+        num_envs=2,
+        vectorization_mode=mode,
+        vector_kwargs={"autoreset_mode": gym.vector.AutoresetMode[autoreset]},
+    )
     try:
         obs, _ = envs.reset(seed=[1, 2])
         assert obs.shape == (2, *envs.single_observation_space.shape)
@@ -106,6 +114,8 @@ def test_vector_envs_step_and_autoreset(env_id, mode):
         for _ in range(120 if mode == "sync" else 60):  # long enough to cross episode ends
             obs, rewards, terminated, truncated, _ = envs.step(envs.action_space.sample())
             ended += int(np.sum(terminated | truncated))
+            if autoreset == "DISABLED" and np.any(terminated | truncated):
+                envs.reset(options={"reset_mask": terminated | truncated})  # the caller's job then
             assert np.all(np.isfinite(obs)) and rewards.shape == (2,)
         assert ended > 0
     finally:

@@ -174,3 +174,16 @@ async def test_entropy_lab_value_and_temperature_tasks():
         assert lab.readout().startswith("Right") and "hotter is flatter" in lab.readout()
         assert [m.task for m in solved(app)] == ["entropy", "hotter"]
         assert any(type(m).__name__ == "Tried" for m in app.messages)
+
+
+async def test_lab_keys_move_between_rows_both_ways_and_wrap():
+    app = SimHost("lab", "clip-by-hand")
+    async with app.run_test(size=(80, 24)) as pilot:
+        lab = app.widget
+        assert isinstance(app.focused, Input)  # focusing the lab puts the cursor in a box
+        await pilot.press("ctrl+y")
+        assert lab.state()["row"] == "A=−2 r=1.5"
+        await pilot.press("f4", "f4")
+        assert lab.state()["row"] == "A=+2 r=1"
+        keys = ",".join(b.key for b in type(lab).BINDINGS).split(",")
+        assert "ctrl+b" not in keys and "ctrl+p" not in keys

@@ -59,13 +59,18 @@ class Task:
 
 
 class TaskLab(Interactive):
-    """A lab of one-answer tasks: type into the box, Enter checks; ctrl+n/ctrl+b move between tasks."""
+    """A lab of one-answer tasks: type into the box, Enter checks.
+
+    ctrl+n / ctrl+y (or F4 / F3) move between tasks, ctrl+o (F2) shows the working. Letters go
+    into the box, so the keys are ctrl+letters; ctrl+b is avoided (tmux's prefix) and ctrl+p too
+    (the command palette).
+    """
 
     kind = "lab"
 
     BINDINGS = [
-        Binding("ctrl+n", "task(1)", "Next task", id="lab.next"),
-        Binding("ctrl+b", "task(-1)", "Prev task", id="lab.previous"),
+        Binding("ctrl+n,f4", "task(1)", "Next task", id="lab.next"),
+        Binding("ctrl+y,f3", "task(-1)", "Prev task", id="lab.previous"),
         Binding("ctrl+o,f2", "toggle_working", "Working", id="lab.working"),
     ]
 

@@ -122,8 +122,8 @@ class ClipByHandLab(Interactive):
     title = "the clip by hand"
 
     BINDINGS = [
-        Binding("ctrl+n", "row(1)", "Next row", id="clip-lab.next"),
-        Binding("ctrl+b", "row(-1)", "Prev row", id="clip-lab.previous"),
+        Binding("ctrl+n,f4", "row(1)", "Next row", id="clip-lab.next"),
+        Binding("ctrl+y,f3", "row(-1)", "Prev row", id="clip-lab.previous"),
         Binding("ctrl+o,f2", "toggle_working", "Working", id="clip-lab.working"),
     ]
 

@@ -63,6 +63,16 @@ class Config:
     eval_every: int = 0  # deterministic evaluation every this many env steps (0 = off)
     eval_episodes: int = 10  # episodes per evaluation
 
+    def __post_init__(self) -> None:
+        batch = self.num_envs * self.num_steps
+        if min(self.num_envs, self.num_steps, self.num_minibatches, self.update_epochs) < 1:
+            raise ValueError("num_envs, num_steps, num_minibatches and update_epochs must be ≥ 1")
+        if batch % self.num_minibatches:
+            raise ValueError(
+                f"num_envs·num_steps = {batch} is not divisible by num_minibatches = "
+                f"{self.num_minibatches}"
+            )
+
 
 def clipped_surrogate(ratio: jax.Array, advantage: jax.Array, eps: float) -> jax.Array:
     """Per-sample L^CLIP = min(r Â, clip(r, 1−ε, 1+ε) Â) (to be maximised)."""
@@ -163,12 +173,6 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
 
 def train(config: Config, env_id: str) -> Iterator[Event]:
     """Run PPO on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
-    batch_size = config.num_envs * config.num_steps
-    if batch_size % config.num_minibatches:
-        raise ValueError(
-            f"num_envs·num_steps = {batch_size} is not divisible by num_minibatches = "
-            f"{config.num_minibatches}"
-        )
     optimizer: optax.GradientTransformation | None = None
 
     def init_state(key, obs_dim, spec, num_updates):

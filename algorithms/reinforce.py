@@ -55,6 +55,10 @@ class Config:
     eval_every: int = 0  # deterministic evaluation every this many env steps (0 = off)
     eval_episodes: int = 10  # episodes per evaluation
 
+    def __post_init__(self) -> None:
+        if self.optimizer not in ("sgd", "adam"):
+            raise ValueError(f"optimizer must be 'sgd' or 'adam', not {self.optimizer!r}")
+
 
 def make_policy_optimizer(config: Config) -> optax.GradientTransformation:
     if config.optimizer == "adam":

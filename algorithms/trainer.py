@@ -155,7 +155,10 @@ def make_config(
         values["seed"] = seed
     if values.get("total_steps", 1) <= 0:
         raise TrainerError("--steps", "must be a positive number of env steps")
-    return config_cls(**values)
+    try:
+        return config_cls(**values)
+    except (TypeError, ValueError) as exc:  # the Config's own checks (__post_init__)
+        raise TrainerError("--set", str(exc)) from None
 
 
 def config_from_json(algo: str, data: dict[str, Any]) -> Any:

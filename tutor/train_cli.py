@@ -177,9 +177,12 @@ def train(
         )
         progress.update(task, completed=min(state.steps, config.total_steps), stats=stats)
 
-    with progress:
-        state = trainer.train_run(algo, env, config, run_dir, on_event=on_event,
-                                  eval_episodes=eval_episodes)
+    try:
+        with progress:
+            state = trainer.train_run(algo, env, config, run_dir, on_event=on_event,
+                                      eval_episodes=eval_episodes)
+    except trainer.TrainerError as exc:
+        raise _input_error(exc) from None
     console.print(_summary_table(vars(state)))
     _print_curve(console, run_dir)
     if state.status == "nan":

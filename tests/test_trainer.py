@@ -1,0 +1,211 @@
+"""Run directories, reloading and evaluation, stopping (Ctrl-C, NaN), and the train/runs/eval CLI."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from algorithms import trainer
+from tutor.cli import app
+
+CARTPOLE = "mini_envs/CartPole-v0"
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def jax_cache(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("jax-cache")
+    os.environ["RL_TUTOR_JAX_CACHE"] = str(path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def saved_run(tmp_path_factory, jax_cache):
+    run_dir = tmp_path_factory.mktemp("runs") / "ppo-run"
+    config = trainer.make_config("ppo", ["num_steps=64", "hidden=32,32"], steps=8192, seed=1)
+    state = trainer.train_run("ppo", CARTPOLE, config, run_dir, eval_episodes=5)
+    return run_dir, config, state
+
+
+def test_run_directory_holds_config_metrics_params_and_summary(saved_run):
+    run_dir, config, state = saved_run
+    assert sorted(p.name for p in run_dir.iterdir()) == [
+        "config.json", "metrics.jsonl", "params.npz", "summary.json"
+    ]
+    saved = json.loads((run_dir / "config.json").read_text())
+    assert saved["algo"] == "ppo" and saved["env_id"] == CARTPOLE
+    assert trainer.config_from_json("ppo", saved["config"]) == config
+    events = [json.loads(line) for line in (run_dir / "metrics.jsonl").read_text().splitlines()]
+    kinds = {e["kind"] for e in events}
+    assert kinds == {"episode", "update", "finished"} and events[-1]["kind"] == "finished"
+    updates = [e for e in events if e["kind"] == "update"]
+    assert [e["update"] for e in updates] == list(range(1, 8192 // (8 * 64) + 1))
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["status"] == "budget" and summary["steps"] == 8192
+    assert summary["episodes"] == sum(e["kind"] == "episode" for e in events)
+    assert len(summary["eval"]["returns"]) == 5
+    with np.load(run_dir / "params.npz") as params:
+        assert "policy/net/0/w" in params.files and params["policy/net/0/w"].shape == (4, 32)
+
+
+def test_a_saved_run_reloads_and_evaluates_to_the_same_return(saved_run):
+    run_dir, _, state = saved_run
+    loaded = trainer.load_run(run_dir)
+    again = trainer.evaluate_run(loaded, episodes=5)
+    assert again["returns"] == state.eval["returns"]
+    assert again["mean_return"] > 30  # it learned something in 8k steps: random is ~22
+    result = CliRunner().invoke(app, ["eval", str(run_dir), "--episodes", "5"])
+    assert result.exit_code == 0, result.output
+    assert f"mean return {state.eval['mean_return']:.2f}" in result.output
+
+
+def test_runs_lists_and_shows_a_run(saved_run):
+    run_dir, _, _ = saved_run
+    runner = CliRunner()
+    listed = runner.invoke(app, ["runs", "--root", str(run_dir.parent)])
+    assert listed.exit_code == 0 and "ppo-run" in listed.output and "budget" in listed.output
+    shown = runner.invoke(app, ["runs", "--root", str(run_dir.parent), "show", "ppo-r"])
+    assert shown.exit_code == 0, shown.output
+    assert "episode return" in shown.output and "eval return" in shown.output
+    assert "8,192" in shown.output
+
+
+def test_should_stop_ends_after_the_current_update_and_keeps_the_parameters(tmp_path, jax_cache):
+    config = trainer.make_config("npg", ["num_steps=32", "hidden=8"], steps=100_000)
+    seen = []
+
+    def on_event(event, state):
+        seen.append(event.kind)
+
+    state = trainer.train_run(
+        "npg", CARTPOLE, config, tmp_path / "run", on_event=on_event,
+        should_stop=lambda: seen.count("update") >= 2, eval_episodes=2,
+    )
+    assert state.status == "stopped" and state.updates == 2
+    assert (tmp_path / "run" / "params.npz").exists()
+    assert seen[-1] == "finished"
+
+
+def test_nan_in_the_loss_stops_the_run_naming_the_update(tmp_path, jax_cache):
+    config = trainer.make_config(
+        "ppo", ["learning_rate=1e30", "max_grad_norm=1e30", "num_steps=16"], steps=2048
+    )
+    state = trainer.train_run("ppo", CARTPOLE, config, tmp_path / "run", eval_episodes=1)
+    assert state.status == "nan"
+    assert "update 1" in state.message and "NaN" in state.message
+    assert (tmp_path / "run" / "params.npz").exists()
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["status"] == "nan"
+
+
+def test_ctrl_c_leaves_a_readable_run_directory(tmp_path, jax_cache):
+    run_dir = tmp_path / "interrupted"
+    env = dict(os.environ, RL_TUTOR_JAX_CACHE=str(jax_cache), PYTHONPATH=str(REPO))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tutor", "train", "ppo", "--env", CARTPOLE, "--steps", "10000000",
+         "--set", "num_steps=16", "--out", str(run_dir), "--headless"],
+        cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        metrics = run_dir / "metrics.jsonl"
+        while time.monotonic() < deadline:
+            if metrics.exists() and '"kind": "update"' in metrics.read_text():
+                break
+            time.sleep(0.2)
+        else:
+            pytest.fail("no update event within 120 s")
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err.decode()
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["status"] == "stopped"
+    events = [json.loads(line) for line in metrics.read_text().splitlines()]
+    assert events[-1]["kind"] == "finished" and events[-1]["reason"] == "stopped"
+    assert summary["steps"] == events[-1]["step"] < 10_000_000
+    assert (run_dir / "params.npz").exists() and trainer.load_run(run_dir).params()
+    assert b"stopped by Ctrl-C" in out
+
+
+# --- bad input --------------------------------------------------------------------------------------
+gym.register(
+    id="TestOnly/MultiDiscreteAction-v0",
+    entry_point="gymnasium.envs.classic_control.cartpole:CartPoleEnv",
+)
+
+
+class _MultiDiscreteAction(gym.ActionWrapper):
+    def __init__(self, env):
+        super().__init__(env)
+        self.action_space = gym.spaces.MultiDiscrete([2, 2])
+
+    def action(self, action):
+        return int(action[0])
+
+
+gym.register(
+    id="TestOnly/MultiDiscrete-v0",
+    entry_point=lambda: _MultiDiscreteAction(gym.make("CartPole-v1").unwrapped),
+)
+
+
+@pytest.mark.parametrize(
+    "args, names",
+    [
+        (["train", "nosuch", "--headless"], ["ALGO", "nosuch"]),
+        (["train", "ppo", "--env", "NoSuchEnv-v9", "--headless"], ["--env", "NoSuchEnv-v9"]),
+        (["train", "ppo", "--set", "bogus=1", "--headless"], ["--set", "bogus"]),
+        (["train", "ppo", "--set", "num_envs=many", "--headless"], ["--set", "num_envs"]),
+        (["train", "ppo", "--set", "anneal_lr=perhaps", "--headless"], ["anneal_lr"]),
+        (["train", "ppo", "--set", "clip_eps", "--headless"], ["key=value"]),
+        (["train", "ppo", "--steps", "0", "--headless"], ["--steps"]),
+        (["train", "trpo", "--env", "TestOnly/MultiDiscrete-v0", "--headless"], ["MultiDiscrete"]),
+        (["train", "npg", "--env", "Blackjack-v1", "--headless"], ["Box observations"]),
+        (["train", "ppo", "--set", "num_minibatches=7", "--steps", "512", "--headless"], ["divisible"]),
+        (["eval", "no-such-run"], ["RUN", "no-such-run"]),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_code_2(args, names, tmp_path, monkeypatch, jax_cache):
+    monkeypatch.setenv("RL_TUTOR_RUNS", str(tmp_path))
+    if "--out" not in args and args[0] == "train":
+        args = [*args, "--out", str(tmp_path / "run")]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2, result.output
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("tutor: error:"), result.stderr
+    for name in names:
+        assert name in lines[0]
+
+
+def test_config_values_parse_to_their_field_types():
+    config = trainer.make_config(
+        "ppo", ["hidden=(32, 16)", "target_kl=none", "anneal_lr=false", "learning_rate=3e-4",
+                "total_steps=1e5"],
+    )
+    assert config.hidden == (32, 16) and config.target_kl is None and config.anneal_lr is False
+    assert config.learning_rate == 3e-4 and config.total_steps == 100_000
+    assert trainer.make_config("ppo", ["target_kl=0.02"]).target_kl == 0.02
+
+
+def test_compilation_cache_goes_where_it_is_told(tmp_path):
+    # a fresh process: JAX reads the cache directory once, at its first compilation
+    code = (
+        "from algorithms.trainer import enable_compilation_cache as e; e(); import jax; "
+        "jax.jit(lambda x: x * 3.0 + 1.0)(1.0).block_until_ready()"
+    )
+    env = dict(os.environ, RL_TUTOR_JAX_CACHE=str(tmp_path / "cache"), PYTHONPATH=str(REPO))
+    subprocess.run([sys.executable, "-c", code], env=env, check=True, timeout=120)
+    assert any((tmp_path / "cache").iterdir())

@@ -71,12 +71,17 @@ def test_bad_input_is_one_line_and_exit_code_2(args, message):
 def test_animation_redraws_in_place_on_a_terminal(monkeypatch):
     monkeypatch.setattr(envs_cli, "_is_terminal", lambda: True)
     monkeypatch.setattr(envs_cli.time, "sleep", lambda seconds: None)
-    result = runner.invoke(app, ["envs", "show", "cartpole", "--fps", "1000"])
+    result = runner.invoke(app, ["envs", "show", "cartpole", "--fps", "1000", "--episodes", "2"])
     assert result.exit_code == 0, result.output
-    steps = int(result.output.split("over ")[1].split()[0])
+    steps = [int(part.split()[0]) for part in result.output.split(" over ")[1:3]]
     frame_height = 12
-    assert result.output.count(f"\x1b[{frame_height}F") == steps  # every frame after the first
-    assert result.output.endswith("(terminated: the pole passed 12° or the cart passed 2.4 m)\n\x1b[?25h")
+    # every frame after an episode's first goes back up over the previous one; a new episode starts
+    # below the last frame and its return line, so no line of the first episode is overwritten
+    assert result.output.count(f"\x1b[{frame_height}F") == sum(steps)
+    assert result.output.count(f"\x1b[{frame_height + 1}F") == 0
+    first_line_end = result.output.index("episode 1: return")
+    assert "\x1b[" not in result.output[first_line_end:].split("\n")[0]
+    assert result.output.splitlines()[-1].startswith("\x1b[?25hmean return over 2 episodes: ")  # cursor back
 
 
 def test_ctrl_c_stops_cleanly(monkeypatch):

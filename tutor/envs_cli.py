@@ -113,6 +113,10 @@ class _Screen:
         sys.stdout.flush()
         self._height = len(lines)
 
+    def keep(self) -> None:
+        """Leave the current frame on screen; the next one is drawn below it."""
+        self._height = 0
+
     def close(self) -> None:
         sys.stdout.write("\x1b[?25h")  # show the cursor again
         sys.stdout.flush()
@@ -193,6 +197,8 @@ def show(
                 typer.echo(env.render())
             returns.append(total)
             typer.echo(_episode_line(index, name, total, steps, terminated, info))
+            if screen is not None:
+                screen.keep()  # the episode line sits under its last frame; redraw below both
     except KeyboardInterrupt:
         interrupted = _interrupted_error()
         typer.echo("")

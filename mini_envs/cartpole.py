@@ -28,8 +28,10 @@ cart. What still differs from the analytic equations that CartPole-v1 integrates
   Over episodes of random ±10 N pushes from the start distribution (up to 25 control steps, 0.5 s),
   ours stays within 1 cm, 1 cm/s, 0.01 rad and 0.01 rad/s of the exact solution (measured worst:
   0.004 m, 0.0001 m/s, 0.006 rad, 0.001 rad/s), where CartPole-v1 is off by up to 0.018 m,
-  0.006 m/s, 0.032 rad and 0.14 rad/s; `tests/test_envs_physics.py` checks both. Once the pole has
-  fallen it swings chaotically and any two integrators part ways.
+  0.006 m/s, 0.032 rad and 0.14 rad/s. Over 1 s of forces that keep the pole near upright it stays
+  within 1 cm, 1 cm/s, 0.01 rad and 0.02 rad/s (Euler at 0.02 s: 0.048 rad, 0.20 rad/s);
+  `tests/test_envs_physics.py` checks all of it. Once the pole has fallen it swings chaotically, and
+  past ~1.5 s the unstable upright amplifies any difference, so any two integrators part ways.
 - Constraints: the joints are solved by `ITERATIONS` sequential-impulse iterations, with the error
   correction raised from Chipmunk's default to half the position error per engine step
   (`JOINT_ERROR_CORRECTION`), so the pivot and the groove open by up to ~0.1 mm instead of holding

@@ -96,6 +96,32 @@ def test_pymunk_cartpole_matches_the_analytic_equations():
     assert np.all(worst_ours < worst_gym), (worst_ours, worst_gym)
 
 
+def test_one_second_near_upright_matches_the_analytic_equations():
+    """1 s (50 steps) of LQR-plus-noise forces that keep the pole up, replayed on the exact model.
+
+    Tolerance: 1 cm, 1 cm/s, 0.01 rad, 0.02 rad/s; measured worst 0.0014 m, 0.0006 m/s, 0.0032 rad,
+    0.013 rad/s, against 0.0055 m, 0.0089 m/s, 0.048 rad, 0.20 rad/s for explicit Euler at 0.02 s
+    (CartPole-v1's scheme). Beyond ~1.5 s the open-loop exact model itself falls away from any
+    small difference (the upright pole is unstable, growth rate about 4 /s).
+    """
+    gains = np.array([-1.0, -2.303, -31.87, -8.175])  # LQR, see the next test
+    worst_ours, worst_euler = np.zeros(4), np.zeros(4)
+    for seed in range(10):
+        env = CartPoleContinuousEnv()
+        obs, _ = env.reset(seed=seed)
+        exact = euler = np.array(env.physical_state())
+        rng = np.random.default_rng(seed)
+        for _ in range(50):
+            a = float(np.clip(-(gains @ obs) / 10.0 + rng.normal(0.0, 0.3), -1.0, 1.0))
+            obs = env.step(np.array([a], dtype=np.float32))[0]
+            exact = rk4_control_step(exact, 10.0 * a)
+            euler = euler + DT * cartpole_derivative(euler, 10.0 * a)
+            worst_ours = np.maximum(worst_ours, np.abs(np.array(env.physical_state()) - exact))
+            worst_euler = np.maximum(worst_euler, np.abs(euler - exact))
+    assert np.all(worst_ours < np.array([0.01, 0.01, 0.01, 0.02])), worst_ours
+    assert np.all(worst_ours < worst_euler), (worst_ours, worst_euler)
+
+
 def test_lqr_designed_on_the_analytic_model_balances_the_pymunk_pole():
     """Gains from LQR (Q = I, R = 1) on the linearised equations above hold the pole for 500 steps."""
     gains = np.array([-1.0, -2.303, -31.87, -8.175])

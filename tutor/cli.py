@@ -76,13 +76,23 @@ class TutorGroup(TyperGroup):
         arg_list = list(sys.argv[1:] if args is None else args)
         standalone = extra.pop("standalone_mode", True)
         try:
-            return super().main(arg_list, prog_name or "tutor", standalone_mode=False, **extra)
+            # non-standalone: typer returns the code of a typer.Exit (Ctrl-C becomes Exit(130))
+            result = super().main(arg_list, prog_name or "tutor", standalone_mode=False, **extra)
+            code = result if isinstance(result, int) and not isinstance(result, bool) else 0
         except click_exceptions.NoArgsIsHelpError as exc:
             sys.stdout.write((exc.ctx.get_help() if exc.ctx else str(exc)) + "\n")
             code = 2
         except InputError as exc:
             _one_line_error(exc.format_message(), arg_list, exc.option)
             code = 2
+        except typer.Abort:
+            sys.stderr.write("tutor: aborted\n")
+            code = 130
+        except typer.Exit as exc:
+            code = exc.exit_code
+        except KeyboardInterrupt:
+            sys.stderr.write("tutor: interrupted\n")
+            code = 130
         except Exception as exc:
             if _named_in_mro(exc, "UsageError"):
                 option = ""
@@ -96,14 +106,6 @@ class TutorGroup(TyperGroup):
                 code = getattr(exc, "exit_code", 1)
             else:
                 raise
-        except click_exceptions.Abort:
-            sys.stderr.write("tutor: aborted\n")
-            code = 130
-        except click_exceptions.Exit as exc:
-            code = exc.exit_code
-        except KeyboardInterrupt:
-            sys.stderr.write("tutor: interrupted\n")
-            code = 130
         if standalone:
             sys.exit(code)
         return code

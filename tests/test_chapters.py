@@ -105,3 +105,13 @@ def test_fast_index_agrees_with_the_full_load():
     assert [i.questions for i in index] == [len(c.quiz) for c in CHAPTERS]
     assert [i.parts for i in index] == [len(c.directives("sim")) + len(c.directives("lab"))
                                         for c in CHAPTERS]
+
+
+def test_every_experiment_names_real_config_keys():
+    from tutor.training.knobs import config_fields
+
+    for name, experiment in EXPERIMENTS.items():
+        for run in experiment.runs:
+            fields = {f.name for f in config_fields(run.algo)}
+            assert fields, (name, run.algo)
+            assert set(run.overrides) <= fields, (name, run.algo, set(run.overrides) - fields)

@@ -16,13 +16,21 @@ CARTPOLE_CONT = "mini_envs/CartPoleContinuous-v0"
 class Run:
     algo: str
     env: str
-    steps: int
+    steps: int | None = None  # None: the algorithm's default budget (its Config.total_steps)
     overrides: dict[str, str] = field(default_factory=dict)
     label: str = ""
 
     def command(self) -> str:
+        steps = f" --steps {self.steps}" if self.steps else ""
         sets = "".join(f" --set {k}={v}" for k, v in self.overrides.items())
-        return f"tutor train {self.algo} --env {self.env} --steps {self.steps}{sets} --headless"
+        return f"tutor train {self.algo} --env {self.env}{steps}{sets} --headless"
+
+    def spec(self, **kw):
+        from tutor.training.worker import RunSpec
+
+        return RunSpec(self.algo, self.env, steps=self.steps,
+                       overrides=tuple(f"{k}={v}" for k, v in self.overrides.items()),
+                       label=self.label, **kw)
 
 
 @dataclass(frozen=True)
@@ -35,37 +43,45 @@ class Experiment:
         return [run.command() for run in self.runs]
 
 
+def _times(algo: str, name: str, factor: float) -> str:
+    """``factor`` times the Config default of ``algo.name`` (read from source, no import)."""
+    from tutor.training.knobs import default_of
+
+    return repr(float(default_of(algo, name)) * factor)
+
+
 EXPERIMENTS: dict[str, Experiment] = {
     "cliff": Experiment(
         "the cliff, for real",
         "REINFORCE with a ten times larger step rises, then collapses; PPO's clip holds.",
-        (Run("reinforce", CARTPOLE, 300_000, label="REINFORCE, default step"),
-         Run("reinforce", CARTPOLE, 300_000, {"learning_rate": "0.1"}, "REINFORCE, step ×10"),
-         Run("ppo", CARTPOLE, 100_000, label="PPO")),
+        (Run("reinforce", CARTPOLE, label="REINFORCE, default step"),
+         Run("reinforce", CARTPOLE, None, {"learning_rate": _times("reinforce", "learning_rate", 10)},
+             "REINFORCE, step ×10"),
+         Run("ppo", CARTPOLE, label="PPO")),
     ),
     "trpo-vs-ppo": Experiment(
         "TRPO against PPO on the cart-pole",
         "Both keep each update's KL small: one with a hard cap, one with a clip. Compare KL per update.",
-        (Run("trpo", CARTPOLE, 150_000, label="TRPO"), Run("ppo", CARTPOLE, 100_000, label="PPO")),
+        (Run("trpo", CARTPOLE, label="TRPO"), Run("ppo", CARTPOLE, label="PPO")),
     ),
     "ppo-eps": Experiment(
         "PPO with ε = 0.1, 0.2 and 0.4",
         "A wider band lets each update move further: faster, until it is not.",
-        tuple(Run("ppo", CARTPOLE, 100_000, {"clip_eps": eps}, f"PPO ε = {eps}")
+        tuple(Run("ppo", CARTPOLE, None, {"clip_eps": eps}, f"PPO ε = {eps}")
               for eps in ("0.1", "0.2", "0.4")),
     ),
     "ddpg-vs-td3": Experiment(
         "DDPG against TD3 on the continuous cart-pole",
         "Watch each critic's estimate against the return actually observed: who overestimates?",
         (Run("ddpg", CARTPOLE_CONT, 50_000, label="DDPG"),
-         Run("td3", CARTPOLE_CONT, 30_000, label="TD3")),
+         Run("td3", CARTPOLE_CONT, 50_000, label="TD3")),
     ),
     "sac-alpha": Experiment(
         "SAC with a fixed α against automatic α",
         "The tuned temperature lets entropy fall as the task is learned; a fixed α holds it.",
-        (Run("sac", CARTPOLE_CONT, 30_000, {"autotune_alpha": "false", "alpha": "0.2"},
+        (Run("sac", CARTPOLE_CONT, None, {"autotune_alpha": "false", "alpha": "0.2"},
              "SAC, α = 0.2 fixed"),
-         Run("sac", CARTPOLE_CONT, 30_000, label="SAC, automatic α")),
+         Run("sac", CARTPOLE_CONT, label="SAC, automatic α")),
     ),
     "quadrants": Experiment(
         "one algorithm per filled quadrant, same env and budget",

@@ -8,7 +8,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import calculators as calc
-from tutor.plot import Frame, Mark, Plot, bars, nice_limits
+from tutor.plot import Frame, Mark, Plot, bars, nice_limits, stack  # noqa: F401
 
 
 def clip_figure(rs: Sequence[float], adv: float, eps: float = 0.2, width: int = 60,
@@ -48,17 +48,3 @@ def probability_bars(probs: Sequence[float], labels: Sequence[str] | None = None
     """One bar per action probability, on a common 0..1 scale."""
     labels = list(labels) if labels else [f"a{i + 1}" for i in range(len(probs))]
     return bars(labels, list(probs), width=width, vmax=1.0, ascii=ascii, highlight=highlight)
-
-
-def stack(*frames: Frame) -> Frame:
-    """Frames one above the other (left-aligned)."""
-    width = max(f.width for f in frames)
-    out = Frame.blank(width, sum(len(f.rows) for f in frames))
-    row = 0
-    for f in frames:
-        for r in range(len(f.rows)):
-            for c in range(f.width):
-                out.rows[row][c] = f.rows[r][c]
-                out.styles[row][c] = f.styles[r][c]
-            row += 1
-    return out

@@ -173,7 +173,12 @@ def nice_limits(lo: float, hi: float) -> tuple[float, float]:
 
 def _ticks(lo: float, hi: float) -> tuple[str, str]:
     def short(v: float) -> str:
-        text = f"{v:.3g}"
+        if abs(v) >= 1e6:
+            text = f"{v / 1e6:.3g}M"
+        elif abs(v) >= 1e4:
+            text = f"{v / 1e3:.3g}k"
+        else:
+            text = f"{v:.3g}"
         return text.replace("-", "−")
 
     return short(lo), short(hi)
@@ -397,3 +402,17 @@ def sparkline(values: Sequence[float], width: int = 40, ascii: bool | None = Non
     lo, hi = min(means), max(means)
     span = hi - lo or 1.0
     return "".join(chars[int((m - lo) / span * (len(chars) - 1))] for m in means)
+
+
+def stack(*frames: Frame) -> Frame:
+    """Frames one above the other (left-aligned)."""
+    width = max(f.width for f in frames)
+    out = Frame.blank(width, sum(len(f.rows) for f in frames))
+    row = 0
+    for f in frames:
+        for r in range(len(f.rows)):
+            for c in range(f.width):
+                out.rows[row][c] = f.rows[r][c]
+                out.styles[row][c] = f.styles[r][c]
+            row += 1
+    return out

@@ -1,0 +1,124 @@
+"""The training process: runs one algorithm through the trainer and streams its events to the UI.
+
+Started with the ``spawn`` start method (JAX compilation holds the GIL and would freeze a UI
+thread; a forked JAX is unsafe). Messages on the queue are plain tuples of JSON-ready values:
+
+* ``("started", {"run_dir": ...})``
+* ``("event", event_json)`` for each trainer event (``interface.event_to_json``)
+* ``("frame", {"step": n, "text": ansi})`` a frame of the env acting with the current policy
+* ``("done", summary_dict)`` when the run ends, however it ends (budget, stopped, nan)
+* ``("error", {"message": ...})`` if it could not start or crashed
+
+Control is two events shared with the UI: ``pause`` (the worker waits between updates while it is
+set) and ``stop`` (the trainer stops after the current update and keeps everything written).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """What to train: the same knobs as `tutor train`."""
+
+    algo: str
+    env_id: str
+    steps: int | None = None
+    seed: int | None = None
+    overrides: tuple[str, ...] = ()  # "key=value", as --set
+    out: str | None = None  # run directory; default under the user's data dir
+    label: str = ""
+    frame_every: float = 2.0  # seconds between env frames (0 = none)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def title(self) -> str:
+        return self.label or f"{self.algo} {self.env_id.split('/')[-1]}"
+
+
+def worker_main(spec: RunSpec, queue: Any, pause: Any, stop: Any) -> None:
+    """Entry point of the training process (must stay importable without side effects)."""
+    try:
+        _run(spec, queue, pause, stop)
+    except BaseException as exc:  # the UI must hear about any failure, then the process ends
+        queue.put(("error", {"message": f"{type(exc).__name__}: {exc}"}))
+        raise SystemExit(1) from None
+
+
+def _run(spec: RunSpec, queue: Any, pause: Any, stop: Any) -> None:
+    from pathlib import Path
+
+    from algorithms import interface, trainer
+
+    config = trainer.make_config(spec.algo, spec.overrides, spec.steps, spec.seed)
+    trainer.check_env(spec.algo, spec.env_id)
+    run_dir = Path(spec.out) if spec.out else trainer.default_run_dir(spec.algo, spec.env_id)
+    queue.put(("started", {"run_dir": str(run_dir), "config": dataclasses.asdict(config)}))
+    viewer = _FrameMaker(spec, config) if spec.frame_every > 0 else None
+    last_frame = 0.0
+
+    def on_event(event: Any, _state: Any) -> None:
+        nonlocal last_frame
+        queue.put(("event", interface.event_to_json(event)))
+        snapshot = getattr(event, "params", None)
+        if viewer is not None and snapshot is not None:
+            viewer.update_params(snapshot)
+        now = time.monotonic()
+        if viewer is not None and now - last_frame >= spec.frame_every:
+            last_frame = now
+            text = viewer.frame()
+            if text:
+                queue.put(("frame", {"step": event.step, "text": text}))
+        while pause.is_set() and not stop.is_set():
+            time.sleep(0.05)
+
+    state = trainer.train_run(spec.algo, spec.env_id, config, run_dir, on_event=on_event,
+                              should_stop=stop.is_set, handle_sigint=False)
+    queue.put(("done", dataclasses.asdict(state)))
+
+
+class _FrameMaker:
+    """Steps a render env with the latest policy the trainer shared, one frame per call."""
+
+    def __init__(self, spec: RunSpec, config: Any) -> None:
+        self.spec = spec
+        self.config = config
+        self.policy = None
+        self.env = None
+        self.obs = None
+        self.episode_seed = 0
+
+    def update_params(self, params: dict[str, Any]) -> None:
+        from algorithms import interface
+
+        module = interface.load_algorithm(self.spec.algo)
+        self.policy = module.make_policy(params, self.spec.env_id, self.config)
+
+    def frame(self) -> str:
+        import gymnasium as gym
+        import numpy as np
+
+        import mini_envs  # noqa: F401
+
+        if self.env is None:
+            try:
+                self.env = gym.make(self.spec.env_id, render_mode="ansi")
+            except Exception:  # an env without ansi rendering simply has no live view
+                self.env = False
+        if not self.env:
+            return ""
+        if self.obs is None:
+            self.obs, _ = self.env.reset(seed=self.episode_seed)
+            self.episode_seed += 1
+        if self.policy is not None:
+            action = self.policy(np.asarray(self.obs))
+        else:
+            action = self.env.action_space.sample()
+        self.obs, _, terminated, truncated, _ = self.env.step(action)
+        text = self.env.render()
+        if terminated or truncated:
+            self.obs = None
+        return text if isinstance(text, str) else ""

@@ -41,15 +41,21 @@ from algorithms.common.replay import (
 
 @dataclass(frozen=True)
 class Config:
-    """DDPG's knobs. The defaults solve mini_envs/CartPoleContinuous-v0."""
+    """DDPG's knobs. The defaults solve mini_envs/CartPoleContinuous-v0.
+
+    Why τ = 0.05 and not the papers' 0.005: the target network lags the critic, so a value
+    ~1/(1 − γ) = 100 (cart-pole's +1 per step) is approached with a time constant of about
+    1/(τ (1 − γ)) updates: 20 000 at τ = 0.005, longer than the whole budget, but 2 000 at τ = 0.05.
+    The ``q_estimate`` metric shows the lag directly.
+    """
 
     total_steps: int = 50_000  # env steps to train for
     seed: int = 0  # seeds the env, the networks, the noise and the replay sampling
     gamma: float = 0.99  # discount γ in the target y = r + γ(1 − d)Q′ (chapter 2)
-    tau: float = 0.005  # Polyak rate of the target networks, φ′ ← τφ + (1 − τ)φ′ (chapter 6)
+    tau: float = 0.05  # Polyak rate φ′ ← τφ + (1 − τ)φ′ (chapter 6); see the note on τ below
     actor_lr: float = 1e-3  # Adam step size for θ
     critic_lr: float = 1e-3  # Adam step size for φ
-    hidden_sizes: tuple[int, ...] = (256, 256)  # ReLU layers of the actor and of the critic
+    hidden_sizes: tuple[int, ...] = (64, 64)  # ReLU layers of the actor and of the critic
     batch_size: int = 256  # transitions per minibatch
     buffer_size: int = 100_000  # replay capacity; the oldest transition is dropped first (chapter 6)
     warmup_steps: int = 1_000  # uniform random actions before the first update fills D

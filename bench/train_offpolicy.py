@@ -161,7 +161,7 @@ def main() -> None:
     parser.add_argument("--worker", nargs=2, metavar=("ROW", "SEED"), help=argparse.SUPPRESS)
     parser.add_argument("--sb3-worker", type=int, metavar="SEED", help=argparse.SUPPRESS)
     args = parser.parse_args()
-    settings = {k: ast.literal_eval(v) for k, v in (kv.split("=", 1) for kv in args.set)}
+    settings = {k: ast.literal_eval(v) for k, v in (kv.split("=", 1) for kv in args.set if kv)}
     if args.worker:
         print(json.dumps(worker(args.worker[0], int(args.worker[1]), args.eval_every, settings)))
         return

@@ -57,6 +57,7 @@ def test_beats_random_on_continuous_cartpole(module, steps):
     trained = float(np.mean(evaluate_policy(policy, CARTPOLE, episodes=10, seed=10_000)["returns"]))
     random = _random_return(CARTPOLE)
     assert random < 40  # the uniform policy drops the pole within a few dozen steps
+    print(f"{module.__name__}: trained {trained:.1f} vs random {random:.1f}")
     assert trained > 4 * random, (trained, random)
     # every run measures overestimation: Q(s0, mu(s0)) next to the observed discounted return
     updates = [e for e in events if isinstance(e, UpdateEvent)]

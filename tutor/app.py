@@ -64,6 +64,7 @@ class TutorApp(App):
         self.progress = Progress.load(progress_path)
         self.start_chapter = start_chapter
         self._too_small = False
+        self.sessions: list = []  # every training process started from the UI
         self._home_shown = False  # screens go on the stack only after the home screen is there
 
     # --- lifecycle ----------------------------------------------------------------------------
@@ -102,6 +103,51 @@ class TutorApp(App):
     def on_unmount(self) -> None:
         self._remember_chapter_position()
         self.save_progress()
+        self.end_training()
+
+    def end_training(self) -> None:
+        """Quitting ends every training process this app started (no orphans)."""
+        for session in self.sessions:
+            session.kill()
+
+    # --- the Train mode -----------------------------------------------------------------------
+    def open_train_form(self, algo: str = "ppo") -> None:
+        from tutor.screens.train import TrainFormScreen
+
+        self._remember_chapter_position()
+        self._replace_top(TrainFormScreen(algo))
+
+    def start_training(self, specs: list, title: str = "") -> list:
+        """Start one training process per spec and show them live."""
+        from tutor.screens.train import TrainScreen
+        from tutor.training.session import TrainingSession
+
+        started = []
+        for spec in specs:
+            session = TrainingSession(spec)
+            session.start()
+            self.sessions.append(session)
+            started.append(session)
+        self._remember_chapter_position()
+        self._replace_top(TrainScreen(list(started), title))
+        return started
+
+    def start_experiment(self, name: str) -> None:
+        from tutor.experiments import EXPERIMENTS
+
+        experiment = EXPERIMENTS[name]
+        self.start_training([run.spec() for run in experiment.runs], experiment.title)
+
+    def open_recorded(self, run_dirs: list, title: str = "") -> None:
+        from tutor.screens.train import TrainScreen
+        from tutor.training.session import RunData
+
+        self._replace_top(TrainScreen([RunData.from_run_dir(p) for p in run_dirs], title))
+
+    def open_runs(self) -> None:
+        from tutor.screens.runs import RunsScreen
+
+        self._replace_top(RunsScreen())
 
     # --- navigation ---------------------------------------------------------------------------
     def _remember_chapter_position(self) -> None:

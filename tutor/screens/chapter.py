@@ -33,7 +33,7 @@ def table_renderable(block: Block) -> RichTable:
 def try_renderable(name: str) -> Group:
     """A ``::: try`` block: the experiment and the commands that run it for real."""
     experiment = EXPERIMENTS[name]
-    lines = [Text(f"Try it for real: {experiment.title}", style="bold"),
+    lines = [Text(f"Try it for real (press t): {experiment.title}", style="bold"),
              Text(experiment.question, style="italic")]
     lines += [Text(f"  $ {cmd}") for cmd in experiment.commands()]
     return Group(*lines)
@@ -50,6 +50,7 @@ class ChapterScreen(TutorScreen):
         Binding("tab", "focus_next", "Next part", show=False),
         Binding("shift+tab", "focus_previous", "Prev part", show=False),
         Binding("g", "jump_quiz", "Quiz", id="chapter.quiz"),
+        Binding("t", "try_it", "Try it", id="chapter.try"),
     ]
 
     def __init__(self, chapter: Chapter) -> None:
@@ -155,6 +156,17 @@ class ChapterScreen(TutorScreen):
             questions = quiz.query(QuizQuestion)
             if questions:
                 questions.first().focus()
+
+    def check_action(self, action: str, parameters: tuple) -> bool | None:
+        if action == "try_it":
+            return bool(self.chapter.directives("try"))
+        return True
+
+    def action_try_it(self) -> None:
+        """Run the chapter's (first) experiment for real in the Train mode."""
+        blocks = self.chapter.directives("try")
+        if blocks:
+            self.app.start_experiment(blocks[0].text)
 
     def action_focus_next(self) -> None:
         self.focus_next()

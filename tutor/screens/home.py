@@ -33,6 +33,8 @@ class HomeScreen(TutorScreen):
         Binding("q", "app.quit", "Quit", id="home.quit"),
         Binding("question_mark", "app.show_help_screen", "Help", id="home.help"),
         Binding("c", "calculator", "Calculator", id="home.calculator"),
+        Binding("t", "train", "Train", id="home.train"),
+        Binding("r", "runs", "Runs", id="home.runs"),
     ]
 
     def compose(self) -> ComposeResult:
@@ -100,3 +102,9 @@ class HomeScreen(TutorScreen):
 
     def action_calculator(self) -> None:
         self.app.open_calculator()
+
+    def action_train(self) -> None:
+        self.app.open_train_form()
+
+    def action_runs(self) -> None:
+        self.app.open_runs()

@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import json
 import queue as queue_module
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -118,13 +119,17 @@ class TrainingSession:
         import multiprocessing
 
         ctx = multiprocessing.get_context("spawn")
-        self._queue = ctx.Queue()
-        self._pause = ctx.Event()
-        self._stop = ctx.Event()
-        self.process = ctx.Process(target=worker_main, args=(self.spec, self._queue, self._pause,
-                                                              self._stop), daemon=True,
-                                   name=f"rl-tutor-train-{self.spec.algo}")
-        self.process.start()
+        # Textual swaps sys.stdout/stderr for capture objects without a file descriptor, which
+        # spawn (and the resource tracker that the queue's lock starts) must pass on: lend it
+        # the real ones while the queue, the events and the process are made.
+        with contextlib.redirect_stdout(sys.__stdout__), contextlib.redirect_stderr(sys.__stderr__):
+            self._queue = ctx.Queue()
+            self._pause = ctx.Event()
+            self._stop = ctx.Event()
+            self.process = ctx.Process(target=worker_main,
+                                       args=(self.spec, self._queue, self._pause, self._stop),
+                                       daemon=True, name=f"rl-tutor-train-{self.spec.algo}")
+            self.process.start()
         self.started_at = time.monotonic()
         self.data.status = "compiling"
 

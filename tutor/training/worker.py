@@ -41,11 +41,26 @@ class RunSpec:
 
 def worker_main(spec: RunSpec, queue: Any, pause: Any, stop: Any) -> None:
     """Entry point of the training process (must stay importable without side effects)."""
+    _silence_terminal()
     try:
         _run(spec, queue, pause, stop)
     except BaseException as exc:  # the UI must hear about any failure, then the process ends
         queue.put(("error", {"message": f"{type(exc).__name__}: {exc}"}))
         raise SystemExit(1) from None
+
+
+def _silence_terminal() -> None:
+    """The UI owns the terminal: send this process's own output (JAX's warnings) to /dev/null.
+    Everything the UI needs travels on the queue."""
+    import os
+    import sys
+
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    for fd in (1, 2):
+        os.dup2(devnull, fd)
+    os.close(devnull)
+    sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - lives as long as the process
+    sys.stderr = sys.stdout
 
 
 def _run(spec: RunSpec, queue: Any, pause: Any, stop: Any) -> None:

@@ -1,0 +1,142 @@
+"""The Train mode driven from the TUI: a real (tiny) training process per test, Pilot key presses."""
+
+import asyncio
+import json
+import time
+from pathlib import Path
+
+import pytest
+
+from tutor.app import TutorApp
+from tutor.screens.train import TrainFormScreen, TrainScreen
+
+RUN_FILES = {"config.json", "metrics.jsonl", "params.npz", "summary.json"}
+
+
+@pytest.fixture
+def runs_dir(tmp_path, monkeypatch):
+    root = tmp_path / "runs"
+    monkeypatch.setenv("RL_TUTOR_RUNS", str(root))
+    monkeypatch.setenv("RL_TUTOR_JAX_CACHE", str(tmp_path.parent / "jax-cache-shared"))
+    return root
+
+
+async def wait_for(pilot, condition, timeout=180.0):
+    start = time.monotonic()
+    while time.monotonic() - start < timeout:
+        if condition():
+            return True
+        await pilot.pause(0.3)
+    return condition()
+
+
+async def start_from_form(pilot, steps: str, algo: str | None = None):
+    await pilot.press("t")
+    await pilot.pause()
+    form = pilot.app.screen
+    assert isinstance(form, TrainFormScreen)
+    if algo:
+        await pilot.click(f"#algo-{algo}")
+    form.query_one("#steps").value = steps
+    await pilot.press("f5")
+    await pilot.pause()
+    screen = pilot.app.screen
+    assert isinstance(screen, TrainScreen)
+    return screen
+
+
+async def test_tiny_run_from_the_form_fills_the_charts_and_the_run_dir(runs_dir, tmp_path):
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = await start_from_form(pilot, "2048")
+        session = screen.session()
+        assert await wait_for(pilot, lambda: not session.running)
+        data = screen.data()
+        assert data.status == "budget", data.message
+        assert data.updates >= 1 and data.returns.xs and data.metrics["approx_kl"].xs
+        assert {"losses", "KL and clip fraction"} <= {t for t, _ in data.panels()}
+        run_dir = Path(data.run_dir)
+        assert {p.name for p in run_dir.iterdir()} >= RUN_FILES
+        summary = json.loads((run_dir / "summary.json").read_text())
+        assert summary["status"] == "budget" and summary["steps"] == data.steps
+        await pilot.press("v")  # the env view
+        await pilot.pause()
+        assert screen.view == "env"
+
+
+async def test_pause_resume_stop_keep_the_run_dir(runs_dir, tmp_path):
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = await start_from_form(pilot, "400000")
+        session = screen.session()
+        assert await wait_for(pilot, lambda: screen.data().updates >= 2)
+        await pilot.press("space")
+        assert session.paused
+        await pilot.pause(1.5)  # the update in flight may still land; then nothing more
+        held = screen.data().updates
+        await pilot.pause(2.0)
+        assert screen.data().updates <= held + 1
+        await pilot.press("space")
+        assert not session.paused
+        assert await wait_for(pilot, lambda: screen.data().updates >= held + 2)
+        await pilot.press("x")
+        assert await wait_for(pilot, lambda: not session.running, timeout=60)
+        data = screen.data()
+        assert data.status == "stopped"
+        assert data.steps < 400000
+        run_dir = Path(data.run_dir)
+        assert {p.name for p in run_dir.iterdir()} >= RUN_FILES
+        lines = (run_dir / "metrics.jsonl").read_text().splitlines()
+        assert json.loads(lines[-1])["kind"] == "finished"
+        assert json.loads((run_dir / "summary.json").read_text())["status"] == "stopped"
+
+
+async def test_a_killed_training_process_shows_an_error_and_the_ui_goes_on(runs_dir, tmp_path):
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = await start_from_form(pilot, "400000")
+        session = screen.session()
+        assert await wait_for(pilot, lambda: screen.data().updates >= 1)
+        session.process.kill()
+        assert await wait_for(pilot, lambda: screen.data().status == "error", timeout=30)
+        assert "ended unexpectedly" in screen.data().message
+        assert "error" in str(screen.query_one("#train-status").render())
+        assert not session.process.is_alive()
+        await pilot.press("v")
+        await pilot.pause()
+        assert screen.view == "env"
+        await pilot.press("escape")
+        await pilot.pause()
+        assert type(app.screen).__name__ == "HomeScreen"
+
+
+async def test_quitting_the_app_ends_its_training_processes(runs_dir, tmp_path):
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = await start_from_form(pilot, "400000")
+        session = screen.session()
+        assert await wait_for(pilot, lambda: session.process.is_alive())
+    await asyncio.sleep(0.1)
+    assert not session.process.is_alive()
+
+
+async def test_runs_browser_opens_and_compares_recorded_runs(tmp_path, monkeypatch):
+    import shutil
+
+    root = tmp_path / "runs"
+    for name in ("a", "b"):
+        shutil.copytree(Path(__file__).parent / "data" / "recorded_ppo", root / f"ppo-{name}")
+    monkeypatch.setenv("RL_TUTOR_RUNS", str(root))
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("r")
+        await pilot.pause()
+        assert app.screen.query_one("#runs").option_count == 2
+        await pilot.press("space", "down", "space", "c")
+        await pilot.pause()
+        screen = app.screen
+        assert isinstance(screen, TrainScreen) and screen.view == "compare"
+        assert len(screen.entries) == 2 and all(e.returns.xs for e in screen.entries)
+        await pilot.press("k")  # seconds on the x axis
+        await pilot.pause()
+        assert screen.by_time

@@ -1,0 +1,114 @@
+"""Browse the runs on disk (what `tutor runs` lists), open one, or overlay several to compare."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.widgets import Footer, OptionList, Static
+from textual.widgets.option_list import Option
+
+from tutor.screens.base import TutorScreen
+
+
+def runs_root() -> Path:
+    """The trainer's run folder (same rule as algorithms.trainer.runs_root, without numpy/jax)."""
+    import os
+
+    import platformdirs
+
+    env = os.environ.get("RL_TUTOR_RUNS")
+    return Path(env) if env else Path(platformdirs.user_data_dir("rl-tutor")) / "runs"
+
+
+def read_runs(root: Path | None = None) -> list[dict]:
+    """Every run directory with a summary.json, newest first."""
+    root = runs_root() if root is None else root
+    runs = []
+    if root.is_dir():
+        for path in root.iterdir():
+            summary = path / "summary.json"
+            if summary.is_file():
+                try:
+                    data = json.loads(summary.read_text(encoding="utf-8"))
+                except (OSError, json.JSONDecodeError):
+                    continue
+                data["path"] = str(path)
+                runs.append(data)
+    runs.sort(key=lambda r: r.get("started", ""), reverse=True)
+    return runs
+
+
+class RunsScreen(TutorScreen):
+    BINDINGS = [
+        Binding("space", "mark", "Mark", id="runs.mark"),
+        Binding("c", "compare", "Compare marked", id="runs.compare"),
+        Binding("escape,q", "app.go_home", "Home", id="runs.home"),
+        Binding("n", "new", "New run", id="runs.new"),
+    ]
+
+    def __init__(self, root: Path | None = None) -> None:
+        super().__init__()
+        self.root = root
+        self.marked: set[str] = set()
+        self.runs: list[dict] = []
+
+    def compose(self) -> ComposeResult:
+        yield Static(" Runs · enter opens, space marks, c compares the marked runs", id="title-bar")
+        yield OptionList(id="runs")
+        yield Static("", id="runs-hint")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.runs = read_runs(self.root)
+        self.refresh_list()
+
+    def refresh_list(self) -> None:
+        options = self.query_one("#runs", OptionList)
+        highlighted = options.highlighted
+        options.clear_options()
+        for run in self.runs:
+            path = run["path"]
+            recent = run.get("recent_return")
+            evaluation = (run.get("eval") or {}).get("mean_return")
+            mark = "●" if path in self.marked else " "
+            line = Text.assemble(
+                (f"{mark} ", "bold"), f"{Path(path).name[:44]:<45}", f"{run.get('status', ''):<8}",
+                f"{run.get('steps', 0):>8,} ",
+                f"ret {recent:7.1f}" if recent is not None else "ret    -  ",
+                f"  eval {evaluation:.1f}" if evaluation is not None else "")
+            options.add_option(Option(line, id=path))
+        if not self.runs:
+            self.query_one("#runs-hint", Static).update(
+                f" No runs yet in {self.root or runs_root()}. Press n to start one.")
+        else:
+            options.highlighted = min(highlighted or 0, len(self.runs) - 1)
+        options.focus()
+
+    def _current(self) -> str | None:
+        options = self.query_one("#runs", OptionList)
+        if options.highlighted is None or not self.runs:
+            return None
+        return options.get_option_at_index(options.highlighted).id
+
+    def action_mark(self) -> None:
+        path = self._current()
+        if path:
+            self.marked.symmetric_difference_update({path})
+            self.refresh_list()
+
+    def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
+        if event.option.id:
+            self.app.open_recorded([Path(event.option.id)])
+
+    def action_compare(self) -> None:
+        if len(self.marked) < 2:
+            self.notify("Mark two or more runs with space first.", timeout=3)
+            return
+        self.app.open_recorded([Path(p) for p in sorted(self.marked)], title="compare")
+
+    def action_new(self) -> None:
+        self.app.open_train_form()

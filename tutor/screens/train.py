@@ -1,0 +1,335 @@
+"""The Train mode: a form to start runs, then live charts, the env acting, and run controls.
+
+Training runs in separate processes (``tutor.training.session``); this screen only polls their
+queues a few times a second and redraws what changed, so it stays responsive while JAX compiles.
+"""
+
+from __future__ import annotations
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical, VerticalScroll
+from textual.widgets import Button, Footer, Input, Label, RadioButton, RadioSet, Static
+
+from algorithms.interface import ALGORITHMS
+from tutor.charts import ChartSeries, line_chart
+from tutor.screens.base import TutorScreen
+from tutor.training.knobs import default_steps, envs_for, knobs_for
+from tutor.training.session import RunData, TrainingSession
+from tutor.training.worker import RunSpec
+from tutor.widgets.chart import ChartView
+
+POLL_SECONDS = 0.4  # charts update at least twice a second
+
+
+def parse_knob(annotation: str, text: str) -> str:
+    """Check a form value against the field's type; returns the text or raises ValueError."""
+    text = text.strip()
+    if annotation.startswith("bool"):
+        if text.lower() not in ("true", "false", "1", "0", "yes", "no"):
+            raise ValueError("must be true or false")
+    elif "None" in annotation and text.lower() in ("none", ""):
+        return "None"
+    elif annotation.startswith("int"):
+        int(text)
+    elif annotation.startswith("float"):
+        float(text)
+    return text
+
+
+class TrainFormScreen(TutorScreen):
+    """Pick the algorithm, env, budget, seed and the knobs that matter; F5 or Start runs it."""
+
+    BINDINGS = [
+        Binding("f5", "start", "Start", id="train.start"),
+        Binding("escape", "app.go_home", "Home", id="train.form.home"),
+        Binding("f2", "runs", "Runs", id="train.form.runs"),
+    ]
+
+    def __init__(self, algo: str = "ppo", env_id: str | None = None) -> None:
+        super().__init__()
+        self.algo = algo
+        self.env_id = env_id or envs_for(algo)[0]
+
+    def compose(self) -> ComposeResult:
+        yield Static(" Train · choose, then F5 (or Start). Esc: home, F2: runs", id="title-bar")
+        with VerticalScroll(id="train-form"):
+            with Horizontal(id="form-top"):
+                with RadioSet(id="algo"):
+                    for name in ALGORITHMS:
+                        yield RadioButton(name, value=name == self.algo, id=f"algo-{name}")
+                with RadioSet(id="env"):
+                    for env in envs_for("ppo"):
+                        yield RadioButton(env, value=env == self.env_id,
+                                          id=f"env-{env.split('/')[-1]}")
+                with Vertical(id="budget"):
+                    yield Label("env steps")
+                    yield Input(default_steps(self.algo), id="steps")
+                    yield Label("seed")
+                    yield Input("0", id="seed")
+            yield Vertical(id="knobs")
+            yield Static("", id="form-summary")
+            yield Static("", id="form-error")
+            yield Button("Start training (F5)", id="start", variant="primary")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.show_knobs()
+
+    def show_summary(self) -> None:
+        # the radio buttons differ only by colour; say the choice in words too (NO_COLOR)
+        steps = self.query_one("#steps", Input).value
+        self.query_one("#form-summary", Static).update(
+            Text.assemble(("Will train: ", "bold"), f"{self.algo} on {self.env_id}, {steps} env steps"))
+
+    def on_input_changed(self, _event: Input.Changed) -> None:
+        self.show_summary()
+
+    def show_knobs(self) -> None:
+        box = self.query_one("#knobs", Vertical)
+        box.remove_children()
+        rows = []
+        for knob in knobs_for(self.algo):
+            rows.append(Horizontal(
+                Label(f"{knob.name:<24}", classes="knob-name"),
+                Input(knob.default.strip("'\""), id=f"knob-{knob.name}", classes="knob-input"),
+                Label(knob.doc, classes="knob-doc"),
+                classes="knob-row"))
+        box.mount_all(rows)
+        self.query_one("#steps", Input).value = default_steps(self.algo)
+        allowed = envs_for(self.algo)
+        for button in self.query("#env RadioButton").results(RadioButton):
+            env = str(button.label)
+            button.disabled = env not in allowed
+        if self.env_id not in allowed:
+            self.env_id = allowed[0]
+            for button in self.query("#env RadioButton").results(RadioButton):
+                button.value = str(button.label) == self.env_id
+        self.show_summary()
+
+    def on_radio_set_changed(self, event: RadioSet.Changed) -> None:
+        label = str(event.pressed.label)
+        if event.radio_set.id == "algo":
+            self.algo = label
+            self.show_knobs()
+        else:
+            self.env_id = label
+            self.show_summary()
+
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        if event.button.id == "start":
+            self.action_start()
+
+    def spec(self) -> RunSpec:
+        """The run the form describes; raises ValueError naming the bad field."""
+        steps_text = self.query_one("#steps", Input).value.strip()
+        seed_text = self.query_one("#seed", Input).value.strip()
+        try:
+            steps = int(steps_text)
+            if steps <= 0:
+                raise ValueError
+        except ValueError:
+            raise ValueError(f"env steps: a positive whole number, not {steps_text!r}") from None
+        try:
+            seed = int(seed_text)
+        except ValueError:
+            raise ValueError(f"seed: a whole number, not {seed_text!r}") from None
+        overrides = []
+        for knob in knobs_for(self.algo):
+            text = self.query_one(f"#knob-{knob.name}", Input).value
+            try:
+                value = parse_knob(knob.annotation, text)
+            except ValueError as exc:
+                raise ValueError(f"{knob.name}: {exc if str(exc) else 'bad value'} ({text!r})") from None
+            if value != knob.default.strip("'\""):
+                overrides.append(f"{knob.name}={value}")
+        return RunSpec(self.algo, self.env_id, steps=steps, seed=seed, overrides=tuple(overrides))
+
+    def action_start(self) -> None:
+        try:
+            spec = self.spec()
+        except ValueError as exc:
+            self.query_one("#form-error", Static).update(Text(str(exc), style="bold red"))
+            return
+        self.app.start_training([spec])
+
+    def action_runs(self) -> None:
+        self.app.open_runs()
+
+
+class TrainScreen(TutorScreen):
+    """Live (or recorded) runs: charts, the env view, a status line and the controls."""
+
+    BINDINGS = [
+        Binding("space", "pause", "Pause/resume", id="train.pause"),
+        Binding("x", "stop", "Stop", id="train.stop"),
+        Binding("v", "view", "View", id="train.view"),
+        Binding("m", "panel", "Metric", id="train.panel"),
+        Binding("k", "xaxis", "Steps/sec", id="train.xaxis"),
+        Binding("left_square_bracket", "select(-1)", "Prev run", show=False),
+        Binding("right_square_bracket", "select(1)", "Next run", id="train.next"),
+        Binding("n", "new", "New", id="train.new"),
+        Binding("f2", "runs", "Runs", id="train.runs"),
+        Binding("escape,q", "app.go_home", "Home", id="train.home"),
+    ]
+
+    VIEWS = ("charts", "env", "compare")
+
+    def __init__(self, entries: list[TrainingSession | RunData], title: str = "") -> None:
+        super().__init__()
+        self.entries = entries
+        self.heading = title
+        self.selected = 0
+        self.view = "compare" if len(entries) > 1 else "charts"
+        self.panel_index = 0
+        self.by_time = False
+        self._seen: tuple = ()
+
+    # --- data ---------------------------------------------------------------------------------
+    def data(self, i: int | None = None) -> RunData:
+        entry = self.entries[self.selected if i is None else i]
+        return entry.data if isinstance(entry, TrainingSession) else entry
+
+    def session(self) -> TrainingSession | None:
+        entry = self.entries[self.selected]
+        return entry if isinstance(entry, TrainingSession) else None
+
+    # --- layout -------------------------------------------------------------------------------
+    def compose(self) -> ComposeResult:
+        yield Static("", id="title-bar")
+        with Vertical(id="train-charts"):
+            yield ChartView(self._return_chart, id="chart-return")
+            yield ChartView(self._panel_chart, id="chart-panel")
+        yield Static("", id="env-view")
+        yield Static("", id="train-status")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.set_interval(POLL_SECONDS, self.tick)
+        self.apply_view()
+        self.tick()
+
+    def apply_view(self) -> None:
+        self.query_one("#train-charts").display = self.view in ("charts", "compare")
+        self.query_one("#chart-panel").display = self.view == "charts"
+        self.query_one("#env-view").display = self.view == "env"
+        self.redraw(force=True)
+
+    # --- the loop -----------------------------------------------------------------------------
+    def tick(self) -> None:
+        for entry in self.entries:
+            if isinstance(entry, TrainingSession):
+                entry.poll()
+        self.redraw()
+
+    def redraw(self, force: bool = False) -> None:
+        seen = tuple((self.data(i).steps, self.data(i).episodes, self.data(i).updates,
+                      self.data(i).status, len(self.data(i).frame)) for i in range(len(self.entries)))
+        changed = force or seen != self._seen
+        self._seen = seen
+        self._update_status()
+        if not changed:
+            return
+        if self.view == "env":
+            self._update_env()
+        else:
+            self.query_one("#chart-return", ChartView).redraw()
+            if self.view == "charts":
+                self.query_one("#chart-panel", ChartView).redraw()
+
+    def _update_status(self) -> None:
+        d = self.data()
+        names = " · ".join(("▶" if i == self.selected else "") + self.data(i).title
+                           for i in range(len(self.entries)))
+        self.query_one("#title-bar", Static).update(
+            f" Train · {self.heading + ' · ' if self.heading else ''}{names}")
+        recent = d.recent_return()
+        minutes, seconds = divmod(int(d.wall_time), 60)
+        parts = [d.status, f"{d.steps:,} steps", f"{d.steps_per_second():,.0f} steps/s",
+                 f"{minutes:02d}:{seconds:02d}", f"{d.episodes} ep",
+                 f"return {recent:.1f} (last 10)" if recent is not None else "no episode yet"]
+        text = Text("  ".join(parts))
+        if d.status == "error":
+            text = Text(f"error: {d.message}", style="bold red")
+        elif d.message and d.status in ("nan", "stopped"):
+            text.append(f"  {d.message}")
+        self.query_one("#train-status", Static).update(text)
+
+    def _update_env(self) -> None:
+        d = self.data()
+        view = self.query_one("#env-view", Static)
+        if d.frame:
+            view.update(Text(d.frame))
+        else:
+            view.update(Text("The env view appears once the trainer has shared a policy.",
+                             style="italic"))
+
+    # --- charts -------------------------------------------------------------------------------
+    def _return_chart(self, width: int, height: int):
+        if self.view == "compare":
+            series = []
+            for i in range(len(self.entries)):
+                d = self.data(i)
+                source = d.returns_by_time if self.by_time else d.returns
+                series.append(ChartSeries(d.title, source.xs, source.ys))
+            smooth = 10
+        else:
+            d = self.data()
+            source = d.returns_by_time if self.by_time else d.returns
+            series = [ChartSeries(f"{d.title} return", source.xs, source.ys)]
+            smooth = 10
+        threshold = self.data().threshold
+        return line_chart(series, width, height, title="episode return", threshold=threshold,
+                          smooth=smooth, points=self.view == "charts",
+                          xlabel="seconds" if self.by_time else "env steps")
+
+    def _panel_chart(self, width: int, height: int):
+        panels = self.data().panels()
+        if not panels:
+            return line_chart([], width, height, title="metrics")
+        title, series = panels[self.panel_index % len(panels)]
+        return line_chart(series, width, height, title=f"{title} [m: next]", xlabel="env steps")
+
+    # --- actions ------------------------------------------------------------------------------
+    def action_pause(self) -> None:
+        session = self.session()
+        if session is None or not session.running:
+            self.notify("This run is not running.", timeout=3)
+            return
+        session.resume() if session.paused else session.pause()
+        self._update_status()
+
+    def action_stop(self) -> None:
+        session = self.session()
+        if session is not None and session.running:
+            session.stop()
+            self.notify("Stopping after the current update; the run directory is kept.", timeout=4)
+        self._update_status()
+
+    def action_view(self) -> None:
+        views = self.VIEWS if len(self.entries) > 1 else self.VIEWS[:2]
+        self.view = views[(views.index(self.view) + 1) % len(views)] if self.view in views else views[0]
+        self.apply_view()
+
+    def action_panel(self) -> None:
+        self.panel_index += 1
+        self.query_one("#chart-panel", ChartView).redraw()
+
+    def action_xaxis(self) -> None:
+        self.by_time = not self.by_time
+        self.redraw(force=True)
+
+    def action_select(self, delta: int) -> None:
+        self.selected = (self.selected + delta) % len(self.entries)
+        self.redraw(force=True)
+
+    def action_new(self) -> None:
+        self.app.open_train_form()
+
+    def action_runs(self) -> None:
+        self.app.open_runs()
+
+    def add_entry(self, entry: TrainingSession | RunData) -> None:
+        self.entries.append(entry)
+        self.redraw(force=True)

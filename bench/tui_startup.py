@@ -31,6 +31,24 @@ class Probe(TutorApp):
 Probe(progress_path=Path(sys.argv[1])).run(headless=True, size=(80, 24))
 """
 IMPORT = "import os, time; import {module}; print(time.time() - float(os.environ['T0']))"
+# The floor: a minimal Textual app (a line, a 10-row list, a footer) to its first painted frame.
+MINIMAL = """
+import os, sys, time
+from textual.app import App
+from textual.widgets import Footer, OptionList, Static
+
+class Minimal(App):
+    def compose(self):
+        yield Static("rl-tutor")
+        yield OptionList(*[f"row {i}" for i in range(10)])
+        yield Footer()
+
+    def on_ready(self) -> None:
+        sys.__stdout__.write(f"{time.time() - float(os.environ['T0'])}\\n")
+        self.exit()
+
+Minimal().run(headless=True, size=(80, 24))
+"""
 
 
 def sample(cmd: list[str]) -> float:
@@ -48,6 +66,7 @@ def main() -> None:
             "tutor": [sys.executable, "-c", TUTOR, os.path.join(tmp, "progress.json")],
             "textual": [sys.executable, "-c", IMPORT.format(module="textual")],
             "textual.app": [sys.executable, "-c", IMPORT.format(module="textual.app")],
+            "minimal": [sys.executable, "-c", MINIMAL],
         }
         for cmd in cmds.values():
             sample(cmd)
@@ -60,6 +79,8 @@ def main() -> None:
     print(f"runs: {args.runs} each, interleaved")
     print(f"baseline  python -c 'import textual':      median {med['textual'] * 1000:.0f} ms")
     print(f"(info)    python -c 'import textual.app':  median {med['textual.app'] * 1000:.0f} ms")
+    print(f"(info)    a minimal Textual app's first frame: median {med['minimal'] * 1000:.0f} ms "
+          f"({med['minimal'] / med['textual']:.2f}x 'import textual')")
     print(f"tutor     first screen painted (headless 80x24): median {med['tutor'] * 1000:.0f} ms")
     print(f"ratio     {ratio:.2f} against 'import textual' (goal < 2.0: "
           f"{'met' if ratio < 2 else 'NOT met'}); {med['tutor'] / med['textual.app']:.2f} against "

@@ -253,21 +253,27 @@ _DIRECTIVE_LINE = re.compile(r"^::: (sim|lab) ", re.M)
 _QUESTION_LINE = re.compile(r"^\[\[questions\]\]", re.M)
 
 
+def _chapter_files() -> list[tuple[str, str, str | None]]:
+    """(file name, chapter source, quiz source or None) for every chapter, in file order."""
+    root = resources.files("chapters")
+    out = []
+    for entry in sorted(root.iterdir(), key=lambda e: e.name):
+        if entry.name.endswith(".md") and entry.name[:2].isdigit():
+            quiz_file = root / "quizzes" / f"{entry.name[:2]}.toml"
+            quiz = quiz_file.read_text(encoding="utf-8") if quiz_file.is_file() else None
+            out.append((entry.name, entry.read_text(encoding="utf-8"), quiz))
+    return out
+
+
 @cache
 def chapter_index() -> tuple[ChapterInfo, ...]:
     """The chapters' front matter and counts, fast (no references resolved)."""
-    root = resources.files("chapters")
     infos = []
-    for entry in sorted(root.iterdir(), key=lambda e: e.name):
-        if not (entry.name.endswith(".md") and entry.name[:2].isdigit()):
-            continue
-        source = entry.read_text(encoding="utf-8")
+    for _name, source, quiz in _chapter_files():
         _, front, body = source.split("+++", 2)
         meta = tomllib.loads(front)
-        quiz_file = root / "quizzes" / f"{entry.name[:2]}.toml"
-        questions = 0
-        if quiz_file.is_file():  # counted, not parsed: the full parse waits for the chapter
-            questions = len(_QUESTION_LINE.findall(quiz_file.read_text(encoding="utf-8")))
+        # questions are counted, not parsed: the full parse waits for the chapter
+        questions = len(_QUESTION_LINE.findall(quiz)) if quiz else 0
         infos.append(ChapterInfo(int(meta["id"]), meta["slug"], meta["title"], meta.get("summary", ""),
                                  len(_DIRECTIVE_LINE.findall(body)), questions))
     return tuple(infos)
@@ -276,14 +282,7 @@ def chapter_index() -> tuple[ChapterInfo, ...]:
 @cache
 def load_chapters() -> tuple[Chapter, ...]:
     """All chapters shipped in this package, in order."""
-    root = resources.files("chapters")
-    chapters = []
-    for entry in sorted(root.iterdir(), key=lambda e: e.name):
-        if not (entry.name.endswith(".md") and entry.name[:2].isdigit()):
-            continue
-        quiz_file = root / "quizzes" / f"{entry.name[:2]}.toml"
-        quiz = quiz_file.read_text(encoding="utf-8") if quiz_file.is_file() else None
-        chapters.append(parse_chapter(entry.read_text(encoding="utf-8"), quiz, entry.name))
+    chapters = [parse_chapter(source, quiz, name) for name, source, quiz in _chapter_files()]
     ids = [c.id for c in chapters]
     if ids != list(range(len(chapters))):
         raise ChapterError(f"chapter ids must run 0..n-1 in file order, got {ids}")

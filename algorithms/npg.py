@@ -60,18 +60,17 @@ class Config:
     eval_episodes: int = 10  # episodes per evaluation
 
 
-def flat_batch(rollout: dict, gamma: float, lam: float, normalize: bool) -> dict:
-    """GAE on the [T, N] rollout, then everything flattened to [T·N, ...]."""
-    advantages, returns = gae(
-        rollout["rewards"], rollout["values"], rollout["dones"], rollout["last_values"], gamma, lam
-    )
+def flat_batch(params, rollout: dict, spec, gamma: float, lam: float, normalize: bool) -> dict:
+    """GAE on the [T, N] rollout under the params that collected it, flattened to [T·N, ...]."""
+    values, last_values, log_probs = pi.rollout_statistics(params, rollout, spec)
+    advantages, returns = gae(rollout["rewards"], values, rollout["dones"], last_values, gamma, lam)
     if normalize:
         advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
     flat = lambda x: x.reshape((-1, *x.shape[2:]))  # noqa: E731
     return {
         "obs": flat(rollout["obs"]),
         "actions": flat(rollout["actions"]),
-        "log_probs": flat(rollout["log_probs"]),
+        "log_probs": flat(log_probs),
         "advantages": flat(advantages),
         "returns": flat(returns),
     }
@@ -114,11 +113,13 @@ def make_value_optimizer(config) -> optax.GradientTransformation:
 
 
 def make_update(config: Config, spec: pi.ActionSpec, value_optimizer):
-    """The jitted ``update((params, value_opt_state), rollout, key)``."""
+    """The jitted ``update((params, value_opt_state), rollout, shuffles)``."""
 
-    def update(state, rollout: dict, key):
+    def update(state, rollout: dict, shuffles):
         params, value_opt_state = state
-        batch = flat_batch(rollout, config.gamma, config.gae_lambda, config.normalize_advantages)
+        batch = flat_batch(
+            params, rollout, spec, config.gamma, config.gae_lambda, config.normalize_advantages
+        )
         theta_old, unravel, surrogate, mean_kl = surrogate_and_kl(params["policy"], batch, spec)
         step, g, fvp = natural_step(
             surrogate, mean_kl, theta_old, config.delta, config.cg_iters, config.cg_damping
@@ -126,7 +127,7 @@ def make_update(config: Config, spec: pi.ActionSpec, value_optimizer):
         theta_new = theta_old + step
         value_params, value_opt_state, v_loss, _ = fit_value(
             params["value"], value_opt_state, value_optimizer, batch["obs"], batch["returns"],
-            key, config.value_epochs, config.value_minibatches,
+            shuffles, config.value_minibatches,
         )
         new_policy = unravel(theta_new)
         dist = pi.distribution(new_policy, batch["obs"], spec)
@@ -145,11 +146,10 @@ def make_update(config: Config, spec: pi.ActionSpec, value_optimizer):
     return jax.jit(update)
 
 
-def init_agent(key, obs_dim: int, spec: pi.ActionSpec, config) -> dict:
-    policy_key, value_key = jax.random.split(key)
+def init_agent(rng, obs_dim: int, spec: pi.ActionSpec, config) -> dict:
     return {
-        "policy": pi.init_policy(policy_key, obs_dim, spec, config.hidden, config.init_log_std),
-        "value": pi.init_value(value_key, obs_dim, config.hidden),
+        "policy": pi.init_policy(rng, obs_dim, spec, config.hidden, config.init_log_std),
+        "value": pi.init_value(rng, obs_dim, config.hidden),
     }
 
 
@@ -157,14 +157,14 @@ def train(config: Config, env_id: str) -> Iterator[Event]:
     """Run NPG on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
     value_optimizer = make_value_optimizer(config)
 
-    def init_state(key, obs_dim, spec, num_updates):
-        params = init_agent(key, obs_dim, spec, config)
+    def init_state(rng, obs_dim, spec, num_updates):
+        params = init_agent(rng, obs_dim, spec, config)
         return params, value_optimizer.init(params["value"])
 
     def build_update(spec, num_updates):
         return make_update(config, spec, value_optimizer)
 
-    yield from run_on_policy(config, env_id, init_state, build_update)
+    yield from run_on_policy(config, env_id, init_state, build_update, config.value_epochs)
 
 
 def check_spaces(observation_space, action_space) -> None:

@@ -117,26 +117,26 @@ def make_optimizer(config: Config, num_updates: int) -> optax.GradientTransforma
 
 
 def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTransformation):
-    """The jitted ``update((params, opt_state), rollout, key) -> ((params, opt_state), metrics)``."""
+    """The jitted ``update((params, opt_state), rollout, shuffles) -> ((params, opt_state), metrics)``
+    (``shuffles``: one permutation of the batch indices per epoch)."""
     target_kl = jnp.inf if config.target_kl is None else config.target_kl
     grad_fn = jax.value_and_grad(partial(ppo_loss, spec=spec, config=config), has_aux=True)
 
-    def update(state, rollout: dict, key):
+    def update(state, rollout: dict, shuffles):
         params, opt_state = state
+        values, last_values, log_probs = pi.rollout_statistics(params, rollout, spec)
         advantages, returns = gae(
-            rollout["rewards"], rollout["values"], rollout["dones"], rollout["last_values"],
+            rollout["rewards"], values, rollout["dones"], last_values,
             config.gamma, config.gae_lambda,
         )
         flat = lambda x: x.reshape((-1, *x.shape[2:]))  # noqa: E731  [T, N, ...] -> [T·N, ...]
         batch = {
             "obs": flat(rollout["obs"]),
             "actions": flat(rollout["actions"]),
-            "log_probs": flat(rollout["log_probs"]),
+            "log_probs": flat(log_probs),  # log π_θold(a|s), fixed during the epochs
             "advantages": flat(advantages),
             "returns": flat(returns),
         }
-        batch_size = batch["obs"].shape[0]
-
         def minibatch_step(carry, indices):
             params, opt_state, stopped = carry
             minibatch = jax.tree_util.tree_map(lambda x: x[indices], batch)
@@ -152,20 +152,15 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
             aux["applied"] = 1.0 - stopped.astype(jnp.float32)
             return (params, opt_state, stopped), aux
 
-        def epoch(carry, epoch_key):
-            perm = jax.random.permutation(epoch_key, batch_size)
-            minibatches = perm.reshape(config.num_minibatches, -1)
-            return jax.lax.scan(minibatch_step, carry, minibatches)
+        def epoch(carry, perm):
+            return jax.lax.scan(minibatch_step, carry, perm.reshape(config.num_minibatches, -1))
 
-        keys = jax.random.split(key, config.update_epochs)
         (params, opt_state, _), aux = jax.lax.scan(
-            epoch, (params, opt_state, jnp.asarray(False)), keys
+            epoch, (params, opt_state, jnp.asarray(False)), shuffles
         )
         metrics = {k: v.mean() for k, v in aux.items() if k != "applied"}
         metrics["minibatch_steps"] = aux["applied"].sum()
-        metrics["explained_variance"] = explained_variance(
-            flat(rollout["values"]), batch["returns"]
-        )
+        metrics["explained_variance"] = explained_variance(flat(values), batch["returns"])
         return (params, opt_state), metrics
 
     return jax.jit(update)
@@ -175,12 +170,11 @@ def train(config: Config, env_id: str) -> Iterator[Event]:
     """Run PPO on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
     optimizer: optax.GradientTransformation | None = None
 
-    def init_state(key, obs_dim, spec, num_updates):
+    def init_state(rng, obs_dim, spec, num_updates):
         nonlocal optimizer
-        policy_key, value_key = jax.random.split(key)
         params = {
-            "policy": pi.init_policy(policy_key, obs_dim, spec, config.hidden, config.init_log_std),
-            "value": pi.init_value(value_key, obs_dim, config.hidden),
+            "policy": pi.init_policy(rng, obs_dim, spec, config.hidden, config.init_log_std),
+            "value": pi.init_value(rng, obs_dim, config.hidden),
         }
         optimizer = make_optimizer(config, num_updates)
         return params, optimizer.init(params)
@@ -188,7 +182,7 @@ def train(config: Config, env_id: str) -> Iterator[Event]:
     def build_update(spec, num_updates):
         return make_update(config, spec, optimizer)
 
-    yield from run_on_policy(config, env_id, init_state, build_update)
+    yield from run_on_policy(config, env_id, init_state, build_update, config.update_epochs)
 
 
 def check_spaces(observation_space, action_space) -> None:

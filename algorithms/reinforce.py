@@ -75,16 +75,15 @@ def policy_gradient_loss(policy_params, batch: dict, spec: pi.ActionSpec) -> jax
 
 
 def make_update(config: Config, spec: pi.ActionSpec, policy_optimizer, value_optimizer):
-    """The jitted ``update((params, policy_opt_state, value_opt_state), rollout, key)``."""
+    """The jitted ``update((params, policy_opt_state, value_opt_state), rollout, shuffles)``."""
 
-    def update(state, rollout: dict, key):
+    def update(state, rollout: dict, shuffles):
         params, policy_opt_state, value_opt_state = state
+        values, last_values, _ = pi.rollout_statistics(params, rollout, spec)
         # Ĝ_t = r_t + γ Ĝ_{t+1} within each episode
-        returns = reward_to_go(
-            rollout["rewards"], rollout["dones"], rollout["last_values"], config.gamma
-        )
+        returns = reward_to_go(rollout["rewards"], rollout["dones"], last_values, config.gamma)
         # Â_t = Ĝ_t − V_φ(s_t)
-        advantages = returns - rollout["values"]
+        advantages = returns - values
         if config.normalize_advantages:
             advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
         flat = lambda x: x.reshape((-1, *x.shape[2:]))  # noqa: E731
@@ -102,7 +101,7 @@ def make_update(config: Config, spec: pi.ActionSpec, policy_optimizer, value_opt
         new_policy = optax.apply_updates(params["policy"], updates)
         value_params, value_opt_state, v_loss, _ = fit_value(
             params["value"], value_opt_state, value_optimizer, batch["obs"], batch["returns"],
-            key, config.value_epochs, config.value_minibatches,
+            shuffles, config.value_minibatches,
         )
         old_dist = pi.distribution(params["policy"], batch["obs"], spec)
         new_dist = pi.distribution(new_policy, batch["obs"], spec)
@@ -124,18 +123,17 @@ def train(config: Config, env_id: str) -> Iterator[Event]:
     policy_optimizer = make_policy_optimizer(config)
     value_optimizer = optax.adam(config.value_learning_rate)
 
-    def init_state(key, obs_dim, spec, num_updates):
-        policy_key, value_key = jax.random.split(key)
+    def init_state(rng, obs_dim, spec, num_updates):
         params = {
-            "policy": pi.init_policy(policy_key, obs_dim, spec, config.hidden, config.init_log_std),
-            "value": pi.init_value(value_key, obs_dim, config.hidden),
+            "policy": pi.init_policy(rng, obs_dim, spec, config.hidden, config.init_log_std),
+            "value": pi.init_value(rng, obs_dim, config.hidden),
         }
         return params, policy_optimizer.init(params["policy"]), value_optimizer.init(params["value"])
 
     def build_update(spec, num_updates):
         return make_update(config, spec, policy_optimizer, value_optimizer)
 
-    yield from run_on_policy(config, env_id, init_state, build_update)
+    yield from run_on_policy(config, env_id, init_state, build_update, config.value_epochs)
 
 
 def check_spaces(observation_space, action_space) -> None:

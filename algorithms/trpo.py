@@ -68,11 +68,13 @@ class Config:
 
 
 def make_update(config: Config, spec: pi.ActionSpec, value_optimizer):
-    """The jitted ``update((params, value_opt_state), rollout, key)``."""
+    """The jitted ``update((params, value_opt_state), rollout, shuffles)``."""
 
-    def update(state, rollout: dict, key):
+    def update(state, rollout: dict, shuffles):
         params, value_opt_state = state
-        batch = flat_batch(rollout, config.gamma, config.gae_lambda, config.normalize_advantages)
+        batch = flat_batch(
+            params, rollout, spec, config.gamma, config.gae_lambda, config.normalize_advantages
+        )
         theta_old, unravel, surrogate, mean_kl = surrogate_and_kl(params["policy"], batch, spec)
         step, g, fvp = natural_step(
             surrogate, mean_kl, theta_old, config.delta, config.cg_iters, config.cg_damping
@@ -88,7 +90,7 @@ def make_update(config: Config, spec: pi.ActionSpec, value_optimizer):
         )
         value_params, value_opt_state, v_loss, _ = fit_value(
             params["value"], value_opt_state, value_optimizer, batch["obs"], batch["returns"],
-            key, config.value_epochs, config.value_minibatches,
+            shuffles, config.value_minibatches,
         )
         new_policy = unravel(theta_new)
         dist = pi.distribution(new_policy, batch["obs"], spec)
@@ -114,14 +116,14 @@ def train(config: Config, env_id: str) -> Iterator[Event]:
     """Run TRPO on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
     value_optimizer = make_value_optimizer(config)
 
-    def init_state(key, obs_dim, spec, num_updates):
-        params = init_agent(key, obs_dim, spec, config)
+    def init_state(rng, obs_dim, spec, num_updates):
+        params = init_agent(rng, obs_dim, spec, config)
         return params, value_optimizer.init(params["value"])
 
     def build_update(spec, num_updates):
         return make_update(config, spec, value_optimizer)
 
-    yield from run_on_policy(config, env_id, init_state, build_update)
+    yield from run_on_policy(config, env_id, init_state, build_update, config.value_epochs)
 
 
 def check_spaces(observation_space, action_space) -> None:

@@ -23,11 +23,11 @@ def fit_value(
     optimizer: optax.GradientTransformation,
     obs: jax.Array,
     returns: jax.Array,
-    key: jax.Array,
-    epochs: int,
+    shuffles: jax.Array,
     minibatches: int,
 ):
-    """``epochs`` passes of ``minibatches`` Adam steps on shuffled (s, R̂); jit-compatible.
+    """One pass per row of ``shuffles`` (a permutation of the batch indices), each of
+    ``minibatches`` Adam steps on (s, R̂); jit-compatible.
 
     Returns ``(value_params, opt_state, loss before fitting, loss after)``.
     """
@@ -41,12 +41,9 @@ def fit_value(
         updates, state = optimizer.update(grads, state, params)
         return (optax.apply_updates(params, updates), state), None
 
-    def epoch(carry, epoch_key):
-        perm = jax.random.permutation(epoch_key, n)[: size * minibatches]
-        return jax.lax.scan(step, carry, perm.reshape(minibatches, size))
+    def epoch(carry, perm):
+        return jax.lax.scan(step, carry, perm[: size * minibatches].reshape(minibatches, size))
 
     before = value_loss(value_params, obs, returns)
-    (value_params, opt_state), _ = jax.lax.scan(
-        epoch, (value_params, opt_state), jax.random.split(key, epochs)
-    )
+    (value_params, opt_state), _ = jax.lax.scan(epoch, (value_params, opt_state), shuffles)
     return value_params, opt_state, before, value_loss(value_params, obs, returns)

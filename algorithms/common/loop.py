@@ -15,7 +15,12 @@ import jax
 import numpy as np
 
 from algorithms.common.params_io import flatten_params
-from algorithms.common.policy import ActionSpec, make_act, make_deterministic_policy, make_value_fn
+from algorithms.common.policy import (
+    ActionSpec,
+    make_deterministic_policy,
+    make_forward,
+    make_value_fn,
+)
 from algorithms.common.rollout import FinishedEpisode, RolloutCollector, evaluate_policy
 from algorithms.interface import EpisodeEvent, Event, Finished, StopTraining, UpdateEvent
 from algorithms.trainer import EVAL_SEED_OFFSET
@@ -117,6 +122,7 @@ def run_on_policy(
     env_id: str,
     init_state: Callable[[jax.Array, int, ActionSpec, int], Any],
     make_update: Callable[[ActionSpec, int], Callable],
+    num_shuffles: int,
 ) -> Iterator[Event]:
     """The loop every on-policy algorithm shares:
 
@@ -125,10 +131,13 @@ def run_on_policy(
             state, metrics ← update(state, rollout)              (one jitted call)
             yield the finished episodes, then an UpdateEvent
 
-    ``init_state(key, obs_dim, spec, num_updates)`` returns the algorithm's state, whose first
+    ``init_state(rng, obs_dim, spec, num_updates)`` returns the algorithm's state, whose first
     element is the agent params ``{"policy", "value"}``; ``make_update(spec, num_updates)``
-    returns the jitted ``update(state, rollout, key) -> (state, metrics)``. A NaN in the metrics
-    stops the run with the parameters from before that update.
+    returns the jitted ``update(state, rollout, shuffles) -> (state, metrics)``, where
+    ``shuffles`` holds ``num_shuffles`` random permutations of the batch indices (minibatch order,
+    drawn on the host). One numpy Generator seeded with ``config.seed`` drives the initial weights,
+    the actions and the shuffles: same seed, same curve. A NaN in the metrics stops the run with
+    the parameters from before that update.
     """
     clock = Clock()
     collector = RolloutCollector(
@@ -137,16 +146,18 @@ def run_on_policy(
     try:
         batch_size = config.num_envs * config.num_steps
         num_updates = max(1, config.total_steps // batch_size)
-        key, init_key = jax.random.split(jax.random.PRNGKey(config.seed))
-        state = init_state(init_key, collector.obs_dim, collector.spec, num_updates)
+        rng = np.random.default_rng(config.seed)
+        state = init_state(rng, collector.obs_dim, collector.spec, num_updates)
         update_fn = _cached_update(config, collector.spec, num_updates, make_update)
-        act, value_fn = make_act(collector.spec), make_value_fn()
+        forward, value_fn = make_forward(collector.spec), make_value_fn()
         evaluate = PeriodicEvaluation(env_id, config.eval_every, config.eval_episodes, config.seed)
         for update in range(1, num_updates + 1):
             params = state[0]
-            rollout, episodes, key = collector.collect(act, value_fn, params, key, config.num_steps)
-            key, update_key = jax.random.split(key)
-            new_state, metrics = update_fn(state, rollout_to_device(rollout), update_key)
+            rollout, episodes = collector.collect(forward, value_fn, params, rng, config.num_steps)
+            shuffles = np.stack([rng.permutation(batch_size) for _ in range(num_shuffles)])
+            new_state, metrics = update_fn(
+                state, rollout_to_device(rollout), jax.device_put(shuffles.astype(np.int32))
+            )
             metrics = host_metrics(metrics)
             if not all_finite(metrics):
                 bad = ", ".join(k for k, v in metrics.items() if not math.isfinite(v))

@@ -78,13 +78,23 @@ def distribution(params, obs: jax.Array, spec: ActionSpec) -> tuple:
     return (out, jnp.broadcast_to(params["log_std"], out.shape))
 
 
-def sample(key, dist: tuple, spec: ActionSpec) -> jax.Array:
-    return D.categorical_sample(key, *dist) if spec.discrete else D.gaussian_sample(key, *dist)
+def sample_on_host(rng: np.random.Generator, dist: tuple, spec: ActionSpec) -> np.ndarray:
+    """a ~ π(·|s) for a batch, drawn with numpy from the distribution's parameters.
+
+    Categorical: the Gumbel-max trick, argmax(logits + G) with G ~ Gumbel(0, 1); Gaussian:
+    μ + σ ε. Sampling on the host keeps random-number code out of the compiled functions (a
+    threefry kernel costs seconds of compilation) and needs no key to be split on the device.
+    """
+    if spec.discrete:
+        logits = dist[0]
+        return np.argmax(logits + rng.gumbel(size=logits.shape), axis=-1).astype(np.int32)
+    mean, log_std = dist
+    return (mean + np.exp(log_std) * rng.standard_normal(mean.shape)).astype(np.float32)
 
 
-def mode(dist: tuple, spec: ActionSpec) -> jax.Array:
+def mode(dist: tuple, spec: ActionSpec):
     """The deterministic action used for evaluation: argmax of the logits, or the mean."""
-    return jnp.argmax(dist[0], axis=-1) if spec.discrete else dist[0]
+    return np.argmax(dist[0], axis=-1) if spec.discrete else dist[0]
 
 
 def log_prob(dist: tuple, actions: jax.Array, spec: ActionSpec) -> jax.Array:
@@ -114,11 +124,6 @@ def to_env_action(actions: np.ndarray, spec: ActionSpec) -> np.ndarray:
     return np.clip(actions, np.asarray(spec.low), np.asarray(spec.high)).astype(np.float32)
 
 
-@functools.cache
-def _jitted_mode(spec: ActionSpec):
-    return jax.jit(lambda p, obs: mode(distribution(p, obs, spec), spec))
-
-
 def make_deterministic_policy(params, spec: ActionSpec, obs_rms=None):
     """numpy obs ``[N, obs_dim]`` (or one ``[obs_dim]``) -> env actions, argmax or mean, jitted.
 
@@ -126,7 +131,7 @@ def make_deterministic_policy(params, spec: ActionSpec, obs_rms=None):
     frozen statistics, as during training.
     """
     policy_params = jax.tree_util.tree_map(jnp.asarray, params)
-    act = _jitted_mode(spec)
+    forward = make_forward(spec)
 
     def policy_fn(obs: np.ndarray) -> np.ndarray:
         obs = np.asarray(obs, np.float32)
@@ -134,23 +139,17 @@ def make_deterministic_policy(params, spec: ActionSpec, obs_rms=None):
         batch = obs.reshape(1 if single else obs.shape[0], -1)
         if obs_rms is not None:
             batch = obs_rms.normalize(batch)
-        actions = to_env_action(np.asarray(act(policy_params, batch)), spec)
+        dist = jax.device_get(forward(policy_params, batch))
+        actions = to_env_action(mode(dist, spec), spec)
         return actions[0] if single else actions
 
     return policy_fn
 
 
 @functools.cache
-def make_act(spec: ActionSpec):
-    """Jitted ``act(params, obs, key) -> (action, log π(a|s), V(s), next key)`` for a batch."""
-
-    def act(params, obs, key):
-        key, sample_key = jax.random.split(key)
-        dist = distribution(params["policy"], obs, spec)
-        action = sample(sample_key, dist, spec)
-        return action, log_prob(dist, action, spec), value(params["value"], obs), key
-
-    return jax.jit(act)
+def make_forward(spec: ActionSpec):
+    """Jitted ``forward(policy_params, obs) -> distribution`` for a batch (the acting path)."""
+    return jax.jit(lambda params, obs: distribution(params, obs, spec))
 
 
 @functools.cache
@@ -169,3 +168,12 @@ def policy_from_flat(flat_params: dict, obs_dim: int, spec: ActionSpec):
     if obs_rms is not None and np.shape(obs_rms.mean) != (obs_dim,):
         raise UnsupportedSpaceError("saved observation statistics do not match the env")
     return make_deterministic_policy(tree["policy"], spec, obs_rms)
+
+
+def rollout_statistics(params, rollout: dict, spec: ActionSpec):
+    """V(s_t), V(s_T) and log π_θ(a_t|s_t) of a rollout ``[T, N, ...]`` under the params that
+    collected it, computed in one batch inside the jitted update (not step by step)."""
+    values = value(params["value"], rollout["obs"])
+    last_values = value(params["value"], rollout["last_obs"])
+    dist = distribution(params["policy"], rollout["obs"], spec)
+    return values, last_values, log_prob(dist, rollout["actions"], spec)

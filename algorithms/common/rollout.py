@@ -1,7 +1,8 @@
 """Rollout collection over a Gymnasium vector env, and deterministic evaluation of a policy.
 
-One batched, jitted call picks the actions of all envs at once; the whole rollout lives in numpy
-buffers on the host and goes to the device once per update.
+One batched, jitted forward pass gives the action distributions of all envs at once and the actions
+are drawn from it with numpy; the whole rollout lives in numpy buffers on the host and goes to the
+device once per update, where the update recomputes V(s) and log π(a|s) for the batch in one go.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import jax
 import numpy as np
 
 from algorithms.common.normalize import RunningMeanStd
-from algorithms.common.policy import ActionSpec, spaces_of, to_env_action
+from algorithms.common.policy import ActionSpec, sample_on_host, spaces_of, to_env_action
 
 
 def make_vector_env(env_id: str, num_envs: int, **kwargs: Any):
@@ -31,15 +32,13 @@ def make_vector_env(env_id: str, num_envs: int, **kwargs: Any):
 
 @dataclass
 class Rollout:
-    """T steps of N envs, time first: arrays ``[T, N, ...]`` plus V(s_T) for the last states."""
+    """T steps of N envs, time first: arrays ``[T, N, ...]`` plus the states after the last step."""
 
     obs: np.ndarray
     actions: np.ndarray
-    log_probs: np.ndarray
-    values: np.ndarray
     rewards: np.ndarray  # includes γ·V(final obs) on truncated steps
     dones: np.ndarray  # terminated or truncated
-    last_values: np.ndarray
+    last_obs: np.ndarray  # s_T, for the bootstrap V(s_T)
 
 
 @dataclass
@@ -53,8 +52,8 @@ class FinishedEpisode:
 class RolloutCollector:
     """Steps ``num_envs`` copies of an env with a batched policy and keeps episode statistics.
 
-    ``act(params, obs, key) -> (action, log_prob, value, key)`` and ``value_fn(params, obs)`` are
-    jitted functions of the whole batch of observations.
+    ``forward(policy_params, obs) -> distribution`` and ``value_fn(params, obs)`` are jitted
+    functions of the whole batch of observations; ``rng`` (numpy) draws the actions.
     """
 
     def __init__(
@@ -88,22 +87,26 @@ class RolloutCollector:
         return self.obs_rms.normalize(raw)
 
     def collect(
-        self, act: Callable, value_fn: Callable, params: Any, key: jax.Array, num_steps: int
-    ) -> tuple[Rollout, list[FinishedEpisode], jax.Array]:
+        self,
+        forward: Callable,
+        value_fn: Callable,
+        params: Any,
+        rng: np.random.Generator,
+        num_steps: int,
+    ) -> tuple[Rollout, list[FinishedEpisode]]:
         n, spec = self.num_envs, self.spec
         act_shape = () if spec.discrete else (spec.n,)
         obs_buf = np.zeros((num_steps, n, self.obs_dim), np.float32)
         act_buf = np.zeros((num_steps, n, *act_shape), np.int32 if spec.discrete else np.float32)
-        logp_buf = np.zeros((num_steps, n), np.float32)
-        val_buf = np.zeros((num_steps, n), np.float32)
         rew_buf = np.zeros((num_steps, n), np.float32)
         done_buf = np.zeros((num_steps, n), np.float32)
         episodes: list[FinishedEpisode] = []
         obs = self._prepare(self.raw_obs, update_stats=self.steps == 0)
         for t in range(num_steps):
             obs_buf[t] = obs
-            action, logp, v, key = jax.device_get(act(params, obs, key))
-            act_buf[t], logp_buf[t], val_buf[t] = action, logp, v
+            dist = jax.device_get(forward(params["policy"], obs))
+            action = sample_on_host(rng, dist, spec)
+            act_buf[t] = action
             raw_next, reward, terminated, truncated, info = self.envs.step(
                 to_env_action(action, spec)
             )
@@ -132,9 +135,7 @@ class RolloutCollector:
                 self.episode_lengths[i] = 0
             self.raw_obs = raw_next
             obs = self._prepare(raw_next, update_stats=True)
-        last_values = np.asarray(value_fn(params, obs), np.float32)
-        rollout = Rollout(obs_buf, act_buf, logp_buf, val_buf, rew_buf, done_buf, last_values)
-        return rollout, episodes, key
+        return Rollout(obs_buf, act_buf, rew_buf, done_buf, obs.copy()), episodes
 
     def close(self) -> None:
         self.envs.close()

@@ -1,0 +1,259 @@
+"""Benchmark: the on-policy family on our mini envs, three seeds, deterministic evaluation.
+
+    python bench/train_onpolicy.py                       # every row, seeds 0 1 2
+    python bench/train_onpolicy.py --rows ppo-cartpole,sb3-ppo-cartpole --seeds 0
+
+Each (row, seed) runs in a fresh worker process, one after another, so its wall time includes
+Python and JAX start-up and compilation (the JAX compilation cache starts empty for each
+invocation, so the first seed of a row compiles cold and later seeds may hit the cache).
+During training the deterministic policy is evaluated every --eval-every env steps over 10
+episodes; "steps to goal" is the first evaluation whose mean return reaches the row's goal, and
+its wall time is measured from the worker's start (evaluation time included). The SB3 row runs
+Stable-Baselines3's PPO with rl-baselines3-zoo's CartPole-v1 settings on the same env with the
+same evaluation; it needs the optional ``compare`` extra and says so when it is missing.
+"""
+
+from __future__ import annotations
+
+import time
+
+_T0 = time.perf_counter()  # before any heavy import: wall times include start-up
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import os  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+CARTPOLE = "mini_envs/CartPole-v0"
+CONTINUOUS = "mini_envs/CartPoleContinuous-v0"
+REACHER = "mini_envs/Reacher-v0"
+EVAL_EPISODES = 10
+EVAL_SEED = 10_000  # evaluation episodes are seeded EVAL_SEED + i, away from the training seeds
+
+ROWS: dict[str, dict] = {
+    "ppo-cartpole": dict(algo="ppo", env=CARTPOLE, steps=100_000, goal=475, need=3),
+    "trpo-cartpole": dict(algo="trpo", env=CARTPOLE, steps=150_000, goal=475, need=3),
+    "npg-cartpole": dict(algo="npg", env=CARTPOLE, steps=200_000, goal=400, need=3),
+    "reinforce-cartpole": dict(algo="reinforce", env=CARTPOLE, steps=300_000, goal=400, need=2),
+    "reinforce-x10": dict(
+        algo="reinforce", env=CARTPOLE, steps=150_000, goal=None, need=None, step_multiplier=10.0
+    ),
+    "ppo-continuous": dict(algo="ppo", env=CONTINUOUS, steps=200_000, goal=475, need=3),
+    "ppo-reacher": dict(
+        algo="ppo", env=REACHER, steps=500_000, goal=None, need=None, eval_every=50_000,
+        overrides=dict(normalize_obs=True, gamma=0.99, gae_lambda=0.95, num_steps=64),
+    ),
+    "sb3-ppo-cartpole": dict(algo="sb3-ppo", env=CARTPOLE, steps=100_000, goal=475, need=None),
+}
+
+
+# --- workers (one process per row and seed) --------------------------------------------------------
+def evaluate(policy, env_id: str) -> dict:
+    import numpy as np
+
+    from algorithms.common.rollout import evaluate_policy
+
+    result = evaluate_policy(policy, env_id, EVAL_EPISODES, EVAL_SEED)
+    out = {"return": float(np.mean(result["returns"]))}
+    if "successes" in result:
+        out["success"] = float(np.mean(result["successes"]))
+    return out
+
+
+def worker(row_name: str, seed: int, eval_every: int) -> dict:
+    import dataclasses
+
+    import numpy as np
+
+    from algorithms import interface, trainer
+
+    trainer.enable_compilation_cache()
+    row = ROWS[row_name]
+    module = interface.load_algorithm(row["algo"])
+    overrides = dict(row.get("overrides", {}))
+    if "step_multiplier" in row:
+        overrides["learning_rate"] = module.Config().learning_rate * row["step_multiplier"]
+    config = module.Config(
+        total_steps=row["steps"], seed=seed, eval_every=row.get("eval_every", eval_every),
+        eval_episodes=EVAL_EPISODES, **overrides,
+    )
+    evals, curve, returns = [], [], []
+    for event in module.train(config, row["env"]):
+        if event.kind == "episode":
+            returns.append(event.episode_return)
+        elif event.kind == "update":
+            if returns:
+                curve.append((event.step, float(np.mean(returns[-10:]))))
+            if "eval_return" in event.metrics:
+                evals.append({
+                    "step": event.step, "return": event.metrics["eval_return"],
+                    "success": event.metrics.get("eval_success"),
+                    "wall": time.perf_counter() - _T0,
+                })
+    final = evaluate(module.make_policy(event.params, row["env"], config), row["env"])
+    return {
+        "config": dataclasses.asdict(config), "evals": evals, "curve": curve, "final": final,
+        "wall": time.perf_counter() - _T0, "steps": event.step, "reason": event.reason,
+    }
+
+
+def sb3_worker(row_name: str, seed: int, eval_every: int) -> dict:
+    """SB3 PPO with rl-baselines3-zoo's CartPole-v1 hyperparameters, evaluated like ours."""
+    try:
+        import gymnasium as gym
+        from stable_baselines3 import PPO
+        from stable_baselines3.common.callbacks import BaseCallback
+        from stable_baselines3.common.env_util import make_vec_env
+    except ImportError as exc:
+        return {"missing": f"stable-baselines3 is not installed ({exc}); "
+                           "pip install -e '.[compare]' to run this row"}
+    import numpy as np
+    import torch
+
+    import mini_envs  # noqa: F401
+
+    torch.set_num_threads(1)
+    row = ROWS[row_name]
+    gym.make(row["env"])  # fail early on an unknown id
+
+    def linear(start):
+        return lambda progress: progress * start
+
+    # rl-baselines3-zoo hyperparams/ppo.yml, CartPole-v1
+    model = PPO(
+        "MlpPolicy", make_vec_env(row["env"], n_envs=8, seed=seed), n_steps=32, batch_size=256,
+        gae_lambda=0.8, gamma=0.98, n_epochs=20, ent_coef=0.0, learning_rate=linear(0.001),
+        clip_range=linear(0.2), seed=seed, device="cpu", verbose=0,
+    )
+    evals: list[dict] = []
+
+    def policy(obs):
+        return model.predict(obs, deterministic=True)[0]
+
+    class Evaluate(BaseCallback):
+        def __init__(self):
+            super().__init__()
+            self.next_eval = eval_every
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= self.next_eval:
+                self.next_eval += eval_every
+                result = evaluate(policy, row["env"])
+                evals.append({"step": self.num_timesteps, "return": result["return"],
+                              "wall": time.perf_counter() - _T0})
+            return True
+
+    model.learn(total_timesteps=row["steps"], callback=Evaluate())
+    final = evaluate(policy, row["env"])
+    return {"evals": evals, "curve": [], "final": final, "wall": time.perf_counter() - _T0,
+            "steps": row["steps"], "reason": "budget", "torch": torch.__version__,
+            "np": np.__version__}
+
+
+# --- the driver ----------------------------------------------------------------------------------------
+def run_worker(row: str, seed: int, eval_every: int, cache: str) -> dict:
+    env = dict(os.environ, RL_TUTOR_JAX_CACHE=cache, PYTHONPATH=str(REPO))
+    proc = subprocess.run(
+        [sys.executable, __file__, "--worker", row, str(seed), "--eval-every", str(eval_every)],
+        capture_output=True, text=True, env=env, cwd=REPO,
+    )
+    if proc.returncode != 0:
+        return {"error": proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else "failed"}
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def steps_to_goal(result: dict, goal: float) -> tuple[int | None, float | None]:
+    for e in result["evals"]:
+        if e["return"] >= goal:
+            return e["step"], e["wall"]
+    return None, None
+
+
+def sparkline(values: list[float], lo: float = 0.0, hi: float = 500.0, width: int = 60) -> str:
+    blocks = "▁▂▃▄▅▆▇█"
+    if not values:
+        return ""
+    step = max(1, len(values) // width)
+    picked = [max(values[i:i + step]) for i in range(0, len(values), step)]
+    return "".join(blocks[min(7, int((v - lo) / (hi - lo) * 8))] for v in picked)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rows", default=",".join(ROWS), help="comma-separated row names")
+    parser.add_argument("--seeds", default="0,1,2")
+    parser.add_argument("--eval-every", type=int, default=5_000)
+    parser.add_argument("--worker", nargs=2, metavar=("ROW", "SEED"))
+    args = parser.parse_args()
+    if args.worker:
+        row, seed = args.worker[0], int(args.worker[1])
+        fn = sb3_worker if ROWS[row]["algo"] == "sb3-ppo" else worker
+        print(json.dumps(fn(row, seed, args.eval_every)))
+        return
+
+    rows = [r.strip() for r in args.rows.split(",") if r.strip()]
+    unknown = [r for r in rows if r not in ROWS]
+    if unknown:
+        parser.error(f"unknown rows {unknown}; choose from {list(ROWS)}")
+    seeds = [int(s) for s in args.seeds.split(",")]
+    cache = tempfile.mkdtemp(prefix="rl-tutor-bench-jax-")
+    print(f"# bench/train_onpolicy.py  seeds {seeds}  eval every {args.eval_every} steps, "
+          f"{EVAL_EPISODES} deterministic episodes; fresh JAX cache {cache}")
+    print(f"{'row':20} {'seed':>4} {'goal':>5} {'budget':>8} {'steps to goal':>13} "
+          f"{'wall to goal':>12} {'final eval':>10} {'wall':>7}  note")
+    summary: dict[str, list] = {}
+    for row_name in rows:
+        row = ROWS[row_name]
+        for seed in seeds:
+            result = run_worker(row_name, seed, args.eval_every, cache)
+            summary.setdefault(row_name, []).append(result)
+            if "missing" in result or "error" in result:
+                print(f"{row_name:20} {seed:>4}  {result.get('missing') or result.get('error')}")
+                continue
+            goal = row["goal"]
+            reached, wall_goal = steps_to_goal(result, goal) if goal else (None, None)
+            final = result["final"]
+            note = ""
+            if row_name == "reinforce-x10":
+                values = [v for _, v in result["curve"]]
+                peak = max(values)
+                peak_at = result["curve"][values.index(peak)][0]
+                tail = values[len(values) // 2:]
+                note = (f"peak {peak:.0f} at {peak_at:,} steps, then max {max(tail):.0f} / "
+                        f"mean {sum(tail) / len(tail):.1f} over the second half  "
+                        f"{sparkline(values)}")
+            if "success" in final:
+                note += f"success rate {final['success']:.0%}"
+            print(
+                f"{row_name:20} {seed:>4} {goal or '-':>5} {row['steps']:>8,} "
+                f"{(f'{reached:,}' if reached else ('-' if not goal else 'not reached')):>13} "
+                f"{(f'{wall_goal:.1f} s' if wall_goal else '-'):>12} {final['return']:>10.1f} "
+                f"{result['wall']:>6.1f}s  {note}",
+                flush=True,
+            )
+        if row.get("need"):
+            ok = sum(
+                1 for r in summary[row_name]
+                if "evals" in r and steps_to_goal(r, row["goal"])[0] is not None
+            )
+            verdict = ("PASS" if ok >= row["need"] else "FAIL") if len(seeds) >= 3 else (
+                "no verdict (the goal is stated for 3 seeds)")
+            print(f"{'':20} goal {row['goal']} within {row['steps']:,} steps: {ok}/{len(seeds)} "
+                  f"seeds (needs {row['need']}/3) -> {verdict}")
+    if "ppo-cartpole" in summary and "sb3-ppo-cartpole" in summary:
+        ours = [steps_to_goal(r, 475)[1] for r in summary["ppo-cartpole"] if "evals" in r]
+        theirs = [steps_to_goal(r, 475)[1] for r in summary["sb3-ppo-cartpole"] if "evals" in r]
+        if ours and theirs and None not in ours and None not in theirs:
+            ratio = (sum(ours) / len(ours)) / (sum(theirs) / len(theirs))
+            print(f"speed: our PPO reaches 475 in {ratio:.2f}× SB3 PPO's wall time "
+                  f"(mean over seeds; goal < 0.20) -> {'PASS' if ratio < 0.2 else 'FAIL'}")
+        else:
+            print("speed: no ratio (a run did not reach 475 or SB3 is missing)")
+
+
+if __name__ == "__main__":
+    main()

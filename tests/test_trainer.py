@@ -141,12 +141,6 @@ def test_ctrl_c_leaves_a_readable_run_directory(tmp_path, jax_cache):
 
 
 # --- bad input --------------------------------------------------------------------------------------
-gym.register(
-    id="TestOnly/MultiDiscreteAction-v0",
-    entry_point="gymnasium.envs.classic_control.cartpole:CartPoleEnv",
-)
-
-
 class _MultiDiscreteAction(gym.ActionWrapper):
     def __init__(self, env):
         super().__init__(env)

@@ -35,6 +35,7 @@ from algorithms.common.replay import (
     OffPolicyAgent,
     check_continuous_spaces,
     make_continuous_env,
+    observation_normalizer,
     run_off_policy,
 )
 
@@ -51,18 +52,19 @@ class Config:
 
     total_steps: int = 50_000  # env steps to train for
     seed: int = 0  # seeds the env, the networks, the noise and the replay sampling
-    gamma: float = 0.99  # discount γ in the target y = r + γ(1 − d)Q′ (chapter 2)
+    gamma: float = 0.99  # discount γ in the target y = r + γ(1 − d)Q′ (chapter 6, "Keep every transition")
     tau: float = 0.05  # Polyak rate φ′ ← τφ + (1 − τ)φ′ (chapter 6); see the note on τ below
-    actor_lr: float = 1e-3  # Adam step size for θ
-    critic_lr: float = 1e-3  # Adam step size for φ
+    actor_lr: float = 1e-3  # Adam step size for θ (chapter 6, "The actor follows the critic's slope")
+    critic_lr: float = 1e-3  # Adam step size for φ, the critic fitted to the targets (chapter 6)
     hidden_sizes: tuple[int, ...] = (64, 64)  # ReLU layers of the actor and of the critic
     batch_size: int = 256  # transitions per minibatch
-    buffer_size: int = 100_000  # replay capacity; the oldest transition is dropped first (chapter 6)
-    warmup_steps: int = 1_000  # uniform random actions before the first update fills D
+    buffer_size: int = 100_000  # replay capacity, oldest dropped first (chapter 6, "Keep every transition")
+    warmup_steps: int = 1_000  # uniform random actions before the first update (fills D; chapter 6)
     update_every: int = 50  # env steps between fused update calls (speed only, not the UTD ratio)
-    updates_per_step: float = 1.0  # gradient updates per env step, the update-to-data ratio
-    exploration_noise: float = 0.1  # σ of the Gaussian action noise, as a fraction of half the Box
-    probe_episodes: int = 10  # start states of the last episodes used for Q(s₀, μ(s₀)) vs return
+    updates_per_step: float = 1.0  # gradient updates per env step: the update-to-data ratio (ch. 6)
+    exploration_noise: float = 0.1  # σ of the action noise, in half-Box units (ch. 6, "Exploration is bolted on")
+    probe_episodes: int = 10  # last episodes whose Q(s₀, μ(s₀)) vs return is logged (ch. 6, overestimation)
+    normalize_observations: bool = False  # feed the networks (s − running mean) / running std
 
 
 class State(NamedTuple):
@@ -212,12 +214,13 @@ def actor_policy(params: dict[str, Any], env_id: str, algorithm: str):
     shape, obs_shape = env.action_space.shape, env.observation_space.shape
     env.close()
     actor = jax.tree.map(jnp.asarray, unflatten_params(params)["actor"])
+    normalize = observation_normalizer(params)  # identity unless the run normalised observations
     act = jax.jit(lambda obs: policy(actor, obs, (high - low) / 2.0, (high + low) / 2.0))
 
     def act_fn(obs: np.ndarray) -> np.ndarray:
         """One observation -> one action; a batch (n, obs_dim) -> n actions."""
         obs = np.asarray(obs, np.float32)
-        batch = obs.reshape(-1, int(np.prod(obs_shape)))
+        batch = normalize(obs.reshape(-1, int(np.prod(obs_shape))))
         actions = np.asarray(act(jnp.asarray(batch)))
         return actions.reshape(shape) if obs.shape == obs_shape else actions.reshape(-1, *shape)
 

@@ -36,6 +36,7 @@ from algorithms.common.replay import (
     OffPolicyAgent,
     check_continuous_spaces,
     make_continuous_env,
+    observation_normalizer,
     run_off_policy,
 )
 
@@ -54,20 +55,21 @@ class Config:
 
     total_steps: int = 30_000  # env steps to train for
     seed: int = 0  # seeds the env, the networks, the action samples and the replay sampling
-    gamma: float = 0.99  # discount γ in the soft target (chapter 2)
+    gamma: float = 0.99  # discount γ in the soft target y (chapter 7, "The machinery around it")
     tau: float = 0.05  # Polyak rate φ′ ← τφ + (1 − τ)φ′ (chapter 6); see the note on τ below
-    actor_lr: float = 1e-3  # Adam step size for θ
-    critic_lr: float = 1e-3  # Adam step size for φ₁, φ₂
-    alpha_lr: float = 1e-3  # Adam step size for log α (autotuning only)
+    actor_lr: float = 1e-3  # Adam step size for θ (chapter 7, "Two changes to DDPG")
+    critic_lr: float = 1e-3  # Adam step size for the critics φ₁, φ₂ (chapter 6)
+    alpha_lr: float = 1e-3  # Adam step size for log α (autotuning only; chapter 7)
     hidden_sizes: tuple[int, ...] = (64, 64)  # ReLU layers of the actor and of each critic
     batch_size: int = 256  # transitions per minibatch
-    buffer_size: int = 100_000  # replay capacity; the oldest transition is dropped first (chapter 6)
-    warmup_steps: int = 1_000  # uniform random actions before the first update fills D
+    buffer_size: int = 100_000  # replay capacity, oldest dropped first (chapter 6, "Keep every transition")
+    warmup_steps: int = 1_000  # uniform random actions before the first update (fills D; chapter 6)
     update_every: int = 50  # env steps between fused update calls (speed only, not the UTD ratio)
-    updates_per_step: float = 1.0  # gradient updates per env step, the update-to-data ratio
-    probe_episodes: int = 10  # start states of the last episodes used for Q(s₀, μ(s₀)) vs return
-    autotune_alpha: bool = True  # learn α toward the target entropy (chapter 7); False: fixed α
-    alpha: float = 0.2  # the fixed α, or the starting α when autotuning
+    updates_per_step: float = 1.0  # gradient updates per env step: the update-to-data ratio (ch. 6)
+    probe_episodes: int = 10  # last episodes whose Q(s₀, μ(s₀)) vs return is logged (ch. 6, overestimation)
+    normalize_observations: bool = False  # feed the networks (s − running mean) / running std
+    autotune_alpha: bool = True  # learn α toward the target entropy (ch. 7, "The temperature dial"); False: fixed
+    alpha: float = 0.2  # the fixed α, or the starting α when autotuning (chapter 7, "The temperature dial")
     target_entropy: float | None = None  # H̄; None means −dim(A), the usual choice (chapter 7)
 
 
@@ -233,13 +235,14 @@ def make_policy(params: dict[str, Any], env_id: str, config: Config):
     shape, obs_shape = env.action_space.shape, env.observation_space.shape
     env.close()
     actor = jax.tree.map(jnp.asarray, unflatten_params(params)["actor"])
+    normalize = observation_normalizer(params)  # identity unless the run normalised observations
     scale, bias = (high - low) / 2.0, (high + low) / 2.0
     act = jax.jit(lambda obs: squashed.mode(gaussian_params(actor, obs)[0], scale, bias))
 
     def act_fn(obs: np.ndarray) -> np.ndarray:
         """One observation -> one action; a batch (n, obs_dim) -> n actions."""
         obs = np.asarray(obs, np.float32)
-        batch = obs.reshape(-1, int(np.prod(obs_shape)))
+        batch = normalize(obs.reshape(-1, int(np.prod(obs_shape))))
         actions = np.asarray(act(jnp.asarray(batch)))
         return actions.reshape(shape) if obs.shape == obs_shape else actions.reshape(-1, *shape)
 

@@ -53,23 +53,25 @@ class Config:
 
     total_steps: int = 30_000  # env steps to train for
     seed: int = 0  # seeds the env, the networks, the noise and the replay sampling
-    gamma: float = 0.99  # discount γ in the target (chapter 2)
+    gamma: float = 0.99  # discount γ in the target y (chapter 6, "TD3: three patches")
     tau: float = 0.05  # Polyak rate φ′ ← τφ + (1 − τ)φ′ (chapter 6); see the note on τ below
-    actor_lr: float = 1e-3  # Adam step size for θ
-    critic_lr: float = 1e-3  # Adam step size for φ₁, φ₂
+    actor_lr: float = 1e-3  # Adam step size for θ (chapter 6, "The actor follows the critic's slope")
+    critic_lr: float = 1e-3  # Adam step size for the critics φ₁, φ₂ (chapter 6)
     hidden_sizes: tuple[int, ...] = (64, 64)  # ReLU layers of the actor and of each critic
     batch_size: int = 256  # transitions per minibatch
-    buffer_size: int = 100_000  # replay capacity; the oldest transition is dropped first (chapter 6)
-    warmup_steps: int = 1_000  # uniform random actions before the first update fills D
+    buffer_size: int = 100_000  # replay capacity, oldest dropped first (chapter 6, "Keep every transition")
+    warmup_steps: int = 1_000  # uniform random actions before the first update (fills D; chapter 6)
     update_every: int = 50  # env steps between fused update calls (speed only, not the UTD ratio)
-    updates_per_step: float = 1.0  # gradient updates per env step, the update-to-data ratio
-    exploration_noise: float = 0.1  # σ of the behaviour noise, as a fraction of half the Box
-    probe_episodes: int = 10  # start states of the last episodes used for Q(s₀, μ(s₀)) vs return
-    twin_critics: bool = True  # patch 1: learn Q₁, Q₂ and bootstrap from min(Q′₁, Q′₂) (chapter 6)
-    target_policy_smoothing: bool = True  # patch 2: clipped noise on the target action a′ (chapter 6)
+    updates_per_step: float = 1.0  # gradient updates per env step: the update-to-data ratio (ch. 6)
+    exploration_noise: float = 0.2  # σ of the action noise, in half-Box units (ch. 6, "Exploration is bolted on");
+    # 0.2, not DDPG's 0.1: the delayed, smoothed TD3 stalled below 475 on 1 of 3 cart-pole seeds at 0.1
+    probe_episodes: int = 10  # last episodes whose Q(s₀, μ(s₀)) vs return is logged (ch. 6, overestimation)
+    normalize_observations: bool = False  # feed the networks (s − running mean) / running std
+    twin_critics: bool = True  # patch 1: bootstrap from min(Q′₁, Q′₂) (chapter 6, "TD3: three patches")
+    target_policy_smoothing: bool = True  # patch 2: clipped noise on a′ (chapter 6, "TD3: three patches")
     target_noise: float = 0.2  # σ of the target-action noise, as a fraction of half the Box
     target_noise_clip: float = 0.5  # c: the target noise is clipped to [−c, c] (same units)
-    policy_delay: int = 2  # patch 3: one actor and target update per this many critic updates
+    policy_delay: int = 2  # patch 3: one actor + target update per this many critic updates (chapter 6)
 
 
 class State(NamedTuple):

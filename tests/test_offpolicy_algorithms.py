@@ -67,15 +67,15 @@ def test_beats_random_on_continuous_cartpole(module, steps):
 
 
 def _tiny(module, **extra):
-    return dataclasses.replace(
-        module.Config(), total_steps=700, seed=3, hidden_sizes=(32, 32), warmup_steps=200,
-        batch_size=32, update_every=25, **extra,
-    )
+    fields = dict(total_steps=700, seed=3, hidden_sizes=(32, 32), warmup_steps=200, batch_size=32,
+                  update_every=25)
+    return dataclasses.replace(module.Config(), **{**fields, **extra})
 
 
 def test_td3_with_patches_off_is_ddpg():
     """Same seed, same data: TD3 without twin critics, smoothing and delay reproduces DDPG."""
-    off = _tiny(td3, twin_critics=False, target_policy_smoothing=False, policy_delay=1)
+    off = _tiny(td3, twin_critics=False, target_policy_smoothing=False, policy_delay=1,
+                exploration_noise=ddpg.Config().exploration_noise)
     ddpg_events = _run(ddpg, _tiny(ddpg), "Pendulum-v1")
     td3_events = _run(td3, off, "Pendulum-v1")
     ddpg_params, td3_params = ddpg_events[-1].params, td3_events[-1].params
@@ -161,3 +161,16 @@ def test_cli_refuses_a_discrete_env_in_one_line_with_exit_2():
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "Discrete(2)" in lines[0], proc.stderr
+
+
+def test_observation_normalisation_travels_with_the_params():
+    config = _tiny(ddpg, normalize_observations=True, total_steps=400)
+    finished = _run(ddpg, config, "Pendulum-v1")[-1]
+    mean, var = finished.params["obs_norm/mean"], finished.params["obs_norm/var"]
+    # Pendulum's observation is (cos θ, sin θ, θ̇): the statistics are those of the data, not (0, 1)
+    assert mean.shape == (3,) and np.all(var > 0) and not np.allclose(var, 1.0)
+    policy = ddpg.make_policy(finished.params, "Pendulum-v1", config)
+    obs = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 3.0]], np.float32)
+    batch = policy(obs)
+    assert batch.shape == (2, 1) and np.all(np.abs(batch) <= 2.0)
+    np.testing.assert_allclose(policy(obs[1]), batch[1], rtol=1e-6)

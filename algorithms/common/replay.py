@@ -32,6 +32,8 @@ from typing import Any
 
 import numpy as np
 
+from algorithms.common.normalize import RunningMeanStd
+
 
 class ReplayBuffer:
     """Ring buffer of transitions with uniform sampling.
@@ -162,7 +164,9 @@ def run_off_policy(env, agent: OffPolicyAgent, config) -> Iterator:
     carrying the current parameters.
 
     ``config`` must have the fields ``total_steps, seed, gamma, batch_size, buffer_size,
-    warmup_steps, update_every, updates_per_step, probe_episodes``.
+    warmup_steps, update_every, updates_per_step, probe_episodes``; with a true
+    ``normalize_observations`` the networks see running-normalised observations, and the
+    statistics travel with the parameters as ``obs_norm/mean``, ``obs_norm/var``, ``obs_norm/count``.
     """
     from algorithms.interface import EpisodeEvent, Finished, StopTraining, UpdateEvent
 
@@ -177,8 +181,22 @@ def run_off_policy(env, agent: OffPolicyAgent, config) -> Iterator:
     updates_per_call = max(1, round(config.update_every * config.updates_per_step))
     low, high = env.action_space.low, env.action_space.high
 
+    # optional running observation normalisation s ↦ (s − mean) / std; D keeps the raw observations
+    obs_norm = RunningMeanStd((obs_dim,)) if getattr(config, "normalize_observations", False) else None
+
+    def norm(x):
+        return x if obs_norm is None else obs_norm.normalize(x)
+
+    def export(state):
+        params = agent.export(state)
+        if obs_norm is not None:
+            params.update({f"obs_norm/{k}": v for k, v in obs_norm.state().items()})
+        return params
+
     state = agent.state
     obs = np.asarray(env.reset(seed=config.seed)[0], dtype=np.float32).reshape(-1)
+    if obs_norm is not None:
+        obs_norm.update(obs[None])
     start_obs, ep_return, ep_discounted, discount, ep_length = obs, 0.0, 0.0, 1.0, 0
     step, n_updates, reason, message = 0, 0, "budget", ""
     try:
@@ -186,11 +204,13 @@ def run_off_policy(env, agent: OffPolicyAgent, config) -> Iterator:
             if step <= config.warmup_steps:
                 action = env.action_space.sample()
             else:
-                action, state = agent.explore(state, obs)
+                action, state = agent.explore(state, norm(obs))
                 action = np.clip(np.asarray(action), low, high)
             next_obs, reward, terminated, truncated, info = env.step(action.reshape(env.action_space.shape))
             next_obs = np.asarray(next_obs, dtype=np.float32).reshape(-1)
             buffer.add(obs, action, float(reward), next_obs, bool(terminated))
+            if obs_norm is not None:
+                obs_norm.update(next_obs[None])
             ep_return += float(reward)
             ep_discounted += discount * float(reward)  # G₀ = Σₜ γᵗ rₜ
             discount *= config.gamma
@@ -201,17 +221,20 @@ def run_off_policy(env, agent: OffPolicyAgent, config) -> Iterator:
                 yield EpisodeEvent(step, ep_return, ep_length, time.perf_counter() - start_time, extra)
                 probes.append((start_obs, ep_discounted))
                 obs = np.asarray(env.reset()[0], dtype=np.float32).reshape(-1)
+                if obs_norm is not None:
+                    obs_norm.update(obs[None])
                 start_obs, ep_return, ep_discounted, discount, ep_length = obs, 0.0, 0.0, 1.0, 0
 
             if step >= config.warmup_steps and step % config.update_every == 0:
                 batches = buffer.sample(config.batch_size, updates_per_call)
+                batches["obs"], batches["next_obs"] = norm(batches["obs"]), norm(batches["next_obs"])
                 state, metrics = agent.update(state, batches)
                 metrics = {k: float(v) for k, v in metrics.items()}
                 n_updates += updates_per_call
                 if probes:
                     k = len(probes)
                     probe_obs[:k] = np.stack([p[0] for p in probes])
-                    q = np.asarray(agent.q_value(state, probe_obs))[:k]
+                    q = np.asarray(agent.q_value(state, norm(probe_obs)))[:k]
                     metrics["q_estimate"] = float(q.mean())  # Q(s₀, μ(s₀)) averaged over start states
                     metrics["observed_return"] = float(np.mean([p[1] for p in probes]))
                     metrics["overestimation"] = metrics["q_estimate"] - metrics["observed_return"]
@@ -224,4 +247,12 @@ def run_off_policy(env, agent: OffPolicyAgent, config) -> Iterator:
         reason, message = "stopped", f"stopped at step {step} after {n_updates} updates"
     finally:
         env.close()
-    yield Finished(step, time.perf_counter() - start_time, agent.export(state), reason, message)
+    yield Finished(step, time.perf_counter() - start_time, export(state), reason, message)
+
+
+def observation_normalizer(params: dict[str, Any]) -> Callable[[np.ndarray], np.ndarray]:
+    """The observation transform a trained policy expects: identity, or the run's saved statistics."""
+    if "obs_norm/mean" not in params:
+        return lambda obs: np.asarray(obs, np.float32)
+    rms = RunningMeanStd.from_state({k: params[f"obs_norm/{k}"] for k in ("mean", "var", "count")})
+    return rms.normalize

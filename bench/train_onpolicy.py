@@ -45,7 +45,8 @@ ROWS: dict[str, dict] = {
     "ppo-continuous": dict(algo="ppo", env=CONTINUOUS, steps=200_000, goal=475, need=3),
     "ppo-reacher": dict(
         algo="ppo", env=REACHER, steps=500_000, goal=None, need=None, eval_every=50_000,
-        overrides=dict(normalize_obs=True, gamma=0.99, gae_lambda=0.95, num_steps=64),
+        overrides=dict(normalize_obs=True, gamma=0.99, gae_lambda=0.95, num_steps=64,
+                       num_minibatches=8, learning_rate=3e-4, anneal_lr=False, init_log_std=-0.5),
     ),
     "sb3-ppo-cartpole": dict(algo="sb3-ppo", env=CARTPOLE, steps=100_000, goal=475, need=None),
 }

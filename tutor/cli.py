@@ -50,6 +50,7 @@ def _one_line_error(message: str, args: list[str], option: str = "") -> None:
 #: `tutor calc ...` never builds or imports the train or envs commands: name -> (module, help).
 LAZY_SUBAPPS: dict[str, tuple[str, str]] = {
     "calc": ("tutor.calc_cli", "Work RL quantities line by line: ratio, clip, KL, entropy, GAE, NPG, targets."),
+    "envs": ("tutor.envs_cli", "The mini physics envs (pymunk, Gymnasium API): list them or watch one play."),
 }
 
 
@@ -142,11 +143,7 @@ def root(
 
 
 # --- sub-apps: each module keeps its heavy imports inside its commands ---------------------------
-# `calc` is in LAZY_SUBAPPS above.
-# (envs, train/runs/eval, learn/progress register below as they land)
-from tutor.envs_cli import app as envs_app  # noqa: E402
-
-app.add_typer(envs_app, name="envs")
+# `calc` and `envs` are in LAZY_SUBAPPS above; train, runs and eval are top-level commands.
 from tutor.train_cli import register as register_train  # noqa: E402
 
 register_train(app)

@@ -65,6 +65,10 @@ class UpdateEvent:
     wall_time: float
     metrics: dict[str, float]  # e.g. policy_loss, value_loss, approx_kl, clip_fraction, entropy
     kind: str = "update"
+    #: Optional snapshot of the current parameters (flat name -> np.ndarray, as in Finished), which
+    #: a loop may attach now and then so a live view can act with the policy being trained. It is
+    #: never written to metrics.jsonl; None on most updates.
+    params: dict[str, Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -87,9 +91,13 @@ class StopTraining(Exception):
 
 
 def event_to_json(event: Event) -> dict[str, Any]:
-    """One event as a JSON-ready dict (Finished drops its arrays)."""
-    data = dataclasses.asdict(event)
-    data.pop("params", None)
+    """One event as a JSON-ready dict, without parameter arrays (which are never copied)."""
+    data = {}
+    for f in dataclasses.fields(event):
+        if f.name == "params":
+            continue
+        value = getattr(event, f.name)
+        data[f.name] = dict(value) if isinstance(value, dict) else value
     return data
 
 

@@ -32,7 +32,7 @@ class RunSpec:
     overrides: tuple[str, ...] = ()  # "key=value", as --set
     out: str | None = None  # run directory; default under the user's data dir
     label: str = ""
-    frame_every: float = 2.0  # seconds between env frames (0 = none)
+    frame_every: float = 0.5  # seconds between env frames (0 = none)
     extra: dict[str, Any] = field(default_factory=dict)
 
     def title(self) -> str:
@@ -125,15 +125,20 @@ class _FrameMaker:
                 self.env = False
         if not self.env:
             return ""
-        if self.obs is None:
-            self.obs, _ = self.env.reset(seed=self.episode_seed)
-            self.episode_seed += 1
-        if self.policy is not None:
-            action = self.policy(np.asarray(self.obs))
-        else:
-            action = self.env.action_space.sample()
-        self.obs, _, terminated, truncated, _ = self.env.step(action)
+        # advance about as many env steps as real time passed, so the view moves at real speed
+        fps = self.env.metadata.get("render_fps", 50)
+        for _ in range(max(1, min(25, round(self.spec.frame_every * fps)))):
+            if self.obs is None:
+                self.obs, _ = self.env.reset(seed=self.episode_seed)
+                self.episode_seed += 1
+            if self.policy is not None:
+                action = self.policy(np.asarray(self.obs))
+            else:
+                action = self.env.action_space.sample()
+            self.obs, _, terminated, truncated, _ = self.env.step(action)
+            if terminated or truncated:
+                self.obs = None
+                break
         text = self.env.render()
-        if terminated or truncated:
-            self.obs = None
-        return text if isinstance(text, str) else ""
+        label = "policy being trained" if self.policy is not None else "random actions (no policy yet)"
+        return f"{text}\n  acting: {label}" if isinstance(text, str) else ""

@@ -16,6 +16,9 @@ Each algorithm module (``algorithms.ppo``, ``algorithms.sac``, ...) defines:
   it has written, without final parameters).
 * ``make_policy(params, env_id, config) -> Callable[[np.ndarray], np.ndarray]``: a deterministic
   action function for evaluation (mean action / argmax), from the ``params`` a ``Finished`` carried.
+* optionally ``check_spaces(observation_space, action_space)``: raises ``ValueError`` (its message
+  says why) for spaces the algorithm cannot handle; the trainer calls it before a run so the CLI
+  can refuse bad input with one line.
 
 The events are plain frozen dataclasses holding Python floats and ints (never jax arrays), so
 they pickle across a process boundary and serialise to one JSON line each.

@@ -148,11 +148,12 @@ def train(
     from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn
 
     console = Console(stderr=False)
+    console.print(f"[bold]{algo}[/] on {env} → {run_dir}   (R: mean return of the last 10 "
+                  "episodes, len: their length, Lπ/LV: policy/value loss, st/s: env steps per second)")
     progress = Progress(
-        TextColumn(f"[bold]{algo}[/] {env}"),
-        BarColumn(),
+        BarColumn(bar_width=16),
         TaskProgressColumn(),
-        TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"),
+        TextColumn("{task.completed:,.0f} st"),
         TextColumn("{task.fields[stats]}"),
         TimeElapsedColumn(),
         console=console,
@@ -163,7 +164,10 @@ def train(
     last_wall = [0.0, 0]
 
     def on_event(event, state) -> None:
-        if event.kind != "update" and event.kind != "finished":
+        if event.kind == "finished":
+            progress.update(task, total=max(state.steps, 1), completed=state.steps)
+            return
+        if event.kind != "update":
             return
         rate = (state.steps - last_wall[1]) / max(event.wall_time - last_wall[0], 1e-9)
         last_wall[0], last_wall[1] = event.wall_time, state.steps
@@ -171,9 +175,9 @@ def train(
         kl = m.get("approx_kl", m.get("kl"))
         loss = m.get("policy_loss")
         stats = (
-            f"return {_fmt(state.recent_return, 4)}  len {_fmt(state.recent_length, 4)}  "
-            f"KL {_fmt(kl, 2)}  π-loss {_fmt(loss, 2)}  V-loss {_fmt(m.get('value_loss'), 3)}  "
-            f"{rate:,.0f} steps/s"
+            f"R {_fmt(state.recent_return, 4)} len {_fmt(state.recent_length, 4)} "
+            f"KL {_fmt(kl, 2)} Lπ {_fmt(loss, 2)} LV {_fmt(m.get('value_loss'), 2)} "
+            f"{rate:,.0f} st/s"
         )
         progress.update(task, completed=min(state.steps, config.total_steps), stats=stats)
 

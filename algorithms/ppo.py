@@ -137,6 +137,7 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
             "advantages": flat(advantages),
             "returns": flat(returns),
         }
+
         def minibatch_step(carry, indices):
             params, opt_state, stopped = carry
             minibatch = jax.tree_util.tree_map(lambda x: x[indices], batch)

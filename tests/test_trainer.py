@@ -23,10 +23,11 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
-def jax_cache(tmp_path_factory) -> Path:
+def jax_cache(tmp_path_factory):
     path = tmp_path_factory.mktemp("jax-cache")
-    os.environ["RL_TUTOR_JAX_CACHE"] = str(path)
-    return path
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("RL_TUTOR_JAX_CACHE", str(path))
+        yield path
 
 
 @pytest.fixture(scope="module")

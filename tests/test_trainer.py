@@ -70,6 +70,13 @@ def test_a_saved_run_reloads_and_evaluates_to_the_same_return(saved_run):
     assert f"mean return {state.eval['mean_return']:.2f}" in result.output
 
 
+def test_eval_render_draws_the_episode_in_the_terminal(saved_run):
+    run_dir, _, _ = saved_run
+    result = CliRunner().invoke(app, ["eval", str(run_dir), "--episodes", "1", "--render", "--fps", "0"])
+    assert result.exit_code == 0, result.output
+    assert "t=0 " in result.output and "mean return" in result.output
+
+
 def test_runs_lists_and_shows_a_run(saved_run):
     run_dir, _, _ = saved_run
     runner = CliRunner()

@@ -254,6 +254,7 @@ def evaluate(
     run: str = typer.Argument(..., help="A run name (or unique prefix) or directory."),
     episodes: int = typer.Option(10, "--episodes", min=1, help="Deterministic episodes to run."),
     render: bool = typer.Option(False, "--render", help="Draw the first episode's frames in the terminal."),
+    fps: float = typer.Option(30.0, "--fps", min=0.0, help="Frames per second with --render (0: as fast as possible)."),
     root: Path | None = typer.Option(None, "--root", help="Where runs live (default: the user data dir)."),
 ) -> None:
     """Run a saved policy deterministically (the same seeds as the trainer's final evaluation)."""
@@ -265,7 +266,7 @@ def evaluate(
         loaded = trainer.load_run(run, root)
         console = Console()
         if render:
-            _render_episode(loaded, console)
+            _render_episode(loaded, console, fps)
         result = trainer.evaluate_run(loaded, episodes)
     except trainer.TrainerError as exc:
         raise _input_error(exc) from None
@@ -276,7 +277,7 @@ def evaluate(
         console.print(f"success rate {result['success_rate']:.0%}")
 
 
-def _render_episode(loaded, console) -> None:
+def _render_episode(loaded, console, fps: float = 30.0) -> None:
     """One episode drawn frame by frame: the env's own terminal ('ansi') rendering if it has one,
     else its rgb_array frames as half-block characters."""
     import time
@@ -312,7 +313,8 @@ def _render_episode(loaded, console) -> None:
         done = terminated or truncated
         t += 1
         frame = env.render()
-        time.sleep(1 / 30)
+        if fps > 0:
+            time.sleep(1 / fps)
     env.close()
 
 

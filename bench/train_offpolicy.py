@@ -57,6 +57,9 @@ ROWS: dict[str, Row] = {
     "td3-reacher": Row("td3", REACHER, "success", 0.8, 100_000, 3, {"gamma": 0.95}),
     "sac-pendulum": Row("sac", PENDULUM, "return", -200.0, 20_000, 3, full_budget=True),
     "td3-pendulum": Row("td3", PENDULUM, "return", -200.0, 20_000, 3, full_budget=True),
+    # the same 256x256 networks as SB3's MlpPolicy, for a like-for-like speed comparison
+    "sac-pendulum-256": Row("sac", PENDULUM, "return", -200.0, 20_000, 3,
+                            {"hidden_sizes": (256, 256)}, full_budget=True),
 }
 
 
@@ -213,10 +216,16 @@ def main() -> None:
         print("\nSB3 comparison skipped: stable-baselines3/torch are not installed "
               "(pip install -e '.[compare]').")
         return
-    sb3 = [_spawn(["--sb3-worker", str(s)]) for s in args.seeds]
+    sb3 = []
+    for seed in args.seeds:
+        sb3.append(_spawn(["--sb3-worker", str(seed)]))
+        print(f"# SB3 seed {seed}: {json.dumps(sb3[-1])}", flush=True)
     print("\n| SAC, Pendulum-v1, 20k steps | train wall s (per seed) | mean | final eval return (per seed) | mean |")
     print("|---|---|---|---|---|")
-    for label, results in (("rl-tutor (JAX)", ours.get("sac-pendulum")), ("SB3 + torch, zoo settings", sb3)):
+    labelled = (("rl-tutor (JAX), 64x64 defaults", ours.get("sac-pendulum")),
+                ("rl-tutor (JAX), 256x256 like SB3", ours.get("sac-pendulum-256")),
+                ("SB3 + torch, zoo settings (256x256)", sb3))
+    for label, results in labelled:
         if not results or any("error" in r for r in results):
             print(f"| {label} | not run | | | |")
             continue
@@ -224,9 +233,10 @@ def main() -> None:
         finals = [r["final_score"] for r in results]
         print(f"| {label} | {', '.join(f'{w:.0f}' for w in walls)} | {sum(walls) / len(walls):.0f} | "
               f"{', '.join(f'{f:.0f}' for f in finals)} | {sum(finals) / len(finals):.0f} |")
-    if ours.get("sac-pendulum") and not any("error" in r for r in ours["sac-pendulum"] + sb3):
-        ratio = sum(r["wall_train"] for r in sb3) / sum(r["wall_train"] for r in ours["sac-pendulum"])
-        print(f"\nSB3 / rl-tutor wall-time ratio: {ratio:.1f}x (goal: ≥ 5x at an equal or better return)")
+    for name in ("sac-pendulum", "sac-pendulum-256"):
+        if ours.get(name) and not any("error" in r for r in ours[name] + sb3):
+            ratio = sum(r["wall_train"] for r in sb3) / sum(r["wall_train"] for r in ours[name])
+            print(f"SB3 / {name} wall-time ratio: {ratio:.1f}x (goal: ≥ 5x at an equal or better return)")
 
 
 if __name__ == "__main__":

@@ -59,10 +59,12 @@ class TutorApp(App):
         Binding("ctrl+q", "quit", "Quit", id="app.quit", show=False),
     ]
 
-    def __init__(self, start_chapter: int | None = None, progress_path: Path | None = None) -> None:
+    def __init__(self, start_chapter: int | None = None, progress_path: Path | None = None,
+                 start_runs: list | None = None) -> None:
         super().__init__()
         self.progress = Progress.load(progress_path)
         self.start_chapter = start_chapter
+        self.start_runs = start_runs or []  # RunSpecs to start training at once
         self._too_small = False
         self.sessions: list = []  # every training process started from the UI
         self._home_shown = False  # screens go on the stack only after the home screen is there
@@ -74,6 +76,8 @@ class TutorApp(App):
         await self.push_screen(HomeScreen())
         if self.start_chapter is not None:
             self.open_chapter(self.start_chapter)
+        elif self.start_runs:
+            self.start_training(self.start_runs)
         self._home_shown = True
         self.call_after_refresh(self.check_size)
 
@@ -218,3 +222,9 @@ class TutorApp(App):
 def run_app(chapter: int | None = None) -> None:
     """Open the tutor (optionally at a chapter)."""
     TutorApp(start_chapter=chapter).run()
+
+
+def run_training_app(specs: list) -> None:
+    """Open the tutor straight on the Train screen with these runs started (`tutor train` without
+    --headless)."""
+    TutorApp(start_runs=specs).run()

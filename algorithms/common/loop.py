@@ -25,6 +25,9 @@ from algorithms.common.rollout import FinishedEpisode, RolloutCollector, evaluat
 from algorithms.interface import EpisodeEvent, Event, Finished, StopTraining, UpdateEvent
 from algorithms.trainer import EVAL_SEED_OFFSET
 
+#: An UpdateEvent carries a parameter snapshot at most this often (seconds), for live views.
+SNAPSHOT_SECONDS = 1.0
+
 
 class Clock:
     """Seconds since train() started."""
@@ -151,6 +154,7 @@ def run_on_policy(
         update_fn = _cached_update(config, collector.spec, num_updates, make_update)
         forward, value_fn = make_forward(collector.spec), make_value_fn()
         evaluate = PeriodicEvaluation(env_id, config.eval_every, config.eval_episodes, config.seed)
+        last_snapshot = -math.inf
         for update in range(1, num_updates + 1):
             params = state[0]
             rollout, episodes = collector.collect(forward, value_fn, params, rng, config.num_steps)
@@ -170,9 +174,13 @@ def run_on_policy(
                 return
             state = new_state
             metrics.update(evaluate(state[0], collector))
+            snapshot = None
+            if clock() - last_snapshot >= SNAPSHOT_SECONDS:  # for live views; costs one copy
+                last_snapshot = clock()
+                snapshot = flat_params(state[0], collector)
             try:
                 yield from episode_events(episodes, clock)
-                yield UpdateEvent(collector.steps, update, clock(), metrics)
+                yield UpdateEvent(collector.steps, update, clock(), metrics, params=snapshot)
             except StopTraining:
                 yield finished(state[0], collector, clock, "stopped")
                 return

@@ -17,7 +17,7 @@ _WHERE = {
     "categorical_entropy": "information", "categorical_kl": "information",
     "entropy": "information", "entropy_gaussian": "information", "gaussian_kl_1d": "information",
     "kl": "information", "kl_gaussian": "information", "softmax": "information",
-    "npg": "npg", "quadratic_kl": "npg", "solve_spd": "npg",
+    "npg": "natural_gradient", "quadratic_kl": "natural_gradient", "solve_spd": "natural_gradient",
     "clip": "policy", "clip_table": "policy", "clip_value": "policy",
     "clipped_objective": "policy", "clipped_objective_grad": "policy", "ratio": "policy",
     "gae": "advantages", "returns": "advantages",
@@ -60,7 +60,7 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and editors
         kl_gaussian,
         softmax,
     )
-    from calculators.npg import npg, quadratic_kl, solve_spd  # noqa: F401
+    from calculators.natural_gradient import npg, quadratic_kl, solve_spd  # noqa: F401
     from calculators.policy import (  # noqa: F401
         clip,
         clip_table,

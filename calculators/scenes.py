@@ -105,7 +105,7 @@ def fisher_ellipse(anisotropy: float, grad: Sequence[float] = FISHER_GRAD,
     The vanilla step goes ‖Δ‖ = √(2δ) along g (the edge of the ball); the natural step is TRPO's
     βF⁻¹g (the edge of the ellipse). Both come from ``calculators.npg``; with k = 1 they agree.
     """
-    from calculators.npg import npg
+    from calculators.natural_gradient import npg
 
     k = checks.positive("anisotropy", anisotropy)
     delta = checks.positive("delta", delta)
@@ -212,7 +212,7 @@ def trust_region_step(theta: Sequence[float], delta: float) -> Derivation:
     true return falls; "fell short" when it rises by less than ``SURROGATE_KEPT`` (half) of the
     prediction; "as predicted" otherwise; "at the peak" when the gradient vanishes.
     """
-    from calculators.npg import npg
+    from calculators.natural_gradient import npg
 
     theta = checks.vector("theta", theta)
     if len(theta) != 2:

@@ -254,10 +254,16 @@ def test_json_schema_is_stable():
 
 
 def test_importing_a_submodule_never_shadows_a_calculator():
-    import importlib
-    import pkgutil
+    # in a fresh process: a submodule imported before a name is first used must not hide it
+    import subprocess
+    import sys
 
-    for info in pkgutil.iter_modules(calc.__path__):
-        importlib.import_module(f"calculators.{info.name}")
-    for name in calc.__all__:
-        assert not isinstance(getattr(calc, name), type(calc)), name
+    code = """
+import importlib, pkgutil, types, calculators
+for info in pkgutil.iter_modules(calculators.__path__):
+    importlib.import_module("calculators." + info.name)
+bad = [n for n in calculators.__all__ if isinstance(getattr(calculators, n), types.ModuleType)]
+print(",".join(bad))
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""

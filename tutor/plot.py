@@ -177,6 +177,8 @@ def _ticks(lo: float, hi: float) -> tuple[str, str]:
             text = f"{v / 1e6:.3g}M"
         elif abs(v) >= 1e4:
             text = f"{v / 1e3:.3g}k"
+        elif abs(v) >= 100:
+            text = f"{v:.0f}"
         else:
             text = f"{v:.3g}"
         return text.replace("-", "−")

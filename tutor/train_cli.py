@@ -8,53 +8,11 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Sequence
+import sys
 from pathlib import Path
 from typing import Any
 
 import typer
-
-_BLOCKS = " ▁▂▃▄▅▆▇█"
-_ASCII_BLOCKS = " .:-=+*#@"
-
-
-def _ascii() -> bool:
-    return os.environ.get("TUTOR_ASCII", "").lower() in ("1", "true", "yes", "on")
-
-
-def return_curve(
-    steps: Sequence[float], returns: Sequence[float], width: int = 60, height: int = 6
-) -> list[str]:
-    """A small bar chart of episode return against env steps (mean per column), as text lines."""
-    if not returns:
-        return ["(no finished episodes)"]
-    blocks = _ASCII_BLOCKS if _ascii() else _BLOCKS
-    lo_step, hi_step = min(steps), max(steps)
-    span = max(hi_step - lo_step, 1)
-    columns: list[list[float]] = [[] for _ in range(width)]
-    for s, r in zip(steps, returns, strict=True):
-        columns[min(width - 1, int((s - lo_step) / span * width))].append(r)
-    means: list[float | None] = [sum(c) / len(c) if c else None for c in columns]
-    filled: list[float] = []
-    last = means[next(i for i, m in enumerate(means) if m is not None)]
-    for m in means:  # an empty column repeats the one before
-        last = m if m is not None else last
-        filled.append(last)
-    lo, hi = min(filled), max(filled)
-    scale = (hi - lo) or 1.0
-    levels = [(v - lo) / scale * height * 8 for v in filled]
-    lines = []
-    for row in range(height - 1, -1, -1):
-        chars = []
-        for level in levels:
-            eighths = int(round(min(max(level - row * 8, 0), 8)))
-            chars.append(blocks[eighths])
-        label = f"{hi:8.1f} " if row == height - 1 else (f"{lo:8.1f} " if row == 0 else " " * 9)
-        lines.append(label + "│" + "".join(chars))
-    lines.append(" " * 9 + "└" + "─" * width)
-    left, right = f"{int(lo_step):,}", f"{int(hi_step):,} steps"
-    lines.append(" " * 10 + left + " " * max(1, width - len(left) - len(right)) + right)
-    return lines
 
 
 def _input_error(exc: Exception):
@@ -106,13 +64,22 @@ def _summary_table(summary: dict[str, Any]):
     return table
 
 
-def _print_curve(console, run_dir: Path) -> None:
-    from algorithms.trainer import read_metrics
+def return_curve(run_dir: Path, width: int = 72, height: int = 9):
+    """The run's episode returns (and their 10-episode mean) as a small chart Frame."""
+    from tutor.charts import line_chart
+    from tutor.training.session import RunData
 
-    episodes = [e for e in read_metrics(run_dir) if e.get("kind") == "episode"]
-    console.print("episode return")
-    for line in return_curve([e["step"] for e in episodes], [e["episode_return"] for e in episodes]):
-        console.print(line, highlight=False, markup=False)
+    data = RunData.from_run_dir(run_dir)
+    return line_chart([data.returns], width, height, title="episode return", xlabel="env steps",
+                      smooth=10, points=True)
+
+
+def _print_curve(console, run_dir: Path) -> None:
+    frame = return_curve(run_dir)
+    if os.environ.get("NO_COLOR") or not console.is_terminal:
+        console.print(frame.to_plain(), highlight=False, markup=False)
+    else:
+        console.print(frame.to_rich())
 
 
 def train(
@@ -122,14 +89,14 @@ def train(
     seed: int | None = typer.Option(None, "--seed", help="Seed of the networks, sampling and envs."),
     settings: list[str] = typer.Option([], "--set", help="Config override key=value (repeatable); see the algorithm's Config."),
     out: Path | None = typer.Option(None, "--out", help="Run directory (default: a new one under the user data dir)."),
-    headless: bool = typer.Option(False, "--headless", help="Print a progress bar instead of opening the TUI. (The TUI is not there yet: without --headless the run is headless too.)"),
+    headless: bool = typer.Option(False, "--headless", help="Print a progress bar instead of opening the TUI's live charts (also when stdout is not a terminal)."),
     eval_episodes: int = typer.Option(10, "--eval-episodes", min=1, help="Deterministic episodes evaluated at the end."),
 ) -> None:
     """Train ALGO on ENV, writing config.json, metrics.jsonl, params.npz and summary.json.
 
     Ctrl-C stops after the current update and keeps everything written.
 
-    Without --headless this will open the TUI's training view once it exists; for now it runs headless.
+    Without --headless, on a terminal, the run opens in the TUI's Train screen with live charts.
     """
     from algorithms import trainer
 
@@ -143,6 +110,13 @@ def train(
         from tutor.cli import InputError
 
         raise InputError("--out", f"{run_dir} already holds a run; choose another directory")
+    if not headless and sys.stdout.isatty() and sys.stdin.isatty():
+        from tutor.app import run_training_app
+        from tutor.training.worker import RunSpec
+
+        run_training_app([RunSpec(algo, env, steps=steps, seed=seed, overrides=tuple(settings),
+                                  out=str(run_dir))])
+        return
 
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn

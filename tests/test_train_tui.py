@@ -79,6 +79,9 @@ async def test_pause_resume_stop_keep_the_run_dir(runs_dir, tmp_path):
         await pilot.press("space")
         assert not session.paused
         assert await wait_for(pilot, lambda: screen.data().updates >= held + 2)
+        await pilot.press("w")  # save a checkpoint mid-run
+        assert await wait_for(pilot, lambda: session.saved is not None, timeout=60)
+        assert Path(session.saved["path"]).name == "checkpoint.npz" and session.saved["step"] > 0
         await pilot.press("x")
         assert await wait_for(pilot, lambda: not session.running, timeout=60)
         data = screen.data()

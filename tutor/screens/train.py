@@ -164,6 +164,7 @@ class TrainScreen(TutorScreen):
     BINDINGS = [
         Binding("space", "pause", "Pause/resume", id="train.pause"),
         Binding("x", "stop", "Stop", id="train.stop"),
+        Binding("w", "save", "Save", id="train.save"),
         Binding("v", "view", "View", id="train.view"),
         Binding("m", "panel", "Metric", id="train.panel"),
         Binding("k", "xaxis", "Steps/sec", id="train.xaxis"),
@@ -220,7 +221,14 @@ class TrainScreen(TutorScreen):
     def tick(self) -> None:
         for entry in self.entries:
             if isinstance(entry, TrainingSession):
+                before = entry.saved
                 entry.poll()
+                if entry.saved is not before and entry.saved is not None:
+                    if entry.saved["path"]:
+                        self.notify(f"Saved the step-{entry.saved['step']:,} parameters to "
+                                    f"{entry.saved['path']}", timeout=5)
+                    else:
+                        self.notify("Nothing to save yet: no parameters shared so far.", timeout=4)
         self.redraw()
 
     def redraw(self, force: bool = False) -> None:
@@ -306,6 +314,13 @@ class TrainScreen(TutorScreen):
             session.stop()
             self.notify("Stopping after the current update; the run directory is kept.", timeout=4)
         self._update_status()
+
+    def action_save(self) -> None:
+        session = self.session()
+        if session is None or not session.running:
+            self.notify("Only a running run can be saved; a finished one is on disk.", timeout=3)
+            return
+        session.save()
 
     def action_view(self) -> None:
         views = self.VIEWS if len(self.entries) > 1 else self.VIEWS[:2]

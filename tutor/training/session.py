@@ -112,7 +112,9 @@ class TrainingSession:
         self._queue = None
         self._pause = None
         self._stop = None
+        self._save = None
         self._ended = False
+        self.saved: dict[str, Any] | None = None  # the last checkpoint the worker wrote
 
     # --- lifecycle ----------------------------------------------------------------------------
     def start(self) -> None:
@@ -126,8 +128,10 @@ class TrainingSession:
             self._queue = ctx.Queue()
             self._pause = ctx.Event()
             self._stop = ctx.Event()
+            self._save = ctx.Event()
             self.process = ctx.Process(target=worker_main,
-                                       args=(self.spec, self._queue, self._pause, self._stop),
+                                       args=(self.spec, self._queue, self._pause, self._stop,
+                                             self._save),
                                        daemon=True, name=f"rl-tutor-train-{self.spec.algo}")
             self.process.start()
         self.started_at = time.monotonic()
@@ -157,6 +161,11 @@ class TrainingSession:
             self._stop.set()
             self._pause.clear()
             self.data.status = "stopping"
+
+    def save(self) -> None:
+        """Ask for the latest parameters in ``checkpoint.npz`` (answered with a "saved" message)."""
+        if self._save is not None and self.running:
+            self._save.set()
 
     def kill(self) -> None:
         """End the process now (quitting the app); nothing more is written."""
@@ -209,6 +218,8 @@ class TrainingSession:
             data.add_event(payload)
         elif kind == "frame":
             data.frame = payload["text"]
+        elif kind == "saved":
+            self.saved = payload
         elif kind == "done":
             data.status = payload.get("status", "budget")
             data.message = payload.get("message", "")

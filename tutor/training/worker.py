@@ -9,8 +9,11 @@ thread; a forked JAX is unsafe). Messages on the queue are plain tuples of JSON-
 * ``("done", summary_dict)`` when the run ends, however it ends (budget, stopped, nan)
 * ``("error", {"message": ...})`` if it could not start or crashed
 
-Control is two events shared with the UI: ``pause`` (the worker waits between updates while it is
-set) and ``stop`` (the trainer stops after the current update and keeps everything written).
+* ``("saved", {"path": ..., "step": n})`` after a save request wrote ``checkpoint.npz``
+
+Control is three events shared with the UI: ``pause`` (the worker waits between updates while it is
+set), ``stop`` (the trainer stops after the current update and keeps everything written) and
+``save`` (write the latest parameter snapshot to ``checkpoint.npz`` in the run directory now).
 """
 
 from __future__ import annotations
@@ -39,11 +42,11 @@ class RunSpec:
         return self.label or f"{self.algo} {self.env_id.split('/')[-1]}"
 
 
-def worker_main(spec: RunSpec, queue: Any, pause: Any, stop: Any) -> None:
+def worker_main(spec: RunSpec, queue: Any, pause: Any, stop: Any, save: Any = None) -> None:
     """Entry point of the training process (must stay importable without side effects)."""
     _silence_terminal()
     try:
-        _run(spec, queue, pause, stop)
+        _run(spec, queue, pause, stop, save)
     except BaseException as exc:  # the UI must hear about any failure, then the process ends
         queue.put(("error", {"message": f"{type(exc).__name__}: {exc}"}))
         raise SystemExit(1) from None
@@ -63,7 +66,7 @@ def _silence_terminal() -> None:
     sys.stderr = sys.stdout
 
 
-def _run(spec: RunSpec, queue: Any, pause: Any, stop: Any) -> None:
+def _run(spec: RunSpec, queue: Any, pause: Any, stop: Any, save: Any) -> None:
     from pathlib import Path
 
     from algorithms import interface, trainer
@@ -74,13 +77,24 @@ def _run(spec: RunSpec, queue: Any, pause: Any, stop: Any) -> None:
     queue.put(("started", {"run_dir": str(run_dir), "config": dataclasses.asdict(config)}))
     viewer = _FrameMaker(spec, config) if spec.frame_every > 0 else None
     last_frame = 0.0
+    latest: dict[str, Any] = {}
 
     def on_event(event: Any, _state: Any) -> None:
         nonlocal last_frame
         queue.put(("event", interface.event_to_json(event)))
         snapshot = getattr(event, "params", None)
-        if viewer is not None and snapshot is not None:
-            viewer.update_params(snapshot)
+        if snapshot is not None:
+            latest.update(params=snapshot, step=event.step)
+            if viewer is not None:
+                viewer.update_params(snapshot)
+        if save is not None and save.is_set():
+            save.clear()
+            if "params" in latest:
+                path = run_dir / "checkpoint.npz"
+                trainer.save_params(path, latest["params"])
+                queue.put(("saved", {"path": str(path), "step": latest["step"]}))
+            else:
+                queue.put(("saved", {"path": "", "step": 0}))
         now = time.monotonic()
         if viewer is not None and now - last_frame >= spec.frame_every:
             last_frame = now

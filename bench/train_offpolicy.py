@@ -50,11 +50,10 @@ ROWS: dict[str, Row] = {
     "sac-cartpole": Row("sac", CARTPOLE, "return", 475.0, 30_000, 3),
     "td3-cartpole": Row("td3", CARTPOLE, "return", 475.0, 30_000, 3),
     "ddpg-cartpole": Row("ddpg", CARTPOLE, "return", 475.0, 50_000, 2),
-    # γ = 0.95 on the reacher: a 1-second episode without terminal states. Chosen from trials on
-    # seed 0 only: SAC reached 35% success after 50k steps with it, 10% after 30k with γ = 0.99,
-    # and γ = 0.99 runs of SAC and TD3 never passed 30% in 100k (see bench/RESULTS.md)
-    "sac-reacher": Row("sac", REACHER, "success", 0.8, 100_000, 3, {"gamma": 0.95}),
-    "td3-reacher": Row("td3", REACHER, "success", 0.8, 100_000, 3, {"gamma": 0.95}),
+    # γ = 0.95 (a 1-second episode without terminal states) and 128x128 networks on the reacher,
+    # chosen from seed-0 trials of SAC only; the trials and the 64x64 rows are in bench/RESULTS.md
+    "sac-reacher": Row("sac", REACHER, "success", 0.8, 100_000, 3, {"gamma": 0.95, "hidden_sizes": (128, 128)}),
+    "td3-reacher": Row("td3", REACHER, "success", 0.8, 100_000, 3, {"gamma": 0.95, "hidden_sizes": (128, 128)}),
     "sac-pendulum": Row("sac", PENDULUM, "return", -200.0, 20_000, 3, full_budget=True),
     "td3-pendulum": Row("td3", PENDULUM, "return", -200.0, 20_000, 3, full_budget=True),
     # the same 256x256 networks as SB3's MlpPolicy, for a like-for-like speed comparison

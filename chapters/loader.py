@@ -17,8 +17,9 @@ import re
 import tomllib
 from dataclasses import dataclass, field
 from functools import cache
-from importlib import resources
 from typing import Any
+
+from chapters.index import ChapterInfo, chapter_files, chapter_index  # noqa: F401 (re-exported)
 
 _REF = re.compile(r"\{\{\s*(.+?)\s*\}\}")
 DIRECTIVES = ("sim", "lab", "table", "derivation", "try")
@@ -237,52 +238,10 @@ def parse_quiz(source: str, name: str = "<quiz>") -> tuple[Question, ...]:
     return tuple(questions)
 
 
-@dataclass(frozen=True)
-class ChapterInfo:
-    """What the home screen lists, read without computing any number."""
-
-    id: int
-    slug: str
-    title: str
-    summary: str
-    parts: int  # simulations plus labs
-    questions: int
-
-
-_DIRECTIVE_LINE = re.compile(r"^::: (sim|lab) ", re.M)
-_QUESTION_LINE = re.compile(r"^\[\[questions\]\]", re.M)
-
-
-def _chapter_files() -> list[tuple[str, str, str | None]]:
-    """(file name, chapter source, quiz source or None) for every chapter, in file order."""
-    root = resources.files("chapters")
-    out = []
-    for entry in sorted(root.iterdir(), key=lambda e: e.name):
-        if entry.name.endswith(".md") and entry.name[:2].isdigit():
-            quiz_file = root / "quizzes" / f"{entry.name[:2]}.toml"
-            quiz = quiz_file.read_text(encoding="utf-8") if quiz_file.is_file() else None
-            out.append((entry.name, entry.read_text(encoding="utf-8"), quiz))
-    return out
-
-
-@cache
-def chapter_index() -> tuple[ChapterInfo, ...]:
-    """The chapters' front matter and counts, fast (no references resolved)."""
-    infos = []
-    for _name, source, quiz in _chapter_files():
-        _, front, body = source.split("+++", 2)
-        meta = tomllib.loads(front)
-        # questions are counted, not parsed: the full parse waits for the chapter
-        questions = len(_QUESTION_LINE.findall(quiz)) if quiz else 0
-        infos.append(ChapterInfo(int(meta["id"]), meta["slug"], meta["title"], meta.get("summary", ""),
-                                 len(_DIRECTIVE_LINE.findall(body)), questions))
-    return tuple(infos)
-
-
 @cache
 def load_chapters() -> tuple[Chapter, ...]:
     """All chapters shipped in this package, in order."""
-    chapters = [parse_chapter(source, quiz, name) for name, source, quiz in _chapter_files()]
+    chapters = [parse_chapter(source, quiz, name) for name, source, quiz in chapter_files()]
     ids = [c.id for c in chapters]
     if ids != list(range(len(chapters))):
         raise ChapterError(f"chapter ids must run 0..n-1 in file order, got {ids}")

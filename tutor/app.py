@@ -11,7 +11,6 @@ from textual.binding import Binding
 from textual.command import DiscoveryHit, Hit, Hits, Provider
 from textual.screen import Screen
 
-from chapters.loader import load_chapters
 from tutor.progress import Progress
 
 
@@ -19,6 +18,7 @@ class JumpProvider(Provider):
     """Command palette entries: every chapter, every simulation and lab, every calculator."""
 
     def _entries(self) -> list[tuple[str, str, object]]:
+        from chapters.loader import load_chapters
         from tutor.screens.calculator import EXAMPLES
         from tutor.widgets.registry import LABS, SIMULATIONS
 
@@ -162,6 +162,7 @@ class TutorApp(App):
                 remember()
 
     def open_chapter(self, chapter_id: int, focus: str | None = None) -> None:
+        from chapters.loader import load_chapters
         from tutor.screens.chapter import ChapterScreen
 
         chapters = load_chapters()

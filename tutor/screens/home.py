@@ -8,7 +8,7 @@ from textual.binding import Binding
 from textual.widgets import Footer, OptionList, Static
 from textual.widgets.option_list import Option
 
-from chapters.loader import ChapterInfo, chapter_index
+from chapters.index import ChapterInfo, chapter_index
 from tutor.screens.base import TutorScreen
 
 

@@ -100,12 +100,11 @@ def test_reset_leaves_no_solver_cache_behind(env_class, monkeypatch):
 )
 @pytest.mark.parametrize("env_id", IDS)
 def test_vector_envs_step_and_autoreset(env_id, mode, autoreset):
-    envs = gym.make_vec(
-        env_id,
-        num_envs=2,
-        vectorization_mode=mode,
-        vector_kwargs={"autoreset_mode": gym.vector.AutoresetMode[autoreset]},
-    )
+    kwargs = {"autoreset_mode": gym.vector.AutoresetMode[autoreset]}
+    if mode == "async":
+        # other tests in this process have loaded JAX, whose threads make fork() unsafe
+        kwargs["context"] = "spawn"
+    envs = gym.make_vec(env_id, num_envs=2, vectorization_mode=mode, vector_kwargs=kwargs)
     try:
         obs, _ = envs.reset(seed=[1, 2])
         assert obs.shape == (2, *envs.single_observation_space.shape)

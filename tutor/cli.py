@@ -12,10 +12,8 @@ from typing import Any
 import typer
 from typer.core import TyperGroup
 
-try:  # typer >= 0.2x carries its own copy of click; its exceptions are the ones raised
-    from typer._click import exceptions as click_exceptions
-except ImportError:  # pragma: no cover - older typer uses click itself
-    import click.exceptions as click_exceptions
+# typer (>= 0.26, as pinned) carries its own copy of click; its exceptions are the ones raised
+from typer._click import exceptions as click_exceptions
 
 
 def _named_in_mro(exc: BaseException, name: str) -> bool:

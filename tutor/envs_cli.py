@@ -77,24 +77,6 @@ def envs(ctx: typer.Context) -> None:
     typer.echo("Watch one: tutor envs show cartpole [--policy random|zero] [--episodes N] [--no-animate]")
 
 
-def _interrupted_error() -> type[Exception]:
-    import click
-
-    class Interrupted(click.ClickException):
-        """Ctrl-C: the root prints it as one line and exits with the shell's 130 (128 + SIGINT).
-
-        Not typer.Exit(130): the root runs click with standalone_mode=False, which returns an
-        Exit's code instead of raising it, so the process would end with status 0.
-        """
-
-        exit_code = 130
-
-        def __init__(self) -> None:
-            super().__init__("interrupted by Ctrl-C")
-
-    return Interrupted
-
-
 def _is_terminal() -> bool:
     return sys.stdout.isatty()
 
@@ -200,10 +182,10 @@ def show(
             if screen is not None:
                 screen.keep()  # the episode line sits under its last frame; redraw below both
     except KeyboardInterrupt:
-        interrupted = _interrupted_error()
         typer.echo("")
         typer.echo(f"stopped in episode {index} after {steps} steps, return so far {total:.2f}")
-        raise interrupted() from None
+        sys.stderr.write("tutor: error: interrupted by Ctrl-C\n")
+        raise typer.Exit(130) from None  # the shell's code for SIGINT (128 + 2)
     finally:
         if screen is not None:
             screen.close()

@@ -10,10 +10,10 @@ import sys
 from typing import Any
 
 import typer
-from typer.core import TyperGroup
 
 # typer (>= 0.26, as pinned) carries its own copy of click; its exceptions are the ones raised
 from typer._click import exceptions as click_exceptions
+from typer.core import TyperGroup
 
 
 def _named_in_mro(exc: BaseException, name: str) -> bool:

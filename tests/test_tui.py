@@ -208,3 +208,15 @@ print(json.dumps(sorted({{m.split('.')[0] for m in sys.modules}})))
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     loaded = set(json.loads(out.stdout.strip().splitlines()[-1]))
     assert not loaded & {"jax", "pymunk", "optax", "gymnasium"}
+
+
+async def test_no_color_runs_monochrome(progress_path, monkeypatch):
+    monkeypatch.setenv("NO_COLOR", "1")
+    app = TutorApp(start_chapter=4, progress_path=progress_path)
+    assert app.no_color
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        assert isinstance(app.screen, ChapterScreen)
+        await pilot.press("tab", "right")
+        await pilot.pause()
+        assert app.progress.chapter(4).sims  # the clip sim still works without colour

@@ -16,11 +16,12 @@ from algorithms.interface import ALGORITHMS
 from tutor.charts import ChartSeries, line_chart
 from tutor.screens.base import TutorScreen
 from tutor.training.knobs import default_steps, envs_for, knobs_for
-from tutor.training.session import RunData, TrainingSession
+from tutor.training.session import PANELS, RunData, TrainingSession
 from tutor.training.worker import RunSpec
 from tutor.widgets.chart import ChartView
 
 POLL_SECONDS = 0.4  # charts update at least twice a second
+CRITIC_PANEL = PANELS[-1][0]
 
 
 def parse_knob(annotation: str, text: str) -> str:
@@ -213,7 +214,7 @@ class TrainScreen(TutorScreen):
 
     def apply_view(self) -> None:
         self.query_one("#train-charts").display = self.view in ("charts", "compare")
-        self.query_one("#chart-panel").display = self.view == "charts"
+        self.query_one("#chart-panel").display = self.view in ("charts", "compare")
         self.query_one("#env-view").display = self.view == "env"
         self.redraw(force=True)
 
@@ -243,8 +244,7 @@ class TrainScreen(TutorScreen):
             self._update_env()
         else:
             self.query_one("#chart-return", ChartView).redraw()
-            if self.view == "charts":
-                self.query_one("#chart-panel", ChartView).redraw()
+            self.query_one("#chart-panel", ChartView).redraw()
 
     def _update_status(self) -> None:
         d = self.data()
@@ -293,11 +293,37 @@ class TrainScreen(TutorScreen):
                           xlabel="seconds" if self.by_time else "env steps")
 
     def _panel_chart(self, width: int, height: int):
+        if self.view == "compare":
+            return self._compare_panel_chart(width, height)
         panels = self.data().panels()
         if not panels:
             return line_chart([], width, height, title="metrics")
         title, series = panels[self.panel_index % len(panels)]
         return line_chart(series, width, height, title=f"{title} [m: next]", xlabel="env steps")
+
+    def _compare_panel_chart(self, width: int, height: int):
+        """One metric per run, overlaid: KL per update (TRPO vs PPO), entropy (SAC's α), or the
+        critic's bias Q(s₀, μ(s₀)) − observed return (DDPG vs TD3)."""
+        runs = [self.data(i) for i in range(len(self.entries))]
+        titles = [t for t, _ in PANELS if any(t in dict(d.panels()) for d in runs)]
+        if not titles:
+            return line_chart([], width, height, title="metrics")
+        title = titles[self.panel_index % len(titles)]
+        keys = dict(PANELS)[title]
+        series = []
+        for d in runs:
+            if title == CRITIC_PANEL and "q_estimate" in d.metrics and "observed_return" in d.metrics:
+                q, seen = d.metrics["q_estimate"], d.metrics["observed_return"]
+                bias = ChartSeries(f"{d.title} bias")
+                for x, a, b in zip(q.xs, q.ys, seen.ys, strict=False):
+                    bias.add(x, a - b)
+                series.append(bias)
+                continue
+            key = next((k for k in keys if k in d.metrics and d.metrics[k].xs), None)
+            if key is not None:
+                series.append(ChartSeries(f"{d.title} {key}", d.metrics[key].xs, d.metrics[key].ys))
+        label = "critic bias Q − observed" if title == CRITIC_PANEL else title
+        return line_chart(series, width, height, title=f"{label} [m: next]", xlabel="env steps")
 
     # --- actions ------------------------------------------------------------------------------
     def action_pause(self) -> None:

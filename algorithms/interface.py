@@ -42,6 +42,9 @@ ALGORITHMS: dict[str, str] = {
     "sac": "algorithms.sac",
 }
 
+#: The shared loops attach a parameter snapshot to an UpdateEvent at most this often (seconds).
+SNAPSHOT_SECONDS = 1.0
+
 #: Which family an algorithm belongs to (chapter 8's map): on-policy or off-policy.
 ON_POLICY = ("reinforce", "npg", "trpo", "ppo")
 OFF_POLICY = ("ddpg", "td3", "sac")

@@ -22,11 +22,15 @@ from algorithms.common.policy import (
     make_value_fn,
 )
 from algorithms.common.rollout import FinishedEpisode, RolloutCollector, evaluate_policy
-from algorithms.interface import EpisodeEvent, Event, Finished, StopTraining, UpdateEvent
+from algorithms.interface import (
+    SNAPSHOT_SECONDS,
+    EpisodeEvent,
+    Event,
+    Finished,
+    StopTraining,
+    UpdateEvent,
+)
 from algorithms.trainer import EVAL_SEED_OFFSET
-
-#: An UpdateEvent carries a parameter snapshot at most this often (seconds), for live views.
-SNAPSHOT_SECONDS = 1.0
 
 
 class Clock:

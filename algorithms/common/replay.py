@@ -168,7 +168,13 @@ def run_off_policy(env, agent: OffPolicyAgent, config) -> Iterator:
     ``normalize_observations`` the networks see running-normalised observations, and the
     statistics travel with the parameters as ``obs_norm/mean``, ``obs_norm/var``, ``obs_norm/count``.
     """
-    from algorithms.interface import EpisodeEvent, Finished, StopTraining, UpdateEvent
+    from algorithms.interface import (
+        SNAPSHOT_SECONDS,
+        EpisodeEvent,
+        Finished,
+        StopTraining,
+        UpdateEvent,
+    )
 
     start_time = time.perf_counter()
     obs_dim = int(np.prod(env.observation_space.shape))
@@ -199,6 +205,7 @@ def run_off_policy(env, agent: OffPolicyAgent, config) -> Iterator:
         obs_norm.update(obs[None])
     start_obs, ep_return, ep_discounted, discount, ep_length = obs, 0.0, 0.0, 1.0, 0
     step, n_updates, reason, message = 0, 0, "budget", ""
+    last_snapshot = -math.inf
     try:
         for step in range(1, config.total_steps + 1):
             if step <= config.warmup_steps:
@@ -239,7 +246,10 @@ def run_off_policy(env, agent: OffPolicyAgent, config) -> Iterator:
                     metrics["observed_return"] = float(np.mean([p[1] for p in probes]))
                     metrics["overestimation"] = metrics["q_estimate"] - metrics["observed_return"]
                 elapsed = time.perf_counter() - start_time
-                yield UpdateEvent(step, n_updates, elapsed, metrics)
+                snapshot = None
+                if elapsed - last_snapshot >= SNAPSHOT_SECONDS:  # for live views; one copy
+                    last_snapshot, snapshot = elapsed, export(state)
+                yield UpdateEvent(step, n_updates, elapsed, metrics, params=snapshot)
                 if not all(math.isfinite(v) for v in metrics.values()):
                     reason, message = "nan", f"non-finite metric after {n_updates} updates at step {step}"
                     break

@@ -1,0 +1,55 @@
+"""The training process behind the Train screen, without the UI: its stream and its env view."""
+
+import time
+
+import pytest
+
+from tutor.training.session import RunData, TrainingSession
+from tutor.training.worker import RunSpec
+
+
+@pytest.fixture(autouse=True)
+def shared_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("RL_TUTOR_JAX_CACHE", str(tmp_path.parent / "jax-cache-shared"))
+
+
+def run_to_end(session: TrainingSession, timeout: float = 240.0) -> list[str]:
+    frames = []
+    start = time.monotonic()
+    while session.running and time.monotonic() - start < timeout:
+        session.poll()
+        if session.data.frame and (not frames or frames[-1] != session.data.frame):
+            frames.append(session.data.frame)
+        time.sleep(0.05)
+    session.poll()
+    return frames
+
+
+def test_env_view_acts_with_the_policy_being_trained(tmp_path):
+    session = TrainingSession(RunSpec("ppo", "mini_envs/CartPole-v0", steps=6144,
+                                      out=str(tmp_path / "run"), frame_every=0.05))
+    session.start()
+    frames = run_to_end(session)
+    assert session.data.status == "budget", session.data.message
+    assert frames and any("acting: policy being trained" in f for f in frames)
+    assert "x =" in frames[-1]  # the cart-pole's own ansi frame
+
+
+def test_bad_config_reaches_the_ui_as_an_error(tmp_path):
+    session = TrainingSession(RunSpec("ppo", "mini_envs/CartPole-v0", steps=1000,
+                                      overrides=("no_such_knob=1",), out=str(tmp_path / "run")))
+    session.start()
+    run_to_end(session, timeout=60)
+    assert session.data.status == "error"
+    assert "no_such_knob" in session.data.message
+
+
+def test_recorded_run_rebuilds_the_same_series(tmp_path):
+    session = TrainingSession(RunSpec("ppo", "mini_envs/CartPole-v0", steps=2048,
+                                      out=str(tmp_path / "run"), frame_every=0))
+    session.start()
+    run_to_end(session)
+    again = RunData.from_run_dir(tmp_path / "run")
+    assert again.returns.ys == session.data.returns.ys
+    assert again.metrics["approx_kl"].ys == session.data.metrics["approx_kl"].ys
+    assert again.status == "budget"

@@ -70,10 +70,13 @@ class TutorApp(App):
         self._home_shown = False  # screens go on the stack only after the home screen is there
 
     # --- lifecycle ----------------------------------------------------------------------------
-    async def on_mount(self) -> None:
+    def get_default_screen(self) -> Screen:
+        # home is the bottom screen itself: one screen less to build before the first frame
         from tutor.screens.home import HomeScreen
 
-        await self.push_screen(HomeScreen())
+        return HomeScreen()
+
+    def on_mount(self) -> None:
         if self.start_chapter is not None:
             self.open_chapter(self.start_chapter)
         elif self.start_runs:
@@ -200,9 +203,7 @@ class TutorApp(App):
         from tutor.screens.home import HomeScreen
 
         self._remember_chapter_position()
-        while len(self.screen_stack) > 2 and not isinstance(self.screen, HomeScreen):
-            self.pop_screen()
-        if not isinstance(self.screen, HomeScreen):
+        while len(self.screen_stack) > 1 and not isinstance(self.screen, HomeScreen):
             self.pop_screen()
 
     def action_go_home(self) -> None:

@@ -45,7 +45,7 @@ class HomeScreen(TutorScreen):
         yield Footer()
 
     def on_mount(self) -> None:
-        self.refresh_list()
+        # the list is filled by on_screen_resume, which also runs when home first shows
         notice = self.app.progress.notice
         if notice:
             self.notify(notice, severity="warning", timeout=8)

@@ -72,7 +72,7 @@ def check_cell(d: Derivation, cell: str, text: str) -> tuple[bool, str]:
                        "so a gradient remains.")
     value = parse_number(text)
     if value is None:
-        return False, "type a number, e.g. 1.2 or −2.4."
+        return False, "type a number, e.g. 0.75 or −1.25."
     if cell == "unclipped":
         if close(value, unclipped, TOLERANCE):
             return True, f"r·A = {fmt(r)} × {fmt(adv)} = {fmt(unclipped)}."

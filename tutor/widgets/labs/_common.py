@@ -58,15 +58,25 @@ class Task:
     working: Callable[[], Derivation]
 
 
-class TaskLab(Interactive):
+class LabBase(Interactive):
+    """What every lab shares: focus lands in its first answer box, never on the lab itself."""
+
+    kind = "lab"
+    can_focus = False  # Tab goes straight into the answer boxes; the border shows focus-within
+
+    def focus(self, scroll_visible: bool = True):
+        """Focusing the lab (e.g. a palette jump) puts the cursor in its first answer box."""
+        self.query(Input).first().focus(scroll_visible)
+        return self
+
+
+class TaskLab(LabBase):
     """A lab of one-answer tasks: type into the box, Enter checks.
 
     ctrl+n / ctrl+y (or F4 / F3) move between tasks, ctrl+o (F2) shows the working. Letters go
     into the box, so the keys are ctrl+letters; ctrl+b is avoided (tmux's prefix) and ctrl+p too
     (the command palette).
     """
-
-    kind = "lab"
 
     BINDINGS = [
         Binding("ctrl+n,f4", "task(1)", "Next task", id="lab.next"),
@@ -77,12 +87,6 @@ class TaskLab(Interactive):
     DEFAULT_CSS = LAB_CSS
 
 
-    can_focus = False  # Tab goes straight into the answer boxes; the border shows focus-within
-
-    def focus(self, scroll_visible: bool = True):
-        """Focusing the lab (e.g. a palette jump) puts the cursor in its first answer box."""
-        self.query(Input).first().focus(scroll_visible)
-        return self
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self.tasks = self.make_tasks()

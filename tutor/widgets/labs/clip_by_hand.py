@@ -11,9 +11,8 @@ from textual.widgets import Input, Label, Static
 import calculators as calc
 from calculators.derivation import Derivation, fmt
 from calculators.policy import kink
-from tutor.widgets.base import Interactive
 from tutor.widgets.derivation_view import DerivationView
-from tutor.widgets.labs._common import LAB_CSS, close, parse_number
+from tutor.widgets.labs._common import LAB_CSS, LabBase, close, parse_number
 
 EPS = 0.2
 #: The chapter's two tables: (advantage, ratios).
@@ -114,10 +113,9 @@ def check_cell(d: Derivation, cell: str, text: str) -> tuple[bool, str]:
     raise KeyError(cell)
 
 
-class ClipByHandLab(Interactive):
+class ClipByHandLab(LabBase):
     """The learner works the chapter's A = +2 and A = −2 tables one row at a time."""
 
-    kind = "lab"
     slug = "clip-by-hand"
     title = "the clip by hand"
 
@@ -132,12 +130,6 @@ class ClipByHandLab(Interactive):
     #table { height: auto; }
     """
 
-    can_focus = False  # Tab goes straight into the answer boxes; the border shows focus-within
-
-    def focus(self, scroll_visible: bool = True):
-        """Focusing the lab (e.g. a palette jump) puts the cursor in its first answer box."""
-        self.query(Input).first().focus(scroll_visible)
-        return self
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)

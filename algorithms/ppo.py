@@ -23,12 +23,12 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from functools import partial
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 import optax
+from jax.flatten_util import ravel_pytree
 
 from algorithms.common import policy as pi
 from algorithms.common.gae import gae
@@ -118,9 +118,14 @@ def make_optimizer(config: Config, num_updates: int) -> optax.GradientTransforma
 
 def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTransformation):
     """The jitted ``update((params, opt_state), rollout, shuffles) -> ((params, opt_state), metrics)``
-    (``shuffles``: one permutation of the batch indices per epoch)."""
+    (``shuffles``: one permutation of the batch indices per epoch).
+
+    Inside, the parameters travel as one flat vector (``ravel_pytree``), so Adam and the gradient
+    clipping are a handful of operations rather than a handful per layer: same arithmetic, about
+    half the compile time. ``opt_state`` is the optimiser's state for that vector
+    (``init_opt_state``).
+    """
     target_kl = jnp.inf if config.target_kl is None else config.target_kl
-    grad_fn = jax.value_and_grad(partial(ppo_loss, spec=spec, config=config), has_aux=True)
 
     def update(state, rollout: dict, shuffles):
         params, opt_state = state
@@ -137,34 +142,44 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
             "advantages": flat(advantages),
             "returns": flat(returns),
         }
+        theta, unravel = ravel_pytree(params)  # θ and φ together, as one vector
+        grad_fn = jax.value_and_grad(
+            lambda theta, minibatch: ppo_loss(unravel(theta), minibatch, spec, config), has_aux=True
+        )
 
         def minibatch_step(carry, indices):
-            params, opt_state, stopped = carry
+            theta, opt_state, stopped = carry
             minibatch = jax.tree_util.tree_map(lambda x: x[indices], batch)
-            (_, aux), grads = grad_fn(params, minibatch)
+            (_, aux), grads = grad_fn(theta, minibatch)
             # the KL is measured before this step: past target_kl, no further step is applied
             stopped = stopped | (aux["approx_kl"] > target_kl)
-            updates, new_opt_state = optimizer.update(grads, opt_state, params)
-            new_params = optax.apply_updates(params, updates)
-            keep = lambda new, old: jnp.where(stopped, old, new)  # noqa: E731
-            params = jax.tree_util.tree_map(keep, new_params, params)
-            opt_state = jax.tree_util.tree_map(keep, new_opt_state, opt_state)
-            aux["grad_norm"] = optax.tree.norm(grads)
+            updates, new_opt_state = optimizer.update(grads, opt_state, theta)
+            theta = jnp.where(stopped, theta, theta + updates)
+            opt_state = jax.tree_util.tree_map(
+                lambda new, old: jnp.where(stopped, old, new), new_opt_state, opt_state
+            )
+            aux["grad_norm"] = jnp.linalg.norm(grads)
             aux["applied"] = 1.0 - stopped.astype(jnp.float32)
-            return (params, opt_state, stopped), aux
+            return (theta, opt_state, stopped), aux
 
         def epoch(carry, perm):
             return jax.lax.scan(minibatch_step, carry, perm.reshape(config.num_minibatches, -1))
 
-        (params, opt_state, _), aux = jax.lax.scan(
-            epoch, (params, opt_state, jnp.asarray(False)), shuffles
+        (theta, opt_state, _), aux = jax.lax.scan(
+            epoch, (theta, opt_state, jnp.asarray(False)), shuffles
         )
         metrics = {k: v.mean() for k, v in aux.items() if k != "applied"}
         metrics["minibatch_steps"] = aux["applied"].sum()
         metrics["explained_variance"] = explained_variance(flat(values), batch["returns"])
-        return (params, opt_state), metrics
+        return (unravel(theta), opt_state), metrics
 
     return jax.jit(update)
+
+
+def init_opt_state(optimizer: optax.GradientTransformation, params) -> optax.OptState:
+    """The optimiser's state for the flat parameter vector the update works on."""
+    size = sum(int(np.size(leaf)) for leaf in jax.tree_util.tree_leaves(params))
+    return optimizer.init(np.zeros(size, np.float32))
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:
@@ -178,7 +193,7 @@ def train(config: Config, env_id: str) -> Iterator[Event]:
             "value": pi.init_value(rng, obs_dim, config.hidden),
         }
         optimizer = make_optimizer(config, num_updates)
-        return params, optimizer.init(params)
+        return params, init_opt_state(optimizer, params)
 
     def build_update(spec, num_updates):
         return make_update(config, spec, optimizer)

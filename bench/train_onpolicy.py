@@ -8,9 +8,11 @@ Python and JAX start-up and compilation (the JAX compilation cache starts empty 
 invocation, so the first seed of a row compiles cold and later seeds may hit the cache).
 During training the deterministic policy is evaluated every --eval-every env steps over 10
 episodes; "steps to goal" is the first evaluation whose mean return reaches the row's goal, and
-its wall time is measured from the worker's start (evaluation time included). The SB3 row runs
-Stable-Baselines3's PPO with rl-baselines3-zoo's CartPole-v1 settings on the same env with the
-same evaluation; it needs the optional ``compare`` extra and says so when it is missing.
+"wall to goal" is the time from the worker's first line to that evaluation *minus the time spent
+evaluating* (the evaluations are the bench's instrument, not training; both sides are measured
+this way). The SB3 row runs Stable-Baselines3's PPO with rl-baselines3-zoo's CartPole-v1 settings
+on the same env with the same evaluation; it needs the optional ``compare`` extra and says so when
+it is missing.
 """
 
 from __future__ import annotations
@@ -83,6 +85,7 @@ def worker(row_name: str, seed: int, eval_every: int) -> dict:
         eval_episodes=EVAL_EPISODES, **overrides,
     )
     evals, curve, returns = [], [], []
+    eval_seconds = 0.0
     for event in module.train(config, row["env"]):
         if event.kind == "episode":
             returns.append(event.episode_return)
@@ -90,10 +93,11 @@ def worker(row_name: str, seed: int, eval_every: int) -> dict:
             if returns:
                 curve.append((event.step, float(np.mean(returns[-10:]))))
             if "eval_return" in event.metrics:
+                eval_seconds += event.metrics["eval_seconds"]
                 evals.append({
                     "step": event.step, "return": event.metrics["eval_return"],
                     "success": event.metrics.get("eval_success"),
-                    "wall": time.perf_counter() - _T0,
+                    "wall": time.perf_counter() - _T0 - eval_seconds,
                 })
     final = evaluate(module.make_policy(event.params, row["env"], config), row["env"])
     return {
@@ -131,6 +135,7 @@ def sb3_worker(row_name: str, seed: int, eval_every: int) -> dict:
         clip_range=linear(0.2), seed=seed, device="cpu", verbose=0,
     )
     evals: list[dict] = []
+    eval_seconds = [0.0]
 
     def policy(obs):
         return model.predict(obs, deterministic=True)[0]
@@ -142,10 +147,15 @@ def sb3_worker(row_name: str, seed: int, eval_every: int) -> dict:
 
         def _on_step(self) -> bool:
             if self.num_timesteps >= self.next_eval:
-                self.next_eval += eval_every
+                # once the goal has been reached, evaluate ten times less often (SB3's
+                # per-step predict makes each evaluation cost about a second)
+                reached = any(e["return"] >= (row["goal"] or float("inf")) for e in evals)
+                self.next_eval += eval_every * (10 if reached else 1)
+                start = time.perf_counter()
                 result = evaluate(policy, row["env"])
+                eval_seconds[0] += time.perf_counter() - start
                 evals.append({"step": self.num_timesteps, "return": result["return"],
-                              "wall": time.perf_counter() - _T0})
+                              "wall": time.perf_counter() - _T0 - eval_seconds[0]})
             return True
 
     model.learn(total_timesteps=row["steps"], callback=Evaluate())
@@ -187,7 +197,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rows", default=",".join(ROWS), help="comma-separated row names")
     parser.add_argument("--seeds", default="0,1,2")
-    parser.add_argument("--eval-every", type=int, default=5_000)
+    parser.add_argument("--eval-every", type=int, default=1_000)
     parser.add_argument("--worker", nargs=2, metavar=("ROW", "SEED"))
     args = parser.parse_args()
     if args.worker:

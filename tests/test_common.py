@@ -41,6 +41,27 @@ def test_mlp_init_is_seeded_and_orthogonal():
     np.testing.assert_allclose(w.T @ w, np.eye(4), atol=1e-5)
 
 
+@pytest.mark.parametrize("discrete", [True, False])
+def test_host_acting_path_matches_the_jax_distribution_and_value(discrete):
+    # the rollout acts with numpy copies of the params; the update recomputes the same in JAX
+    spec = pi.ActionSpec(True, 3) if discrete else pi.ActionSpec(False, 2, (-1.0, -1.0), (1.0, 1.0))
+    rng = np.random.default_rng(3)
+    params = {
+        "policy": pi.init_policy(rng, 5, spec, (16, 16), init_log_std=-0.3),
+        "value": pi.init_value(rng, 5, (16, 16)),
+    }
+    obs = rng.normal(size=(7, 5)).astype(np.float32)
+    host = jax.device_get(params)
+    on_host = pi.host_distribution(host["policy"], obs, spec)
+    on_device = pi.distribution(params["policy"], jnp.asarray(obs), spec)
+    assert isinstance(on_host[0], np.ndarray) and len(on_host) == len(on_device)
+    for h, d in zip(on_host, on_device, strict=True):
+        np.testing.assert_allclose(h, d, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(
+        pi.host_value(host, obs), pi.value(params["value"], jnp.asarray(obs)), rtol=1e-5, atol=1e-6
+    )
+
+
 # --- distributions --------------------------------------------------------------------------------
 def test_categorical_log_prob_entropy_kl_match_numpy():
     logits = np.array([[1.0, 0.0, -1.0], [0.3, 0.3, 2.0]], np.float32)

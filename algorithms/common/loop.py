@@ -17,9 +17,9 @@ import numpy as np
 from algorithms.common.params_io import flatten_params
 from algorithms.common.policy import (
     ActionSpec,
+    host_distribution,
+    host_value,
     make_deterministic_policy,
-    make_forward,
-    make_value_fn,
 )
 from algorithms.common.rollout import FinishedEpisode, RolloutCollector, evaluate_policy
 from algorithms.interface import (
@@ -85,7 +85,8 @@ def finished(
 
 
 class PeriodicEvaluation:
-    """Deterministic evaluation every ``every`` env steps (0 = never); adds ``eval_return``."""
+    """Deterministic evaluation every ``every`` env steps (0 = never); adds ``eval_return``,
+    ``eval_success`` (if the env reports successes) and ``eval_seconds`` (how long it took)."""
 
     def __init__(self, env_id: str, every: int, episodes: int, seed: int) -> None:
         self.env_id, self.every, self.episodes = env_id, every, episodes
@@ -97,11 +98,14 @@ class PeriodicEvaluation:
             return {}
         while self.next_step <= collector.steps:
             self.next_step += self.every
+        start = time.perf_counter()
         policy = make_deterministic_policy(params["policy"], collector.spec, collector.obs_rms)
         result = evaluate_policy(policy, self.env_id, self.episodes, self.seed)
         out = {"eval_return": float(np.mean(result["returns"]))}
         if "successes" in result:
             out["eval_success"] = float(np.mean(result["successes"]))
+        # so that a benchmark can take the evaluation out of the training time
+        out["eval_seconds"] = time.perf_counter() - start
         return out
 
 
@@ -134,7 +138,7 @@ def run_on_policy(
     """The loop every on-policy algorithm shares:
 
         for k = 1 .. total_steps / (num_envs · num_steps):
-            rollout ← num_steps steps of num_envs envs with π_θk   (one batched jitted call per step)
+            rollout ← num_steps steps of num_envs envs with π_θk   (one batched forward per step)
             state, metrics ← update(state, rollout)              (one jitted call)
             yield the finished episodes, then an UpdateEvent
 
@@ -156,12 +160,16 @@ def run_on_policy(
         rng = np.random.default_rng(config.seed)
         state = init_state(rng, collector.obs_dim, collector.spec, num_updates)
         update_fn = _cached_update(config, collector.spec, num_updates, make_update)
-        forward, value_fn = make_forward(collector.spec), make_value_fn()
+        spec = collector.spec
+        forward = lambda policy_params, obs: host_distribution(policy_params, obs, spec)  # noqa: E731
         evaluate = PeriodicEvaluation(env_id, config.eval_every, config.eval_episodes, config.seed)
         last_snapshot = -math.inf
         for update in range(1, num_updates + 1):
             params = state[0]
-            rollout, episodes = collector.collect(forward, value_fn, params, rng, config.num_steps)
+            # acting runs on a host copy of the params, one device->host copy per rollout
+            rollout, episodes = collector.collect(
+                forward, host_value, jax.device_get(params), rng, config.num_steps
+            )
             shuffles = np.stack([rng.permutation(batch_size) for _ in range(num_shuffles)])
             new_state, metrics = update_fn(
                 state, rollout_to_device(rollout), jax.device_put(shuffles.astype(np.int32))

@@ -69,7 +69,8 @@ def init_mlp(
             w = jax.nn.initializers.orthogonal(scale)(k, (n_in, n_out), jnp.float32)
         else:
             w = jnp.asarray(_orthogonal(rng, n_in, n_out, scale))
-        layers.append({"w": w, "b": jnp.zeros((n_out,), jnp.float32)})
+        # from numpy: jnp.zeros would compile a tiny XLA kernel for each new shape
+        layers.append({"w": w, "b": jnp.asarray(np.zeros((n_out,), np.float32))})
     return layers
 
 

@@ -7,7 +7,6 @@ with a learned, state-independent log σ (Box actions). A distribution is passed
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import jax
@@ -58,7 +57,7 @@ def spaces_of(observation_space, action_space) -> tuple[int, ActionSpec]:
 def init_policy(key, obs_dim: int, spec: ActionSpec, hidden, init_log_std: float = 0.0) -> dict:
     params = {"net": init_mlp(key, [obs_dim, *hidden, spec.n], final_scale=0.01)}
     if not spec.discrete:
-        params["log_std"] = jnp.full((spec.n,), init_log_std, jnp.float32)
+        params["log_std"] = jnp.asarray(np.full((spec.n,), init_log_std, np.float32))
     return params
 
 
@@ -125,13 +124,12 @@ def to_env_action(actions: np.ndarray, spec: ActionSpec) -> np.ndarray:
 
 
 def make_deterministic_policy(params, spec: ActionSpec, obs_rms=None):
-    """numpy obs ``[N, obs_dim]`` (or one ``[obs_dim]``) -> env actions, argmax or mean, jitted.
+    """numpy obs ``[N, obs_dim]`` (or one ``[obs_dim]``) -> env actions, argmax or mean.
 
     ``params`` is the policy pytree; ``obs_rms`` (a RunningMeanStd or None) is applied first with
-    frozen statistics, as during training.
+    frozen statistics, as during training. Runs on the host (``host_distribution``).
     """
-    policy_params = jax.tree_util.tree_map(jnp.asarray, params)
-    forward = make_forward(spec)
+    host_params = jax.device_get(params)
 
     def policy_fn(obs: np.ndarray) -> np.ndarray:
         obs = np.asarray(obs, np.float32)
@@ -139,23 +137,30 @@ def make_deterministic_policy(params, spec: ActionSpec, obs_rms=None):
         batch = obs.reshape(1 if single else obs.shape[0], -1)
         if obs_rms is not None:
             batch = obs_rms.normalize(batch)
-        dist = jax.device_get(forward(policy_params, batch))
-        actions = to_env_action(mode(dist, spec), spec)
+        actions = to_env_action(mode(host_distribution(host_params, batch, spec), spec), spec)
         return actions[0] if single else actions
 
     return policy_fn
 
 
-@functools.cache
-def make_forward(spec: ActionSpec):
-    """Jitted ``forward(policy_params, obs) -> distribution`` for a batch (the acting path)."""
-    return jax.jit(lambda params, obs: distribution(params, obs, spec))
+def host_distribution(policy_params, obs: np.ndarray, spec: ActionSpec) -> tuple:
+    """``distribution`` computed with numpy on host copies of the policy params (the acting path).
+
+    Acting needs one forward pass of a few observations per env step. For networks this small a
+    jitted call costs ~10x the arithmetic (dispatch, then waiting for the result), so the rollout
+    runs the same ``apply_mlp`` with ``np.tanh`` on parameters copied to the host once per rollout.
+    The update recomputes log π_θold(a|s) in JAX (``rollout_statistics``); the two agree to float32
+    rounding (tested).
+    """
+    out = apply_mlp(policy_params["net"], obs, activation=np.tanh)
+    if spec.discrete:
+        return (out,)
+    return (out, np.broadcast_to(policy_params["log_std"], out.shape))
 
 
-@functools.cache
-def make_value_fn():
-    """Jitted ``value_fn(params, obs) -> V(s)`` on the agent's ``params["value"]``."""
-    return jax.jit(lambda params, obs: value(params["value"], obs))
+def host_value(params, obs: np.ndarray) -> np.ndarray:
+    """V(s) with numpy on host copies of the agent's ``params`` (see ``host_distribution``)."""
+    return apply_mlp(params["value"], obs, activation=np.tanh)[..., 0]
 
 
 def policy_from_flat(flat_params: dict, obs_dim: int, spec: ActionSpec):

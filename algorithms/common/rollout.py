@@ -1,7 +1,7 @@
 """Rollout collection over a Gymnasium vector env, and deterministic evaluation of a policy.
 
-One batched, jitted forward pass gives the action distributions of all envs at once and the actions
-are drawn from it with numpy; the whole rollout lives in numpy buffers on the host and goes to the
+One batched forward pass (numpy, on a host copy of the params: ``policy.host_distribution``)
+gives the action distributions of all envs at once and the actions are drawn from it with numpy; the whole rollout lives in numpy buffers on the host and goes to the
 device once per update, where the update recomputes V(s) and log π(a|s) for the batch in one go.
 """
 
@@ -11,7 +11,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-import jax
 import numpy as np
 
 from algorithms.common.normalize import RunningMeanStd
@@ -52,8 +51,9 @@ class FinishedEpisode:
 class RolloutCollector:
     """Steps ``num_envs`` copies of an env with a batched policy and keeps episode statistics.
 
-    ``forward(policy_params, obs) -> distribution`` and ``value_fn(params, obs)`` are jitted
-    functions of the whole batch of observations; ``rng`` (numpy) draws the actions.
+    ``forward(policy_params, obs) -> distribution`` and ``value_fn(params, obs)`` are functions
+    of the whole batch of observations (``host_distribution`` and ``host_value`` in training);
+    ``rng`` (numpy) draws the actions.
     """
 
     def __init__(
@@ -104,7 +104,7 @@ class RolloutCollector:
         obs = self._prepare(self.raw_obs, update_stats=self.steps == 0)
         for t in range(num_steps):
             obs_buf[t] = obs
-            dist = jax.device_get(forward(params["policy"], obs))
+            dist = forward(params["policy"], obs)
             action = sample_on_host(rng, dist, spec)
             act_buf[t] = action
             raw_next, reward, terminated, truncated, info = self.envs.step(

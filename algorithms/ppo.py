@@ -179,7 +179,8 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
 def init_opt_state(optimizer: optax.GradientTransformation, params) -> optax.OptState:
     """The optimiser's state for the flat parameter vector the update works on."""
     size = sum(int(np.size(leaf)) for leaf in jax.tree_util.tree_leaves(params))
-    return optimizer.init(np.zeros(size, np.float32))
+    # jitted: one small compiled function instead of one per array optax creates
+    return jax.jit(optimizer.init)(np.zeros(size, np.float32))
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:

@@ -4,8 +4,10 @@
     python bench/train_onpolicy.py --rows ppo-cartpole,sb3-ppo-cartpole --seeds 0
 
 Each (row, seed) runs in a fresh worker process, one after another, so its wall time includes
-Python and JAX start-up and compilation (the JAX compilation cache starts empty for each
-invocation, so the first seed of a row compiles cold and later seeds may hit the cache).
+Python and JAX start-up and compilation. The speed row, ppo-cartpole, runs every seed twice: with
+an empty JAX compilation cache (cold: a user's very first run) and again with the cache that run
+filled (warm: every later run with the same settings). The other rows share one cache that starts
+empty for the invocation, so their first seed compiles cold and later seeds hit the cache.
 During training the deterministic policy is evaluated every --eval-every env steps over 10
 episodes; "steps to goal" is the first evaluation whose mean return reaches the row's goal, and
 "wall to goal" is the time from the worker's first line to that evaluation *minus the time spent
@@ -211,59 +213,85 @@ def main() -> None:
     if unknown:
         parser.error(f"unknown rows {unknown}; choose from {list(ROWS)}")
     seeds = [int(s) for s in args.seeds.split(",")]
-    cache = tempfile.mkdtemp(prefix="rl-tutor-bench-jax-")
+    shared_cache = tempfile.mkdtemp(prefix="rl-tutor-bench-jax-")
     print(f"# bench/train_onpolicy.py  seeds {seeds}  eval every {args.eval_every} steps, "
-          f"{EVAL_EPISODES} deterministic episodes; fresh JAX cache {cache}")
+          f"{EVAL_EPISODES} deterministic episodes; wall to goal excludes evaluation time")
+    print("# JAX compilation cache: ppo-cartpole runs each seed twice, cold (a fresh cache) then "
+          "warm (the cache that run filled); other rows share one cache, fresh for this "
+          f"invocation ({shared_cache})")
     print(f"{'row':20} {'seed':>4} {'goal':>5} {'budget':>8} {'steps to goal':>13} "
           f"{'wall to goal':>12} {'final eval':>10} {'wall':>7}  note")
     summary: dict[str, list] = {}
     for row_name in rows:
         row = ROWS[row_name]
-        for seed in seeds:
-            result = run_worker(row_name, seed, args.eval_every, cache)
-            summary.setdefault(row_name, []).append(result)
-            if "missing" in result or "error" in result:
-                print(f"{row_name:20} {seed:>4}  {result.get('missing') or result.get('error')}")
-                continue
-            goal = row["goal"]
-            reached, wall_goal = steps_to_goal(result, goal) if goal else (None, None)
-            final = result["final"]
-            note = ""
-            if row_name == "reinforce-x10":
-                values = [v for _, v in result["curve"]]
-                peak = max(values)
-                peak_at = result["curve"][values.index(peak)][0]
-                tail = values[len(values) // 2:]
-                note = (f"peak {peak:.0f} at {peak_at:,} steps, then max {max(tail):.0f} / "
-                        f"mean {sum(tail) / len(tail):.1f} over the second half  "
-                        f"{sparkline(values)}")
-            if "success" in final:
-                note += f"success rate {final['success']:.0%}"
-            print(
-                f"{row_name:20} {seed:>4} {goal or '-':>5} {row['steps']:>8,} "
-                f"{(f'{reached:,}' if reached else ('-' if not goal else 'not reached')):>13} "
-                f"{(f'{wall_goal:.1f} s' if wall_goal else '-'):>12} {final['return']:>10.1f} "
-                f"{result['wall']:>6.1f}s  {note}",
-                flush=True,
-            )
-        if row.get("need"):
-            ok = sum(
-                1 for r in summary[row_name]
-                if "evals" in r and steps_to_goal(r, row["goal"])[0] is not None
-            )
-            verdict = ("PASS" if ok >= row["need"] else "FAIL") if len(seeds) >= 3 else (
-                "no verdict (the goal is stated for 3 seeds)")
-            print(f"{'':20} goal {row['goal']} within {row['steps']:,} steps: {ok}/{len(seeds)} "
-                  f"seeds (needs {row['need']}/3) -> {verdict}")
-    if "ppo-cartpole" in summary and "sb3-ppo-cartpole" in summary:
-        ours = [steps_to_goal(r, 475)[1] for r in summary["ppo-cartpole"] if "evals" in r]
-        theirs = [steps_to_goal(r, 475)[1] for r in summary["sb3-ppo-cartpole"] if "evals" in r]
-        if ours and theirs and None not in ours and None not in theirs:
+        labels = ["cold", "warm"] if row_name == "ppo-cartpole" else [None]
+        for label in labels:
+            name = f"{row_name} {label}" if label else row_name
+            for seed in seeds:
+                if label is None:
+                    cache = shared_cache
+                elif label == "cold":
+                    cache = tempfile.mkdtemp(prefix=f"rl-tutor-bench-jax-{seed}-")
+                    seed_caches = summary.setdefault("_caches", {})
+                    seed_caches[seed] = cache
+                else:
+                    cache = summary["_caches"][seed]
+                result = run_worker(row_name, seed, args.eval_every, cache)
+                summary.setdefault(name, []).append(result)
+                print_result(name, row, seed, result)
+            if row.get("need"):
+                ok = sum(
+                    1 for r in summary[name]
+                    if "evals" in r and steps_to_goal(r, row["goal"])[0] is not None
+                )
+                verdict = ("PASS" if ok >= row["need"] else "FAIL") if len(seeds) >= 3 else (
+                    "no verdict (the goal is stated for 3 seeds)")
+                print(f"{'':20} goal {row['goal']} within {row['steps']:,} steps: {ok}/{len(seeds)} "
+                      f"seeds (needs {row['need']}/3) -> {verdict}")
+    theirs = goal_walls(summary.get("sb3-ppo-cartpole"))
+    for label in ("warm", "cold"):
+        ours = goal_walls(summary.get(f"ppo-cartpole {label}"))
+        if ours and theirs:
             ratio = (sum(ours) / len(ours)) / (sum(theirs) / len(theirs))
-            print(f"speed: our PPO reaches 475 in {ratio:.2f}× SB3 PPO's wall time "
+            print(f"speed, {label} cache: our PPO reaches 475 in {ratio:.2f}x SB3 PPO's wall time "
                   f"(mean over seeds; goal < 0.20) -> {'PASS' if ratio < 0.2 else 'FAIL'}")
-        else:
-            print("speed: no ratio (a run did not reach 475 or SB3 is missing)")
+        elif f"ppo-cartpole {label}" in summary and "sb3-ppo-cartpole" in summary:
+            print(f"speed, {label} cache: no ratio (a run did not reach 475 or SB3 is missing)")
+
+
+def goal_walls(results: list[dict] | None) -> list[float] | None:
+    """Every run's wall time to 475, or None if any run is missing or did not reach it."""
+    if not results or any("evals" not in r for r in results):
+        return None
+    walls = [steps_to_goal(r, 475)[1] for r in results]
+    return None if None in walls else walls
+
+
+def print_result(name: str, row: dict, seed: int, result: dict) -> None:
+    if "missing" in result or "error" in result:
+        print(f"{name:20} {seed:>4}  {result.get('missing') or result.get('error')}", flush=True)
+        return
+    goal = row["goal"]
+    reached, wall_goal = steps_to_goal(result, goal) if goal else (None, None)
+    final = result["final"]
+    note = ""
+    if row.get("step_multiplier"):
+        values = [v for _, v in result["curve"]]
+        peak = max(values)
+        peak_at = result["curve"][values.index(peak)][0]
+        tail = values[len(values) // 2:]
+        note = (f"peak {peak:.0f} at {peak_at:,} steps, then max {max(tail):.0f} / "
+                f"mean {sum(tail) / len(tail):.1f} over the second half  "
+                f"{sparkline(values)}")
+    if "success" in final:
+        note += f"success rate {final['success']:.0%}"
+    print(
+        f"{name:20} {seed:>4} {goal or '-':>5} {row['steps']:>8,} "
+        f"{(f'{reached:,}' if reached else ('-' if not goal else 'not reached')):>13} "
+        f"{(f'{wall_goal:.2f} s' if wall_goal else '-'):>12} {final['return']:>10.1f} "
+        f"{result['wall']:>6.1f}s  {note}",
+        flush=True,
+    )
 
 
 if __name__ == "__main__":

@@ -68,9 +68,10 @@ def init_mlp(
         if rng is None:
             w = jax.nn.initializers.orthogonal(scale)(k, (n_in, n_out), jnp.float32)
         else:
-            w = jnp.asarray(_orthogonal(rng, n_in, n_out, scale))
-        # from numpy: jnp.zeros would compile a tiny XLA kernel for each new shape
-        layers.append({"w": w, "b": jnp.asarray(np.zeros((n_out,), np.float32))})
+            w = jax.device_put(_orthogonal(rng, n_in, n_out, scale))
+        # built in numpy and copied with device_put: jnp.zeros or jnp.asarray would each compile
+        # (or load from the cache) a tiny XLA kernel per new shape, ~6 ms apiece at start-up
+        layers.append({"w": w, "b": jax.device_put(np.zeros((n_out,), np.float32))})
     return layers
 
 

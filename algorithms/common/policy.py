@@ -57,7 +57,7 @@ def spaces_of(observation_space, action_space) -> tuple[int, ActionSpec]:
 def init_policy(key, obs_dim: int, spec: ActionSpec, hidden, init_log_std: float = 0.0) -> dict:
     params = {"net": init_mlp(key, [obs_dim, *hidden, spec.n], final_scale=0.01)}
     if not spec.discrete:
-        params["log_std"] = jnp.asarray(np.full((spec.n,), init_log_std, np.float32))
+        params["log_std"] = jax.device_put(np.full((spec.n,), init_log_std, np.float32))
     return params
 
 

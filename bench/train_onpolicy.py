@@ -239,6 +239,10 @@ def main() -> None:
                 result = run_worker(row_name, seed, args.eval_every, cache)
                 summary.setdefault(name, []).append(result)
                 print_result(name, row, seed, result)
+            if row.get("step_multiplier"):
+                done = [r for r in summary[name] if "curve" in r]
+                print(f"{'':20} the collapse (rise, then the second half below half the peak): "
+                      f"{sum(collapsed(r['curve']) for r in done)}/{len(done)} seeds")
             if row.get("need"):
                 ok = sum(
                     1 for r in summary[name]
@@ -267,6 +271,18 @@ def goal_walls(results: list[dict] | None) -> list[float] | None:
     return None if None in walls else walls
 
 
+def collapsed(curve: list[tuple[int, float]]) -> bool:
+    """Chapter 0's cliff in a return curve (10-episode moving average by env step): it rises to
+    at least twice where it started, that peak comes in the first half of the run, and the whole
+    second half stays below half of the peak."""
+    values = [v for _, v in curve]
+    if len(values) < 4:
+        return False
+    half = len(values) // 2
+    peak = max(values[:half])
+    return peak >= 2 * values[0] and max(values[half:]) < 0.5 * peak
+
+
 def print_result(name: str, row: dict, seed: int, result: dict) -> None:
     if "missing" in result or "error" in result:
         print(f"{name:20} {seed:>4}  {result.get('missing') or result.get('error')}", flush=True)
@@ -280,7 +296,8 @@ def print_result(name: str, row: dict, seed: int, result: dict) -> None:
         peak = max(values)
         peak_at = result["curve"][values.index(peak)][0]
         tail = values[len(values) // 2:]
-        note = (f"peak {peak:.0f} at {peak_at:,} steps, then max {max(tail):.0f} / "
+        note = (f"{'collapse' if collapsed(result['curve']) else 'no clean collapse'}: "
+                f"peak {peak:.0f} at {peak_at:,} steps, then max {max(tail):.0f} / "
                 f"mean {sum(tail) / len(tail):.1f} over the second half  "
                 f"{sparkline(values)}")
     if "success" in final:

@@ -31,6 +31,7 @@ import optax
 from jax.flatten_util import ravel_pytree
 
 from algorithms.common import policy as pi
+from algorithms.common.flat import init_flat_opt_state
 from algorithms.common.gae import gae
 from algorithms.common.loop import run_on_policy
 from algorithms.common.rollout import spaces_for
@@ -122,8 +123,8 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
 
     Inside, the parameters travel as one flat vector (``ravel_pytree``), so Adam and the gradient
     clipping are a handful of operations rather than a handful per layer: same arithmetic, about
-    half the compile time. ``opt_state`` is the optimiser's state for that vector
-    (``init_opt_state``).
+    a quarter less compile time. ``opt_state`` is the optimiser's state for that vector
+    (``common.flat.init_flat_opt_state``).
     """
     target_kl = jnp.inf if config.target_kl is None else config.target_kl
 
@@ -176,13 +177,6 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
     return jax.jit(update)
 
 
-def init_opt_state(optimizer: optax.GradientTransformation, params) -> optax.OptState:
-    """The optimiser's state for the flat parameter vector the update works on."""
-    size = sum(int(np.size(leaf)) for leaf in jax.tree_util.tree_leaves(params))
-    # jitted: one small compiled function instead of one per array optax creates
-    return jax.jit(optimizer.init)(np.zeros(size, np.float32))
-
-
 def train(config: Config, env_id: str) -> Iterator[Event]:
     """Run PPO on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
     optimizer: optax.GradientTransformation | None = None
@@ -194,7 +188,7 @@ def train(config: Config, env_id: str) -> Iterator[Event]:
             "value": pi.init_value(rng, obs_dim, config.hidden),
         }
         optimizer = make_optimizer(config, num_updates)
-        return params, init_opt_state(optimizer, params)
+        return params, init_flat_opt_state(optimizer, params)
 
     def build_update(spec, num_updates):
         return make_update(config, spec, optimizer)

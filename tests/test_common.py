@@ -16,6 +16,7 @@ from algorithms.common import distributions as D
 from algorithms.common import policy as pi
 from algorithms.common.cg import conjugate_gradient
 from algorithms.common.fisher import fisher_vector_product
+from algorithms.common.flat import flat_size, init_flat_opt_state
 from algorithms.common.gae import gae, reward_to_go
 from algorithms.common.linesearch import backtracking_line_search
 from algorithms.common.mlp import apply_mlp, init_mlp
@@ -60,6 +61,22 @@ def test_host_acting_path_matches_the_jax_distribution_and_value(discrete):
     np.testing.assert_allclose(
         pi.host_value(host, obs), pi.value(params["value"], jnp.asarray(obs)), rtol=1e-5, atol=1e-6
     )
+
+
+def test_flat_optimizer_state_is_for_the_raveled_vector():
+    import optax
+
+    params = {"a": init_mlp(0, [3, 4, 2]), "b": np.zeros((5,), np.float32)}
+    assert flat_size(params) == 3 * 4 + 4 + 4 * 2 + 2 + 5
+    optimizer = optax.adam(1e-3)
+    state = init_flat_opt_state(optimizer, params)
+    theta, unravel = ravel_pytree(params)
+    # one Adam step on the vector equals one on the pytree, leaf for leaf
+    grads = jax.tree_util.tree_map(lambda x: jnp.ones_like(x) * 0.5, params)
+    flat_updates, _ = optimizer.update(ravel_pytree(grads)[0], state, theta)
+    tree_updates, _ = optimizer.update(grads, optimizer.init(params), params)
+    np.testing.assert_allclose(flat_updates, ravel_pytree(tree_updates)[0], rtol=1e-6)
+    assert jax.tree_util.tree_structure(unravel(theta)) == jax.tree_util.tree_structure(params)
 
 
 # --- distributions --------------------------------------------------------------------------------

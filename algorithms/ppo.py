@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -85,20 +86,51 @@ def explained_variance(values: jax.Array, returns: jax.Array) -> jax.Array:
     return 1.0 - jnp.var(returns - values) / (jnp.var(returns) + 1e-8)
 
 
-def ppo_loss(params, batch, spec: pi.ActionSpec, config: Config):
-    """L(θ, φ) on one minibatch, and the diagnostics the chapter plots."""
+class Knobs(NamedTuple):
+    """The Config numbers the update reads. They reach the jitted update as float32 arrays (part
+    of its state) rather than as constants compiled into it, so one compiled update serves every
+    value: a run that changes only these, the seed or the budget loads its update from the
+    compilation cache instead of compiling it again (about a second)."""
+
+    gamma: jax.Array
+    gae_lambda: jax.Array
+    learning_rate: jax.Array
+    clip_eps: jax.Array
+    vf_coef: jax.Array
+    ent_coef: jax.Array
+    max_grad_norm: jax.Array
+    target_kl: jax.Array  # +inf when Config.target_kl is None
+    anneal_steps: jax.Array  # minibatch steps over which α decays to 0 (+inf: no annealing)
+
+
+def knobs_of(config: Config, num_updates: int) -> Knobs:
+    """``config``'s numbers as the update's ``Knobs``; ``num_updates`` sets the annealing length."""
+    steps = num_updates * config.update_epochs * config.num_minibatches
+    values = {
+        name: getattr(config, name)
+        for name in ("gamma", "gae_lambda", "learning_rate", "clip_eps", "vf_coef", "ent_coef",
+                     "max_grad_norm")
+    }
+    values["target_kl"] = np.inf if config.target_kl is None else config.target_kl
+    values["anneal_steps"] = steps if config.anneal_lr else np.inf
+    return Knobs(**{name: np.float32(v) for name, v in values.items()})
+
+
+def ppo_loss(params, batch, spec: pi.ActionSpec, knobs: Knobs, normalize_advantages: bool = True):
+    """L(θ, φ) on one minibatch, and the diagnostics the chapter plots (ε, c_v, c_H from
+    ``knobs``)."""
     dist = pi.distribution(params["policy"], batch["obs"], spec)
     log_ratio = pi.log_prob(dist, batch["actions"], spec) - batch["log_probs"]
     # r_t(θ) = π_θ(a|s) / π_θold(a|s)
     ratio = jnp.exp(log_ratio)
     adv = batch["advantages"]
-    if config.normalize_advantages:
+    if normalize_advantages:
         adv = (adv - adv.mean()) / (adv.std() + 1e-8)
-    policy_loss = -clipped_surrogate(ratio, adv, config.clip_eps).mean()
+    policy_loss = -clipped_surrogate(ratio, adv, knobs.clip_eps).mean()
     # ½ E[(V_φ(s) − R̂)²]
     value_loss = 0.5 * jnp.mean((pi.value(params["value"], batch["obs"]) - batch["returns"]) ** 2)
     entropy = pi.entropy(dist, spec).mean()
-    loss = policy_loss + config.vf_coef * value_loss - config.ent_coef * entropy
+    loss = policy_loss + knobs.vf_coef * value_loss - knobs.ent_coef * entropy
     aux = {
         "loss": loss,
         "policy_loss": policy_loss,
@@ -106,34 +138,46 @@ def ppo_loss(params, batch, spec: pi.ActionSpec, config: Config):
         "entropy": entropy,
         # KL(old‖new) ≈ E[(r − 1) − log r], always ≥ 0
         "approx_kl": jnp.mean((ratio - 1.0) - log_ratio),
-        "clip_fraction": jnp.mean((jnp.abs(ratio - 1.0) > config.clip_eps).astype(jnp.float32)),
+        "clip_fraction": jnp.mean((jnp.abs(ratio - 1.0) > knobs.clip_eps).astype(jnp.float32)),
     }
     return loss, aux
 
 
-def make_optimizer(config: Config, num_updates: int) -> optax.GradientTransformation:
-    steps = num_updates * config.update_epochs * config.num_minibatches
-    lr = optax.linear_schedule(config.learning_rate, 0.0, steps) if config.anneal_lr else config.learning_rate
-    return optax.chain(optax.clip_by_global_norm(config.max_grad_norm), optax.adam(lr, eps=1e-5))
+def make_optimizer() -> optax.GradientTransformation:
+    """Adam's direction m̂ / (√v̂ + ε); the update clips the gradient and scales by α itself."""
+    return optax.scale_by_adam(eps=1e-5)
+
+
+def adam_step(theta, grads, opt_state, knobs: Knobs, optimizer: optax.GradientTransformation):
+    """One step θ ← θ − α_t · Adam(clip(g)), with the gradient's norm clipped to max_grad_norm
+    and α_t = α · (1 − t / anneal_steps) after t applied steps."""
+    norm = jnp.linalg.norm(grads)
+    # g ← g · max_norm / ‖g‖ when ‖g‖ > max_norm
+    grads = jnp.where(norm < knobs.max_grad_norm, grads, grads / norm * knobs.max_grad_norm)
+    t = opt_state.count.astype(jnp.float32)
+    alpha = knobs.learning_rate * (1.0 - jnp.minimum(t, knobs.anneal_steps) / knobs.anneal_steps)
+    direction, opt_state = optimizer.update(grads, opt_state)
+    return theta - alpha * direction, opt_state, norm
 
 
 def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTransformation):
-    """The jitted ``update((params, opt_state), rollout, shuffles) -> ((params, opt_state), metrics)``
-    (``shuffles``: one permutation of the batch indices per epoch).
+    """The jitted ``update((params, opt_state, knobs), rollout, shuffles)`` returning the new
+    state and the metrics (``shuffles``: one permutation of the batch indices per epoch).
 
-    Inside, the parameters travel as one flat vector (``ravel_pytree``), so Adam and the gradient
-    clipping are a handful of operations rather than a handful per layer: same arithmetic, about
-    a quarter less compile time. ``opt_state`` is the optimiser's state for that vector
+    Only ``config``'s structure is compiled in (batch shape, minibatches, network, advantage
+    normalisation); its numbers come in ``knobs`` (``knobs_of``). Inside, the parameters travel
+    as one flat vector (``ravel_pytree``), so Adam and the gradient clipping are a handful of
+    operations rather than a handful per layer: same arithmetic, about a quarter less compile
+    time. ``opt_state`` is the optimiser's state for that vector
     (``common.flat.init_flat_opt_state``).
     """
-    target_kl = jnp.inf if config.target_kl is None else config.target_kl
 
     def update(state, rollout: dict, shuffles):
-        params, opt_state = state
+        params, opt_state, knobs = state
         values, last_values, log_probs = pi.rollout_statistics(params, rollout, spec)
         advantages, returns = gae(
             rollout["rewards"], values, rollout["dones"], last_values,
-            config.gamma, config.gae_lambda,
+            knobs.gamma, knobs.gae_lambda,
         )
         flat = lambda x: x.reshape((-1, *x.shape[2:]))  # noqa: E731  [T, N, ...] -> [T·N, ...]
         batch = {
@@ -145,7 +189,10 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
         }
         theta, unravel = ravel_pytree(params)  # θ and φ together, as one vector
         grad_fn = jax.value_and_grad(
-            lambda theta, minibatch: ppo_loss(unravel(theta), minibatch, spec, config), has_aux=True
+            lambda theta, minibatch: ppo_loss(
+                unravel(theta), minibatch, spec, knobs, config.normalize_advantages
+            ),
+            has_aux=True,
         )
 
         def minibatch_step(carry, indices):
@@ -153,13 +200,14 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
             minibatch = jax.tree_util.tree_map(lambda x: x[indices], batch)
             (_, aux), grads = grad_fn(theta, minibatch)
             # the KL is measured before this step: past target_kl, no further step is applied
-            stopped = stopped | (aux["approx_kl"] > target_kl)
-            updates, new_opt_state = optimizer.update(grads, opt_state, theta)
-            theta = jnp.where(stopped, theta, theta + updates)
+            stopped = stopped | (aux["approx_kl"] > knobs.target_kl)
+            new_theta, new_opt_state, aux["grad_norm"] = adam_step(
+                theta, grads, opt_state, knobs, optimizer
+            )
+            theta = jnp.where(stopped, theta, new_theta)
             opt_state = jax.tree_util.tree_map(
                 lambda new, old: jnp.where(stopped, old, new), new_opt_state, opt_state
             )
-            aux["grad_norm"] = jnp.linalg.norm(grads)
             aux["applied"] = 1.0 - stopped.astype(jnp.float32)
             return (theta, opt_state, stopped), aux
 
@@ -172,23 +220,21 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
         metrics = {k: v.mean() for k, v in aux.items() if k != "applied"}
         metrics["minibatch_steps"] = aux["applied"].sum()
         metrics["explained_variance"] = explained_variance(flat(values), batch["returns"])
-        return (unravel(theta), opt_state), metrics
+        return (unravel(theta), opt_state, knobs), metrics
 
     return jax.jit(update)
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:
     """Run PPO on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
-    optimizer: optax.GradientTransformation | None = None
+    optimizer = make_optimizer()
 
     def init_state(rng, obs_dim, spec, num_updates):
-        nonlocal optimizer
         params = {
             "policy": pi.init_policy(rng, obs_dim, spec, config.hidden, config.init_log_std),
             "value": pi.init_value(rng, obs_dim, config.hidden),
         }
-        optimizer = make_optimizer(config, num_updates)
-        return params, init_flat_opt_state(optimizer, params)
+        return params, init_flat_opt_state(optimizer, params), knobs_of(config, num_updates)
 
     def build_update(spec, num_updates):
         return make_update(config, spec, optimizer)

@@ -16,7 +16,7 @@ from algorithms.common import policy as pi
 from algorithms.common.rollout import evaluate_policy
 from algorithms.interface import EpisodeEvent, Finished, UpdateEvent
 from algorithms.ppo import Config as PPOConfig
-from algorithms.ppo import clipped_surrogate, ppo_loss
+from algorithms.ppo import clipped_surrogate, knobs_of, ppo_loss
 
 CARTPOLE = "mini_envs/CartPole-v0"
 CONTINUOUS = "mini_envs/CartPoleContinuous-v0"
@@ -78,13 +78,72 @@ def test_ppo_policy_loss_and_clip_fraction_on_a_batch_match_the_calculator():
         "returns": jnp.zeros(6),
     }
     config = PPOConfig(clip_eps=0.2, normalize_advantages=False, vf_coef=0.0, ent_coef=0.0)
-    _, aux = jax.jit(lambda p, b: ppo_loss(p, b, spec, config))(params, batch)
+    knobs = knobs_of(config, num_updates=1)
+    _, aux = jax.jit(lambda p, b: ppo_loss(p, b, spec, knobs, normalize_advantages=False))(
+        params, batch
+    )
     by_hand = [calculators.clip(r=float(r), adv=float(a), eps=0.2).value("loss")
                for r, a in zip(ratios, advantages, strict=True)]
     assert float(aux["policy_loss"]) == pytest.approx(-np.mean(by_hand), rel=1e-5)
     assert float(aux["clip_fraction"]) == pytest.approx(np.mean(np.abs(ratios - 1) > 0.2))
     # the k3 estimator of KL(old‖new) from the same ratios
     assert float(aux["approx_kl"]) == pytest.approx(np.mean(ratios - 1 - np.log(ratios)), rel=1e-4)
+
+
+def test_ppo_adam_step_equals_optax_clip_adam_and_linear_schedule():
+    # PPO writes its step out (clip, Adam direction, annealed α) so that α and the clip norm can
+    # be arrays; it must be the same step as optax's chain with a compiled-in schedule
+    import optax
+
+    from algorithms import ppo
+    from algorithms.common.flat import init_flat_opt_state
+
+    config = PPOConfig(learning_rate=3e-3, max_grad_norm=0.5)
+    knobs = ppo.knobs_of(config, num_updates=2)  # 2 updates · 10 epochs · 4 minibatches = 80
+    reference = optax.chain(
+        optax.clip_by_global_norm(0.5), optax.adam(optax.linear_schedule(3e-3, 0.0, 80), eps=1e-5)
+    )
+    rng = np.random.default_rng(0)
+    theta = jnp.asarray(rng.normal(size=50), jnp.float32)
+    ours, ref_theta = theta, theta
+    opt = ppo.make_optimizer()
+    state = init_flat_opt_state(opt, theta)
+    ref_state = reference.init(theta)
+    step = jax.jit(lambda th, g, st: ppo.adam_step(th, g, st, knobs, opt))
+    for i in range(90):  # past the end of the schedule, where α stays 0
+        grads = jnp.asarray(rng.normal(size=50) * (0.1 if i % 2 else 3.0), jnp.float32)
+        ours, state, _ = step(ours, grads, state)
+        updates, ref_state = reference.update(grads, ref_state, ref_theta)
+        ref_theta = optax.apply_updates(ref_theta, updates)
+        np.testing.assert_allclose(ours, ref_theta, rtol=1e-5, atol=1e-7)
+
+
+def test_ppo_compiles_one_update_for_every_value_of_its_numeric_knobs():
+    # the budget, γ, λ, α, ε, c_v, c_H, the clip norm and target_kl are data, not program
+    from algorithms import ppo
+    from algorithms.common.flat import init_flat_opt_state
+
+    spec = pi.ActionSpec(True, 2)
+    rng = np.random.default_rng(0)
+    params = {"policy": pi.init_policy(rng, 4, spec, (8, 8)), "value": pi.init_value(rng, 4, (8, 8))}
+    opt = ppo.make_optimizer()
+    rollout = {
+        "obs": np.zeros((4, 2, 4), np.float32), "actions": np.zeros((4, 2), np.int32),
+        "rewards": np.ones((4, 2), np.float32), "dones": np.zeros((4, 2), np.float32),
+        "last_obs": np.zeros((2, 4), np.float32),
+    }
+    shuffles = np.tile(np.arange(8, dtype=np.int32), (2, 1))
+
+    def program(**overrides):
+        config = PPOConfig(num_envs=2, num_steps=4, num_minibatches=2, update_epochs=2,
+                           hidden=(8, 8), **overrides)
+        state = (params, init_flat_opt_state(opt, params), ppo.knobs_of(config, 7))
+        return ppo.make_update(config, spec, opt).lower(state, rollout, shuffles).as_text()
+
+    base = program()
+    assert program(clip_eps=0.1, gamma=0.9, learning_rate=1e-2, target_kl=0.02,
+                   total_steps=5_000, anneal_lr=False, ent_coef=0.01) == base
+    assert program(normalize_advantages=False) != base  # structure still is program
 
 
 # --- learning on our cart-pole ---------------------------------------------------------------------

@@ -41,7 +41,8 @@ from algorithms.interface import Event
 
 @dataclass(frozen=True)
 class Config:
-    """PPO's knobs; the defaults solve the cart-pole in about 100k steps (chapter 4)."""
+    """PPO's knobs; with the defaults the cart-pole reaches 475 well inside the 100k-step budget
+    (4-12k steps on the bench seeds, bench/RESULTS.md; chapter 4)."""
 
     total_steps: int = 100_000  # env steps over all envs together
     seed: int = 0  # seeds the networks, the action sampling and the envs (env i gets seed + i)

@@ -118,6 +118,15 @@ def test_ppo_adam_step_equals_optax_clip_adam_and_linear_schedule():
         np.testing.assert_allclose(ours, ref_theta, rtol=1e-5, atol=1e-7)
 
 
+def test_a_config_with_a_list_field_still_trains():
+    # Config(hidden=[...]) from Python code: unhashable, so the in-process reuse is skipped
+    from algorithms import ppo
+
+    config = PPOConfig(total_steps=512, hidden=[8, 8])
+    events = list(ppo.train(config, "mini_envs/CartPole-v0"))
+    assert events[-1].kind == "finished" and events[-1].reason == "budget"
+
+
 def test_ppo_compiles_one_update_for_every_value_of_its_numeric_knobs():
     # the budget, γ, λ, α, ε, c_v, c_H, the clip norm and target_kl are data, not program
     from algorithms import ppo

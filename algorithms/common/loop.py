@@ -121,6 +121,10 @@ _UPDATES: dict[tuple, Callable] = {}
 
 def _cached_update(config: Any, spec: ActionSpec, num_updates: int, make_update: Callable):
     key = (type(config), dataclasses.replace(config, seed=0), spec, num_updates)
+    try:
+        hash(key)
+    except TypeError:  # a field holds a list or another unhashable value: no reuse, still works
+        return make_update(spec, num_updates)
     if key not in _UPDATES:
         if len(_UPDATES) > 32:
             _UPDATES.clear()

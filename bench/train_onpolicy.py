@@ -6,7 +6,7 @@
 Each (row, seed) runs in a fresh worker process, one after another, so its wall time includes
 Python and JAX start-up and compilation. The speed row, ppo-cartpole, runs every seed twice: with
 an empty JAX compilation cache (cold: a user's very first run) and again with the cache that run
-filled (warm: every later run with the same settings). The other rows share one cache that starts
+filled (warm: every later PPO run with the same shapes). The other rows share one cache that starts
 empty for the invocation, so their first seed compiles cold and later seeds hit the cache.
 During training the deterministic policy is evaluated every --eval-every env steps over 10
 episodes; "steps to goal" is the first evaluation whose mean return reaches the row's goal, and
@@ -222,6 +222,7 @@ def main() -> None:
     print(f"{'row':20} {'seed':>4} {'goal':>5} {'budget':>8} {'steps to goal':>13} "
           f"{'wall to goal':>12} {'final eval':>10} {'wall':>7}  note")
     summary: dict[str, list] = {}
+    seed_caches: dict[int, str] = {}
     for row_name in rows:
         row = ROWS[row_name]
         labels = ["cold", "warm"] if row_name == "ppo-cartpole" else [None]
@@ -231,11 +232,9 @@ def main() -> None:
                 if label is None:
                     cache = shared_cache
                 elif label == "cold":
-                    cache = tempfile.mkdtemp(prefix=f"rl-tutor-bench-jax-{seed}-")
-                    seed_caches = summary.setdefault("_caches", {})
-                    seed_caches[seed] = cache
+                    cache = seed_caches[seed] = tempfile.mkdtemp(prefix=f"rl-tutor-bench-jax-{seed}-")
                 else:
-                    cache = summary["_caches"][seed]
+                    cache = seed_caches[seed]  # the one its cold run filled
                 result = run_worker(row_name, seed, args.eval_every, cache)
                 summary.setdefault(name, []).append(result)
                 print_result(name, row, seed, result)

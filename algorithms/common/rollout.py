@@ -1,8 +1,9 @@
 """Rollout collection over a Gymnasium vector env, and deterministic evaluation of a policy.
 
 One batched forward pass (numpy, on a host copy of the params: ``policy.host_distribution``)
-gives the action distributions of all envs at once and the actions are drawn from it with numpy; the whole rollout lives in numpy buffers on the host and goes to the
-device once per update, where the update recomputes V(s) and log π(a|s) for the batch in one go.
+gives the action distributions of all envs at once and the actions are drawn from it with numpy;
+the whole rollout lives in numpy buffers on the host and goes to the device once per update,
+where the update recomputes V(s) and log π(a|s) for the batch in one go.
 """
 
 from __future__ import annotations

@@ -28,11 +28,10 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 import numpy as np
-import optax
 from jax.flatten_util import ravel_pytree
 
 from algorithms.common import policy as pi
-from algorithms.common.flat import init_flat_opt_state
+from algorithms.common.adam import AdamState, adam_direction, flat_size, init_adam
 from algorithms.common.gae import gae
 from algorithms.common.loop import run_on_policy
 from algorithms.common.rollout import spaces_for
@@ -144,12 +143,11 @@ def ppo_loss(params, batch, spec: pi.ActionSpec, knobs: Knobs, normalize_advanta
     return loss, aux
 
 
-def make_optimizer() -> optax.GradientTransformation:
-    """Adam's direction m̂ / (√v̂ + ε); the update clips the gradient and scales by α itself."""
-    return optax.scale_by_adam(eps=1e-5)
+#: Adam's ε; β₁ = 0.9 and β₂ = 0.999 are common.adam's defaults
+ADAM_EPS = 1e-5
 
 
-def adam_step(theta, grads, opt_state, knobs: Knobs, optimizer: optax.GradientTransformation):
+def adam_step(theta, grads, opt_state: AdamState, knobs: Knobs):
     """One step θ ← θ − α_t · Adam(clip(g)), with the gradient's norm clipped to max_grad_norm
     and α_t = α · (1 − t / anneal_steps) after t applied steps."""
     norm = jnp.linalg.norm(grads)
@@ -157,11 +155,11 @@ def adam_step(theta, grads, opt_state, knobs: Knobs, optimizer: optax.GradientTr
     grads = jnp.where(norm < knobs.max_grad_norm, grads, grads / norm * knobs.max_grad_norm)
     t = opt_state.count.astype(jnp.float32)
     alpha = knobs.learning_rate * (1.0 - jnp.minimum(t, knobs.anneal_steps) / knobs.anneal_steps)
-    direction, opt_state = optimizer.update(grads, opt_state)
+    direction, opt_state = adam_direction(grads, opt_state, eps=ADAM_EPS)
     return theta - alpha * direction, opt_state, norm
 
 
-def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTransformation):
+def make_update(config: Config, spec: pi.ActionSpec):
     """The jitted ``update((params, opt_state, knobs), rollout, shuffles)`` returning the new
     state and the metrics (``shuffles``: one permutation of the batch indices per epoch).
 
@@ -169,8 +167,7 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
     normalisation); its numbers come in ``knobs`` (``knobs_of``). Inside, the parameters travel
     as one flat vector (``ravel_pytree``), so Adam and the gradient clipping are a handful of
     operations rather than a handful per layer: same arithmetic, about a quarter less compile
-    time. ``opt_state`` is the optimiser's state for that vector
-    (``common.flat.init_flat_opt_state``).
+    time. ``opt_state`` is Adam's state for that vector (``common.adam.init_adam``).
     """
 
     def update(state, rollout: dict, shuffles):
@@ -202,9 +199,7 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
             (_, aux), grads = grad_fn(theta, minibatch)
             # the KL is measured before this step: past target_kl, no further step is applied
             stopped = stopped | (aux["approx_kl"] > knobs.target_kl)
-            new_theta, new_opt_state, aux["grad_norm"] = adam_step(
-                theta, grads, opt_state, knobs, optimizer
-            )
+            new_theta, new_opt_state, aux["grad_norm"] = adam_step(theta, grads, opt_state, knobs)
             theta = jnp.where(stopped, theta, new_theta)
             opt_state = jax.tree_util.tree_map(
                 lambda new, old: jnp.where(stopped, old, new), new_opt_state, opt_state
@@ -228,17 +223,15 @@ def make_update(config: Config, spec: pi.ActionSpec, optimizer: optax.GradientTr
 
 def train(config: Config, env_id: str) -> Iterator[Event]:
     """Run PPO on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
-    optimizer = make_optimizer()
-
     def init_state(rng, obs_dim, spec, num_updates):
         params = {
             "policy": pi.init_policy(rng, obs_dim, spec, config.hidden, config.init_log_std),
             "value": pi.init_value(rng, obs_dim, config.hidden),
         }
-        return params, init_flat_opt_state(optimizer, params), knobs_of(config, num_updates)
+        return params, init_adam(flat_size(params)), knobs_of(config, num_updates)
 
     def build_update(spec, num_updates):
-        return make_update(config, spec, optimizer)
+        return make_update(config, spec)
 
     yield from run_on_policy(config, env_id, init_state, build_update, config.update_epochs)
 

@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import importlib
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import jax
 import jax.numpy as jnp
@@ -17,6 +20,8 @@ from algorithms.common.rollout import evaluate_policy
 from algorithms.interface import EpisodeEvent, Finished, UpdateEvent
 from algorithms.ppo import Config as PPOConfig
 from algorithms.ppo import clipped_surrogate, knobs_of, ppo_loss
+
+REPO = Path(__file__).resolve().parents[1]
 
 CARTPOLE = "mini_envs/CartPole-v0"
 CONTINUOUS = "mini_envs/CartPoleContinuous-v0"
@@ -96,7 +101,7 @@ def test_ppo_adam_step_equals_optax_clip_adam_and_linear_schedule():
     import optax
 
     from algorithms import ppo
-    from algorithms.common.flat import init_flat_opt_state
+    from algorithms.common.adam import init_adam
 
     config = PPOConfig(learning_rate=3e-3, max_grad_norm=0.5)
     knobs = ppo.knobs_of(config, num_updates=2)  # 2 updates · 10 epochs · 4 minibatches = 80
@@ -106,10 +111,9 @@ def test_ppo_adam_step_equals_optax_clip_adam_and_linear_schedule():
     rng = np.random.default_rng(0)
     theta = jnp.asarray(rng.normal(size=50), jnp.float32)
     ours, ref_theta = theta, theta
-    opt = ppo.make_optimizer()
-    state = init_flat_opt_state(opt, theta)
+    state = init_adam(theta.size)
     ref_state = reference.init(theta)
-    step = jax.jit(lambda th, g, st: ppo.adam_step(th, g, st, knobs, opt))
+    step = jax.jit(lambda th, g, st: ppo.adam_step(th, g, st, knobs))
     for i in range(90):  # past the end of the schedule, where α stays 0
         grads = jnp.asarray(rng.normal(size=50) * (0.1 if i % 2 else 3.0), jnp.float32)
         ours, state, _ = step(ours, grads, state)
@@ -130,12 +134,11 @@ def test_a_config_with_a_list_field_still_trains():
 def test_ppo_compiles_one_update_for_every_value_of_its_numeric_knobs():
     # the budget, γ, λ, α, ε, c_v, c_H, the clip norm and target_kl are data, not program
     from algorithms import ppo
-    from algorithms.common.flat import init_flat_opt_state
+    from algorithms.common.adam import flat_size, init_adam
 
     spec = pi.ActionSpec(True, 2)
     rng = np.random.default_rng(0)
     params = {"policy": pi.init_policy(rng, 4, spec, (8, 8)), "value": pi.init_value(rng, 4, (8, 8))}
-    opt = ppo.make_optimizer()
     rollout = {
         "obs": np.zeros((4, 2, 4), np.float32), "actions": np.zeros((4, 2), np.int32),
         "rewards": np.ones((4, 2), np.float32), "dones": np.zeros((4, 2), np.float32),
@@ -146,8 +149,8 @@ def test_ppo_compiles_one_update_for_every_value_of_its_numeric_knobs():
     def program(**overrides):
         config = PPOConfig(num_envs=2, num_steps=4, num_minibatches=2, update_epochs=2,
                            hidden=(8, 8), **overrides)
-        state = (params, init_flat_opt_state(opt, params), ppo.knobs_of(config, 7))
-        return ppo.make_update(config, spec, opt).lower(state, rollout, shuffles).as_text()
+        state = (params, init_adam(flat_size(params)), ppo.knobs_of(config, 7))
+        return ppo.make_update(config, spec).lower(state, rollout, shuffles).as_text()
 
     base = program()
     assert program(clip_eps=0.1, gamma=0.9, learning_rate=1e-2, target_kl=0.02,
@@ -245,3 +248,15 @@ def test_gaussian_policies_train_without_trouble(algo):
     assert all(math.isfinite(v) for e in updates for v in e.metrics.values())
     action = module.make_policy(events[-1].params, CONTINUOUS, config)(np.zeros(4, np.float32))
     assert action.shape == (1,) and -1.0 <= float(action[0]) <= 1.0
+
+
+def test_a_ppo_run_does_not_import_optax():
+    # PPO's Adam is written out (common.adam) so that its start-up skips optax's ~80 ms import
+    code = (
+        "import sys; from algorithms import ppo; "
+        "list(ppo.train(ppo.Config(total_steps=512), 'mini_envs/CartPole-v0')); "
+        "print('optax' in sys.modules, 'jax' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=REPO, timeout=120)
+    assert out.stdout.split() == ["False", "True"]

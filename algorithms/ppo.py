@@ -21,6 +21,7 @@ Pseudo-code, following the chapter:
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -101,6 +102,23 @@ class Knobs(NamedTuple):
     max_grad_norm: jax.Array
     target_kl: jax.Array  # +inf when Config.target_kl is None
     anneal_steps: jax.Array  # minibatch steps over which α decays to 0 (+inf: no annealing)
+
+
+#: Config fields the compiled update does not depend on: Knobs (data), the budget, the seed, and
+#: what only the host side reads (observation normalisation, initial σ, evaluation)
+DATA_FIELDS = (
+    "total_steps", "seed", "gamma", "gae_lambda", "learning_rate", "anneal_lr", "clip_eps",
+    "vf_coef", "ent_coef", "max_grad_norm", "target_kl", "normalize_obs", "init_log_std",
+    "eval_every", "eval_episodes",
+)
+
+
+def program_key(config: Config, num_updates: int = 0) -> Config:
+    """``config`` with its ``DATA_FIELDS`` at their defaults: runs with equal keys share one
+    compiled update (in this process and on disk, ``common.aot``). A test checks that changing
+    any of these fields leaves the lowered program unchanged."""
+    defaults = Config()
+    return dataclasses.replace(config, **{name: getattr(defaults, name) for name in DATA_FIELDS})
 
 
 def knobs_of(config: Config, num_updates: int) -> Knobs:
@@ -233,7 +251,9 @@ def train(config: Config, env_id: str) -> Iterator[Event]:
     def build_update(spec, num_updates):
         return make_update(config, spec)
 
-    yield from run_on_policy(config, env_id, init_state, build_update, config.update_epochs)
+    yield from run_on_policy(
+        config, env_id, init_state, build_update, config.update_epochs, program_key
+    )
 
 
 def check_spaces(observation_space, action_space) -> None:

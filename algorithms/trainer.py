@@ -53,7 +53,8 @@ class TrainerError(ValueError):
 # --- set-up -----------------------------------------------------------------------------------------
 def enable_compilation_cache(path: str | os.PathLike | None = None) -> Path:
     """Turn on JAX's persistent compilation cache (default ``user_cache_dir("rl-tutor")/jax``;
-    ``RL_TUTOR_JAX_CACHE`` overrides). Call before the first jit; later calls are harmless."""
+    ``RL_TUTOR_JAX_CACHE`` overrides) and, in its ``executables/`` folder, the on-policy updates'
+    executable cache (``common.aot``). Call before the first jit; later calls are harmless."""
     import jax
     import platformdirs
 
@@ -67,6 +68,10 @@ def enable_compilation_cache(path: str | os.PathLike | None = None) -> Path:
     # our jits are small and compile in well under a second: cache them all
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+    # the on-policy updates' executables themselves, so a warm start skips tracing (common.aot)
+    from algorithms.common import aot
+
+    aot.set_directory(path / "executables")
     return path
 
 

@@ -131,31 +131,54 @@ def test_a_config_with_a_list_field_still_trains():
     assert events[-1].kind == "finished" and events[-1].reason == "budget"
 
 
-def test_ppo_compiles_one_update_for_every_value_of_its_numeric_knobs():
-    # the budget, γ, λ, α, ε, c_v, c_H, the clip norm and target_kl are data, not program
+#: another value for each field ppo.DATA_FIELDS declares not to be part of the compiled update
+OTHER_VALUES = dict(
+    total_steps=5_000, seed=7, gamma=0.9, gae_lambda=0.5, learning_rate=1e-2, anneal_lr=False,
+    clip_eps=0.1, vf_coef=1.0, ent_coef=0.01, max_grad_norm=2.0, target_kl=0.02,
+    normalize_obs=True, init_log_std=-1.0, eval_every=1_000, eval_episodes=3,
+)
+
+
+@pytest.mark.parametrize("discrete", [True, False])
+def test_ppo_compiles_one_update_for_every_value_of_its_data_fields(discrete):
+    # The budget, γ, λ, α, ε, c_v, c_H, the clip norm, target_kl, ... are data, not program. The
+    # compiled-update caches (in memory and on disk, common.aot) rest on this: ppo.program_key
+    # drops exactly these fields, so each must leave the lowered program as it is.
     from algorithms import ppo
     from algorithms.common.adam import flat_size, init_adam
 
-    spec = pi.ActionSpec(True, 2)
-    rng = np.random.default_rng(0)
-    params = {"policy": pi.init_policy(rng, 4, spec, (8, 8)), "value": pi.init_value(rng, 4, (8, 8))}
+    assert set(OTHER_VALUES) == set(ppo.DATA_FIELDS)
+    spec = pi.ActionSpec(True, 2) if discrete else pi.ActionSpec(False, 1, (-1.0,), (1.0,))
     rollout = {
-        "obs": np.zeros((4, 2, 4), np.float32), "actions": np.zeros((4, 2), np.int32),
+        "obs": np.zeros((4, 2, 4), np.float32),
+        "actions": np.zeros((4, 2), np.int32) if discrete else np.zeros((4, 2, 1), np.float32),
         "rewards": np.ones((4, 2), np.float32), "dones": np.zeros((4, 2), np.float32),
         "last_obs": np.zeros((2, 4), np.float32),
     }
     shuffles = np.tile(np.arange(8, dtype=np.int32), (2, 1))
 
-    def program(**overrides):
-        config = PPOConfig(num_envs=2, num_steps=4, num_minibatches=2, update_epochs=2,
-                           hidden=(8, 8), **overrides)
+    def config_with(**overrides):
+        fields = dict(num_envs=2, num_steps=4, num_minibatches=2, update_epochs=2, hidden=(8, 8))
+        return PPOConfig(**{**fields, **overrides})
+
+    def program(config):
+        rng = np.random.default_rng(config.seed)
+        params = {"policy": pi.init_policy(rng, 4, spec, config.hidden, config.init_log_std),
+                  "value": pi.init_value(rng, 4, config.hidden)}
         state = (params, init_adam(flat_size(params)), ppo.knobs_of(config, 7))
         return ppo.make_update(config, spec).lower(state, rollout, shuffles).as_text()
 
-    base = program()
-    assert program(clip_eps=0.1, gamma=0.9, learning_rate=1e-2, target_kl=0.02,
-                   total_steps=5_000, anneal_lr=False, ent_coef=0.01) == base
-    assert program(normalize_advantages=False) != base  # structure still is program
+    base_config = config_with()
+    base = program(base_config)
+    for name, value in OTHER_VALUES.items():
+        config = config_with(**{name: value})
+        assert program(config) == base, name
+        assert ppo.program_key(config) == ppo.program_key(base_config), name
+    # the structure still is program, and its key tells them apart
+    structural = config_with(normalize_advantages=False)
+    assert program(structural) != base
+    assert ppo.program_key(structural) != ppo.program_key(base_config)
+    assert ppo.program_key(config_with(num_minibatches=4)) != ppo.program_key(base_config)
 
 
 # --- learning on our cart-pole ---------------------------------------------------------------------

@@ -14,6 +14,7 @@ from typing import Any
 import jax
 import numpy as np
 
+from algorithms.common.aot import DiskCompiled
 from algorithms.common.params_io import flatten_params
 from algorithms.common.policy import (
     ActionSpec,
@@ -114,13 +115,22 @@ def rollout_to_device(rollout) -> dict[str, jax.Array]:
     return jax.device_put(vars(rollout))
 
 
-#: Jitted updates by (config without its seed, action spec, number of updates): a second run that
-#: differs only in its seed (the benches' three seeds, the tests) reuses the compiled function.
+#: Updates by (config type, program key, action spec): a second run in this process with the same
+#: program (the benches' three seeds, the tests) reuses the compiled function.
 _UPDATES: dict[tuple, Callable] = {}
 
 
-def _cached_update(config: Any, spec: ActionSpec, num_updates: int, make_update: Callable):
-    key = (type(config), dataclasses.replace(config, seed=0), spec, num_updates)
+def default_program_key(config: Any, num_updates: int) -> Any:
+    """What a compiled update may depend on, short of tracing it: everything but the seed."""
+    return dataclasses.replace(config, seed=0), num_updates
+
+
+def _cached_update(
+    config: Any, spec: ActionSpec, num_updates: int, make_update: Callable,
+    program_key: Callable[[Any, int], Any] = default_program_key,
+):
+    program = program_key(config, num_updates)
+    key = (type(config), program, spec)
     try:
         hash(key)
     except TypeError:  # a field holds a list or another unhashable value: no reuse, still works
@@ -128,7 +138,9 @@ def _cached_update(config: Any, spec: ActionSpec, num_updates: int, make_update:
     if key not in _UPDATES:
         if len(_UPDATES) > 32:
             _UPDATES.clear()
-        _UPDATES[key] = make_update(spec, num_updates)
+        name = f"{type(config).__module__.rsplit('.', 1)[-1]}-update"
+        _UPDATES[key] = DiskCompiled(make_update(spec, num_updates), name, (
+            type(config).__module__, type(config).__qualname__, program, spec))
     return _UPDATES[key]
 
 
@@ -138,6 +150,7 @@ def run_on_policy(
     init_state: Callable[[jax.Array, int, ActionSpec, int], Any],
     make_update: Callable[[ActionSpec, int], Callable],
     num_shuffles: int,
+    program_key: Callable[[Any, int], Any] = default_program_key,
 ) -> Iterator[Event]:
     """The loop every on-policy algorithm shares:
 
@@ -150,7 +163,10 @@ def run_on_policy(
     element is the agent params ``{"policy", "value"}``; ``make_update(spec, num_updates)``
     returns the jitted ``update(state, rollout, shuffles) -> (state, metrics)``, where
     ``shuffles`` holds ``num_shuffles`` random permutations of the batch indices (minibatch order,
-    drawn on the host). One numpy Generator seeded with ``config.seed`` drives the initial weights,
+    drawn on the host). ``program_key(config, num_updates)`` holds everything the compiled update
+    depends on besides its arguments' shapes (default: the config without its seed, and
+    ``num_updates``): runs with equal keys share one compiled update, in this process and on disk
+    (``common.aot``). One numpy Generator seeded with ``config.seed`` drives the initial weights,
     the actions and the shuffles: same seed, same curve. A NaN in the metrics stops the run with
     the parameters from before that update.
     """
@@ -163,7 +179,9 @@ def run_on_policy(
         num_updates = max(1, config.total_steps // batch_size)
         rng = np.random.default_rng(config.seed)
         state = init_state(rng, collector.obs_dim, collector.spec, num_updates)
-        update_fn = _cached_update(config, collector.spec, num_updates, make_update)
+        update_fn = _cached_update(
+            config, collector.spec, num_updates, make_update, program_key
+        )
         spec = collector.spec
         forward = lambda policy_params, obs: host_distribution(policy_params, obs, spec)  # noqa: E731
         evaluate = PeriodicEvaluation(env_id, config.eval_every, config.eval_episodes, config.seed)

@@ -105,9 +105,13 @@ def _signature(args: tuple) -> tuple:
     """The arguments' tree structure and each leaf's shape, dtype and weak type: what a compiled
     executable needs its arguments to match."""
     leaves, tree = jax.tree_util.tree_flatten(args)
-    return tree, tuple(
-        (np.shape(x), np.result_type(x).str, bool(getattr(x, "weak_type", False))) for x in leaves
-    )
+    return tree, tuple(_leaf_type(x) for x in leaves)
+
+
+def _leaf_type(x) -> tuple:
+    if hasattr(x, "dtype"):  # numpy and JAX arrays, numpy scalars
+        return tuple(x.shape), str(x.dtype), bool(getattr(x, "weak_type", False))
+    return (), np.result_type(x).str, True  # a Python number (weakly typed, as in jax.jit)
 
 
 class DiskCompiled:

@@ -12,7 +12,9 @@ During training the deterministic policy is evaluated every --eval-every env ste
 episodes; "steps to goal" is the first evaluation whose mean return reaches the row's goal, and
 "wall to goal" is the time from the worker's first line to that evaluation *minus the time spent
 evaluating* (the evaluations are the bench's instrument, not training; both sides are measured
-this way). The SB3 row runs Stable-Baselines3's PPO with rl-baselines3-zoo's CartPole-v1 settings
+this way). For the speed ratio each seed then gets --repeats more runs of ours (warm and cold) and
+of SB3 that stop at the goal, interleaved, and the ratio compares per-seed medians (single runs on
+this machine vary by about ±30%). The SB3 row runs Stable-Baselines3's PPO with rl-baselines3-zoo's CartPole-v1 settings
 on the same env with the same evaluation; it needs the optional ``compare`` extra and says so when
 it is missing.
 """
@@ -26,6 +28,7 @@ _T0 = time.perf_counter()  # before any heavy import: wall times include start-u
 import argparse  # noqa: E402
 import json  # noqa: E402
 import os  # noqa: E402
+import statistics  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
@@ -69,7 +72,7 @@ def evaluate(policy, env_id: str) -> dict:
     return out
 
 
-def worker(row_name: str, seed: int, eval_every: int) -> dict:
+def worker(row_name: str, seed: int, eval_every: int, stop_at_goal: bool = False) -> dict:
     import dataclasses
 
     import numpy as np
@@ -101,6 +104,8 @@ def worker(row_name: str, seed: int, eval_every: int) -> dict:
                     "success": event.metrics.get("eval_success"),
                     "wall": time.perf_counter() - _T0 - eval_seconds,
                 })
+                if stop_at_goal and evals[-1]["return"] >= row["goal"]:
+                    return {"evals": evals, "wall": time.perf_counter() - _T0}
     final = evaluate(module.make_policy(event.params, row["env"], config), row["env"])
     return {
         "config": dataclasses.asdict(config), "evals": evals, "curve": curve, "final": final,
@@ -108,7 +113,7 @@ def worker(row_name: str, seed: int, eval_every: int) -> dict:
     }
 
 
-def sb3_worker(row_name: str, seed: int, eval_every: int) -> dict:
+def sb3_worker(row_name: str, seed: int, eval_every: int, stop_at_goal: bool = False) -> dict:
     """SB3 PPO with rl-baselines3-zoo's CartPole-v1 hyperparameters, evaluated like ours."""
     try:
         import gymnasium as gym
@@ -158,9 +163,13 @@ def sb3_worker(row_name: str, seed: int, eval_every: int) -> dict:
                 eval_seconds[0] += time.perf_counter() - start
                 evals.append({"step": self.num_timesteps, "return": result["return"],
                               "wall": time.perf_counter() - _T0 - eval_seconds[0]})
+                if stop_at_goal and result["return"] >= row["goal"]:
+                    return False  # stops model.learn
             return True
 
     model.learn(total_timesteps=row["steps"], callback=Evaluate())
+    if stop_at_goal:
+        return {"evals": evals, "wall": time.perf_counter() - _T0}
     final = evaluate(policy, row["env"])
     return {"evals": evals, "curve": [], "final": final, "wall": time.perf_counter() - _T0,
             "steps": row["steps"], "reason": "budget", "torch": torch.__version__,
@@ -168,10 +177,11 @@ def sb3_worker(row_name: str, seed: int, eval_every: int) -> dict:
 
 
 # --- the driver ----------------------------------------------------------------------------------------
-def run_worker(row: str, seed: int, eval_every: int, cache: str) -> dict:
+def run_worker(row: str, seed: int, eval_every: int, cache: str, stop_at_goal: bool = False) -> dict:
     env = dict(os.environ, RL_TUTOR_JAX_CACHE=cache, PYTHONPATH=str(REPO))
+    command = [sys.executable, __file__, "--worker", row, str(seed), "--eval-every", str(eval_every)]
     proc = subprocess.run(
-        [sys.executable, __file__, "--worker", row, str(seed), "--eval-every", str(eval_every)],
+        command + (["--stop-at-goal"] if stop_at_goal else []),
         capture_output=True, text=True, env=env, cwd=REPO,
     )
     if proc.returncode != 0:
@@ -200,12 +210,18 @@ def main() -> None:
     parser.add_argument("--rows", default=",".join(ROWS), help="comma-separated row names")
     parser.add_argument("--seeds", default="0,1,2")
     parser.add_argument("--eval-every", type=int, default=1_000)
+    parser.add_argument(
+        "--repeats", type=int, default=2,
+        help="extra runs per seed for the speed ratio, each stopping at the goal (ours warm, "
+             "ours cold, SB3, interleaved); the ratio uses each seed's median",
+    )
     parser.add_argument("--worker", nargs=2, metavar=("ROW", "SEED"))
+    parser.add_argument("--stop-at-goal", action="store_true")
     args = parser.parse_args()
     if args.worker:
         row, seed = args.worker[0], int(args.worker[1])
         fn = sb3_worker if ROWS[row]["algo"] == "sb3-ppo" else worker
-        print(json.dumps(fn(row, seed, args.eval_every)))
+        print(json.dumps(fn(row, seed, args.eval_every, args.stop_at_goal)))
         return
 
     rows = [r.strip() for r in args.rows.split(",") if r.strip()]
@@ -251,23 +267,56 @@ def main() -> None:
                     "no verdict (the goal is stated for 3 seeds)")
                 print(f"{'':20} goal {row['goal']} within {row['steps']:,} steps: {ok}/{len(seeds)} "
                       f"seeds (needs {row['need']}/3) -> {verdict}")
-    theirs = goal_walls(summary.get("sb3-ppo-cartpole"))
-    for label in ("warm", "cold"):
-        ours = goal_walls(summary.get(f"ppo-cartpole {label}"))
-        if ours and theirs:
+    if "ppo-cartpole" in rows and "sb3-ppo-cartpole" in rows:
+        speed(summary, seeds, seed_caches, args.eval_every, args.repeats)
+
+
+def speed(summary: dict, seeds: list[int], caches: dict[int, str], eval_every: int,
+          repeats: int) -> None:
+    """The speed goal. Single runs on this machine vary by ±30%, so each seed gets ``repeats``
+    more runs of each kind that stop at the goal, interleaved (the order alternates by round),
+    and the ratio compares per-seed medians: mean over seeds of ours / mean over seeds of SB3's."""
+    kinds = {"ours warm": "ppo-cartpole warm", "ours cold": "ppo-cartpole cold",
+             "SB3": "sb3-ppo-cartpole"}
+    walls = {kind: {seed: [] for seed in seeds} for kind in kinds}
+    for kind, name in kinds.items():
+        for seed, result in zip(seeds, summary.get(name, []), strict=False):
+            if "evals" in result:
+                walls[kind][seed].append(steps_to_goal(result, 475)[1])
+    for round_ in range(repeats):
+        for seed in seeds:
+            order = list(kinds) if round_ % 2 else list(reversed(kinds))
+            for kind in order:
+                row = "sb3-ppo-cartpole" if kind == "SB3" else "ppo-cartpole"
+                cache = (tempfile.mkdtemp(prefix=f"rl-tutor-bench-jax-{seed}-") if kind == "ours cold"
+                         else caches.get(seed, ""))
+                result = run_worker(row, seed, eval_every, cache, stop_at_goal=True)
+                if "evals" in result:
+                    walls[kind][seed].append(steps_to_goal(result, 475)[1])
+    print(f"\n# speed: wall to 475 per run (the first from the table above, then {repeats} more "
+          "that stop at the goal), per-seed median after the arrow")
+    print(f"{'seed':>4}  " + "  ".join(f"{kind:>28}" for kind in kinds))
+    medians: dict[str, list[float]] = {kind: [] for kind in kinds}
+    for seed in seeds:
+        cells = []
+        for kind in kinds:
+            runs = walls[kind][seed]
+            if runs and None not in runs:
+                medians[kind].append(statistics.median(runs))
+                cells.append(" ".join(f"{w:.2f}" for w in runs) + f" -> {medians[kind][-1]:.2f}")
+            else:
+                cells.append("missing or not reached")
+        print(f"{seed:>4}  " + "  ".join(f"{c:>28}" for c in cells))
+    theirs = medians["SB3"]
+    for kind, label in (("ours warm", "warm"), ("ours cold", "cold")):
+        ours = medians[kind]
+        if len(ours) == len(theirs) == len(seeds):
             ratio = (sum(ours) / len(ours)) / (sum(theirs) / len(theirs))
             print(f"speed, {label} cache: our PPO reaches 475 in {ratio:.2f}x SB3 PPO's wall time "
-                  f"(mean over seeds; goal < 0.20) -> {'PASS' if ratio < 0.2 else 'FAIL'}")
-        elif f"ppo-cartpole {label}" in summary and "sb3-ppo-cartpole" in summary:
+                  f"(per-seed medians, mean over seeds; goal < 0.20) -> "
+                  f"{'PASS' if ratio < 0.2 else 'FAIL'}")
+        else:
             print(f"speed, {label} cache: no ratio (a run did not reach 475 or SB3 is missing)")
-
-
-def goal_walls(results: list[dict] | None) -> list[float] | None:
-    """Every run's wall time to 475, or None if any run is missing or did not reach it."""
-    if not results or any("evals" not in r for r in results):
-        return None
-    walls = [steps_to_goal(r, 475)[1] for r in results]
-    return None if None in walls else walls
 
 
 def collapsed(curve: list[tuple[int, float]]) -> bool:

@@ -15,7 +15,8 @@ cart-pole run. This module keeps the compiled executable itself
 
 On a miss it compiles the update once more under its own name with JAX's cache writes switched
 off for that compile: an executable *loaded* from JAX's cache does not serialize back into a
-working one on the CPU backend, so this compile must be a fresh one. A file that fails to load or
+working one on the CPU backend (jax 0.10.2: it loads, then fails to run with "Function ... not
+found"), so this compile must be a fresh one. A file that fails to load or
 to run is deleted and the plain ``jax.jit`` function takes over; nothing depends on this cache
 being there. Files are written to a temporary name and renamed, and only the newest
 ``MAX_FILES`` are kept. ``RL_TUTOR_EXECUTABLE_CACHE=0`` turns it off.

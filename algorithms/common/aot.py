@@ -16,10 +16,10 @@ cart-pole run. This module keeps the compiled executable itself
 On a miss it compiles the update once more under its own name with JAX's cache writes switched
 off for that compile: an executable *loaded* from JAX's cache does not serialize back into a
 working one on the CPU backend (jax 0.10.2: it loads, then fails to run with "Function ... not
-found"), so this compile must be a fresh one. A file that fails to load or
-to run is deleted and the plain ``jax.jit`` function takes over; nothing depends on this cache
-being there. Files are written to a temporary name and renamed, and only the newest
-``MAX_FILES`` are kept. ``RL_TUTOR_EXECUTABLE_CACHE=0`` turns it off.
+found"), so this compile must be a fresh one. A file that fails to load or to run is deleted and
+the plain ``jax.jit`` function takes over; nothing depends on this cache being there. Files are
+written to a temporary name and renamed, and only the ``MAX_FILES`` most recently used are kept
+(about 0.5 MB each for PPO). ``RL_TUTOR_EXECUTABLE_CACHE=0`` turns it off.
 
 Loading runs pickle on the file, like JAX's own cache: it trusts the user's cache directory.
 """
@@ -35,6 +35,7 @@ import platform
 import sys
 import tempfile
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -186,10 +187,14 @@ class DiskCompiled:
             jax.config.update("jax_persistent_cache_min_compile_time_secs", previous)
 
 
+@dataclass
 class _Entry:
-    def __init__(self, call: Callable, source: str, path: Path | None = None) -> None:
-        self.call, self.source, self.path = call, source, path
-        self.ran = False
+    """The compiled function for one argument signature, and where it came from."""
+
+    call: Callable
+    source: str  # see DiskCompiled.sources
+    path: Path | None = None  # its file, if it has one
+    ran: bool = False  # a loaded executable has run once without error
 
 
 def _load(path: Path, key: str):

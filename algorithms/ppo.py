@@ -104,12 +104,17 @@ class Knobs(NamedTuple):
     anneal_steps: jax.Array  # minibatch steps over which α decays to 0 (+inf: no annealing)
 
 
-#: Config fields the compiled update does not depend on: Knobs (data), the budget, the seed, and
-#: what only the host side reads (observation normalisation, initial σ, evaluation)
+#: Config fields copied into Knobs as they are
+_KNOB_FIELDS = (
+    "gamma", "gae_lambda", "learning_rate", "clip_eps", "vf_coef", "ent_coef", "max_grad_norm",
+)
+
+#: Config fields the compiled update does not depend on: the Knobs (target_kl, anneal_lr and the
+#: budget become two of them), the seed, and what only the host side reads (observation
+#: normalisation, initial σ, evaluation)
 DATA_FIELDS = (
-    "total_steps", "seed", "gamma", "gae_lambda", "learning_rate", "anneal_lr", "clip_eps",
-    "vf_coef", "ent_coef", "max_grad_norm", "target_kl", "normalize_obs", "init_log_std",
-    "eval_every", "eval_episodes",
+    *_KNOB_FIELDS, "target_kl", "anneal_lr", "total_steps", "seed", "normalize_obs",
+    "init_log_std", "eval_every", "eval_episodes",
 )
 
 
@@ -124,11 +129,7 @@ def program_key(config: Config, num_updates: int = 0) -> Config:
 def knobs_of(config: Config, num_updates: int) -> Knobs:
     """``config``'s numbers as the update's ``Knobs``; ``num_updates`` sets the annealing length."""
     steps = num_updates * config.update_epochs * config.num_minibatches
-    values = {
-        name: getattr(config, name)
-        for name in ("gamma", "gae_lambda", "learning_rate", "clip_eps", "vf_coef", "ent_coef",
-                     "max_grad_norm")
-    }
+    values = {name: getattr(config, name) for name in _KNOB_FIELDS}
     values["target_kl"] = np.inf if config.target_kl is None else config.target_kl
     values["anneal_steps"] = steps if config.anneal_lr else np.inf
     return Knobs(**{name: np.float32(v) for name, v in values.items()})

@@ -91,9 +91,10 @@ def npg(fisher: Sequence[Sequence[float]], grad: Sequence[float], delta: float =
     beta = math.sqrt(2 * delta / g_nat)
     trpo_step = [beta * x for x in natural]
     g_f_g = _dot(grad, _matvec(fisher, grad))
+    g_g = _dot(grad, grad)
+    # the vanilla direction scaled to KL = δ: Δθ = √(2δ/gᵀFg)·g, so gᵀΔθ = √(2δ/gᵀFg)·gᵀg
     beta_vanilla = math.sqrt(2 * delta / g_f_g)
-    vanilla_at_delta = [beta_vanilla * g for g in grad]
-    gain_vanilla = _dot(grad, vanilla_at_delta)
+    gain_vanilla = beta_vanilla * g_g
     gain_natural = _dot(grad, trpo_step)
     fs = ";".join(",".join(fmt(x) for x in row) for row in fisher)
     steps = (
@@ -114,8 +115,9 @@ def npg(fisher: Sequence[Sequence[float]], grad: Sequence[float], delta: float =
              tuple(trpo_step)),
         Step("trpo_kl", "its KL estimate", "½ ΔθᵀFΔθ", "equals δ by construction",
              quadratic_kl(fisher, trpo_step)),
-        Step("gain_vanilla", "first-order gain, vanilla step with KL = δ", "gᵀΔθ, Δθ = √(2δ/gᵀFg)·g",
-             f"√(2 × {fmtp(delta)} / {fmtp(g_f_g)}) × {fmtp(g_f_g)}", gain_vanilla),
+        Step("gain_vanilla", "first-order gain, vanilla step with KL = δ",
+             "gᵀΔθ = √(2δ/gᵀFg)·gᵀg", f"√(2 × {fmtp(delta)} / {fmtp(g_f_g)}) × {fmtp(g_g)}",
+             gain_vanilla),
         Step("gain_natural", "first-order gain, natural step with KL = δ", "gᵀΔθ = √(2δ·gᵀF⁻¹g)",
              f"√(2 × {fmtp(delta)} × {fmtp(g_nat)})", gain_natural),
     )

@@ -190,6 +190,22 @@ def test_npg_issue_example():
     assert d.value("gain_natural") > d.value("gain_vanilla")
 
 
+@pytest.mark.parametrize(("fisher", "g_f_g", "g_g", "gain"), [
+    # F = diag(2, 0.5), g = (1, 1): gᵀFg = 2.5, gᵀg = 2, gain √(0.02 / 2.5)·2
+    ([[2, 0], [0, 0.5]], "2.5", "2", math.sqrt(0.02 / 2.5) * 2),
+    # F = diag(4, 0.5): gᵀFg = 4.5, and gᵀF⁻¹g = 2.25 differs from both
+    ([[4, 0], [0, 0.5]], "4.5", "2", math.sqrt(0.02 / 4.5) * 2),
+])
+def test_npg_vanilla_gain_shows_g_transpose_g(fisher, g_f_g, g_g, gain):
+    # the vanilla step at KL = δ is Δθ = √(2δ/gᵀFg)·g, so its gain gᵀΔθ is √(2δ/gᵀFg)·gᵀg
+    d = calc.npg(fisher, [1, 1], delta=0.01)
+    step = d.step("gain_vanilla")
+    assert step.formula == "gᵀΔθ = √(2δ/gᵀFg)·gᵀg"
+    assert step.substituted == f"√(2 × 0.01 / {g_f_g}) × {g_g}"
+    assert step.value == pytest.approx(gain)
+    assert f"= √(2 × 0.01 / {g_f_g}) × {g_g} = {calc.fmt(gain)}" in d.to_plain()
+
+
 @pytest.mark.parametrize("fisher", [[[1, 2], [2, 1]], [[1, 0.5], [0.4, 1]], [[1, 0], [0, 0]]])
 def test_npg_rejects_non_spd(fisher):
     with pytest.raises(calc.CalcInputError) as err:
@@ -267,3 +283,4 @@ print(",".join(bad))
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
+

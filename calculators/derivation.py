@@ -20,9 +20,16 @@ JSON schema ``rl-tutor.derivation/1`` (stable; new keys may be added, none remov
       ],
       "result": {"key": "loss", "label": "...", "value": 2.4, "display": "2.4"},
       "meaning": "One line saying what the result means.",
-      "tables": [{"title": "...", "columns": ["..."], "rows": [["..."]], "values": [[...]]}],
+      "tables": [{"title": "...", "columns": ["..."], "rows": [["..."]], "values": [[...]],
+                  "highlight": [1]}],       # indices of rows the calculator marks (e.g. a kink)
       "notes": ["extra remarks, e.g. the tanh-squashing caveat"]
     }
+
+One set of rules decides what every rendering shows, so plain text, Rich, JSON, the compact view of
+the chapters' labs and the chapters' tables agree: ``Step.working`` says whether the substituted
+formula is shown, ``Derivation.lines`` numbers the steps (and a derivation with tables shows its
+tables instead of its steps), and a table's ``highlight`` names the rows to set apart; the
+calculator that builds the table knows why those rows matter, the renderers do not.
 """
 
 from __future__ import annotations
@@ -35,6 +42,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 SCHEMA = "rl-tutor.derivation/1"
+#: The Rich style of a table row the calculator highlights.
+HIGHLIGHT_STYLE = "bold yellow"
 
 Value = float | int | bool | str | tuple[float, ...]
 
@@ -92,6 +101,13 @@ class Step:
         if not self.display:
             object.__setattr__(self, "display", fmt(self.value))
 
+    @property
+    def working(self) -> str:
+        """The substituted formula, or "" where it would only repeat the value (or is empty)."""
+        if self.substituted in ("", self.display, fmt(self.value)):
+            return ""
+        return self.substituted
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "key": self.key,
@@ -105,12 +121,17 @@ class Step:
 
 @dataclass(frozen=True)
 class Table:
-    """A sweep shown as one table (e.g. the clip at several ratios)."""
+    """A sweep shown as one table (e.g. the clip at several ratios).
+
+    ``highlight`` holds the indices of rows to set apart (the clip marks the rows where r sits on
+    a kink of L); renderers style them without looking at what the cells say.
+    """
 
     title: str
     columns: tuple[str, ...]
     rows: tuple[tuple[str, ...], ...]  # displayed cells
     values: tuple[tuple[Value, ...], ...] = ()  # raw values behind the cells
+    highlight: tuple[int, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -118,7 +139,49 @@ class Table:
             "columns": list(self.columns),
             "rows": [list(r) for r in self.rows],
             "values": [[_jsonable(v) for v in r] for r in self.values],
+            "highlight": list(self.highlight),
         }
+
+    def text_lines(self) -> list[tuple[str, bool]]:
+        """The table as aligned text, each line with whether it is a highlighted row: numbers
+        right-aligned, the last (verdict) column left."""
+        widths = [max(len(c), *(len(r[i]) for r in self.rows)) for i, c in enumerate(self.columns)]
+
+        def line(cells: Sequence[str]) -> str:
+            out = []
+            for i, (cell, w) in enumerate(zip(cells, widths, strict=True)):
+                out.append(cell.rjust(w) if i < len(cells) - 1 else cell.ljust(w))
+            return "  ".join(out).rstrip()
+
+        head = [self.title] if self.title else []
+        head += [line(self.columns), "  ".join("-" * w for w in widths)]
+        return [(h, False) for h in head] + [(line(r), i in self.highlight)
+                                             for i, r in enumerate(self.rows)]
+
+    def plain_lines(self) -> list[str]:
+        return [text for text, _ in self.text_lines()]
+
+    def __rich__(self) -> Any:
+        from rich.table import Table as RichTable
+
+        last = len(self.columns) - 1
+        grid = RichTable(title=self.title, title_justify="left", show_edge=False,
+                         header_style="bold", pad_edge=False)
+        for i, col in enumerate(self.columns):
+            grid.add_column(col, justify="left" if i == last else "right")
+        for i, row in enumerate(self.rows):
+            grid.add_row(*row, style=HIGHLIGHT_STYLE if i in self.highlight else None)
+        return grid
+
+
+@dataclass(frozen=True)
+class Line:
+    """One numbered line of working, as every rendering shows it."""
+
+    number: int
+    step: Step
+    working: str  # the substituted formula, or "" (see Step.working)
+    is_result: bool
 
 
 @dataclass(frozen=True)
@@ -154,6 +217,18 @@ class Derivation:
     def keys(self) -> list[str]:
         return [s.key for s in self.steps]
 
+    # --- what every rendering shows -----------------------------------------------------------
+    def inputs_text(self) -> str:
+        return ", ".join(f"{k} = {fmt(v)}" for k, v in self.inputs.items())
+
+    def lines(self, skip: Sequence[str] = ()) -> list[Line]:
+        """The numbered steps to show: none when the derivation has tables (they show the sweep),
+        and none of the keys in ``skip`` (a lab may hide the step the learner must work out)."""
+        if self.tables:
+            return []
+        shown = [s for s in self.steps if s.key not in skip]
+        return [Line(i, s, s.working, s.key == self.result_key) for i, s in enumerate(shown, 1)]
+
     # --- renderings ---------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -180,18 +255,19 @@ class Derivation:
         """Plain text: no colour, no box drawing; aligned columns."""
         lines = [self.title, "=" * min(len(self.title), width)]
         if self.inputs:
-            lines.append("inputs: " + ", ".join(f"{k} = {fmt(v)}" for k, v in self.inputs.items()))
+            lines.append("inputs: " + self.inputs_text())
         lines.append("")
         for table in self.tables:
-            lines.extend(_plain_table(table))
+            lines.extend(table.plain_lines())
             lines.append("")
-        if self.steps and not self.tables:
-            lw = max(len(s.label) for s in self.steps)
-            fw = max(len(s.formula) for s in self.steps)
-            for i, s in enumerate(self.steps, 1):
-                shown = s.substituted not in ("", s.display, fmt(s.value))
-                sub = f" = {s.substituted}" if shown else ""
-                lines.append(f"{i:>2}. {s.label:<{lw}}  {s.formula:<{fw}}{sub} = {s.display}")
+        shown = self.lines()
+        if shown:
+            lw = max(len(ln.step.label) for ln in shown)
+            fw = max(len(ln.step.formula) for ln in shown)
+            for ln in shown:
+                s = ln.step
+                sub = f" = {ln.working}" if ln.working else ""
+                lines.append(f"{ln.number:>2}. {s.label:<{lw}}  {s.formula:<{fw}}{sub} = {s.display}")
             lines.append("")
         lines.append(f"result: {self.result.label} = {self.result.display}")
         lines.extend(textwrap.wrap(self.meaning, width))
@@ -208,48 +284,24 @@ class Derivation:
 
         yield Text(self.title, style="bold")
         if self.inputs:
-            yield Text("inputs: " + ", ".join(f"{k} = {fmt(v)}" for k, v in self.inputs.items()),
-                       style="dim")
-        for table in self.tables:
-            grid = RichTable(title=table.title, title_justify="left", show_edge=False,
-                             header_style="bold", pad_edge=False)
-            for i, col in enumerate(table.columns):
-                grid.add_column(col, justify="right" if i < len(table.columns) - 1 else "left")
-            for row in table.rows:
-                style = "yellow" if row[-1].startswith("edge") else None
-                grid.add_row(*row, style=style)
-            yield grid
-        if self.steps and not self.tables:
+            yield Text("inputs: " + self.inputs_text(), style="dim")
+        yield from self.tables
+        shown = self.lines()
+        if shown:
             grid = RichTable(show_header=False, show_edge=False, box=None, pad_edge=False)
             grid.add_column(justify="right", style="dim")
             grid.add_column()
             grid.add_column(style="cyan")
             grid.add_column()
             grid.add_column(justify="right")
-            for i, s in enumerate(self.steps, 1):
-                sub = s.substituted if s.substituted not in ("", s.display, fmt(s.value)) else ""
-                is_result = s.key == self.result_key
-                grid.add_row(f"{i}.", s.label, s.formula, f"= {sub}" if sub else "",
-                             Text(f"= {s.display}", style="bold green" if is_result else "bold"))
+            for ln in shown:
+                s = ln.step
+                grid.add_row(f"{ln.number}.", s.label, s.formula,
+                             f"= {ln.working}" if ln.working else "",
+                             Text(f"= {s.display}", style="bold green" if ln.is_result else "bold"))
             yield grid
         yield Text.assemble(("result: ", "bold"), (f"{self.result.label} = ", ""),
                             (self.result.display, "bold reverse green"))
         yield Text(self.meaning, style="italic")
         for note in self.notes:
             yield Text(f"note: {note}", style="dim")
-
-
-def _plain_table(table: Table) -> list[str]:
-    widths = [max(len(c), *(len(r[i]) for r in table.rows)) for i, c in enumerate(table.columns)]
-
-    def line(cells: Sequence[str]) -> str:
-        out = []
-        for i, (cell, w) in enumerate(zip(cells, widths, strict=True)):
-            out.append(cell.rjust(w) if i < len(cells) - 1 else cell.ljust(w))
-        return "  ".join(out).rstrip()
-
-    rows = [table.title] if table.title else []
-    rows.append(line(table.columns))
-    rows.append("  ".join("-" * w for w in widths))
-    rows.extend(line(r) for r in table.rows)
-    return rows

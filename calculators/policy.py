@@ -183,6 +183,7 @@ def clip_table(rs: Sequence[float], adv: float, eps: float = DEFAULT_EPS,
     if not rs:
         raise checks.CalcInputError("r", "needs at least one ratio")
     rows = [clip(r, adv, eps) for r in rs]
+    adv_v, eps_v = rows[0].inputs["adv"], rows[0].inputs["eps"]
     cells, values = [], []
     for d in rows:
         r, picked = d.inputs["r"], d.value("picked")
@@ -196,12 +197,13 @@ def clip_table(rs: Sequence[float], adv: float, eps: float = DEFAULT_EPS,
                       loss_cell, label))
         values.append((r, d.value("unclipped"), d.value("clipped_ratio"), d.value("clipped"),
                        d.value("loss"), label))
-    adv_v, eps_v = rows[0].inputs["adv"], rows[0].inputs["eps"]
     sign = "+" if adv_v > 0 else ""
+    # the rows on a kink: the lecture's "edge", where the two one-sided slopes of L differ
+    kinks = tuple(i for i, d in enumerate(rows) if kink(d.inputs["r"], adv_v, eps_v))
     table = Table(
         title=f"A = {sign}{fmt(adv_v)}, ε = {fmt(eps_v)}, band [{fmt(1 - eps_v)}, {fmt(1 + eps_v)}]",
         columns=("ratio r", "r·A (unclipped)", "clip(r)", "clip(r)·A", "min → L", "gradient?"),
-        rows=tuple(cells), values=tuple(values),
+        rows=tuple(cells), values=tuple(values), highlight=kinks,
     )
     flat_rs = [fmt(d.inputs["r"]) for d in rows if d.value("flat")]
     steps = tuple(

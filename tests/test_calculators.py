@@ -284,3 +284,78 @@ print(",".join(bad))
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
 
+
+# --- one set of rendering rules: plain, Rich, compact and the chapters' tables agree -------------
+
+
+def _rich_text(renderable, width=120):
+    import io
+
+    from rich.console import Console
+
+    console = Console(width=width, file=io.StringIO(), color_system="standard", force_terminal=True)
+    console.print(renderable)
+    return console.file.getvalue()
+
+
+def _styled_lines(renderable, style_code):
+    """The lines of a Rich rendering that carry an ANSI style (e.g. '1;33' for bold yellow)."""
+    return [line for line in _rich_text(renderable).splitlines() if f"\x1b[{style_code}m" in line]
+
+
+def _working_example():
+    from calculators.derivation import Derivation, Step
+
+    steps = (Step("a", "worked", "x + y", "1 + 2", 3.0),
+             Step("b", "same as the value", "x + y", "3", 3.0),
+             Step("c", "nothing to put in", "x", "", 3.0))
+    return Derivation("demo", "Demo", {}, steps, "a", "It means 3.", notes=("a note",))
+
+
+def test_every_rendering_shows_the_working_by_the_same_rule():
+    from tutor.widgets.derivation_view import compact_text
+
+    d = _working_example()
+    assert [s.working for s in d.steps] == ["1 + 2", "", ""]
+    renders = {"plain": d.to_plain(), "rich": _rich_text(d), "compact": compact_text(d).plain}
+    for name, text in renders.items():
+        assert "1 + 2" in text, name
+        assert "= 3 = 3" not in text and "=  = 3" not in text, name
+        assert "a note" in text, name
+
+
+def test_sweep_highlights_the_kink_rows_in_every_rendering():
+    from calculators.derivation import HIGHLIGHT_STYLE
+    from tutor.widgets.derivation_view import compact_text
+
+    assert HIGHLIGHT_STYLE == "bold yellow"
+    # r = 1+ε with A > 0 (row 3) and r = 1−ε with A < 0 (row 1) are the lecture's "edge" rows
+    pos = calc.clip_table([row[0] for row in TABLE_POS], 2)
+    neg = calc.clip_table([row[0] for row in TABLE_NEG], -2)
+    assert pos.tables[0].highlight == (3,) and neg.tables[0].highlight == (1,)
+    assert json.loads(neg.to_json())["tables"][0]["highlight"] == [1]
+    (rich_line,) = _styled_lines(neg, "1;33")
+    assert "0.80" in rich_line and "edge" in rich_line
+    compact = compact_text(neg)
+    styled = [compact.plain[span.start:span.end] for span in compact.spans
+              if str(span.style) == HIGHLIGHT_STYLE]
+    assert len(styled) == 1 and styled[0].lstrip().startswith("0.80")
+
+
+def test_a_table_highlights_the_rows_it_names_not_rows_that_say_edge():
+    from calculators.derivation import Table
+
+    table = Table("t", ("x", "verdict"), (("1", "edge"), ("2", "fine")), highlight=(1,))
+    (line,) = _styled_lines(table, "1;33")
+    assert "fine" in line and "edge" not in line
+
+
+def test_chapter_tables_render_as_the_calculators_table():
+    from chapters.loader import Block
+    from tutor.screens.chapter import table_renderable
+
+    block = Block("table", "clip", {"adv": "-2", "eps": "0.2", "r": "1.0,0.8,0.5,1.5"})
+    shown = table_renderable(block)
+    assert shown == calc.clip_table([1.0, 0.8, 0.5, 1.5], -2).tables[0]
+    (line,) = _styled_lines(shown, "1;33")  # the same highlighted row as `tutor calc` shows
+    assert "0.80" in line and "edge" in line

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 from rich.console import Group
-from rich.table import Table as RichTable
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import VerticalScroll
 from textual.widgets import Footer, Markdown, Static
 
+from calculators.derivation import Table
 from chapters.loader import Block, Chapter, load_chapters
 from tutor.experiments import EXPERIMENTS
 from tutor.screens.base import TutorScreen
@@ -17,17 +17,10 @@ from tutor.widgets.base import Interactive
 from tutor.widgets.quiz import Quiz, QuizQuestion
 
 
-def table_renderable(block: Block) -> RichTable:
-    """A computed sweep (``::: table``) as a Rich table, numbers from the calculators."""
-    derivation = block.derivation()
-    (table,) = derivation.tables
-    grid = RichTable(title=table.title, title_justify="left", header_style="bold", expand=False,
-                     pad_edge=False, show_edge=False)
-    for i, col in enumerate(table.columns):
-        grid.add_column(col, justify="left" if i == len(table.columns) - 1 else "right")
-    for row in table.rows:
-        grid.add_row(*row, style="bold" if row[-1] == "edge" else None)
-    return grid
+def table_renderable(block: Block) -> Table:
+    """A computed sweep (``::: table``): the calculator's Table, which renders itself in Rich."""
+    (table,) = block.derivation().tables
+    return table
 
 
 def try_renderable(name: str) -> Group:

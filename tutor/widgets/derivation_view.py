@@ -5,22 +5,29 @@ from __future__ import annotations
 from rich.text import Text
 from textual.widgets import Static
 
-from calculators.derivation import Derivation
+from calculators.derivation import HIGHLIGHT_STYLE, Derivation
 
 
 def compact_text(derivation: Derivation, skip: tuple[str, ...] = ()) -> Text:
-    """Numbered steps as ``label: formula = substituted = value``; the result line in bold."""
+    """Numbered steps as ``label: formula = substituted = value`` (a sweep as its table), the
+    result line in bold, then the meaning and any notes; the lines and what each shows are
+    ``Derivation.lines``'s, as in every other rendering."""
     text = Text(derivation.title, style="bold")
-    for i, s in enumerate((s for s in derivation.steps if s.key not in skip), 1):
-        text.append(f"\n{i:>2}. {s.label}: ")
+    for table in derivation.tables:
+        for line, highlighted in table.text_lines():
+            text.append("\n" + line, style=HIGHLIGHT_STYLE if highlighted else "")
+    for ln in derivation.lines(skip):
+        s = ln.step
+        text.append(f"\n{ln.number:>2}. {s.label}: ")
         if s.formula:
             text.append(s.formula, style="italic")
-        shown = s.substituted and s.substituted not in (s.display,)
-        if shown:
-            text.append(f" = {s.substituted}")
-        text.append(f" = {s.display}", style="bold" if s.key == derivation.result_key else "")
+        if ln.working:
+            text.append(f" = {ln.working}")
+        text.append(f" = {s.display}", style="bold" if ln.is_result else "")
     text.append("\n→ ")
     text.append(derivation.meaning, style="italic")
+    for note in derivation.notes:
+        text.append(f"\nnote: {note}", style="dim")
     return text
 
 

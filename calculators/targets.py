@@ -23,6 +23,7 @@ def td3_target(r: float, gamma: float, q1: float, q2: float, done: bool = False,
         noise = checks.finite("noise", noise)
         noise_clip = checks.finite("noise_clip", noise_clip)
         z = checks.finite("z", z)
+        low, high = checks.finite("low", low), checks.finite("high", high)
         if noise < 0:
             raise checks.CalcInputError("noise", f"the noise scale σ must be ≥ 0 (got {noise:g})")
         if noise_clip <= 0:
@@ -39,7 +40,8 @@ def td3_target(r: float, gamma: float, q1: float, q2: float, done: bool = False,
             Step("target_action", "smoothed target action", "ã = clip(μ′(s′) + clip(ε), low, high)",
                  f"clip({fmt(mu_next)} + {fmtp(clipped)}, {fmt(low)}, {fmt(high)})", action),
         ]
-        inputs |= {"mu_next": mu_next, "noise": noise, "noise_clip": noise_clip, "z": z}
+        inputs |= {"mu_next": mu_next, "noise": noise, "noise_clip": noise_clip, "z": z,
+                   "low": low, "high": high}
     min_q = min(q1, q2)
     not_done = 0.0 if done else 1.0
     target = r + gamma * not_done * min_q

@@ -39,9 +39,11 @@ class Block:
 
     def derivation(self):
         """The Derivation behind a ``table`` or ``derivation`` block."""
-        if self.kind == "table":
-            return compute("clip-table" if self.text == "clip" else self.text, self.args)
-        return compute(self.text, self.args)
+        derivation = compute(self.text, self.args)
+        if self.kind == "table" and not derivation.tables:
+            raise ChapterError(f"::: table {self.text} {self.args}: this calculation has no table "
+                               "(a sweep needs a list, e.g. r=0.9,1.0,1.1)")
+        return derivation
 
 
 @dataclass(frozen=True)
@@ -74,63 +76,22 @@ class Chapter:
 # --- computing references ------------------------------------------------------------------------
 
 
-def _floats(text: str) -> list[float]:
-    return [float(x) for x in text.split(",") if x.strip()]
-
-
-def _scalar(args: dict[str, str], key: str, default: float | None = None) -> float | None:
-    return float(args[key]) if key in args else default
-
-
 def compute(kind: str, args: dict[str, str]):
-    """Run the calculator a reference names, with its arguments as written in the chapter."""
-    import calculators as calc
+    """Run the calculator a reference names, with its inputs as written in the chapter.
 
-    a = dict(args)
+    The inputs are those of ``calculators.registry`` (the CLI's flags without dashes:
+    ``logp_new=...``); the registry reads the text, so a chapter accepts what ``tutor calc`` does.
+    """
+    from calculators.registry import calculator
+
     try:
-        if kind == "ratio":
-            return calc.ratio(_scalar(a, "new"), _scalar(a, "old"), logp_new=_scalar(a, "logp_new"),
-                              logp_old=_scalar(a, "logp_old"), eps=_scalar(a, "eps", 0.2))
-        if kind == "clip":
-            return calc.clip(float(a["r"]), float(a["adv"]), _scalar(a, "eps", 0.2))
-        if kind == "clip-table":
-            return calc.clip_table(_floats(a["r"]), float(a["adv"]), _scalar(a, "eps", 0.2))
-        if kind == "kl":
-            if "gaussian" in a:
-                (m1, s1), (m2, s2) = (_floats(g) for g in a["gaussian"].split(";"))
-                return calc.kl_gaussian([m1], [s1], [m2], [s2], bits="bits" in a)
-            return calc.kl(_floats(a["p"]) if "p" in a else None, _floats(a["q"]) if "q" in a else None,
-                           logits_p=_floats(a["logits_p"]) if "logits_p" in a else None,
-                           logits_q=_floats(a["logits_q"]) if "logits_q" in a else None,
-                           temperature=_scalar(a, "temperature", 1.0), bits="bits" in a)
-        if kind == "entropy":
-            if "gaussian" in a:
-                return calc.entropy_gaussian(_floats(a["gaussian"]), alpha=_scalar(a, "alpha"))
-            return calc.entropy(_floats(a["p"]) if "p" in a else None,
-                                logits=_floats(a["logits"]) if "logits" in a else None,
-                                temperature=_scalar(a, "temperature", 1.0), alpha=_scalar(a, "alpha"))
-        if kind == "returns":
-            return calc.returns(_floats(a["rewards"]), _floats(a["values"]) if "values" in a else None,
-                                _scalar(a, "gamma", 0.99), _scalar(a, "lam", 0.95),
-                                _scalar(a, "last_value", 0.0))
-        if kind == "npg":
-            fisher = [_floats(row) for row in a["fisher"].split(";")]
-            return calc.npg(fisher, _floats(a["grad"]), _scalar(a, "delta", 0.01),
-                            _scalar(a, "alpha", 0.1))
-        if kind == "td3-target":
-            return calc.td3_target(float(a["r"]), _scalar(a, "gamma", 0.99), float(a["q1"]),
-                                   float(a["q2"]), a.get("done", "false") in ("1", "true", "yes"))
-        if kind == "sac-target":
-            return calc.sac_target(float(a["r"]), _scalar(a, "gamma", 0.99), float(a["q1"]),
-                                   float(a["q2"]), float(a["alpha"]), float(a["logp"]),
-                                   a.get("done", "false") in ("1", "true", "yes"))
-        if kind == "action-grad":
-            return calc.action_grad(_floats(a["action"]), _floats(a["target"]),
-                                    _floats(a["curvature"]), c=_scalar(a, "c", 0.0),
-                                    lr=_scalar(a, "lr", 0.1))
-    except (KeyError, ValueError) as exc:
+        calc = calculator(kind)
+    except KeyError:
+        raise ChapterError(f"unknown calculator {kind!r}") from None
+    try:
+        return calc.run(args)
+    except ValueError as exc:
         raise ChapterError(f"{kind} {args}: {exc}") from exc
-    raise ChapterError(f"unknown calculator {kind!r}")
 
 
 def _format(value: Any, spec: str | None, display: str) -> str:
@@ -146,20 +107,21 @@ def _format(value: Any, spec: str | None, display: str) -> str:
 
 
 def parse_reference(body: str) -> tuple[str, dict[str, str], str | None, str | None]:
-    """'clip r=1.5 adv=2 @grad :.2f' -> ('clip', {'r': '1.5', 'adv': '2'}, 'grad', '.2f')."""
-    kind, *words = body.split()
-    args: dict[str, str] = {}
-    step = spec = None
-    for word in words:
-        if word.startswith("@"):
-            step = word[1:]
-        elif word.startswith(":"):
-            spec = word[1:]
-        elif "=" in word:
-            key, _, value = word.partition("=")
-            args[key] = value
-        else:
-            args[word] = "true"
+    """'clip r=1.5 adv=2 @grad :.2f' -> ('clip', {'r': '1.5', 'adv': '2'}, 'grad', '.2f').
+
+    Everything but ``@step`` and ``:format`` is a calculator line, read by the registry.
+    """
+    import shlex
+
+    from calculators.registry import parse_words
+
+    try:
+        kind, *words = shlex.split(body)
+    except ValueError as exc:  # an unbalanced quote, or nothing at all
+        raise ChapterError(f"{{{{ {body} }}}}: cannot read the reference ({exc})") from None
+    step = next((w[1:] for w in words if w.startswith("@")), None)
+    spec = next((w[1:] for w in words if w.startswith(":")), None)
+    args = parse_words([w for w in words if not w.startswith(("@", ":"))])
     return kind, args, step, spec
 
 

@@ -122,7 +122,9 @@ ERRORS = [
     (["returns", "--rewards", "1,0,1", "--values", "0.5"], "--rewards", "equal length"),
     (["npg", "--fisher", "1,2;2,1", "--grad", "1,1"], "--fisher", "positive definite"),
     (["npg", "--fisher", "1,0.5;0.2,1", "--grad", "1,1"], "--fisher", "symmetric"),
-    (["td3-target", "--r", "1", "--q1", "1", "--q2", "2", "--noise", "0.2"], "--mu-next", "--mu-next"),
+    (["td3-target", "--r", "1", "--q1", "1", "--q2", "2", "--noise", "0.2"], "--noise", "give --mu-next"),
+    (["kl", "--gaussian", "0,1", "1,2", "--p", "0.5,0.5"], "--gaussian", "combined with --p"),
+    (["entropy", "--p", "0.5,0.5", "--mu", "0"], "--mu", "give --gaussian"),
     (["action-grad", "--action", "0.1", "--target", "0.2", "--curvature", "0"], "--curvature", "> 0"),
     (["clip", "--adv", "1"], "--r", "Missing"),
 ]

@@ -1,5 +1,6 @@
 """The chapter content: it loads, every number is computed, every directive is known."""
 
+import math
 import re
 
 import pytest
@@ -77,6 +78,25 @@ def test_bad_reference_or_directive_fails_at_load():
         render_text("{{ nosuch x=1 }}")
     with pytest.raises(ChapterError):
         parse_chapter('+++\nid = 0\nslug = "x"\ntitle = "x"\n+++\n::: dance now\n')
+
+
+def test_references_take_every_input_the_command_line_takes():
+    # flags alone or as true/false, a quoted pair of Gaussians, smoothing inputs by their names
+    assert render_text("{{ td3-target r=1 q1=10 q2=9 done }}") == "1"
+    assert render_text("{{ td3-target r=1 q1=10 q2=9 done=false }}") == "9.91"
+    assert render_text("{{ td3-target r=1 q1=10 q2=9 mu_next=0.9 z=3 @target_action }}") == "1"
+    # KL(N(0,1) ‖ N(1,2)) = ln 2 + (1 + 1)/8 − ½ nats
+    expected = math.log(2) + 2 / 8 - 0.5
+    assert render_text('{{ kl gaussian="0,1 1,2" :.4f }}') == f"{expected:.4f}"
+    assert render_text('{{ kl gaussian="0,1 1,2" bits :.4f }}') == f"{expected / math.log(2):.4f}"
+    assert render_text("{{ entropy p=2,1,1 normalize bits }}") == "1.5"
+
+
+def test_a_reference_with_an_unknown_input_or_a_table_without_a_sweep_fails_at_load():
+    with pytest.raises(ChapterError, match="epsilon"):
+        render_text("{{ clip r=1.5 adv=2 epsilon=0.1 }}")
+    with pytest.raises(ChapterError, match="no table"):
+        parse_chapter('+++\nid = 0\nslug = "x"\ntitle = "x"\n+++\n::: table clip r=1.5 adv=2\n')
 
 
 # Values the lecture computes; if one appears typed into a chapter's raw text, it was not computed.

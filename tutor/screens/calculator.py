@@ -1,4 +1,9 @@
-"""The calculator screen: type a calculation as in the chapters, see its derivation line by line."""
+"""The calculator screen: type a calculation as in the chapters, see its derivation line by line.
+
+Every calculator and every input of ``calculators.registry`` is here, under the names the
+chapters use (``logp_new=-0.01``, ``mu_next=0.3``, a flag alone: ``done``); under the derivation,
+the inputs of the calculator on the line are listed with their defaults.
+"""
 
 from __future__ import annotations
 
@@ -8,37 +13,57 @@ from textual.binding import Binding
 from textual.containers import VerticalScroll
 from textual.widgets import Footer, Input, Static
 
-from chapters.loader import ChapterError, compute, parse_reference
+from calculators.derivation import Derivation
+from calculators.registry import CALCULATORS, Calculator, calculator, line_spelling, parse_line
 from tutor.screens.base import TutorScreen
 
-#: The calculators with an example each (the lecture's numbers).
-EXAMPLES: dict[str, str] = {
-    "ratio": "ratio new=0.99 old=0.05",
-    "clip": "clip r=1.5 adv=2 eps=0.2",
-    "kl": "kl p=0.5,0.5 q=0.9,0.1",
-    "entropy": "entropy p=0.9,0.05,0.05 alpha=0.2",
-    "returns": "returns rewards=1,0,1 values=0.5,0.4,0.3 gamma=0.99 lam=0.95",
-    "npg": "npg fisher=2,0;0,0.5 grad=1,1 delta=0.01",
-    "td3-target": "td3-target r=1 gamma=0.99 q1=10 q2=9",
-    "sac-target": "sac-target r=1 gamma=0.99 q1=10 q2=9 alpha=0.2 logp=-1.2",
-    "action-grad": "action-grad action=0.2,-0.1 target=0.5,0.3 curvature=1,2",
-}
+#: Each calculator with its first example (the lecture's numbers).
+EXAMPLES: dict[str, str] = {name: calc.examples[0] for name, calc in CALCULATORS.items()}
+
+
+def inputs_text(calc: Calculator) -> Text:
+    """The inputs of one calculator, one line each: name, what it is, its default."""
+    text = Text(f"Inputs of {calc.name}: ", style="bold")
+    text.append(line_spelling(calc.summary))
+    width = max(len(item.name) for item in calc.inputs)
+    for item in calc.inputs:
+        text.append(f"\n  {item.name:<{width}}  ", style="bold")
+        text.append(line_spelling(item.help))
+        if item.required:
+            text.append("  required", style="italic")
+        elif item.default_text():
+            text.append(f"  default {item.default_text()}", style="italic")
+        if item.kind.describe:
+            text.append(f"  ({item.kind.describe})", style="dim")
+    return text
 
 
 class CalculatorScreen(TutorScreen):
     BINDINGS = [Binding("escape", "app.go_home", "Home", id="calc.home")]
 
+    DEFAULT_CSS = """
+    #calc-inputs {
+        height: auto;
+        margin: 1 0 0 0;
+        color: $text-muted;
+    }
+    """
+
     def __init__(self, start: str = "clip") -> None:
         super().__init__()
         self.start = EXAMPLES.get(start, start)
+        #: the derivation on show, or None after a line that could not be computed
+        self.derivation: Derivation | None = None
 
     def compose(self) -> ComposeResult:
         yield Static(" Calculator · edit the line and press Enter (same syntax as the chapters)",
                      id="title-bar")
         yield Input(value=self.start, id="calc-input")
-        yield Static("Kinds: " + ", ".join(EXAMPLES), id="calc-kinds")
+        yield Static("Kinds: " + ", ".join(EXAMPLES) + " · a name alone loads its example",
+                     id="calc-kinds")
         with VerticalScroll(id="calc-output"):
             yield Static("", id="calc-result")
+            yield Static("", id="calc-inputs")
         yield Footer()
 
     def on_mount(self) -> None:
@@ -50,14 +75,32 @@ class CalculatorScreen(TutorScreen):
 
     def run_calculation(self, text: str) -> None:
         out = self.query_one("#calc-result", Static)
+        listing = self.query_one("#calc-inputs", Static)
         text = text.strip()
         if text in EXAMPLES:
             text = EXAMPLES[text]
             self.query_one("#calc-input", Input).value = text
-        try:
-            kind, args, _, _ = parse_reference(text)
-            derivation = compute(kind, args)
-        except (ChapterError, KeyError, ValueError) as exc:  # a bad line must never crash the tutor
-            out.update(Text.assemble(("Can't compute: ", "bold red"), str(exc)))
+        self.derivation = None
+        try:  # a bad line must never crash the tutor
+            name, args = parse_line(text)
+            calc = calculator(name)
+        except (KeyError, ValueError) as exc:
+            listing.update("")
+            out.update(Text.assemble(("Can't compute: ", "bold red"), _message(exc)))
             return
-        out.update(derivation)
+        listing.update(inputs_text(calc))
+        try:
+            self.derivation = calc.run(args)
+        except ValueError as exc:
+            out.update(Text.assemble(("Can't compute: ", "bold red"), _message(exc)))
+            return
+        out.update(self.derivation)
+
+
+def _message(exc: Exception) -> str:
+    from calculators.checks import CalcInputError
+
+    if isinstance(exc, CalcInputError):
+        where = f"{exc.param}: " if exc.param else ""
+        return line_spelling(where + exc.rule)
+    return line_spelling(str(exc.args[0]) if isinstance(exc, KeyError) else str(exc))

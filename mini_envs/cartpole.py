@@ -42,13 +42,15 @@ After ``terminated=True`` the state is outside the task, and Gymnasium's `Env.st
 must call `reset()` then; `step` raises `gymnasium.error.ResetNeeded` instead of returning undefined
 data (CartPole-v1 warns and carries on). Stepping before the first `reset` raises the same error.
 
-Speed. `step` runs Chipmunk through pymunk's own cffi handles (`pymunk.cp` with `Space._space` and
-`Body._body`): the same C calls `Space.step` and `Body.force` make, without their per-call Python
-bookkeeping (which this env never needs: no shapes, no callbacks, no bodies added mid-step). A test
-checks this path gives bitwise the same trajectory as the public pymunk calls. The first `reset`
-builds the `pymunk.Space`; later ones restore it (`_forget_solver_cache` zeroes the joints'
-warm-start impulses, then every body's state is set), so no solver state leaks between episodes: a
-test checks that episode k of a used env is bitwise episode 1 of a fresh one.
+Episodes. The first `reset` builds the `pymunk.Space`; later ones restore it (`_forget_solver_cache`
+zeroes the joints' warm-start impulses, then every body's state is set), so no solver state leaks
+between episodes: a test checks that episode k of a used env is bitwise episode 1 of a fresh one.
+
+Speed. Everything above is plain pymunk, and with ``public_physics=True`` (or the environment variable
+``MINI_ENVS_PUBLIC_PHYSICS=1``) `step` runs exactly that code: the reference. By default it hands its
+inner loop, the four ``cart.force = ...; space.step(h)`` and the reads, to `mini_envs._fast_step`,
+which makes the same Chipmunk calls without pymunk's per-call Python bookkeeping: bitwise the same
+trajectories (tested), measured in bench/RESULTS.md.
 """
 
 from __future__ import annotations
@@ -61,8 +63,8 @@ import numpy as np
 import pymunk
 from gymnasium import spaces
 from gymnasium.error import InvalidAction, ResetNeeded
-from pymunk import cp, ffi
 
+from mini_envs._fast_step import FastStepper, use_fast_path
 from mini_envs._render import BrailleCanvas, Raster
 
 GRAVITY = 9.8  # m/s²
@@ -96,27 +98,18 @@ class _CartPoleBase(gym.Env):
 
     metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": round(1 / DT)}
 
-    def __init__(self, render_mode: str | None = None) -> None:
+    def __init__(self, render_mode: str | None = None, public_physics: bool | None = None) -> None:
+        """`public_physics=True` steps through pymunk's public API only (see the module's Speed note)."""
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         self.render_mode = render_mode
         self.observation_space = spaces.Box(-OBS_HIGH, OBS_HIGH, dtype=np.float32)
+        self.fast_physics = use_fast_path(public_physics)
         self._space: pymunk.Space | None = None
+        self._fast: FastStepper | None = None
         self._live = False  # True between reset() and the terminating step
         self._steps = 0
-        # The force is written into this one cpVect and handed to Chipmunk every engine step
-        # (Chipmunk zeroes body forces after each step); the pointer keeps its memory alive.
-        self._force_ptr = ffi.new("cpVect *")
-        self._force = self._force_ptr[0]
         self._h = DT / SUBSTEPS
-        self._substeps = range(SUBSTEPS)
-        # cffi functions cached once: attribute lookups on `cp` cost more than the calls themselves
-        self._cp_step = cp.cpSpaceStep
-        self._cp_set_force = cp.cpBodySetForce
-        self._cp_position = cp.cpBodyGetPosition
-        self._cp_velocity = cp.cpBodyGetVelocity
-        self._cp_angle = cp.cpBodyGetAngle
-        self._cp_angular_velocity = cp.cpBodyGetAngularVelocity
 
     # --- episode --------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -149,7 +142,9 @@ class _CartPoleBase(gym.Env):
         track.error_bias = pivot.error_bias = (1.0 - JOINT_ERROR_CORRECTION) ** (1.0 / self._h)
         space.add(cart, pole, track, pivot)
         self._space, self._cart, self._pole, self._joints = space, cart, pole, (track, pivot)
-        self._space_handle, self._cart_handle, self._pole_handle = space._space, cart._body, pole._body
+        if self.fast_physics:  # the control step of `_advance`, run by mini_envs/_fast_step.py
+            reads = ((cart, "position"), (cart, "velocity"), (pole, "angle"), (pole, "angular_velocity"))
+            self._fast = FastStepper(space, self._h, SUBSTEPS, controls=((cart, "force"),), reads=reads)
 
     def _forget_solver_cache(self) -> None:
         """Zero what the solver carries from one step to the next, so no episode leaks into the next.
@@ -161,27 +156,25 @@ class _CartPoleBase(gym.Env):
         a few microseconds where building a new space costs ~40, and the tests check it gives
         bitwise the trajectories of a fresh env.
         """
-        handles = [joint._constraint for joint in self._joints]
-        for handle in handles:
-            cp.cpConstraintSetMaxForce(handle, 0.0)
-        self._cp_step(self._space_handle, self._h)
-        for handle in handles:
-            cp.cpConstraintSetMaxForce(handle, math.inf)
+        for joint in self._joints:
+            joint.max_force = 0.0
+        self._space.step(self._h)
+        for joint in self._joints:
+            joint.max_force = math.inf
 
     def _set_state(self, x: float, x_dot: float, theta: float, theta_dot: float) -> None:
-        c, p = self._cart_handle, self._pole_handle
+        cart, pole = self._cart, self._pole
         sin, cos = math.sin(theta), math.cos(theta)
-        # The setters Body.position etc. call, minus their Python wrappers. pymunk angles turn
-        # counter-clockwise and θ clockwise (leaning toward +x), so angle = -θ. Pole centre =
-        # pivot + l(sin θ, cos θ); its velocity is ẋ plus the time derivative of that offset.
-        cp.cpBodySetAngle(c, 0.0)
-        cp.cpBodySetPosition(c, (x, 0.0))
-        cp.cpBodySetVelocity(c, (x_dot, 0.0))
-        cp.cpBodySetAngularVelocity(c, 0.0)
-        cp.cpBodySetAngle(p, -theta)
-        cp.cpBodySetPosition(p, (x + POLE_HALF_LENGTH * sin, POLE_HALF_LENGTH * cos))
-        cp.cpBodySetVelocity(p, (x_dot + POLE_HALF_LENGTH * cos * theta_dot, -POLE_HALF_LENGTH * sin * theta_dot))
-        cp.cpBodySetAngularVelocity(p, -theta_dot)
+        # pymunk angles turn counter-clockwise and θ clockwise (leaning toward +x), so angle = -θ.
+        # Pole centre = pivot + l(sin θ, cos θ); its velocity is ẋ plus the time derivative of that offset.
+        cart.angle = 0.0
+        cart.position = (x, 0.0)
+        cart.velocity = (x_dot, 0.0)
+        cart.angular_velocity = 0.0
+        pole.angle = -theta
+        pole.position = (x + POLE_HALF_LENGTH * sin, POLE_HALF_LENGTH * cos)
+        pole.velocity = (x_dot + POLE_HALF_LENGTH * cos * theta_dot, -POLE_HALF_LENGTH * sin * theta_dot)
+        pole.angular_velocity = -theta_dot
 
     def _refuse_step(self) -> None:
         if self._space is None:
@@ -190,17 +183,16 @@ class _CartPoleBase(gym.Env):
 
     def _advance(self, force: float):
         """Push the cart with `force` newtons for one control step; return Gymnasium's step tuple."""
-        vector = self._force
-        vector.x = force
-        space, cart, h = self._space_handle, self._cart_handle, self._h
-        set_force, engine_step = self._cp_set_force, self._cp_step
-        for _ in self._substeps:
-            set_force(cart, vector)
-            engine_step(space, h)
-        x = self._cp_position(cart).x
-        x_dot = self._cp_velocity(cart).x
-        theta = -self._cp_angle(self._pole_handle)
-        theta_dot = -self._cp_angular_velocity(self._pole_handle)
+        if self._fast is None:
+            cart, pole, space, h = self._cart, self._pole, self._space, self._h
+            for _ in range(SUBSTEPS):
+                cart.force = (force, 0.0)  # Chipmunk zeroes body forces after every engine step
+                space.step(h)
+            position, velocity = cart.position, cart.velocity
+            angle, angular_velocity = pole.angle, pole.angular_velocity
+        else:  # the same engine calls and reads, without pymunk's Python layer (mini_envs/_fast_step.py)
+            position, velocity, angle, angular_velocity = self._fast.step((force, 0.0))
+        x, x_dot, theta, theta_dot = position.x, velocity.x, -angle, -angular_velocity  # θ = -angle
         self._steps += 1
         terminated = not (-X_THRESHOLD <= x <= X_THRESHOLD and -THETA_THRESHOLD <= theta <= THETA_THRESHOLD)
         if terminated:
@@ -272,15 +264,15 @@ class _CartPoleBase(gym.Env):
         return raster.image
 
     def close(self) -> None:
-        self._space = None
+        self._space = self._fast = None
         self._live = False
 
 
 class CartPoleEnv(_CartPoleBase):
     """Balance a pole on a cart by pushing it left or right with 10 N (pymunk physics)."""
 
-    def __init__(self, render_mode: str | None = None) -> None:
-        super().__init__(render_mode)
+    def __init__(self, render_mode: str | None = None, public_physics: bool | None = None) -> None:
+        super().__init__(render_mode, public_physics)
         self.action_space = spaces.Discrete(2)
 
     def step(self, action):
@@ -299,8 +291,8 @@ class CartPoleEnv(_CartPoleBase):
 class CartPoleContinuousEnv(_CartPoleBase):
     """Balance a pole on a cart with a continuous force of 10·clip(a, -1, 1) N (pymunk physics)."""
 
-    def __init__(self, render_mode: str | None = None) -> None:
-        super().__init__(render_mode)
+    def __init__(self, render_mode: str | None = None, public_physics: bool | None = None) -> None:
+        super().__init__(render_mode, public_physics)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
 
     def step(self, action):

@@ -25,8 +25,13 @@ work τ·q̇ and the damping removes c‖q̇‖², so the kinetic energy ½q̇�
 ‖q̇‖ > ‖τ‖/c, and ‖q̇‖ ≤ √(λmax(M)/λmin(M))·‖τ_max‖/c: 92 rad/s here, 97 with the 5% margin of
 `joint_speed_bound` (bang-bang torques in the tests reach about 7).
 
-Steps run Chipmunk through pymunk's cffi handles like the cart-pole, and `reset` restores the space
-the same way (see `mini_envs.cartpole`), so episodes cannot leak solver state.
+`reset` restores the space instead of building a new one, zeroing the joints' and motors' warm-start
+impulses as the cart-pole does (see `mini_envs.cartpole`), so episodes cannot leak solver state.
+
+Speed. As in the cart-pole, this is plain pymunk and ``public_physics=True`` (or
+``MINI_ENVS_PUBLIC_PHYSICS=1``) runs exactly it; by default `step` sets the motors the same way and
+hands the four ``space.step(h)`` and the reads to `mini_envs._fast_step`: bitwise the same
+trajectories, fewer Python calls.
 """
 
 from __future__ import annotations
@@ -39,8 +44,8 @@ import numpy as np
 import pymunk
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
-from pymunk import cp
 
+from mini_envs._fast_step import FastStepper, use_fast_path
 from mini_envs._render import BrailleCanvas, Raster
 
 LINK_LENGTHS = (0.1, 0.11)  # m: shoulder-elbow, elbow-fingertip
@@ -95,8 +100,10 @@ class ReacherEnv(gym.Env):
         render_mode: str | None = None,
         control_cost_weight: float = CONTROL_COST_WEIGHT,
         joint_damping: float = JOINT_DAMPING,
+        public_physics: bool | None = None,
     ) -> None:
-        """`joint_damping=0` (frictionless joints, no speed bound) is meant for physics checks."""
+        """`joint_damping=0` (frictionless joints, no speed bound) is meant for physics checks;
+        `public_physics=True` steps through pymunk's public API only (see the module's Speed note)."""
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         if joint_damping < 0 or control_cost_weight < 0:
@@ -111,17 +118,12 @@ class ReacherEnv(gym.Env):
         )
         self.observation_space = spaces.Box(-high, high, dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.fast_physics = use_fast_path(public_physics)
         self._space: pymunk.Space | None = None
+        self._fast: FastStepper | None = None
         self._steps = 0
         self._last = (0.0, 0.0)  # (distance, reward) of the last step, for the text frame
         self._h = DT / SUBSTEPS
-        self._substeps = range(SUBSTEPS)
-        self._cp_step = cp.cpSpaceStep
-        self._cp_set_max_force = cp.cpConstraintSetMaxForce
-        self._cp_set_rate = cp.cpSimpleMotorSetRate
-        self._cp_position = cp.cpBodyGetPosition
-        self._cp_angle = cp.cpBodyGetAngle
-        self._cp_angular_velocity = cp.cpBodyGetAngularVelocity
 
     # --- episode --------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -148,7 +150,7 @@ class ReacherEnv(gym.Env):
             self._forget_solver_cache()
         self._set_state(float(q[0]), float(q[1]), float(q_dot[0]), float(q_dot[1]))
         self._steps = 0
-        obs, distance = self._observe()
+        obs, distance = self._observe(*self._read_bodies())
         self._last = (distance, 0.0)
         return obs, {"distance": distance, "is_success": distance < SUCCESS_DISTANCE}
 
@@ -178,45 +180,42 @@ class ReacherEnv(gym.Env):
         space.add(upper, fore, shoulder, elbow, *motors, *dampers)
         self._space, self._upper, self._fore = space, upper, fore
         self._joints = (shoulder, elbow, *motors, *dampers)
-        self._space_handle, self._upper_handle, self._fore_handle = space._space, upper._body, fore._body
-        self._motor_handles = tuple(motor._constraint for motor in motors)
+        self._motors = motors
+        if self.fast_physics:  # the control step of `step`, run by mini_envs/_fast_step.py
+            controls = [(motor, name) for motor in motors for name in ("max_force", "rate")]
+            reads = [(upper, "angle"), (upper, "angular_velocity")]
+            reads += [(fore, "angle"), (fore, "angular_velocity"), (fore, "position")]
+            self._fast = FastStepper(space, self._h, SUBSTEPS, controls, reads)
 
     def _forget_solver_cache(self) -> None:
         """Zero the joints' and motors' warm-start impulses (see `CartPoleEnv._forget_solver_cache`)."""
-        handles = [joint._constraint for joint in self._joints[:4]]
-        for handle in handles:
-            cp.cpConstraintSetMaxForce(handle, 0.0)
-        self._cp_step(self._space_handle, self._h)
-        for handle in handles[:2]:
-            cp.cpConstraintSetMaxForce(handle, math.inf)
+        shoulder, elbow = self._joints[:2]
+        for joint in (shoulder, elbow, *self._motors):
+            joint.max_force = 0.0
+        self._space.step(self._h)
+        shoulder.max_force = elbow.max_force = math.inf  # every step sets the motors' limits again
 
     def _set_state(self, q1: float, q2: float, q1_dot: float, q2_dot: float) -> None:
         l1, l2 = LINK_LENGTHS
         phi, w2 = q1 + q2, q1_dot + q2_dot  # link 2's absolute angle and angular velocity
         elbow = (l1 * math.cos(q1), l1 * math.sin(q1))
-        u, f = self._upper_handle, self._fore_handle
+        upper, fore = self._upper, self._fore
         # centre of link i = joint + (L_i/2)(cos, sin) of its angle; its velocity = ω × that offset
-        cp.cpBodySetAngle(u, q1)
-        cp.cpBodySetPosition(u, (0.5 * elbow[0], 0.5 * elbow[1]))
-        cp.cpBodySetVelocity(u, (-0.5 * l1 * q1_dot * math.sin(q1), 0.5 * l1 * q1_dot * math.cos(q1)))
-        cp.cpBodySetAngularVelocity(u, q1_dot)
-        cp.cpBodySetAngle(f, phi)
-        cp.cpBodySetPosition(f, (elbow[0] + 0.5 * l2 * math.cos(phi), elbow[1] + 0.5 * l2 * math.sin(phi)))
-        cp.cpBodySetVelocity(
-            f,
-            (
-                -l1 * q1_dot * math.sin(q1) - 0.5 * l2 * w2 * math.sin(phi),
-                l1 * q1_dot * math.cos(q1) + 0.5 * l2 * w2 * math.cos(phi),
-            ),
+        upper.angle = q1
+        upper.position = (0.5 * elbow[0], 0.5 * elbow[1])
+        upper.velocity = (-0.5 * l1 * q1_dot * math.sin(q1), 0.5 * l1 * q1_dot * math.cos(q1))
+        upper.angular_velocity = q1_dot
+        fore.angle = phi
+        fore.position = (elbow[0] + 0.5 * l2 * math.cos(phi), elbow[1] + 0.5 * l2 * math.sin(phi))
+        fore.velocity = (
+            -l1 * q1_dot * math.sin(q1) - 0.5 * l2 * w2 * math.sin(phi),
+            l1 * q1_dot * math.cos(q1) + 0.5 * l2 * w2 * math.cos(phi),
         )
-        cp.cpBodySetAngularVelocity(f, w2)
+        fore.angular_velocity = w2
 
-    def _observe(self) -> tuple[np.ndarray, float]:
-        u, f = self._upper_handle, self._fore_handle
-        q1 = self._cp_angle(u)
-        phi = self._cp_angle(f)
-        w1 = self._cp_angular_velocity(u)
-        centre = self._cp_position(f)
+    def _observe(self, q1: float, w1: float, phi: float, w2: float, centre) -> tuple[np.ndarray, float]:
+        """The observation and the fingertip's distance to the target, from link 1's angle q₁ and angular
+        velocity, link 2's absolute angle φ and angular velocity, and link 2's centre (`.x`, `.y`)."""
         cos_phi, sin_phi = math.cos(phi), math.sin(phi)
         half = 0.5 * LINK_LENGTHS[1]
         tx, ty = self._target
@@ -232,7 +231,7 @@ class ReacherEnv(gym.Env):
                 tx,
                 ty,
                 w1,
-                self._cp_angular_velocity(f) - w1,
+                w2 - w1,
                 dx,
                 dy,
             ],
@@ -251,21 +250,29 @@ class ReacherEnv(gym.Env):
             raise ValueError(f"action {action!r} contains NaN; the reacher torques must be numbers (clipped to [-1, 1])")
         a1 = 1.0 if a1 > 1.0 else (-1.0 if a1 < -1.0 else a1)
         a2 = 1.0 if a2 > 1.0 else (-1.0 if a2 < -1.0 else a2)
-        shoulder, elbow = self._motor_handles
-        set_max_force, set_rate = self._cp_set_max_force, self._cp_set_rate
-        # |τ| as the motor's force limit, -sign(τ)·MOTOR_RATE as its unreachable target speed
-        set_max_force(shoulder, MAX_TORQUE * abs(a1))
-        set_rate(shoulder, -MOTOR_RATE if a1 > 0.0 else MOTOR_RATE)
-        set_max_force(elbow, MAX_TORQUE * abs(a2))
-        set_rate(elbow, -MOTOR_RATE if a2 > 0.0 else MOTOR_RATE)
-        space, h, engine_step = self._space_handle, self._h, self._cp_step
-        for _ in self._substeps:
-            engine_step(space, h)
+        # Each motor gets |τ| as its force limit and -sign(τ)·MOTOR_RATE as its unreachable target speed.
+        limit1, rate1 = MAX_TORQUE * abs(a1), (-MOTOR_RATE if a1 > 0.0 else MOTOR_RATE)
+        limit2, rate2 = MAX_TORQUE * abs(a2), (-MOTOR_RATE if a2 > 0.0 else MOTOR_RATE)
+        if self._fast is None:
+            shoulder, elbow = self._motors
+            shoulder.max_force, shoulder.rate = limit1, rate1
+            elbow.max_force, elbow.rate = limit2, rate2
+            space, h = self._space, self._h
+            for _ in range(SUBSTEPS):
+                space.step(h)
+            state = self._read_bodies()
+        else:  # the same engine calls and reads, without pymunk's Python layer (mini_envs/_fast_step.py)
+            state = self._fast.step(limit1, rate1, limit2, rate2)
         self._steps += 1
-        obs, distance = self._observe()
+        obs, distance = self._observe(*state)
         reward = -distance - self.control_cost_weight * (a1 * a1 + a2 * a2)
         self._last = (distance, reward)
         return obs, reward, False, False, {"distance": distance, "is_success": distance < SUCCESS_DISTANCE}
+
+    def _read_bodies(self) -> tuple:
+        """What `_observe` needs, read from the bodies, in the order of `_fast`'s reads."""
+        upper, fore = self._upper, self._fore
+        return upper.angle, upper.angular_velocity, fore.angle, fore.angular_velocity, fore.position
 
     # --- state for tests and rendering ------------------------------------------------------------
     def joint_state(self) -> tuple[float, float, float, float]:
@@ -328,7 +335,7 @@ class ReacherEnv(gym.Env):
         return raster.image
 
     def close(self) -> None:
-        self._space = None
+        self._space = self._fast = None
 
 
 def _pair(values: Any, name: str, finite: bool = False) -> tuple[float, float]:

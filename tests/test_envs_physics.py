@@ -9,8 +9,17 @@ import numpy as np
 import pytest
 
 import mini_envs  # noqa: F401  (registers the envs)
+from mini_envs._fast_step import ENV_VARIABLE
 from mini_envs.cartpole import CartPoleContinuousEnv, CartPoleEnv
 from mini_envs.reacher import LINK_LENGTHS, LINK_MASSES, MAX_TORQUE, ReacherEnv, mass_matrix
+
+
+@pytest.fixture(autouse=True, params=["fast", "public"])
+def physics_path(request, monkeypatch):
+    """Every check here runs on both physics paths: the default fast one and the public pymunk one."""
+    monkeypatch.setenv(ENV_VARIABLE, "1" if request.param == "public" else "0")
+    return request.param
+
 
 # --- the analytic cart-pole: the equations CartPole-v1 integrates, solved accurately -------------
 G, M_CART, M_POLE, HALF = 9.8, 1.0, 0.1, 0.5
@@ -136,21 +145,6 @@ def test_lqr_designed_on_the_analytic_model_balances_the_pymunk_pole():
             break
     assert (total, terminated, truncated) == (500.0, False, True)
     assert abs(obs[2]) < 0.01 and abs(obs[0]) < 0.05
-
-
-def test_fast_path_is_bitwise_the_public_pymunk_calls():
-    """The cffi shortcut in step() computes exactly what Space.step and Body.force would."""
-    fast, public = CartPoleContinuousEnv(), CartPoleContinuousEnv()
-    public._cp_step = lambda _handle, h: public._space.step(h)
-    public._cp_set_force = lambda _handle, force: setattr(public._cart, "force", (force.x, force.y))
-    fast.reset(seed=5)
-    public.reset(seed=5)
-    rng = np.random.default_rng(5)
-    for action in rng.uniform(-1, 1, size=(30, 1)).astype(np.float32):
-        a = fast.step(action)[0]
-        b = public.step(action)[0]
-        assert a.tobytes() == b.tobytes()
-    assert fast.physical_state() == public.physical_state()
 
 
 def _bang_bang_observations(env: gym.Env, episodes: int, seed: int) -> np.ndarray:

@@ -1,5 +1,7 @@
-"""Measures env steps per second of the mini envs and of Gymnasium's CartPole-v1 in one process.
+"""Env steps per second: the mini envs on both physics paths, and Gymnasium's CartPole-v1.
 
+Each mini env runs twice: on its default fast path (`mini_envs/_fast_step.py`) and with
+``public_physics=True``, the plain-pymunk reference, so the run shows what the fast path buys.
 Every env is made with `gymnasium.make` (so each carries the same TimeLimit, OrderEnforcing and
 PassiveEnvChecker wrappers) and driven by uniformly random actions drawn beforehand, resetting
 whenever an episode ends, so the figures include resets at their natural rate. Time is this
@@ -7,9 +9,13 @@ process's CPU time, so other jobs on a shared machine are not counted; the envs 
 short rounds and each ratio is the median of the per-round ratios, which is steadier than comparing
 two long runs made at different moments.
 
-    python bench/env_steps.py            # 9 rounds of 20 000 steps per env
+    python bench/env_steps.py            # 9 rounds of 20 000 steps per env and path
     python bench/env_steps.py --rounds 3 --steps 5000
     python bench/env_steps.py --unwrapped   # the envs alone, without make's wrappers
+
+It prints steps/s per env and path, then the ratios behind the goals in bench/RESULTS.md (our
+CartPole-v0 >= 1.0x CartPole-v1, the reacher's step time <= 2.0x our cart-pole's) on each path and
+each env's fast-path speed-up over its public path.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ import argparse
 import platform
 import statistics
 import time
+from collections.abc import Callable
 
 import gymnasium as gym
 import numpy as np
@@ -31,6 +38,7 @@ OURS = {
     "cartpole_continuous": "mini_envs/CartPoleContinuous-v0",
     "reacher": "mini_envs/Reacher-v0",
 }
+PATHS = {"fast": False, "public": True}  # path name -> the envs' public_physics argument
 
 
 def random_actions(env: gym.Env, count: int, seed: int) -> list:
@@ -84,8 +92,13 @@ def main() -> None:
     )
     args = parser.parse_args()
 
-    ids = {"gymnasium_cartpole": GYM_CARTPOLE, **OURS}
-    envs = {name: gym.make(env_id) for name, env_id in ids.items()}
+    # name -> (label, env); "cartpole/fast" is our CartPole-v0 on the fast path
+    made = {"gymnasium": (GYM_CARTPOLE, gym.make(GYM_CARTPOLE))}
+    for short, env_id in OURS.items():
+        for path, public in PATHS.items():
+            made[f"{short}/{path}"] = (f"{env_id} {path}", gym.make(env_id, public_physics=public))
+    labels = {name: label for name, (label, _) in made.items()}
+    envs = {name: env for name, (_, env) in made.items()}
     if args.unwrapped:  # the envs alone, without make's TimeLimit/OrderEnforcing/PassiveEnvChecker
         envs = {name: _Limited(env.unwrapped, env.spec.max_episode_steps) for name, env in envs.items()}
     actions = {name: random_actions(env, args.steps, args.seed) for name, env in envs.items()}
@@ -105,19 +118,27 @@ def main() -> None:
         f"numpy {np.__version__}; {args.rounds} rounds x {args.steps} random-action steps per env; "
         + ("env.unwrapped" if args.unwrapped else "gymnasium.make with its default wrappers")
     )
-    print(f"{'env':34} {'median steps/s':>15} {'min':>10} {'max':>10}")
-    for name, env_id in ids.items():
+    print(f"{'env':40} {'median steps/s':>15} {'min':>10} {'max':>10}")
+    for name, label in labels.items():
         r = rates[name]
-        print(f"{env_id:34} {statistics.median(r):15,.0f} {min(r):10,.0f} {max(r):10,.0f}")
-    vs_gym = median_ratio("cartpole", "gymnasium_cartpole")
-    continuous_vs_gym = median_ratio("cartpole_continuous", "gymnasium_cartpole")
-    reacher_slowdown = median_ratio("cartpole", "reacher")
-    print(f"ours CartPole-v0 / Gymnasium CartPole-v1:            {vs_gym:.2f}x  (goal >= 1.0x: {'met' if vs_gym >= 1.0 else 'NOT met'})")
-    print(f"ours CartPoleContinuous-v0 / Gymnasium CartPole-v1:  {continuous_vs_gym:.2f}x")
-    print(
-        f"Reacher-v0 step time / our CartPole-v0 step time:    {reacher_slowdown:.2f}x  "
-        f"(goal <= 2.0x: {'met' if reacher_slowdown <= 2.0 else 'NOT met'})"
-    )
+        print(f"{label:40} {statistics.median(r):15,.0f} {min(r):10,.0f} {max(r):10,.0f}")
+
+    def ratios(a: str, b: str, goal: Callable[[float], bool] | None = None) -> str:
+        """`a`'s rate over `b`'s on each path (Gymnasium's env has one); '!' marks a missed goal."""
+        cells = []
+        for path in PATHS:
+            ratio = median_ratio(f"{a}/{path}", b if b == "gymnasium" else f"{b}/{path}")
+            cells.append(f"{ratio:.2f}x" + ("!" if goal and not goal(ratio) else ""))
+        return f"{cells[0]:>7} {cells[1]:>7}"
+
+    print(f"{'ratio (median over rounds)':56} {'fast':>7} {'public':>7}")
+    print(f"{'ours CartPole-v0 / Gymnasium CartPole-v1 (goal >= 1.0x)':56} {ratios('cartpole', 'gymnasium', lambda r: r >= 1.0)}")
+    print(f"{'ours CartPoleContinuous-v0 / Gymnasium CartPole-v1':56} {ratios('cartpole_continuous', 'gymnasium')}")
+    # our cart-pole's rate over the reacher's = the reacher's step time over the cart-pole's
+    print(f"{'Reacher-v0 step time / our CartPole-v0 (goal <= 2.0x)':56} {ratios('cartpole', 'reacher', lambda r: r <= 2.0)}")
+    for short, env_id in OURS.items():
+        print(f"{env_id + ' fast path / public path':56} {median_ratio(f'{short}/fast', f'{short}/public'):>6.2f}x")
+    print("('!' marks a ratio that misses its goal)")
     for env in envs.values():
         env.close()
 

@@ -2,23 +2,19 @@
 
 Each algorithm module (``algorithms.ppo``, ``algorithms.sac``, ...) defines:
 
-* ``Config``: a frozen dataclass. Every field has a default that solves our cart-pole and a
-  docstring-style comment saying what the knob does and which chapter explains it. The fields
-  ``total_steps`` and ``seed`` are common to all.
-* ``train(config: Config, env_id: str) -> Iterator[Event]``: a generator. It builds its envs with
-  ``gymnasium.make`` (``import mini_envs`` first so our ids exist), runs until ``config.total_steps``
-  env steps are spent, and yields the events below as it goes. Closing the generator (``.close()``,
-  e.g. after Ctrl-C) stops it after the current update; the caller keeps what it has written.
-  The last event is always a ``Finished``. A caller that wants the parameters of a stopped run
-  throws ``StopTraining`` into the generator instead (``event = gen.throw(StopTraining())``); an
-  algorithm that supports this catches it at its yield and yields ``Finished(reason="stopped")``
-  with the current parameters (one that does not lets it propagate; the caller then keeps what
-  it has written, without final parameters).
+* ``Config``: a frozen dataclass imported from ``algorithms.config.<name>`` (no jax there, so the
+  CLI and the UI read it too). Every field documents itself: what the knob does, its symbol in
+  the chapters, the chapter that explains it and the values it may take.
+* ``train(config: Config, env_id: str) -> Iterator[Event]``: a generator. It runs until
+  ``config.total_steps`` env steps are spent and yields the events below as it goes. Closing the
+  generator stops it after the current update. A caller that wants the parameters of a stopped
+  run throws ``StopTraining`` into the generator at a yield; the loop then yields
+  ``Finished(reason="stopped")`` with the current parameters. The last event is a ``Finished``.
 * ``make_policy(params, env_id, config) -> Callable[[np.ndarray], np.ndarray]``: a deterministic
   action function for evaluation (mean action / argmax), from the ``params`` a ``Finished`` carried.
-* optionally ``check_spaces(observation_space, action_space)``: raises ``ValueError`` (its message
-  says why) for spaces the algorithm cannot handle; the trainer calls it before a run so the CLI
-  can refuse bad input with one line.
+
+Which spaces an algorithm can train on follows from its family (``family_of``), checked by
+``common.envs.check_env`` before a run starts.
 
 The events are plain frozen dataclasses holding Python floats and ints (never jax arrays), so
 they pickle across a process boundary and serialise to one JSON line each.
@@ -50,6 +46,15 @@ ON_POLICY = ("reinforce", "npg", "trpo", "ppo")
 OFF_POLICY = ("ddpg", "td3", "sac")
 
 
+def family_of(algo: str) -> str:
+    """ "on-policy" or "off-policy" (KeyError for an unknown algorithm)."""
+    if algo in ON_POLICY:
+        return "on-policy"
+    if algo in OFF_POLICY:
+        return "off-policy"
+    raise KeyError(algo)
+
+
 @dataclass(frozen=True)
 class EpisodeEvent:
     """One finished training episode."""
@@ -71,9 +76,11 @@ class UpdateEvent:
     wall_time: float
     metrics: dict[str, float]  # e.g. policy_loss, value_loss, approx_kl, clip_fraction, entropy
     kind: str = "update"
-    #: Optional snapshot of the current parameters (flat name -> np.ndarray, as in Finished), which
-    #: a loop may attach now and then so a live view can act with the policy being trained. It is
-    #: never written to metrics.jsonl; None on most updates.
+    #: The current parameters (flat name -> np.ndarray, as in Finished), attached at most once a
+    #: second (SNAPSHOT_SECONDS) so a live view can act with the policy being trained, and always
+    #: when the update ran a periodic evaluation (``"eval_return" in metrics``): then they are the
+    #: parameters that were evaluated, which the trainer keeps as best.npz if they did best. Never
+    #: written to metrics.jsonl; None on most updates.
     params: dict[str, Any] | None = None
 
 
@@ -84,7 +91,7 @@ class Finished:
     step: int
     wall_time: float
     params: dict[str, Any]  # flat name -> np.ndarray, saved as params.npz
-    reason: str = "budget"  # "budget" | "stopped" | "nan"
+    reason: str = "budget"  # "budget" | "stopped" | "nan" (the parameters from before the NaN)
     message: str = ""
     kind: str = "finished"
 

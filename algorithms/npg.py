@@ -18,7 +18,7 @@ Pseudo-code:
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from functools import partial
 
 import jax
 import jax.numpy as jnp
@@ -31,33 +31,9 @@ from algorithms.common.cg import conjugate_gradient
 from algorithms.common.critic import fit_value
 from algorithms.common.fisher import fisher_vector_product
 from algorithms.common.gae import gae
-from algorithms.common.loop import run_on_policy
-from algorithms.common.rollout import spaces_for
+from algorithms.common.onpolicy import run_on_policy
+from algorithms.config.npg import Config
 from algorithms.interface import Event
-
-
-@dataclass(frozen=True)
-class Config:
-    """NPG's knobs; the defaults reach 400+ on the cart-pole within 200k steps (chapter 2)."""
-
-    total_steps: int = 200_000  # env steps over all envs together
-    seed: int = 0  # seeds the networks, the action sampling and the envs (env i gets seed + i)
-    num_envs: int = 8  # N parallel envs
-    num_steps: int = 128  # T steps per env per update; batch = N·T
-    gamma: float = 0.99  # discount γ
-    gae_lambda: float = 0.97  # GAE's λ
-    delta: float = 0.02  # trust region size δ: ½ΔᵀFΔ = δ (chapter 2)
-    cg_iters: int = 10  # conjugate-gradient iterations for x ≈ F⁻¹g
-    cg_damping: float = 0.1  # F + damping·I, keeps CG stable where F is nearly singular
-    normalize_advantages: bool = True  # Â ← (Â − mean) / std over the batch
-    value_learning_rate: float = 1e-3  # Adam step size for V_φ
-    value_epochs: int = 5  # passes over the batch fitting V_φ
-    value_minibatches: int = 8  # minibatches per value epoch
-    normalize_obs: bool = False  # running mean/std normalisation of observations
-    hidden: tuple[int, ...] = (64, 64)  # hidden layer widths of the policy and value MLPs
-    init_log_std: float = 0.0  # initial log σ of a Gaussian policy (Box actions)
-    eval_every: int = 0  # deterministic evaluation every this many env steps (0 = off)
-    eval_episodes: int = 10  # episodes per evaluation
 
 
 def flat_batch(params, rollout: dict, spec, gamma: float, lam: float, normalize: bool) -> dict:
@@ -108,70 +84,52 @@ def natural_step(surrogate, mean_kl, theta_old, delta: float, cg_iters: int, dam
     return step, g, fvp
 
 
-def make_value_optimizer(config) -> optax.GradientTransformation:
+def value_optimizer(config) -> optax.GradientTransformation:
     return optax.adam(config.value_learning_rate)
 
 
-def make_update(config: Config, spec: pi.ActionSpec, value_optimizer):
-    """The jitted ``update((params, value_opt_state), rollout, shuffles)``."""
-
-    def update(state, rollout: dict, shuffles):
-        params, value_opt_state = state
-        batch = flat_batch(
-            params, rollout, spec, config.gamma, config.gae_lambda, config.normalize_advantages
-        )
-        theta_old, unravel, surrogate, mean_kl = surrogate_and_kl(params["policy"], batch, spec)
-        step, g, fvp = natural_step(
-            surrogate, mean_kl, theta_old, config.delta, config.cg_iters, config.cg_damping
-        )
-        theta_new = theta_old + step
-        value_params, value_opt_state, v_loss, _ = fit_value(
-            params["value"], value_opt_state, value_optimizer, batch["obs"], batch["returns"],
-            shuffles, config.value_minibatches,
-        )
-        new_policy = unravel(theta_new)
-        dist = pi.distribution(new_policy, batch["obs"], spec)
-        metrics = {
-            "policy_loss": -surrogate(theta_old),
-            "surrogate_improvement": surrogate(theta_new) - surrogate(theta_old),
-            "kl": mean_kl(theta_new),  # measured KL̄ of the step taken
-            "quadratic_kl": 0.5 * jnp.dot(step, fvp(step)),  # ½ΔᵀFΔ, = δ by construction
-            "grad_norm": jnp.linalg.norm(g),
-            "step_norm": jnp.linalg.norm(step),
-            "value_loss": v_loss,
-            "entropy": pi.entropy(dist, spec).mean(),
-        }
-        return ({"policy": new_policy, "value": value_params}, value_opt_state), metrics
-
-    return jax.jit(update)
-
-
-def init_agent(rng, obs_dim: int, spec: pi.ActionSpec, config) -> dict:
-    return {
-        "policy": pi.init_policy(rng, obs_dim, spec, config.hidden, config.init_log_std),
-        "value": pi.init_value(rng, obs_dim, config.hidden),
+def init_state(config, rng, obs_dim: int, spec: pi.ActionSpec):
+    params = {
+        "policy": pi.init_policy(rng, obs_dim, spec, config.hidden_sizes, config.init_log_std),
+        "value": pi.init_value(rng, obs_dim, config.hidden_sizes),
     }
+    return params, value_optimizer(config).init(params["value"])
+
+
+@partial(jax.jit, static_argnames=("config", "spec"))
+def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
+    """One natural-gradient step and a few epochs fitting V_φ: ``(params, opt state), metrics``."""
+    params, value_opt_state = state
+    samples = flat_batch(params, batch, spec, config.gamma, config.gae_lambda,
+                         config.normalize_advantages)
+    theta_old, unravel, surrogate, mean_kl = surrogate_and_kl(params["policy"], samples, spec)
+    step, g, fvp = natural_step(surrogate, mean_kl, theta_old, config.delta, config.cg_iters,
+                                config.cg_damping)
+    theta_new = theta_old + step
+    value_params, value_opt_state, v_loss, _ = fit_value(
+        params["value"], value_opt_state, value_optimizer(config), samples["obs"],
+        samples["returns"], batch["shuffles"], config.value_minibatches,
+    )
+    new_policy = unravel(theta_new)
+    dist = pi.distribution(new_policy, samples["obs"], spec)
+    metrics = {
+        "policy_loss": -surrogate(theta_old),
+        "surrogate_improvement": surrogate(theta_new) - surrogate(theta_old),
+        "kl": mean_kl(theta_new),  # measured KL̄ of the step taken
+        "quadratic_kl": 0.5 * jnp.dot(step, fvp(step)),  # ½ΔᵀFΔ, = δ by construction
+        "grad_norm": jnp.linalg.norm(g),
+        "step_norm": jnp.linalg.norm(step),
+        "value_loss": v_loss,
+        "entropy": pi.entropy(dist, spec).mean(),
+    }
+    return ({"policy": new_policy, "value": value_params}, value_opt_state), metrics
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:
     """Run NPG on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
-    value_optimizer = make_value_optimizer(config)
-
-    def init_state(rng, obs_dim, spec, num_updates):
-        params = init_agent(rng, obs_dim, spec, config)
-        return params, value_optimizer.init(params["value"])
-
-    def build_update(spec, num_updates):
-        return make_update(config, spec, value_optimizer)
-
-    yield from run_on_policy(config, env_id, init_state, build_update, config.value_epochs)
-
-
-def check_spaces(observation_space, action_space) -> None:
-    """Raise ValueError unless the spaces are a Box observation and a Discrete or 1-D Box action."""
-    pi.spaces_of(observation_space, action_space)
+    yield from run_on_policy(config, env_id, init_state, update, config.value_epochs)
 
 
 def make_policy(params: dict[str, np.ndarray], env_id: str, config: Config) -> Callable:
     """The deterministic (argmax / mean) policy of saved flat ``params``: obs -> env action."""
-    return pi.policy_from_flat(params, *spaces_for(env_id))
+    return pi.policy_from_flat(params, *pi.spaces_of_env(env_id))

@@ -2,8 +2,8 @@
 
 Each (row, seed) trains in a fresh Python process, so its wall time includes Python and JAX
 start-up and every compilation (no persistent compilation cache). Every ``--eval-every`` env steps
-the current actor is evaluated deterministically over 10 episodes (seeds 10 000 + seed + i, as the
-trainer does); the first evaluation that meets the goal gives "steps to goal". Evaluation time is
+the loop's periodic evaluation runs the deterministic actor over 10 episodes (seeds 10 000 +
+seed + i, as the trainer does); the first evaluation that meets the goal gives "steps to goal". Evaluation time is
 measured and left out of the training wall time. Rows with a speed comparison (Pendulum-v1) always
 run their full budget; the others stop at the goal.
 
@@ -31,7 +31,6 @@ _T0 = time.perf_counter()  # the worker's clock starts before jax is imported
 CARTPOLE = "mini_envs/CartPoleContinuous-v0"
 REACHER = "mini_envs/Reacher-v0"
 PENDULUM = "Pendulum-v1"
-EVAL_SEED_OFFSET = 10_000  # the trainer's convention (algorithms.trainer.EVAL_SEED_OFFSET)
 
 
 @dataclass(frozen=True)
@@ -63,45 +62,29 @@ ROWS: dict[str, Row] = {
 
 
 def worker(name: str, seed: int, eval_every: int, settings: dict | None = None) -> dict:
-    """Train one row with one seed in this process; returns the measurements as a dict."""
+    """Train one row with one seed in this process; returns the measurements as a dict.
+
+    The algorithm's own periodic evaluation (``config.eval_every``, 10 episodes on the trainer's
+    evaluation seeds) gives the scores; its time is left out of the wall times."""
     import dataclasses
     import importlib
 
-    import numpy as np
+    from algorithms.common.jax_setup import set_xla_flags
 
-    from algorithms.common.replay import make_continuous_env, run_off_policy
-    from algorithms.common.rollout import evaluate_policy
-    from algorithms.interface import Finished, UpdateEvent
-
+    set_xla_flags()  # the trainer's XLA options, without the persistent cache (every run is cold)
     row = ROWS[name]
     module = importlib.import_module(f"algorithms.{row.algo}")
     overrides = {**row.overrides, **(settings or {})}
-    config = dataclasses.replace(module.Config(), total_steps=row.budget, seed=seed, **overrides)
-    env = make_continuous_env(row.env_id, row.algo)
-    agent = module.make_agent(config, env)
-    latest = {"state": agent.state}
-    inner_update = agent.update
-
-    def update(state, batches):  # remember the newest state so the bench can evaluate it
-        state, metrics = inner_update(state, batches)
-        latest["state"] = state
-        return state, metrics
-
-    agent.update = update
+    config = dataclasses.replace(module.Config(), total_steps=row.budget, seed=seed,
+                                 eval_every=eval_every, eval_episodes=10, **overrides)
     eval_seconds, evals, goal_step, goal_wall = 0.0, [], None, None
-    next_eval = eval_every
-    events = run_off_policy(env, agent, config)
+    events = module.train(config, row.env_id)
     for event in events:
-        if isinstance(event, Finished):
-            break
-        if not (isinstance(event, UpdateEvent) and event.step >= next_eval):
+        if event.kind != "update" or "eval_return" not in event.metrics:
             continue
-        next_eval += eval_every
-        t_eval = time.perf_counter()
-        policy = module.make_policy(agent.export(latest["state"]), row.env_id, config)
-        result = evaluate_policy(policy, row.env_id, 10, seed + EVAL_SEED_OFFSET)
-        score = float(np.mean(result["successes"] if row.metric == "success" else result["returns"]))
-        eval_seconds += time.perf_counter() - t_eval
+        metrics = event.metrics
+        eval_seconds += metrics["eval_seconds"]
+        score = metrics["eval_success"] if row.metric == "success" else metrics["eval_return"]
         evals.append((event.step, score))
         if goal_step is None and score >= row.goal:
             goal_step, goal_wall = event.step, time.perf_counter() - _T0 - eval_seconds
@@ -126,7 +109,7 @@ def sb3_worker(seed: int) -> dict:
     import numpy as np
     from stable_baselines3 import SAC
 
-    from algorithms.common.rollout import evaluate_policy
+    from algorithms.common.evaluation import EVAL_SEED_OFFSET, evaluate_policy
 
     model = SAC("MlpPolicy", PENDULUM, learning_rate=1e-3, seed=seed, verbose=0, device="cpu")
     model.learn(total_timesteps=20_000)

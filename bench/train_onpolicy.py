@@ -63,7 +63,7 @@ ROWS: dict[str, dict] = {
 def evaluate(policy, env_id: str) -> dict:
     import numpy as np
 
-    from algorithms.common.rollout import evaluate_policy
+    from algorithms.common.evaluation import evaluate_policy
 
     result = evaluate_policy(policy, env_id, EVAL_EPISODES, EVAL_SEED)
     out = {"return": float(np.mean(result["returns"]))}
@@ -77,9 +77,10 @@ def worker(row_name: str, seed: int, eval_every: int, stop_at_goal: bool = False
 
     import numpy as np
 
-    from algorithms import interface, trainer
+    from algorithms import interface
+    from algorithms.common.jax_setup import configure_jax
 
-    trainer.enable_compilation_cache()
+    configure_jax()
     row = ROWS[row_name]
     module = interface.load_algorithm(row["algo"])
     overrides = dict(row.get("overrides", {}))

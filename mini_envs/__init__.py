@@ -2,24 +2,29 @@
 
 `import mini_envs` registers them, so ``gymnasium.make("mini_envs/CartPole-v0")`` works; the
 registration carries the step limit (`max_episode_steps`, applied once by `gymnasium.make`'s
-`TimeLimit`) and the reward threshold.
+`TimeLimit`) and the reward threshold, both from `mini_envs.catalog`, the one list of our envs
+and their goals.
 """
 
 from __future__ import annotations
 
 import gymnasium
 
-ENV_IDS = ("mini_envs/CartPole-v0", "mini_envs/CartPoleContinuous-v0", "mini_envs/Reacher-v0")
+from mini_envs.catalog import ENVS, OURS
 
-_REGISTRATIONS = (
-    dict(id=ENV_IDS[0], entry_point="mini_envs.cartpole:CartPoleEnv", max_episode_steps=500, reward_threshold=475.0),
-    dict(
-        id=ENV_IDS[1],
-        entry_point="mini_envs.cartpole:CartPoleContinuousEnv",
-        max_episode_steps=500,
-        reward_threshold=475.0,
-    ),
-    dict(id=ENV_IDS[2], entry_point="mini_envs.reacher:ReacherEnv", max_episode_steps=50),
+ENV_IDS = OURS
+
+_ENTRY_POINTS = {
+    "mini_envs/CartPole-v0": "mini_envs.cartpole:CartPoleEnv",
+    "mini_envs/CartPoleContinuous-v0": "mini_envs.cartpole:CartPoleContinuousEnv",
+    "mini_envs/Reacher-v0": "mini_envs.reacher:ReacherEnv",
+}
+
+_REGISTRATIONS = tuple(
+    dict(id=env_id, entry_point=_ENTRY_POINTS[env_id],
+         max_episode_steps=ENVS[env_id].max_episode_steps,
+         reward_threshold=ENVS[env_id].reward_threshold)
+    for env_id in OURS
 )
 
 for _kwargs in _REGISTRATIONS:

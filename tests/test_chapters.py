@@ -127,11 +127,16 @@ def test_fast_index_agrees_with_the_full_load():
                                         for c in CHAPTERS]
 
 
-def test_every_experiment_names_real_config_keys():
-    from tutor.training.knobs import config_fields
+def test_every_experiment_builds_a_valid_config_and_shows_its_command():
+    # the chapter prints run.command(); pressing t trains run.config(): they must be one run
+    import shlex
+
+    from algorithms.config import parse_config
 
     for name, experiment in EXPERIMENTS.items():
         for run in experiment.runs:
-            fields = {f.name for f in config_fields(run.algo)}
-            assert fields, (name, run.algo)
-            assert set(run.overrides) <= fields, (name, run.algo, set(run.overrides) - fields)
+            words = shlex.split(run.command())
+            settings = [words[i + 1] for i, w in enumerate(words) if w == "--set"]
+            steps = int(words[words.index("--steps") + 1]) if "--steps" in words else None
+            assert words[2] == run.algo and words[words.index("--env") + 1] == run.env, name
+            assert parse_config(run.algo, settings, steps=steps) == run.config(), name

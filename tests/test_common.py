@@ -14,7 +14,6 @@ from jax.flatten_util import ravel_pytree
 import calculators
 from algorithms.common import distributions as D
 from algorithms.common import policy as pi
-from algorithms.common.adam import adam_direction, flat_size, init_adam
 from algorithms.common.cg import conjugate_gradient
 from algorithms.common.fisher import fisher_vector_product
 from algorithms.common.gae import gae, reward_to_go
@@ -63,31 +62,6 @@ def test_host_acting_path_matches_the_jax_distribution_and_value(discrete):
     )
 
 
-def test_flat_adam_equals_optax_adam_step_for_step():
-    import optax
-
-    params = {"a": init_mlp(0, [3, 4, 2]), "b": np.zeros((5,), np.float32)}
-    assert flat_size(params) == 3 * 4 + 4 + 4 * 2 + 2 + 5
-    theta, unravel = ravel_pytree(params)
-    assert jax.tree_util.tree_structure(unravel(theta)) == jax.tree_util.tree_structure(params)
-    # the written-out Adam on the vector against optax's, over steps with large and tiny
-    # gradients (where the bias correction and ε matter most)
-    reference = optax.scale_by_adam(eps=1e-5)
-    ref_state, state = reference.init(theta), init_adam(theta.size)
-    ours = jax.jit(lambda g, s: adam_direction(g, s, eps=1e-5))
-    theirs = jax.jit(reference.update)
-    rng = np.random.default_rng(0)
-    for i in range(50):
-        grads = jnp.asarray(rng.normal(size=theta.size) * (3.0 if i % 3 else 1e-3), jnp.float32)
-        direction, state = ours(grads, state)
-        ref_direction, ref_state = theirs(grads, ref_state)
-        np.testing.assert_allclose(direction, ref_direction, rtol=1e-6, atol=1e-9)
-    assert int(state.count) == 50
-    np.testing.assert_allclose(state.nu, ref_state.nu, rtol=1e-6)
-
-
-
-# --- distributions --------------------------------------------------------------------------------
 def test_categorical_log_prob_entropy_kl_match_numpy():
     logits = np.array([[1.0, 0.0, -1.0], [0.3, 0.3, 2.0]], np.float32)
     other = np.array([[0.0, 0.5, 0.0], [1.0, -1.0, 0.0]], np.float32)

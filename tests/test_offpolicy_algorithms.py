@@ -1,5 +1,6 @@
 """DDPG, TD3 and SAC: they learn, TD3 without its patches is DDPG, α tracks the target entropy,
-same seed gives the same run, and a discrete env is refused. All seeded; nothing asserts wall time."""
+same seed gives the same run, a NaN keeps the parameters from before it, and a discrete env is
+refused. All seeded; nothing asserts wall time."""
 
 import dataclasses
 import subprocess
@@ -10,8 +11,10 @@ import numpy as np
 import pytest
 
 from algorithms import ddpg, sac, td3
+from algorithms.common.envs import EnvError, check_env
+from algorithms.common.evaluation import evaluate_policy
+from algorithms.common.offpolicy import ActionBox
 from algorithms.common.replay import ReplayBuffer
-from algorithms.common.rollout import evaluate_policy
 from algorithms.interface import EpisodeEvent, Finished, StopTraining, UpdateEvent
 
 CARTPOLE = "mini_envs/CartPoleContinuous-v0"
@@ -121,35 +124,62 @@ def _filled_buffer(env_id="Pendulum-v1", n=2_000, seed=0):
     return env, buffer
 
 
+def _sac_update(config, env, buffer, n_updates):
+    box = ActionBox.of(env.action_space)
+    state = sac.init_state(config, np.random.default_rng(0), 3, box)
+    return sac.update(state, jax.device_put(buffer.sample(64, n_updates)), config, box)
+
+
 @pytest.mark.parametrize(("target_entropy", "direction"), [(1.3, +1), (-6.0, -1)])
 def test_sac_alpha_moves_toward_the_target_entropy(target_entropy, direction):
     """H̄ above the policy's entropy must raise α; far below it must lower α. Fixed α stays put."""
     env, buffer = _filled_buffer()
     config = dataclasses.replace(sac.Config(), hidden_sizes=(32, 32), target_entropy=target_entropy)
-    agent = sac.make_agent(config, env)
-    state, metrics = agent.update(agent.state, buffer.sample(64, 200))
+    state, metrics = _sac_update(config, env, buffer, 200)
     entropy, alpha = float(metrics["entropy"]), float(np.exp(state.log_alpha))
     # the squashed Gaussian in [-2, 2] has entropy at most log 4 ≈ 1.39 and starts near 0.5-1.2
     assert (target_entropy - entropy) * direction > 0
     assert (alpha - config.alpha) * direction > 0.01, alpha
 
     fixed = dataclasses.replace(config, autotune_alpha=False)
-    agent = sac.make_agent(fixed, env)
-    state, _ = agent.update(agent.state, buffer.sample(64, 50))
+    state, _ = _sac_update(fixed, env, buffer, 50)
     assert float(np.exp(state.log_alpha)) == pytest.approx(config.alpha)
 
 
 def test_sac_default_target_entropy_is_minus_action_dim():
-    """With target_entropy=None, α's gradient vanishes exactly when log π = dim(A)."""
-    logp = jax.numpy.full((10,), 2.0)
-    grad = jax.grad(sac.alpha_loss)(0.3, logp, -2.0)
-    assert float(grad) == 0.0
+    """The default Config (target_entropy=None) steers α toward H̄ = −dim(A): α's own loss in a
+    real update is −log α · (H̄ − H), H the policy's entropy, with H̄ = −1 on Pendulum."""
+    env, buffer = _filled_buffer()
+    config = dataclasses.replace(sac.Config(), hidden_sizes=(32, 32))
+    assert config.target_entropy is None
+    _, metrics = _sac_update(config, env, buffer, 1)
+    expected = -np.log(config.alpha) * (-1.0 - float(metrics["entropy"]))
+    assert float(metrics["alpha_loss"]) == pytest.approx(expected, rel=1e-5)
+    box2 = ActionBox((-1.0, -1.0), (1.0, 1.0))
+    assert sac.target_entropy(config, box2) == -2.0
 
 
 @pytest.mark.parametrize("module", [ddpg, td3, sac], ids=["ddpg", "td3", "sac"])
-def test_discrete_env_is_refused(module):
-    with pytest.raises(ValueError, match=r"action space Discrete\(2\)"):
-        next(module.train(module.Config(total_steps=10), "mini_envs/CartPole-v0"))
+def test_a_nan_keeps_the_parameters_from_before_it(module):
+    # step sizes of 1e30 blow the networks up within the first fused call of updates
+    config = _tiny(module, actor_lr=1e30, critic_lr=1e30, total_steps=400)
+    events = _run(module, config, "Pendulum-v1")
+    finished = events[-1]
+    assert finished.reason == "nan" and "non-finite" in finished.message
+    assert not any(isinstance(e, UpdateEvent) for e in events)
+    # the parameters are those the run started with: no update was kept
+    box = ActionBox((-2.0,), (2.0,))
+    initial = module.export(module.init_state(config, np.random.default_rng(config.seed), 3, box))
+    assert set(finished.params) == set(initial)
+    for name, value in initial.items():
+        assert np.all(np.isfinite(finished.params[name])), name
+        np.testing.assert_array_equal(finished.params[name], value, err_msg=name)
+
+
+@pytest.mark.parametrize("algo", ["ddpg", "td3", "sac"])
+def test_discrete_env_is_refused(algo):
+    with pytest.raises(EnvError, match=r"action space Discrete\(2\)"):
+        check_env(algo, "mini_envs/CartPole-v0")
 
 
 def test_cli_refuses_a_discrete_env_in_one_line_with_exit_2():
@@ -164,7 +194,7 @@ def test_cli_refuses_a_discrete_env_in_one_line_with_exit_2():
 
 
 def test_observation_normalisation_travels_with_the_params():
-    config = _tiny(ddpg, normalize_observations=True, total_steps=400)
+    config = _tiny(ddpg, normalize_obs=True, total_steps=400)
     finished = _run(ddpg, config, "Pendulum-v1")[-1]
     mean, var = finished.params["obs_norm/mean"], finished.params["obs_norm/var"]
     # Pendulum's observation is (cos θ, sin θ, θ̇): the statistics are those of the data, not (0, 1)

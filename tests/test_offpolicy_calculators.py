@@ -10,6 +10,7 @@ import optax
 import pytest
 
 from algorithms import ddpg, sac, td3
+from algorithms.common.offpolicy import ActionBox
 from calculators import action_grad, sac_target, td3_target
 
 CASES = [
@@ -96,10 +97,10 @@ def test_deterministic_policy_gradient_is_the_gradient_of_mean_q():
     actor = ddpg.init_actor(k1, 3, 2, (16,))
     critic = ddpg.init_critic(k2, 3, 2, (16,))
     obs = jax.random.normal(k3, (8, 3))
-    scale, bias = jnp.array([2.0, 0.5]), jnp.array([0.0, 1.0])
+    box = ActionBox(low=(-2.0, 0.5), high=(2.0, 1.5))  # scale (2, 0.5), bias (0, 1)
 
     def mu(theta, s):
-        return ddpg.policy(theta, s, scale, bias)
+        return ddpg.policy(theta, s, box)
 
     def q_fn(s, a):
         return ddpg.q_value(critic, s, a)

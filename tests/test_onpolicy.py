@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import importlib
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import jax
@@ -16,10 +14,10 @@ import pytest
 
 import calculators
 from algorithms.common import policy as pi
-from algorithms.common.rollout import evaluate_policy
+from algorithms.common.evaluation import evaluate_policy
 from algorithms.interface import EpisodeEvent, Finished, UpdateEvent
 from algorithms.ppo import Config as PPOConfig
-from algorithms.ppo import clipped_surrogate, knobs_of, ppo_loss
+from algorithms.ppo import clipped_surrogate, ppo_loss
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -64,121 +62,56 @@ def test_clipped_surrogate_and_its_gradient_match_tutor_calc_clip(r, adv, eps):
     assert float(grad) == pytest.approx(d.value("grad"), abs=1e-6)
 
 
-def test_ppo_policy_loss_and_clip_fraction_on_a_batch_match_the_calculator():
+@pytest.mark.parametrize("eps", [0.1, 0.2, 0.35])
+def test_ppo_policy_loss_and_clip_fraction_on_a_batch_match_the_calculator(eps):
+    # the loss reads config.clip_eps: the ε of `tutor train ppo --set clip_eps=...` is the ε of
+    # `tutor calc clip --eps ...`, sample by sample
     spec = pi.ActionSpec(discrete=True, n=2)
-    params = {
-        "policy": pi.init_policy(jax.random.PRNGKey(0), 3, spec, (4,)),
-        "value": pi.init_value(jax.random.PRNGKey(1), 3, (4,)),
-    }
-    obs = jax.random.normal(jax.random.PRNGKey(2), (6, 3))
+    rng = np.random.default_rng(0)
+    params = {"policy": pi.init_policy(rng, 3, spec, (4,)), "value": pi.init_value(rng, 3, (4,))}
+    obs = jnp.asarray(rng.normal(size=(6, 3)), jnp.float32)
     actions = jnp.array([0, 1, 1, 0, 1, 0])
-    ratios = np.array([0.6, 0.9, 1.0, 1.15, 1.3, 2.0], np.float32)
+    ratios = np.array([0.6, 0.95, 1.0, 1.15, 1.3, 2.0], np.float32)
     advantages = np.array([1.0, -2.0, 0.5, 3.0, -1.0, 0.7], np.float32)
     logp_new = pi.log_prob(pi.distribution(params["policy"], obs, spec), actions, spec)
     batch = {
         "obs": obs,
         "actions": actions,
-        "log_probs": logp_new - jnp.log(ratios),  # so that π_θ / π_old = ratios
+        "log_probs": logp_new - jnp.log(ratios),  # so that π_θ′ / π_θ = ratios
         "advantages": jnp.asarray(advantages),
         "returns": jnp.zeros(6),
     }
-    config = PPOConfig(clip_eps=0.2, normalize_advantages=False, vf_coef=0.0, ent_coef=0.0)
-    knobs = knobs_of(config, num_updates=1)
-    _, aux = jax.jit(lambda p, b: ppo_loss(p, b, spec, knobs, normalize_advantages=False))(
-        params, batch
-    )
-    by_hand = [calculators.clip(r=float(r), adv=float(a), eps=0.2).value("loss")
+    config = PPOConfig(clip_eps=eps, normalize_advantages=False, vf_coef=0.0, ent_coef=0.0)
+    _, aux = jax.jit(ppo_loss, static_argnames=("config", "spec"))(params, batch, config, spec)
+    by_hand = [calculators.clip(r=float(r), adv=float(a), eps=eps).value("loss")
                for r, a in zip(ratios, advantages, strict=True)]
     assert float(aux["policy_loss"]) == pytest.approx(-np.mean(by_hand), rel=1e-5)
-    assert float(aux["clip_fraction"]) == pytest.approx(np.mean(np.abs(ratios - 1) > 0.2))
-    # the k3 estimator of KL(old‖new) from the same ratios
+    assert float(aux["clip_fraction"]) == pytest.approx(np.mean(np.abs(ratios - 1) > eps))
+    # the k3 estimator of KL(π_θ‖π_θ′) from the same ratios
     assert float(aux["approx_kl"]) == pytest.approx(np.mean(ratios - 1 - np.log(ratios)), rel=1e-4)
 
 
-def test_ppo_adam_step_equals_optax_clip_adam_and_linear_schedule():
-    # PPO writes its step out (clip, Adam direction, annealed α) so that α and the clip norm can
-    # be arrays; it must be the same step as optax's chain with a compiled-in schedule
-    import optax
-
-    from algorithms import ppo
-    from algorithms.common.adam import init_adam
-
-    config = PPOConfig(learning_rate=3e-3, max_grad_norm=0.5)
-    knobs = ppo.knobs_of(config, num_updates=2)  # 2 updates · 10 epochs · 4 minibatches = 80
-    reference = optax.chain(
-        optax.clip_by_global_norm(0.5), optax.adam(optax.linear_schedule(3e-3, 0.0, 80), eps=1e-5)
-    )
-    rng = np.random.default_rng(0)
-    theta = jnp.asarray(rng.normal(size=50), jnp.float32)
-    ours, ref_theta = theta, theta
-    state = init_adam(theta.size)
-    ref_state = reference.init(theta)
-    step = jax.jit(lambda th, g, st: ppo.adam_step(th, g, st, knobs))
-    for i in range(90):  # past the end of the schedule, where α stays 0
-        grads = jnp.asarray(rng.normal(size=50) * (0.1 if i % 2 else 3.0), jnp.float32)
-        ours, state, _ = step(ours, grads, state)
-        updates, ref_state = reference.update(grads, ref_state, ref_theta)
-        ref_theta = optax.apply_updates(ref_theta, updates)
-        np.testing.assert_allclose(ours, ref_theta, rtol=1e-5, atol=1e-7)
-
-
-def test_a_config_with_a_list_field_still_trains():
-    # Config(hidden=[...]) from Python code: unhashable, so the in-process reuse is skipped
+def test_a_config_given_lists_from_python_holds_tuples_and_trains():
     from algorithms import ppo
 
-    config = PPOConfig(total_steps=512, hidden=[8, 8])
+    config = PPOConfig(total_steps=512, hidden_sizes=[8, 8])
+    assert config.hidden_sizes == (8, 8) and hash(config)
     events = list(ppo.train(config, "mini_envs/CartPole-v0"))
     assert events[-1].kind == "finished" and events[-1].reason == "budget"
 
 
-#: another value for each field ppo.DATA_FIELDS declares not to be part of the compiled update
-OTHER_VALUES = dict(
-    total_steps=5_000, seed=7, gamma=0.9, gae_lambda=0.5, learning_rate=1e-2, anneal_lr=False,
-    clip_eps=0.1, vf_coef=1.0, ent_coef=0.01, max_grad_norm=2.0, target_kl=0.02,
-    normalize_obs=True, init_log_std=-1.0, eval_every=1_000, eval_episodes=3,
-)
-
-
-@pytest.mark.parametrize("discrete", [True, False])
-def test_ppo_compiles_one_update_for_every_value_of_its_data_fields(discrete):
-    # The budget, γ, λ, α, ε, c_v, c_H, the clip norm, target_kl, ... are data, not program. The
-    # compiled-update caches (in memory and on disk, common.aot) rest on this: ppo.program_key
-    # drops exactly these fields, so each must leave the lowered program as it is.
+def test_equal_configs_share_one_compiled_update():
+    # the update is jitted with the Config as a static argument: a second run with an equal
+    # Config (the same knobs) traces nothing new, a changed knob compiles its own program
     from algorithms import ppo
-    from algorithms.common.adam import flat_size, init_adam
 
-    assert set(OTHER_VALUES) == set(ppo.DATA_FIELDS)
-    spec = pi.ActionSpec(True, 2) if discrete else pi.ActionSpec(False, 1, (-1.0,), (1.0,))
-    rollout = {
-        "obs": np.zeros((4, 2, 4), np.float32),
-        "actions": np.zeros((4, 2), np.int32) if discrete else np.zeros((4, 2, 1), np.float32),
-        "rewards": np.ones((4, 2), np.float32), "dones": np.zeros((4, 2), np.float32),
-        "last_obs": np.zeros((2, 4), np.float32),
-    }
-    shuffles = np.tile(np.arange(8, dtype=np.int32), (2, 1))
-
-    def config_with(**overrides):
-        fields = dict(num_envs=2, num_steps=4, num_minibatches=2, update_epochs=2, hidden=(8, 8))
-        return PPOConfig(**{**fields, **overrides})
-
-    def program(config):
-        rng = np.random.default_rng(config.seed)
-        params = {"policy": pi.init_policy(rng, 4, spec, config.hidden, config.init_log_std),
-                  "value": pi.init_value(rng, 4, config.hidden)}
-        state = (params, init_adam(flat_size(params)), ppo.knobs_of(config, 7))
-        return ppo.make_update(config, spec).lower(state, rollout, shuffles).as_text()
-
-    base_config = config_with()
-    base = program(base_config)
-    for name, value in OTHER_VALUES.items():
-        config = config_with(**{name: value})
-        assert program(config) == base, name
-        assert ppo.program_key(config) == ppo.program_key(base_config), name
-    # the structure still is program, and its key tells them apart
-    structural = config_with(normalize_advantages=False)
-    assert program(structural) != base
-    assert ppo.program_key(structural) != ppo.program_key(base_config)
-    assert ppo.program_key(config_with(num_minibatches=4)) != ppo.program_key(base_config)
+    config = PPOConfig(total_steps=512, num_envs=2, num_steps=64, hidden_sizes=(8,))
+    list(ppo.train(config, CARTPOLE))
+    size = ppo.update._cache_size()
+    list(ppo.train(config, CARTPOLE))
+    assert ppo.update._cache_size() == size
+    list(ppo.train(PPOConfig(**{**vars(config), "clip_eps": 0.1}), CARTPOLE))
+    assert ppo.update._cache_size() == size + 1
 
 
 # --- learning on our cart-pole ---------------------------------------------------------------------
@@ -265,21 +198,9 @@ def test_ppo_balances_the_continuous_cart_pole():
 @pytest.mark.parametrize("algo", ["reinforce", "npg", "trpo"])
 def test_gaussian_policies_train_without_trouble(algo):
     module, config, events = run(algo, CONTINUOUS, total_steps=512, num_envs=2, num_steps=128,
-                                 hidden=(8,))
+                                 hidden_sizes=(8,))
     updates = [e for e in events if isinstance(e, UpdateEvent)]
     assert len(updates) == 2 and events[-1].reason == "budget"
     assert all(math.isfinite(v) for e in updates for v in e.metrics.values())
     action = module.make_policy(events[-1].params, CONTINUOUS, config)(np.zeros(4, np.float32))
     assert action.shape == (1,) and -1.0 <= float(action[0]) <= 1.0
-
-
-def test_a_ppo_run_does_not_import_optax():
-    # PPO's Adam is written out (common.adam) so that its start-up skips optax's ~80 ms import
-    code = (
-        "import sys; from algorithms import ppo; "
-        "list(ppo.train(ppo.Config(total_steps=512), 'mini_envs/CartPole-v0')); "
-        "print('optax' in sys.modules, 'jax' in sys.modules)"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                         cwd=REPO, timeout=120)
-    assert out.stdout.split() == ["False", "True"]

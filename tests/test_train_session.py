@@ -4,6 +4,7 @@ import time
 
 import pytest
 
+from algorithms.config import parse_config
 from tutor.training.session import RunData, TrainingSession
 from tutor.training.worker import RunSpec
 
@@ -26,7 +27,8 @@ def run_to_end(session: TrainingSession, timeout: float = 240.0) -> list[str]:
 
 
 def test_env_view_acts_with_the_policy_being_trained(tmp_path):
-    session = TrainingSession(RunSpec("ppo", "mini_envs/CartPole-v0", steps=6144,
+    session = TrainingSession(RunSpec("ppo", "mini_envs/CartPole-v0",
+                                      parse_config("ppo", steps=6144),
                                       out=str(tmp_path / "run"), frame_every=0.05))
     session.start()
     frames = run_to_end(session)
@@ -35,17 +37,21 @@ def test_env_view_acts_with_the_policy_being_trained(tmp_path):
     assert "x =" in frames[-1]  # the cart-pole's own ansi frame
 
 
-def test_bad_config_reaches_the_ui_as_an_error(tmp_path):
-    session = TrainingSession(RunSpec("ppo", "mini_envs/CartPole-v0", steps=1000,
-                                      overrides=("no_such_knob=1",), out=str(tmp_path / "run")))
+def test_a_failing_run_reaches_the_ui_as_an_error(tmp_path):
+    # the process trains what it is given (the CLI and the form check the env first): a failure
+    # there comes back as one line, and the run directory records it too
+    session = TrainingSession(RunSpec("ppo", "NoSuchEnv-v9", parse_config("ppo", steps=1000),
+                                      out=str(tmp_path / "run")))
     session.start()
     run_to_end(session, timeout=60)
     assert session.data.status == "error"
-    assert "no_such_knob" in session.data.message
+    assert "training failed" in session.data.message and "NoSuchEnv" in session.data.message
+    assert RunData.from_run_dir(tmp_path / "run").status == "error"
 
 
 def test_recorded_run_rebuilds_the_same_series(tmp_path):
-    session = TrainingSession(RunSpec("ppo", "mini_envs/CartPole-v0", steps=2048,
+    session = TrainingSession(RunSpec("ppo", "mini_envs/CartPole-v0",
+                                      parse_config("ppo", steps=2048),
                                       out=str(tmp_path / "run"), frame_every=0))
     session.start()
     run_to_end(session)

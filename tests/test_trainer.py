@@ -1,4 +1,5 @@
-"""Run directories, reloading and evaluation, stopping (Ctrl-C, NaN), and the train/runs/eval CLI."""
+"""Run directories, reloading and evaluation, stopping (Ctrl-C, NaN), failures, best.npz, and the
+train/runs/eval CLI."""
 
 from __future__ import annotations
 
@@ -15,7 +16,8 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from algorithms import trainer
+from algorithms import rundir, trainer
+from algorithms.config import parse_config
 from tutor.cli import app
 
 CARTPOLE = "mini_envs/CartPole-v0"
@@ -33,7 +35,8 @@ def jax_cache(tmp_path_factory):
 @pytest.fixture(scope="module")
 def saved_run(tmp_path_factory, jax_cache):
     run_dir = tmp_path_factory.mktemp("runs") / "ppo-run"
-    config = trainer.make_config("ppo", ["num_steps=64", "hidden=32,32"], steps=8192, seed=1)
+    config = parse_config("ppo", ["num_steps=64", "hidden_sizes=32,32", "eval_every=2048",
+                                  "eval_episodes=5"], steps=8192, seed=1)
     state = trainer.train_run("ppo", CARTPOLE, config, run_dir, eval_episodes=5)
     return run_dir, config, state
 
@@ -41,11 +44,11 @@ def saved_run(tmp_path_factory, jax_cache):
 def test_run_directory_holds_config_metrics_params_and_summary(saved_run):
     run_dir, config, state = saved_run
     assert sorted(p.name for p in run_dir.iterdir()) == [
-        "config.json", "metrics.jsonl", "params.npz", "summary.json"
+        "best.npz", "config.json", "metrics.jsonl", "params.npz", "summary.json"
     ]
     saved = json.loads((run_dir / "config.json").read_text())
     assert saved["algo"] == "ppo" and saved["env_id"] == CARTPOLE
-    assert trainer.config_from_json("ppo", saved["config"]) == config
+    assert rundir.load_run(run_dir).config == config
     events = [json.loads(line) for line in (run_dir / "metrics.jsonl").read_text().splitlines()]
     kinds = {e["kind"] for e in events}
     assert kinds == {"episode", "update", "finished"} and events[-1]["kind"] == "finished"
@@ -61,13 +64,29 @@ def test_run_directory_holds_config_metrics_params_and_summary(saved_run):
 
 def test_a_saved_run_reloads_and_evaluates_to_the_same_return(saved_run):
     run_dir, _, state = saved_run
-    loaded = trainer.load_run(run_dir)
+    loaded = rundir.load_run(run_dir)
     again = trainer.evaluate_run(loaded, episodes=5)
     assert again["returns"] == state.eval["returns"]
     assert again["mean_return"] > 30  # it learned something in 8k steps: random is ~22
-    result = CliRunner().invoke(app, ["eval", str(run_dir), "--episodes", "5"])
+    result = CliRunner().invoke(app, ["eval", str(run_dir), "--episodes", "5", "--params", "final"])
     assert result.exit_code == 0, result.output
     assert f"mean return {state.eval['mean_return']:.2f}" in result.output
+
+
+def test_best_npz_holds_the_best_periodic_evaluations_parameters(saved_run):
+    run_dir, config, state = saved_run
+    evals = [e for e in rundir.read_events(run_dir)
+             if e["kind"] == "update" and "eval_return" in e["metrics"]]
+    assert [e["step"] for e in evals] == [2048, 4096, 6144, 8192]
+    returns = [e["metrics"]["eval_return"] for e in evals]
+    best = max(range(len(evals)), key=lambda i: (returns[i], -i))  # the first of the best
+    assert state.best_eval == {"step": evals[best]["step"], "mean_return": returns[best]}
+    # evaluated again on the same seeds, the saved parameters give that same mean return
+    again = trainer.evaluate_run(rundir.load_run(run_dir), episodes=5, which="best")
+    assert again["mean_return"] == pytest.approx(returns[best])
+    result = CliRunner().invoke(app, ["eval", str(run_dir), "--episodes", "5"])
+    assert result.exit_code == 0, result.output
+    assert f"best.npz, from the evaluation at step {evals[best]['step']:,}" in result.output
 
 
 def test_eval_render_draws_the_episode_in_the_terminal(saved_run):
@@ -89,7 +108,7 @@ def test_runs_lists_and_shows_a_run(saved_run):
 
 
 def test_should_stop_ends_after_the_current_update_and_keeps_the_parameters(tmp_path, jax_cache):
-    config = trainer.make_config("npg", ["num_steps=32", "hidden=8"], steps=100_000)
+    config = parse_config("npg", ["num_steps=32", "hidden_sizes=8"], steps=100_000)
     seen = []
 
     def on_event(event, state):
@@ -105,12 +124,12 @@ def test_should_stop_ends_after_the_current_update_and_keeps_the_parameters(tmp_
 
 
 def test_nan_in_the_loss_stops_the_run_naming_the_update(tmp_path, jax_cache):
-    config = trainer.make_config(
+    config = parse_config(
         "ppo", ["learning_rate=1e30", "max_grad_norm=1e30", "num_steps=16"], steps=2048
     )
     state = trainer.train_run("ppo", CARTPOLE, config, tmp_path / "run", eval_episodes=1)
     assert state.status == "nan"
-    assert "update 1" in state.message and "NaN" in state.message
+    assert "update 1 " in state.message and "non-finite" in state.message
     assert (tmp_path / "run" / "params.npz").exists()
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["status"] == "nan"
@@ -144,7 +163,7 @@ def test_ctrl_c_leaves_a_readable_run_directory(tmp_path, jax_cache):
     events = [json.loads(line) for line in metrics.read_text().splitlines()]
     assert events[-1]["kind"] == "finished" and events[-1]["reason"] == "stopped"
     assert summary["steps"] == events[-1]["step"] < 10_000_000
-    assert (run_dir / "params.npz").exists() and trainer.load_run(run_dir).params()
+    assert (run_dir / "params.npz").exists() and rundir.load_run(run_dir).params()
     assert b"stopped by Ctrl-C" in out
 
 
@@ -176,7 +195,11 @@ gym.register(
         (["train", "ppo", "--steps", "0", "--headless"], ["--steps"]),
         (["train", "trpo", "--env", "TestOnly/MultiDiscrete-v0", "--headless"], ["MultiDiscrete"]),
         (["train", "npg", "--env", "Blackjack-v1", "--headless"], ["Box observations"]),
-        (["train", "ppo", "--set", "num_minibatches=7", "--steps", "512", "--headless"], ["divisible"]),
+        (["train", "ppo", "--set", "num_minibatches=7", "--steps", "512", "--headless"], ["divide"]),
+        (["train", "ppo", "--set", "clip_eps=-1", "--headless"], ["--set", "clip_eps", "(0, 1)"]),
+        (["train", "ppo", "--set", "gamma=2", "--headless"], ["gamma", "[0, 1]"]),
+        (["train", "ppo", "--seed", "-1", "--headless"], ["--seed", "≥ 0"]),
+        (["train", "ppo", "--steps", "100000000000000000000000", "--headless"], ["--steps"]),
         (["eval", "no-such-run"], ["RUN", "no-such-run"]),
     ],
 )
@@ -192,22 +215,54 @@ def test_bad_input_is_one_line_and_exit_code_2(args, names, tmp_path, monkeypatc
         assert name in lines[0]
 
 
-def test_config_values_parse_to_their_field_types():
-    config = trainer.make_config(
-        "ppo", ["hidden=(32, 16)", "target_kl=none", "anneal_lr=false", "learning_rate=3e-4",
-                "total_steps=1e5"],
-    )
-    assert config.hidden == (32, 16) and config.target_kl is None and config.anneal_lr is False
-    assert config.learning_rate == 3e-4 and config.total_steps == 100_000
-    assert trainer.make_config("ppo", ["target_kl=0.02"]).target_kl == 0.02
-
-
 def test_compilation_cache_goes_where_it_is_told(tmp_path):
     # a fresh process: JAX reads the cache directory once, at its first compilation
     code = (
-        "from algorithms.trainer import enable_compilation_cache as e; e(); import jax; "
+        "from algorithms.common.jax_setup import configure_jax; configure_jax(); import jax; "
         "jax.jit(lambda x: x * 3.0 + 1.0)(1.0).block_until_ready()"
     )
     env = dict(os.environ, RL_TUTOR_JAX_CACHE=str(tmp_path / "cache"), PYTHONPATH=str(REPO))
     subprocess.run([sys.executable, "-c", code], env=env, check=True, timeout=120)
     assert any((tmp_path / "cache").iterdir())
+
+
+# --- failures after the run began ----------------------------------------------------------------
+def test_a_failing_final_evaluation_leaves_a_final_status(tmp_path, jax_cache, monkeypatch):
+    def broken(*args, **kwargs):
+        raise ValueError("the policy returned a NaN action")
+
+    monkeypatch.setattr("algorithms.common.evaluation.evaluate_policy", broken)
+    config = parse_config("ppo", ["num_steps=16"], steps=256)
+    with pytest.raises(trainer.TrainingFailed, match="final evaluation failed"):
+        trainer.train_run("ppo", CARTPOLE, config, tmp_path / "run", eval_episodes=1)
+    summary = rundir.read_summary(tmp_path / "run")
+    assert summary["status"] == "error"
+    assert summary["message"] == ("the final evaluation failed: ValueError: the policy returned "
+                                  "a NaN action")
+    assert (tmp_path / "run" / "params.npz").exists()  # what it learned is kept
+    events = rundir.read_events(tmp_path / "run")
+    assert events[-1]["kind"] == "finished"
+
+
+def test_a_crash_while_training_is_recorded_not_left_running(tmp_path, jax_cache):
+    def on_event(event, state):
+        if event.kind == "update":
+            raise OSError(28, "No space left on device")
+
+    config = parse_config("ppo", ["num_steps=16"], steps=1024)
+    with pytest.raises(trainer.TrainingFailed, match="No space left"):
+        trainer.train_run("ppo", CARTPOLE, config, tmp_path / "run", on_event=on_event)
+    summary = rundir.read_summary(tmp_path / "run")
+    assert summary["status"] == "error" and "training failed: OSError" in summary["message"]
+    result = CliRunner().invoke(app, ["runs", "--root", str(tmp_path)])
+    assert result.exit_code == 0 and "error" in result.output
+
+
+def test_a_killed_run_reads_as_interrupted(tmp_path):
+    run_dir = tmp_path / "killed"
+    writer = rundir.RunWriter(run_dir, "ppo", CARTPOLE, parse_config("ppo"))
+    writer.metrics_file.close()
+    summary = json.loads((run_dir / "summary.json").read_text())
+    summary["pid"] = 2**22 + 12345  # no such process
+    (run_dir / "summary.json").write_text(json.dumps(summary))
+    assert rundir.read_summary(run_dir)["status"] == "interrupted"

@@ -15,19 +15,12 @@ import typer
 from typer._click import exceptions as click_exceptions
 from typer.core import TyperGroup
 
+from tutor.errors import InputError
+
 
 def _named_in_mro(exc: BaseException, name: str) -> bool:
     """True if exc is a ``name`` of typer's click copy or of click itself (not imported here)."""
     return any(cls.__name__ == name for cls in type(exc).__mro__)
-
-
-class InputError(click_exceptions.UsageError):
-    """Bad input from the user: shown as one line naming the option and the rule, exit code 2."""
-
-    def __init__(self, option: str, rule: str) -> None:
-        self.option = option
-        self.rule = rule
-        super().__init__(f"{option}: {rule}" if option else rule)
 
 
 def _wants_json(args: list[str]) -> bool:
@@ -145,6 +138,8 @@ def root(
 from tutor.train_cli import register as register_train  # noqa: E402
 
 register_train(app)
+
+__all__ = ["app", "main", "InputError", "TutorGroup"]
 
 
 @app.command()

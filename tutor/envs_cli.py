@@ -30,7 +30,7 @@ POLICIES = ("random", "zero")
 
 
 def _input_error(option: str, rule: str) -> Exception:
-    from tutor.cli import InputError
+    from tutor.errors import InputError
 
     return InputError(option, rule)
 

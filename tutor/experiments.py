@@ -1,7 +1,7 @@
 """The chapters' experiments: which runs each `::: try NAME` block starts, as trainer commands.
 
-Each run is an algorithm, an env, a step budget and config overrides (``--set key=value``); the
-test suite checks every key against the algorithm's ``Config`` so these never drift.
+Each run is an algorithm, an env, a step budget and knob settings (``--set key=value``), turned
+into the algorithm's validated ``Config`` by the same parser the CLI uses.
 """
 
 from __future__ import annotations
@@ -25,12 +25,17 @@ class Run:
         sets = "".join(f" --set {k}={v}" for k, v in self.overrides.items())
         return f"tutor train {self.algo} --env {self.env}{steps}{sets} --headless"
 
+    def config(self):
+        """The run's Config (ConfigError if a setting breaks its knob's rule)."""
+        from algorithms.config import parse_config
+
+        settings = [f"{k}={v}" for k, v in self.overrides.items()]
+        return parse_config(self.algo, settings, steps=self.steps)
+
     def spec(self, **kw):
         from tutor.training.worker import RunSpec
 
-        return RunSpec(self.algo, self.env, steps=self.steps,
-                       overrides=tuple(f"{k}={v}" for k, v in self.overrides.items()),
-                       label=self.label, **kw)
+        return RunSpec(self.algo, self.env, self.config(), label=self.label, **kw)
 
 
 @dataclass(frozen=True)
@@ -44,10 +49,10 @@ class Experiment:
 
 
 def _times(algo: str, name: str, factor: float) -> str:
-    """``factor`` times the Config default of ``algo.name`` (read from source, no import)."""
-    from tutor.training.knobs import default_of
+    """``factor`` times the Config default of ``algo.name``."""
+    from algorithms.config import config_class
 
-    return repr(float(default_of(algo, name)) * factor)
+    return repr(getattr(config_class(algo)(), name) * factor)
 
 
 EXPERIMENTS: dict[str, Experiment] = {

@@ -14,11 +14,25 @@ from typing import Any
 
 import typer
 
+from tutor.errors import InputError
 
-def _input_error(exc: Exception):
-    from tutor.cli import InputError
 
-    return InputError(getattr(exc, "option", ""), getattr(exc, "rule", str(exc)))
+def _config_error(exc, steps: int | None = None, seed: int | None = None) -> InputError:
+    """A ConfigError as the option the user typed: --steps, --seed, ALGO, or --set KEY."""
+    if exc.field == "total_steps" and steps is not None:
+        return InputError("--steps", exc.rule)
+    if exc.field == "seed" and seed is not None:
+        return InputError("--seed", exc.rule)
+    if exc.field in ("ALGO", "--set"):
+        return InputError(exc.field, exc.rule)
+    return InputError("--set", str(exc))
+
+
+def _run_error(exc) -> InputError:
+    """A RunDirError: RUN, --root, --out or --params when it is about one, else the file."""
+    if exc.where in ("RUN", "--root", "--out", "--params"):
+        return InputError(exc.where, exc.problem)
+    return InputError("RUN", str(exc))
 
 
 def _fmt(value: Any, digits: int = 3) -> str:
@@ -37,10 +51,11 @@ def _summary_table(summary: dict[str, Any]):
     table = Table(title=f"{summary.get('algo')} on {summary.get('env_id')}", show_header=False)
     table.add_column("", style="bold")
     table.add_column("")
-    ev = summary.get("eval") or {}
+    ev = summary.get("eval") if isinstance(summary.get("eval"), dict) else {}
+    best = summary.get("best_eval") if isinstance(summary.get("best_eval"), dict) else {}
     rows = [
         ("run", summary.get("run_dir", "")),
-        ("status", summary.get("status", "") + (f" ({summary['message']})" if summary.get("message") else "")),
+        ("status", str(summary.get("status", "")) + (f" ({summary['message']})" if summary.get("message") else "")),
         ("env steps", f"{summary.get('steps', 0):,}"),
         ("updates", summary.get("updates", 0)),
         ("episodes", summary.get("episodes", 0)),
@@ -48,17 +63,24 @@ def _summary_table(summary: dict[str, Any]):
         ("return (last 10 training episodes)", _fmt(summary.get("recent_return"), 4)),
         ("best return (10-episode mean)", _fmt(summary.get("best_recent_return"), 4)),
     ]
-    if ev:
-        rows.append(
-            (f"eval return ({ev['episodes']} deterministic episodes)",
-             f"{ev['mean_return']:.1f}  (min {min(ev['returns']):.1f}, max {max(ev['returns']):.1f})")
-        )
+    if best:
+        rows.append(("best periodic eval (best.npz)",
+                     f"{_fmt(best.get('mean_return'), 4)} at step {_fmt(best.get('step'))}"))
+    try:
+        returns = [float(r) for r in ev.get("returns", [])]
+        if returns:
+            rows.append((f"eval return ({len(returns)} deterministic episodes)",
+                         f"{sum(returns) / len(returns):.1f}  (min {min(returns):.1f}, "
+                         f"max {max(returns):.1f})"))
         if "success_rate" in ev:
-            rows.append(("eval success rate", f"{ev['success_rate']:.0%}"))
-    for key in ("policy_loss", "value_loss", "approx_kl", "kl", "entropy", "clip_fraction",
-                "explained_variance", "backtracks"):
-        if key in summary.get("last_metrics", {}):
-            rows.append((f"last {key}", _fmt(summary["last_metrics"][key])))
+            rows.append(("eval success rate", f"{float(ev['success_rate']):.0%}"))
+    except (TypeError, ValueError):
+        rows.append(("eval", "unreadable in summary.json"))
+    last = summary.get("last_metrics") if isinstance(summary.get("last_metrics"), dict) else {}
+    for key in ("policy_loss", "actor_loss", "value_loss", "critic_loss", "approx_kl", "kl",
+                "entropy", "alpha", "clip_fraction", "explained_variance", "backtracks"):
+        if key in last:
+            rows.append((f"last {key}", _fmt(last[key])))
     for name, value in rows:
         table.add_row(name, str(value))
     return table
@@ -82,44 +104,68 @@ def _print_curve(console, run_dir: Path) -> None:
         console.print(frame.to_rich())
 
 
+def _print_knobs(algo: str) -> None:
+    from algorithms.config import config_class, describe_fields
+
+    for f in describe_fields(config_class(algo)):
+        symbol = f" ({f.knob.symbol})" if f.knob.symbol else ""
+        rule = "" if f.type_name == "bool" else f"; {f.knob.rule()}"
+        chapter = f"; chapter {f.knob.chapter}" if f.knob.chapter is not None else ""
+        print(f"{f.name}{symbol} = {f.default_text()}  [{f.type_name}{rule}{chapter}]")
+        print(f"    {f.knob.doc}")
+
+
 def train(
-    algo: str = typer.Argument(..., help="reinforce, npg, trpo, ppo (ddpg, td3, sac as they land)."),
-    env: str = typer.Option("mini_envs/CartPole-v0", "--env", help="A Gymnasium env id."),
+    algo: str = typer.Argument(..., help="reinforce, npg, trpo, ppo, ddpg, td3 or sac."),
+    env: str = typer.Option("mini_envs/CartPole-v0", "--env", help="A Gymnasium env id (`tutor envs` lists ours; ddpg, td3 and sac need continuous actions, e.g. mini_envs/CartPoleContinuous-v0)."),
     steps: int | None = typer.Option(None, "--steps", help="Env steps to train for (default: the config's total_steps)."),
-    seed: int | None = typer.Option(None, "--seed", help="Seed of the networks, sampling and envs."),
-    settings: list[str] = typer.Option([], "--set", help="Config override key=value (repeatable); see the algorithm's Config."),
+    seed: int | None = typer.Option(None, "--seed", help="Seed of the networks, sampling and envs (≥ 0)."),
+    settings: list[str] = typer.Option([], "--set", help="A knob, key=value (repeatable); --knobs lists them."),
     out: Path | None = typer.Option(None, "--out", help="Run directory (default: a new one under the user data dir)."),
     headless: bool = typer.Option(False, "--headless", help="Print a progress bar instead of opening the TUI's live charts (also when stdout is not a terminal)."),
     eval_episodes: int = typer.Option(10, "--eval-episodes", min=1, help="Deterministic episodes evaluated at the end."),
+    knobs: bool = typer.Option(False, "--knobs", help="List ALGO's knobs (name, default, rule, what it does) and exit."),
 ) -> None:
-    """Train ALGO on ENV, writing config.json, metrics.jsonl, params.npz and summary.json.
+    """Train ALGO on ENV, writing config.json, metrics.jsonl, summary.json, params.npz and best.npz.
 
     Ctrl-C stops after the current update and keeps everything written.
 
     Without --headless, on a terminal, the run opens in the TUI's Train screen with live charts.
     """
-    from algorithms import trainer
+    from algorithms import rundir
+    from algorithms.common.envs import EnvError, check_env
+    from algorithms.config import ConfigError, parse_config
 
     try:
-        config = trainer.make_config(algo, settings, steps, seed)
-        trainer.check_env(algo, env)
-    except trainer.TrainerError as exc:
-        raise _input_error(exc) from None
-    run_dir = out if out is not None else trainer.default_run_dir(algo, env)
-    if (run_dir / "config.json").exists():
-        from tutor.cli import InputError
-
-        raise InputError("--out", f"{run_dir} already holds a run; choose another directory")
+        if knobs:
+            _print_knobs(algo)
+            return
+        config = parse_config(algo, settings, steps=steps, seed=seed)
+    except ConfigError as exc:
+        raise _config_error(exc, steps, seed) from None
+    try:
+        check_env(algo, env)
+    except EnvError as exc:
+        raise InputError("--env", exc.rule) from None
+    run_dir = out if out is not None else rundir.new_run_dir(algo, env)
+    try:
+        rundir.check_new_run_dir(run_dir)
+    except rundir.RunDirError as exc:
+        raise InputError("--out", exc.problem if exc.where == "--out" else str(exc)) from None
     if not headless and sys.stdout.isatty() and sys.stdin.isatty():
         from tutor.app import run_training_app
         from tutor.training.worker import RunSpec
 
-        run_training_app([RunSpec(algo, env, steps=steps, seed=seed, overrides=tuple(settings),
-                                  out=str(run_dir))])
+        run_training_app([RunSpec(algo, env, config, out=str(run_dir))])
         return
+    _train_headless(algo, env, config, run_dir, eval_episodes)
 
+
+def _train_headless(algo: str, env: str, config: Any, run_dir: Path, eval_episodes: int) -> None:
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn
+
+    from algorithms import trainer
 
     console = Console(stderr=False)
     console.print(f"[bold]{algo}[/] on {env} → {run_dir}   (R: mean return of the last 10 "
@@ -145,12 +191,13 @@ def train(
             return
         rate = (state.steps - last_wall[1]) / max(event.wall_time - last_wall[0], 1e-9)
         last_wall[0], last_wall[1] = event.wall_time, state.steps
-        m = getattr(event, "metrics", {}) or state.last_metrics
+        m = event.metrics
         kl = m.get("approx_kl", m.get("kl"))
-        loss = m.get("policy_loss")
+        loss = m.get("policy_loss", m.get("actor_loss"))
+        value_loss = m.get("value_loss", m.get("critic_loss"))
         stats = (
             f"R {_fmt(state.recent_return, 4)} len {_fmt(state.recent_length, 4)} "
-            f"KL {_fmt(kl, 2)} Lπ {_fmt(loss, 2)} LV {_fmt(m.get('value_loss'), 2)} "
+            f"KL {_fmt(kl, 2)} Lπ {_fmt(loss, 2)} LV {_fmt(value_loss, 2)} "
             f"{rate:,.0f} st/s"
         )
         progress.update(task, completed=min(state.steps, config.total_steps), stats=stats)
@@ -159,8 +206,10 @@ def train(
         with progress:
             state = trainer.train_run(algo, env, config, run_dir, on_event=on_event,
                                       eval_episodes=eval_episodes)
-    except trainer.TrainerError as exc:
-        raise _input_error(exc) from None
+    except trainer.TrainingFailed as exc:
+        sys.stderr.write(f"tutor: error: {exc} (the run directory {run_dir} keeps what was "
+                         "written)\n")
+        raise typer.Exit(1) from None
     console.print(_summary_table(vars(state)))
     _print_curve(console, run_dir)
     if state.status == "nan":
@@ -185,12 +234,15 @@ def runs(
     from rich.console import Console
     from rich.table import Table
 
-    from algorithms import trainer
+    from algorithms import rundir
 
-    listed = trainer.list_runs(root)
+    try:
+        listed = rundir.list_runs(root)
+    except rundir.RunDirError as exc:
+        raise InputError("--root", str(exc)) from None
     console = Console()
     if not listed:
-        console.print(f"no runs under {root or trainer.runs_root()}")
+        console.print(f"no runs under {root or rundir.runs_root()}")
         return
     table = Table("run", "algo", "env", "status", "steps", "return", "eval")
     for s in listed:
@@ -198,9 +250,12 @@ def runs(
         table.add_row(
             s["name"], str(s.get("algo", "")), str(s.get("env_id", "")), str(s.get("status", "?")),
             f"{s.get('steps', 0):,}", _fmt(s.get("recent_return"), 4),
-            _fmt(ev.get("mean_return"), 4) if ev else "-",
+            _fmt(ev.get("mean_return"), 4) if isinstance(ev, dict) else "-",
         )
     console.print(table)
+    for s in listed:
+        if s.get("status") == "broken":
+            console.print(f"broken: {s['message']}", highlight=False, markup=False)
 
 
 @runs_app.command("show")
@@ -208,13 +263,13 @@ def runs_show(ctx: typer.Context, run: str = typer.Argument(..., help="A run nam
     """Print a run's summary and its return curve."""
     from rich.console import Console
 
-    from algorithms import trainer
+    from algorithms import rundir
 
     root = (ctx.obj or {}).get("root")
     try:
-        loaded = trainer.load_run(run, root)
-    except trainer.TrainerError as exc:
-        raise _input_error(exc) from None
+        loaded = rundir.load_run(run, root)
+    except rundir.RunDirError as exc:
+        raise _run_error(exc) from None
     console = Console()
     summary = dict(loaded.summary)
     summary.setdefault("algo", loaded.algo)
@@ -224,34 +279,48 @@ def runs_show(ctx: typer.Context, run: str = typer.Argument(..., help="A run nam
     _print_curve(console, loaded.run_dir)
 
 
+def _finite_fps(value: float) -> float:
+    if not math.isfinite(value) or value < 0:
+        raise InputError("--fps", f"must be a finite number ≥ 0 (got {value})")
+    return value
+
+
 def evaluate(
     run: str = typer.Argument(..., help="A run name (or unique prefix) or directory."),
     episodes: int = typer.Option(10, "--episodes", min=1, help="Deterministic episodes to run."),
     render: bool = typer.Option(False, "--render", help="Draw the first episode's frames in the terminal."),
-    fps: float = typer.Option(30.0, "--fps", min=0.0, help="Frames per second with --render (0: as fast as possible)."),
+    fps: float = typer.Option(30.0, "--fps", callback=_finite_fps, help="Frames per second with --render (0: as fast as possible)."),
+    params: str = typer.Option("auto", "--params", help="Which parameters: best (the best periodic evaluation's, best.npz), final (params.npz), or auto: best if the run kept them, else final."),
     root: Path | None = typer.Option(None, "--root", help="Where runs live (default: the user data dir)."),
 ) -> None:
     """Run a saved policy deterministically (the same seeds as the trainer's final evaluation)."""
     from rich.console import Console
 
-    from algorithms import trainer
+    from algorithms import rundir, trainer
 
+    if params not in ("auto", "best", "final"):
+        raise InputError("--params", f"must be auto, best or final, not {params!r}")
     try:
-        loaded = trainer.load_run(run, root)
+        loaded = rundir.load_run(run, root)
+        which = params if params != "auto" else ("best" if loaded.has_params("best") else "final")
         console = Console()
         if render:
-            _render_episode(loaded, console, fps)
-        result = trainer.evaluate_run(loaded, episodes)
-    except trainer.TrainerError as exc:
-        raise _input_error(exc) from None
+            _render_episode(loaded, console, fps, which)
+        result = trainer.evaluate_run(loaded, episodes, which)
+    except rundir.RunDirError as exc:
+        raise _run_error(exc) from None
+    best = loaded.summary.get("best_eval") if which == "best" else None
+    source = (f"best.npz, from the evaluation at step {best['step']:,}" if isinstance(best, dict)
+              and isinstance(best.get("step"), int) else f"{which} parameters")
     returns = ", ".join(f"{r:.1f}" for r in result["returns"])
-    console.print(f"{loaded.algo} on {loaded.env_id}: mean return {result['mean_return']:.2f} "
-                  f"over {episodes} episodes  [{returns}]")
+    console.print(f"{loaded.algo} on {loaded.env_id}, playing the {source}", soft_wrap=True)
+    console.print(f"mean return {result['mean_return']:.2f} over {episodes} episodes  [{returns}]",
+                  soft_wrap=True)
     if "success_rate" in result:
         console.print(f"success rate {result['success_rate']:.0%}")
 
 
-def _render_episode(loaded, console, fps: float = 30.0) -> None:
+def _render_episode(loaded, console, fps: float = 30.0, which: str = "final") -> None:
     """One episode drawn frame by frame: the env's own terminal ('ansi') rendering if it has one,
     else its rgb_array frames as half-block characters."""
     import time
@@ -259,22 +328,22 @@ def _render_episode(loaded, console, fps: float = 30.0) -> None:
     import gymnasium as gym
     import numpy as np
 
-    import mini_envs  # noqa: F401
-    from algorithms.trainer import EVAL_SEED_OFFSET, TrainerError
+    from algorithms.common.envs import make_env
+    from algorithms.common.evaluation import EVAL_SEED_OFFSET
 
-    probe = gym.make(loaded.env_id)
+    probe = make_env(loaded.env_id)
     modes = probe.metadata.get("render_modes", [])
     probe.close()
     mode = "ansi" if "ansi" in modes else ("rgb_array" if "rgb_array" in modes else None)
     if mode is None:
-        raise TrainerError("--render", f"{loaded.env_id} has neither 'ansi' nor 'rgb_array' rendering")
+        raise InputError("--render", f"{loaded.env_id} has neither 'ansi' nor 'rgb_array' rendering")
     try:
-        env = gym.make(loaded.env_id, render_mode=mode)
-        policy = loaded.policy()
+        env = make_env(loaded.env_id, render_mode=mode)
+        policy = loaded.policy(which)
         obs, _ = env.reset(seed=loaded.config.seed + EVAL_SEED_OFFSET)
         frame = env.render()
     except (ImportError, gym.error.DependencyNotInstalled) as exc:
-        raise TrainerError("--render", f"{loaded.env_id} cannot render here ({exc})") from None
+        raise InputError("--render", f"{loaded.env_id} cannot render here ({exc})") from None
     total, done, t = 0.0, False, 0
     while not done:
         text = frame if mode == "ansi" else _half_blocks(np.asarray(frame))

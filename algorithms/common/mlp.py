@@ -86,3 +86,8 @@ def apply_mlp(
         x = activation(x @ layer["w"] + layer["b"])
     x = x @ params[-1]["w"] + params[-1]["b"]
     return x if final_activation is None else final_activation(x)
+
+
+def host_relu(x: np.ndarray) -> np.ndarray:
+    """ReLU with numpy, for ``apply_mlp`` on host copies of the parameters (acting)."""
+    return np.maximum(x, 0.0)

@@ -45,3 +45,25 @@ class RunningMeanStd:
         rms.var = np.asarray(state["var"], np.float64)
         rms.count = float(state["count"])
         return rms
+
+
+#: Where the statistics travel in a run's flat parameters (``obs_norm/mean`` ...); runs saved
+#: before the two loop families agreed on a name used ``obs_rms/``.
+PARAMS_PREFIX = "obs_norm"
+_OLD_PREFIX = "obs_rms"
+
+
+def statistics_params(rms: RunningMeanStd | None) -> dict[str, np.ndarray]:
+    """The statistics as flat parameters (empty without normalisation)."""
+    if rms is None:
+        return {}
+    return {f"{PARAMS_PREFIX}/{k}": v for k, v in rms.state().items()}
+
+
+def from_params(params: dict[str, np.ndarray]) -> RunningMeanStd | None:
+    """The saved statistics of a run's flat parameters, or None if it did not normalise."""
+    for prefix in (PARAMS_PREFIX, _OLD_PREFIX):
+        if f"{prefix}/mean" in params:
+            return RunningMeanStd.from_state(
+                {k: params[f"{prefix}/{k}"] for k in ("mean", "var", "count")})
+    return None

@@ -165,14 +165,24 @@ def host_value(params, obs: np.ndarray) -> np.ndarray:
 
 def policy_from_flat(flat_params: dict, obs_dim: int, spec: ActionSpec):
     """The deterministic policy of a saved run's flat params (see ``params_io``)."""
-    from algorithms.common.normalize import RunningMeanStd
+    from algorithms.common.normalize import from_params
     from algorithms.common.params_io import unflatten_params
 
-    tree = unflatten_params(flat_params)
-    obs_rms = RunningMeanStd.from_state(tree["obs_rms"]) if "obs_rms" in tree else None
+    obs_rms = from_params(flat_params)
     if obs_rms is not None and np.shape(obs_rms.mean) != (obs_dim,):
         raise UnsupportedSpaceError("saved observation statistics do not match the env")
-    return make_deterministic_policy(tree["policy"], spec, obs_rms)
+    return make_deterministic_policy(unflatten_params(flat_params)["policy"], spec, obs_rms)
+
+
+def spaces_of_env(env_id: str) -> tuple[int, ActionSpec]:
+    """(obs_dim, ActionSpec) of an env id, raising UnsupportedSpaceError for other spaces."""
+    from algorithms.common.envs import make_env
+
+    env = make_env(env_id)
+    try:
+        return spaces_of(env.observation_space, env.action_space)
+    finally:
+        env.close()
 
 
 def rollout_statistics(params, rollout: dict, spec: ActionSpec):

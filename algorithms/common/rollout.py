@@ -1,4 +1,4 @@
-"""Rollout collection over a Gymnasium vector env, and deterministic evaluation of a policy.
+"""Rollout collection over a Gymnasium vector env, for the on-policy loop.
 
 One batched forward pass (numpy, on a host copy of the params: ``policy.host_distribution``)
 gives the action distributions of all envs at once and the actions are drawn from it with numpy;
@@ -14,20 +14,10 @@ from typing import Any
 
 import numpy as np
 
+from algorithms.common.envs import make_vector_env
+from algorithms.common.evaluation import episode_info
 from algorithms.common.normalize import RunningMeanStd
-from algorithms.common.policy import ActionSpec, sample_on_host, spaces_of, to_env_action
-
-
-def make_vector_env(env_id: str, num_envs: int, **kwargs: Any):
-    """A synchronous vector env whose finished sub-envs reset in the same step (final obs in info)."""
-    import gymnasium as gym
-
-    import mini_envs  # noqa: F401  (registers the mini_envs/* ids)
-
-    return gym.vector.SyncVectorEnv(
-        [lambda: gym.make(env_id, **kwargs) for _ in range(num_envs)],
-        autoreset_mode=gym.vector.AutoresetMode.SAME_STEP,
-    )
+from algorithms.common.policy import sample_on_host, spaces_of, to_env_action
 
 
 @dataclass
@@ -129,7 +119,7 @@ class RolloutCollector:
                         step=self.steps,
                         episode_return=float(self.episode_returns[i]),
                         length=int(self.episode_lengths[i]),
-                        info=_episode_info(info, i),
+                        info=episode_info(info, i),
                     )
                 )
                 self.episode_returns[i] = 0.0
@@ -148,51 +138,3 @@ def _final_obs(info: dict, obs: np.ndarray, n: int) -> np.ndarray:
     for i in np.flatnonzero(mask):
         final[i] = np.asarray(info["final_obs"][i]).reshape(-1)
     return final
-
-
-def _episode_info(info: dict, i: int) -> dict[str, float]:
-    final_info = info.get("final_info") or {}
-    out: dict[str, float] = {}
-    for key in ("is_success",):
-        if key in final_info and final_info.get(f"_{key}", np.ones(i + 1, bool))[i]:
-            out[key] = float(final_info[key][i])
-    return out
-
-
-def evaluate_policy(
-    policy: Callable[[np.ndarray], np.ndarray], env_id: str, episodes: int = 10, seed: int = 0
-) -> dict[str, list[float]]:
-    """Run ``episodes`` episodes (one per sub-env, env i seeded ``seed + i``) with a deterministic
-    batched policy; returns the per-episode ``returns``, ``lengths`` and, if the env reports it,
-    ``successes``."""
-    envs = make_vector_env(env_id, episodes)
-    obs, _ = envs.reset(seed=seed)
-    n = episodes
-    returns, lengths = np.zeros(n), np.zeros(n, np.int64)
-    running = np.ones(n, bool)
-    successes: dict[int, float] = {}
-    while running.any():
-        actions = policy(obs.reshape(n, -1).astype(np.float32))
-        obs, reward, terminated, truncated, info = envs.step(actions)
-        returns += np.where(running, reward, 0.0)
-        lengths += running
-        done = np.logical_or(terminated, truncated) & running
-        for i in np.flatnonzero(done):
-            ep_info = _episode_info(info, i)
-            if "is_success" in ep_info:
-                successes[i] = ep_info["is_success"]
-        running &= ~done
-    envs.close()
-    result = {"returns": returns.tolist(), "lengths": lengths.astype(float).tolist()}
-    if successes:
-        result["successes"] = [successes.get(i, 0.0) for i in range(n)]
-    return result
-
-
-def spaces_for(env_id: str) -> tuple[int, ActionSpec]:
-    """(obs_dim, ActionSpec) of an env id, raising UnsupportedSpaceError for other spaces."""
-    envs = make_vector_env(env_id, 1)
-    try:
-        return spaces_of(envs.single_observation_space, envs.single_action_space)
-    finally:
-        envs.close()

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from rich.text import Text
@@ -14,31 +13,16 @@ from textual.widgets.option_list import Option
 from tutor.screens.base import TutorScreen
 
 
-def runs_root() -> Path:
-    """The trainer's run folder (same rule as algorithms.trainer.runs_root, without numpy/jax)."""
-    import os
-
-    import platformdirs
-
-    env = os.environ.get("RL_TUTOR_RUNS")
-    return Path(env) if env else Path(platformdirs.user_data_dir("rl-tutor")) / "runs"
-
-
 def read_runs(root: Path | None = None) -> list[dict]:
-    """Every run directory with a summary.json, newest first."""
-    root = runs_root() if root is None else root
-    runs = []
-    if root.is_dir():
-        for path in root.iterdir():
-            summary = path / "summary.json"
-            if summary.is_file():
-                try:
-                    data = json.loads(summary.read_text(encoding="utf-8"))
-                except (OSError, json.JSONDecodeError):
-                    continue
-                data["path"] = str(path)
-                runs.append(data)
-    runs.sort(key=lambda r: r.get("started", ""), reverse=True)
+    """Every run under ``root``, newest first (``rundir.list_runs``; broken runs included)."""
+    from algorithms import rundir
+
+    try:
+        runs = rundir.list_runs(root)
+    except rundir.RunDirError:
+        return []
+    for run in runs:
+        run["path"] = run["run_dir"]
     return runs
 
 
@@ -73,7 +57,10 @@ class RunsScreen(TutorScreen):
         for run in self.runs:
             path = run["path"]
             recent = run.get("recent_return")
-            evaluation = (run.get("eval") or {}).get("mean_return")
+            recent = recent if isinstance(recent, int | float) else None
+            evaluation = run.get("eval") if isinstance(run.get("eval"), dict) else {}
+            evaluation = evaluation.get("mean_return")
+            evaluation = evaluation if isinstance(evaluation, int | float) else None
             mark = "●" if path in self.marked else " "
             line = Text.assemble(
                 (f"{mark} ", "bold"), f"{Path(path).name[:44]:<45}", f"{run.get('status', ''):<8}",
@@ -82,6 +69,8 @@ class RunsScreen(TutorScreen):
                 f"  eval {evaluation:.1f}" if evaluation is not None else "")
             options.add_option(Option(line, id=path))
         if not self.runs:
+            from algorithms.rundir import runs_root
+
             self.query_one("#runs-hint", Static).update(
                 f" No runs yet in {self.root or runs_root()}. Press n to start one.")
         else:

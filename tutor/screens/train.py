@@ -12,31 +12,34 @@ from textual.binding import Binding
 from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.widgets import Button, Footer, Input, Label, RadioButton, RadioSet, Static
 
-from algorithms.interface import ALGORITHMS
+from algorithms.config import ConfigError, FieldInfo, config_class, describe_fields, parse_config
+from algorithms.interface import ALGORITHMS, family_of
+from mini_envs.catalog import envs_for
 from tutor.charts import ChartSeries, line_chart
 from tutor.screens.base import TutorScreen
-from tutor.training.knobs import default_steps, envs_for, knobs_for
 from tutor.training.session import PANELS, RunData, TrainingSession
 from tutor.training.worker import RunSpec
 from tutor.widgets.chart import ChartView
 
 POLL_SECONDS = 0.4  # charts update at least twice a second
 CRITIC_PANEL = PANELS[-1][0]
+#: The fields the form asks for in its own boxes (env steps and seed), not among the knobs.
+BUDGET_FIELDS = ("total_steps", "seed")
 
 
-def parse_knob(annotation: str, text: str) -> str:
-    """Check a form value against the field's type; returns the text or raises ValueError."""
-    text = text.strip()
-    if annotation.startswith("bool"):
-        if text.lower() not in ("true", "false", "1", "0", "yes", "no"):
-            raise ValueError("must be true or false")
-    elif "None" in annotation and text.lower() in ("none", ""):
-        return "None"
-    elif annotation.startswith("int"):
-        int(text)
-    elif annotation.startswith("float"):
-        float(text)
-    return text
+def knobs_of(algo: str) -> list[FieldInfo]:
+    """The knobs the form lists for ``algo``: every Config field but the budget and the seed."""
+    return [f for f in describe_fields(config_class(algo)) if f.name not in BUDGET_FIELDS]
+
+
+def knob_label(field: FieldInfo) -> str:
+    return f"{field.name} ({field.knob.symbol})" if field.knob.symbol else field.name
+
+
+def knob_help(field: FieldInfo) -> str:
+    rule = "" if field.type_name == "bool" else f" [{field.knob.rule()}]"
+    chapter = f" (chapter {field.knob.chapter})" if field.knob.chapter is not None else ""
+    return f"{field.knob.doc}{chapter}{rule}"
 
 
 class TrainFormScreen(TutorScreen):
@@ -51,7 +54,7 @@ class TrainFormScreen(TutorScreen):
     def __init__(self, algo: str = "ppo", env_id: str | None = None) -> None:
         super().__init__()
         self.algo = algo
-        self.env_id = env_id or envs_for(algo)[0]
+        self.env_id = env_id or envs_for(family_of(algo))[0]
 
     def compose(self) -> ComposeResult:
         yield Static(" Train · choose, then F5 (or Start). Esc: home, F2: runs", id="title-bar")
@@ -61,12 +64,12 @@ class TrainFormScreen(TutorScreen):
                     for name in ALGORITHMS:
                         yield RadioButton(name, value=name == self.algo, id=f"algo-{name}")
                 with RadioSet(id="env"):
-                    for env in envs_for("ppo"):
+                    for env in envs_for("on-policy"):
                         yield RadioButton(env, value=env == self.env_id,
                                           id=f"env-{env.split('/')[-1]}")
                 with Vertical(id="budget"):
                     yield Label("env steps")
-                    yield Input(default_steps(self.algo), id="steps")
+                    yield Input(self.default_steps(), id="steps")
                     yield Label("seed")
                     yield Input("0", id="seed")
             yield Vertical(id="knobs")
@@ -87,19 +90,22 @@ class TrainFormScreen(TutorScreen):
     def on_input_changed(self, _event: Input.Changed) -> None:
         self.show_summary()
 
+    def default_steps(self) -> str:
+        return str(config_class(self.algo)().total_steps)
+
     def show_knobs(self) -> None:
         box = self.query_one("#knobs", Vertical)
         box.remove_children()
         rows = []
-        for knob in knobs_for(self.algo):
+        for knob in knobs_of(self.algo):
             rows.append(Horizontal(
-                Label(f"{knob.name:<24}", classes="knob-name"),
-                Input(knob.default.strip("'\""), id=f"knob-{knob.name}", classes="knob-input"),
-                Label(knob.doc, classes="knob-doc"),
+                Label(knob_label(knob), classes="knob-name"),
+                Input(knob.default_text(), id=f"knob-{knob.name}", classes="knob-input"),
+                Label(knob_help(knob), classes="knob-doc"),
                 classes="knob-row"))
         box.mount_all(rows)
-        self.query_one("#steps", Input).value = default_steps(self.algo)
-        allowed = envs_for(self.algo)
+        self.query_one("#steps", Input).value = self.default_steps()
+        allowed = envs_for(family_of(self.algo))
         for button in self.query("#env RadioButton").results(RadioButton):
             env = str(button.label)
             button.disabled = env not in allowed
@@ -123,35 +129,23 @@ class TrainFormScreen(TutorScreen):
             self.action_start()
 
     def spec(self) -> RunSpec:
-        """The run the form describes; raises ValueError naming the bad field."""
-        steps_text = self.query_one("#steps", Input).value.strip()
-        seed_text = self.query_one("#seed", Input).value.strip()
-        try:
-            steps = int(steps_text)
-            if steps <= 0:
-                raise ValueError
-        except ValueError:
-            raise ValueError(f"env steps: a positive whole number, not {steps_text!r}") from None
-        try:
-            seed = int(seed_text)
-        except ValueError:
-            raise ValueError(f"seed: a whole number, not {seed_text!r}") from None
-        overrides = []
-        for knob in knobs_for(self.algo):
+        """The run the form describes, its Config validated; raises ConfigError naming the field."""
+        settings = [f"total_steps={self.query_one('#steps', Input).value}",
+                    f"seed={self.query_one('#seed', Input).value}"]
+        for knob in knobs_of(self.algo):
             text = self.query_one(f"#knob-{knob.name}", Input).value
-            try:
-                value = parse_knob(knob.annotation, text)
-            except ValueError as exc:
-                raise ValueError(f"{knob.name}: {exc if str(exc) else 'bad value'} ({text!r})") from None
-            if value != knob.default.strip("'\""):
-                overrides.append(f"{knob.name}={value}")
-        return RunSpec(self.algo, self.env_id, steps=steps, seed=seed, overrides=tuple(overrides))
+            if text.strip() != knob.default_text():
+                settings.append(f"{knob.name}={text}")
+        config = parse_config(self.algo, settings)
+        return RunSpec(self.algo, self.env_id, config)
 
     def action_start(self) -> None:
         try:
             spec = self.spec()
-        except ValueError as exc:
-            self.query_one("#form-error", Static).update(Text(str(exc), style="bold red"))
+        except ConfigError as exc:
+            name = {"total_steps": "env steps"}.get(exc.field, exc.field)
+            self.query_one("#form-error", Static).update(
+                Text(f"{name}: {exc.rule}", style="bold red"))
             return
         self.app.start_training([spec])
 

@@ -8,7 +8,6 @@ events all draw through the same code.
 from __future__ import annotations
 
 import contextlib
-import json
 import queue as queue_module
 import sys
 import time
@@ -82,21 +81,20 @@ class RunData:
 
     @classmethod
     def from_run_dir(cls, run_dir: Path, title: str | None = None) -> RunData:
-        """Rebuild a finished (or interrupted) run's series from its metrics.jsonl."""
+        """Rebuild a finished (or interrupted) run's series from its run directory."""
+        from algorithms import rundir
+
         run_dir = Path(run_dir)
         data = cls(title or run_dir.name, run_dir=str(run_dir))
-        metrics = run_dir / "metrics.jsonl"
-        if metrics.exists():
-            for line in metrics.read_text(encoding="utf-8").splitlines():
-                if line.strip():
-                    try:
-                        data.add_event(json.loads(line))
-                    except (json.JSONDecodeError, KeyError, TypeError, ValueError):
-                        continue  # a line cut short by a kill: keep the rest
-        summary = run_dir / "summary.json"
-        if summary.exists():
-            with contextlib.suppress(json.JSONDecodeError):
-                data.status = json.loads(summary.read_text(encoding="utf-8")).get("status", data.status)
+        for event in rundir.read_events(run_dir):
+            with contextlib.suppress(KeyError, TypeError, ValueError):
+                data.add_event(event)  # an event with missing or odd fields: keep the rest
+        try:
+            summary = rundir.read_summary(run_dir)
+        except rundir.RunDirError as exc:
+            summary = {"status": "broken", "message": str(exc)}
+        data.status = str(summary.get("status", data.status))
+        data.message = str(summary.get("message", data.message))
         return data
 
 
@@ -231,7 +229,8 @@ class TrainingSession:
 
 
 def reward_threshold(env_id: str) -> float | None:
-    """The env's registered reward threshold, without importing gymnasium in the UI process."""
-    known = {"mini_envs/CartPole-v0": 475.0, "mini_envs/CartPoleContinuous-v0": 475.0,
-             "CartPole-v1": 475.0, "Pendulum-v1": -200.0}
-    return known.get(env_id)
+    """The return the env's goal asks for (``mini_envs.catalog``), drawn as the charts' goal line."""
+    from mini_envs.catalog import ENVS
+
+    info = ENVS.get(env_id)
+    return info.reward_threshold if info else None

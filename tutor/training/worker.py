@@ -20,23 +20,21 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 
 @dataclass(frozen=True)
 class RunSpec:
-    """What to train: the same knobs as `tutor train`."""
+    """What to train: the algorithm, the env and its validated Config (``algorithms.config``), as
+    ``tutor train`` or the Train form built it. The Config itself crosses to the process."""
 
     algo: str
     env_id: str
-    steps: int | None = None
-    seed: int | None = None
-    overrides: tuple[str, ...] = ()  # "key=value", as --set
-    out: str | None = None  # run directory; default under the user's data dir
+    config: Any
+    out: str | None = None  # run directory; default: a new one under the user's data dir
     label: str = ""
     frame_every: float = 0.5  # seconds between env frames (0 = none)
-    extra: dict[str, Any] = field(default_factory=dict)
 
     def title(self) -> str:
         return self.label or f"{self.algo} {self.env_id.split('/')[-1]}"
@@ -69,12 +67,11 @@ def _silence_terminal() -> None:
 def _run(spec: RunSpec, queue: Any, pause: Any, stop: Any, save: Any) -> None:
     from pathlib import Path
 
-    from algorithms import interface, trainer
+    from algorithms import interface, rundir, trainer
 
-    config = trainer.make_config(spec.algo, spec.overrides, spec.steps, spec.seed)
-    trainer.check_env(spec.algo, spec.env_id)
-    run_dir = Path(spec.out) if spec.out else trainer.default_run_dir(spec.algo, spec.env_id)
-    queue.put(("started", {"run_dir": str(run_dir), "config": dataclasses.asdict(config)}))
+    config = spec.config
+    run_dir = Path(spec.out) if spec.out else rundir.new_run_dir(spec.algo, spec.env_id)
+    queue.put(("started", {"run_dir": str(run_dir)}))
     viewer = _FrameMaker(spec, config) if spec.frame_every > 0 else None
     last_frame = 0.0
     latest: dict[str, Any] = {}
@@ -90,8 +87,8 @@ def _run(spec: RunSpec, queue: Any, pause: Any, stop: Any, save: Any) -> None:
         if save is not None and save.is_set():
             save.clear()
             if "params" in latest:
-                path = run_dir / "checkpoint.npz"
-                trainer.save_params(path, latest["params"])
+                path = run_dir / rundir.CHECKPOINT
+                rundir.save_params(path, latest["params"])
                 queue.put(("saved", {"path": str(path), "step": latest["step"]}))
             else:
                 queue.put(("saved", {"path": "", "step": 0}))
@@ -104,8 +101,12 @@ def _run(spec: RunSpec, queue: Any, pause: Any, stop: Any, save: Any) -> None:
         while pause.is_set() and not stop.is_set():
             time.sleep(0.05)
 
-    state = trainer.train_run(spec.algo, spec.env_id, config, run_dir, on_event=on_event,
-                              should_stop=stop.is_set, handle_sigint=False)
+    try:
+        state = trainer.train_run(spec.algo, spec.env_id, config, run_dir, on_event=on_event,
+                                  should_stop=stop.is_set, handle_sigint=False)
+    except trainer.TrainingFailed as exc:
+        queue.put(("error", {"message": str(exc)}))
+        return
     queue.put(("done", dataclasses.asdict(state)))
 
 
@@ -127,14 +128,13 @@ class _FrameMaker:
         self.policy = module.make_policy(params, self.spec.env_id, self.config)
 
     def frame(self) -> str:
-        import gymnasium as gym
         import numpy as np
 
-        import mini_envs  # noqa: F401
+        from algorithms.common.envs import make_env
 
         if self.env is None:
             try:
-                self.env = gym.make(self.spec.env_id, render_mode="ansi")
+                self.env = make_env(self.spec.env_id, render_mode="ansi")
             except Exception:  # an env without ansi rendering simply has no live view
                 self.env = False
         if not self.env:

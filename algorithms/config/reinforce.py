@@ -1,0 +1,51 @@
+"""REINFORCE's knobs (chapter 0): the hand-set step size α that makes or breaks vanilla PG.
+
+The defaults reach 400+ on the cart-pole within 300k steps; ``learning_rate=3.0`` (×10) shows the
+collapse chapter 0 describes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from algorithms.config.fields import (
+    COUNT,
+    POSITIVE,
+    UNIT,
+    Domain,
+    check_fields,
+    eval_episodes,
+    eval_every,
+    hidden_sizes,
+    knob,
+    normalize_obs,
+    seed,
+    total_steps,
+)
+
+
+@dataclass(frozen=True)
+class Config:
+    total_steps: int = total_steps(300_000)
+    seed: int = seed()
+    learning_rate: float = knob(0.3, "the hand-set step size; ×10 (3.0) shows the collapse",
+                                symbol="α", chapter=0, domain=POSITIVE)
+    optimizer: str = knob("sgd", "sgd is chapter 0's θ ← θ + αĝ; adam rescales each coordinate",
+                          chapter=0, domain=Domain(choices=("sgd", "adam")))
+    num_envs: int = knob(8, "parallel envs; batch = N·T", symbol="N", domain=COUNT)
+    num_steps: int = knob(250, "steps per env per update; batch = N·T", symbol="T", domain=COUNT)
+    gamma: float = knob(0.99, "discount in the reward-to-go Ĝ", symbol="γ", chapter=0, domain=UNIT)
+    normalize_advantages: bool = knob(False, "Â ← (Â − mean) / std; off, so α acts on the raw ĝ")
+    value_learning_rate: float = knob(1e-3, "Adam's step size for the baseline V_φ",
+                                      domain=POSITIVE)
+    value_epochs: int = knob(5, "passes over the batch fitting V_φ", domain=COUNT)
+    value_minibatches: int = knob(8, "minibatches per value pass", domain=COUNT)
+    normalize_obs: bool = normalize_obs()
+    hidden_sizes: tuple[int, ...] = hidden_sizes()
+    init_log_std: float = knob(0.0, "initial log σ of a Gaussian policy (Box actions)",
+                               symbol="log σ")
+    eval_every: int = eval_every(10_000)
+    eval_episodes: int = eval_episodes()
+
+    def __post_init__(self) -> None:
+        check_fields(self)

@@ -1,0 +1,66 @@
+"""The envs the tutor trains on and what counts as solving each: the one list every part reads.
+
+Plain data (no gymnasium, no pymunk), so the UI can show it without loading the physics.
+``mini_envs/__init__.py`` registers our three envs from it; the Train form, the trainer's live
+view, the experiments and the benches read the goals from it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A run has solved its env once a deterministic evaluation reaches ``value`` of ``metric``."""
+
+    metric: str  # "return" (mean episode return) or "success" (fraction of successful episodes)
+    value: float
+
+    def describe(self) -> str:
+        if self.metric == "success":
+            return f"success rate ≥ {self.value:.0%}"
+        return f"return ≥ {self.value:g}"
+
+
+@dataclass(frozen=True)
+class EnvInfo:
+    id: str
+    title: str
+    actions: str  # "discrete" or "continuous"
+    max_episode_steps: int
+    goal: Goal
+    ours: bool = True  # one of mini_envs (registered on import), not a Gymnasium env
+
+    @property
+    def reward_threshold(self) -> float | None:
+        """The return a chart's goal line shows (None when the goal is a success rate)."""
+        return self.goal.value if self.goal.metric == "return" else None
+
+
+ENVS: dict[str, EnvInfo] = {info.id: info for info in (
+    EnvInfo("mini_envs/CartPole-v0", "cart-pole, push left or right", "discrete", 500,
+            Goal("return", 475.0)),
+    EnvInfo("mini_envs/CartPoleContinuous-v0", "cart-pole, a continuous force", "continuous", 500,
+            Goal("return", 475.0)),
+    EnvInfo("mini_envs/Reacher-v0", "two-link arm reaching a target", "continuous", 50,
+            Goal("success", 0.8)),
+    # Gymnasium's own, for comparisons with other libraries
+    EnvInfo("CartPole-v1", "Gymnasium's cart-pole", "discrete", 500, Goal("return", 475.0),
+            ours=False),
+    EnvInfo("Pendulum-v1", "Gymnasium's pendulum swing-up", "continuous", 200,
+            Goal("return", -200.0), ours=False),
+)}
+
+#: Our envs, in the order the Train form lists them.
+OURS: tuple[str, ...] = tuple(env_id for env_id, info in ENVS.items() if info.ours)
+
+
+def goal_of(env_id: str) -> Goal | None:
+    info = ENVS.get(env_id)
+    return info.goal if info else None
+
+
+def envs_for(family: str) -> tuple[str, ...]:
+    """Our envs an algorithm family can train on: on-policy takes all, off-policy continuous ones."""
+    return tuple(e for e in OURS if family == "on-policy" or ENVS[e].actions == "continuous")

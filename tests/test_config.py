@@ -1,0 +1,146 @@
+"""One Config from the command line to the loss: every knob of every algorithm parses from its
+``--set`` text and back, survives config.json, documents itself, and refuses a bad value in one
+line naming the knob and its rule."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from algorithms.config import (
+    ConfigError,
+    config_class,
+    config_from_dict,
+    config_to_dict,
+    describe_fields,
+    parse_config,
+    value_to_text,
+)
+from algorithms.config.fields import Domain
+from algorithms.interface import ALGORITHMS
+from tutor.cli import app
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def another_value(field) -> object:
+    """A valid value of the field that is not its default."""
+    domain: Domain = field.knob.domain
+    default = field.default
+    if field.type_name == "bool":
+        return not default
+    if field.type_name == "str":
+        return next(c for c in domain.choices if c != default)
+    if field.type_name.startswith("tuple"):
+        return (7, 5)
+    if default is None:  # float | None
+        return 0.5 if domain.contains(0.5) else -0.5
+    if field.type_name == "int":
+        return default + 1 if domain.contains(default + 1) else default - 1
+    for candidate in (default * 0.5, default + 0.25, 0.3):
+        if candidate != default and domain.contains(candidate):
+            return candidate
+    raise AssertionError(f"no other value for {field.name}")
+
+
+@pytest.mark.parametrize("algo", list(ALGORITHMS))
+def test_every_knob_round_trips_through_the_parser_and_config_json(algo):
+    fields = describe_fields(config_class(algo))
+    assert fields and all(f.knob.doc for f in fields), "every knob documents itself"
+    for field in fields:
+        if field.name in ("num_minibatches", "update_epochs", "num_envs", "num_steps"):
+            value = {"num_minibatches": 8, "update_epochs": 3, "num_envs": 4, "num_steps": 64}[
+                field.name]
+        else:
+            value = another_value(field)
+        text = value_to_text(value)
+        config = parse_config(algo, [f"{field.name}={text}"])
+        assert getattr(config, field.name) == value, (field.name, text)
+        # config.json keeps it, and the run's Config comes back equal
+        saved = json.loads(json.dumps(config_to_dict(config)))
+        assert config_from_dict(algo, saved) == config, field.name
+
+
+@pytest.mark.parametrize("algo", list(ALGORITHMS))
+def test_defaults_are_valid_and_hashable(algo):
+    config = config_class(algo)()
+    assert hash(config) == hash(config_class(algo)())
+    assert parse_config(algo) == config
+
+
+@pytest.mark.parametrize(
+    ("algo", "setting", "field", "rule"),
+    [
+        ("ppo", "clip_eps=-1", "clip_eps", "in (0, 1)"),
+        ("ppo", "clip_eps=nan", "clip_eps", "finite"),
+        ("ppo", "gamma=2", "gamma", "in [0, 1]"),
+        ("ppo", "learning_rate=-1", "learning_rate", "> 0"),
+        ("ppo", "learning_rate=inf", "learning_rate", "finite"),
+        ("ppo", "hidden_sizes=0", "hidden_sizes", "≥ 1"),
+        ("ppo", "anneal_lr=perhaps", "anneal_lr", "true or false"),
+        ("ppo", "num_envs=many", "num_envs", "whole number"),
+        ("ppo", "num_envs=１", "num_envs", "ASCII"),
+        ("ppo", "num_minibatches=7", "num_minibatches", "divide"),
+        ("ppo", "seed=-5", "seed", "≥ 0"),
+        ("ppo", "total_steps=1e23", "total_steps", "in [1, 100,000,000]"),
+        ("ppo", "nosuch=1", "nosuch", "ppo has no knob"),
+        ("sac", "batch_size=0", "batch_size", "≥ 1"),
+        ("npg", "cg_iters=0", "cg_iters", "≥ 1"),
+        ("trpo", "delta=-0.01", "delta", "> 0"),
+        ("reinforce", "optimizer=rmsprop", "optimizer", "one of sgd, adam"),
+        ("td3", "policy_delay=0", "policy_delay", "≥ 1"),
+    ],
+)
+def test_a_bad_value_names_the_knob_and_its_rule(algo, setting, field, rule):
+    with pytest.raises(ConfigError) as err:
+        parse_config(algo, [setting])
+    assert err.value.field == field and rule in err.value.rule, str(err.value)
+
+
+def test_a_python_config_is_checked_too():
+    with pytest.raises(ConfigError, match="clip_eps"):
+        config_class("ppo")(clip_eps=1.5)
+    with pytest.raises(ConfigError, match="gamma"):
+        dataclasses.replace(config_class("sac")(), gamma=-0.1)
+
+
+def test_a_renamed_knob_in_an_old_config_json_still_loads():
+    old = {"hidden": [32, 32], "normalize_observations": True, "no_longer_a_knob": 3}
+    config = config_from_dict("ppo", old)
+    assert config.hidden_sizes == (32, 32) and config.normalize_obs is True
+
+
+@pytest.mark.parametrize("args", [["--set", "clip_eps=2"], ["--set", "bogus=1"],
+                                  ["--steps", "0"], ["--seed", "-3"]])
+def test_cli_errors_are_one_line_with_exit_2(args, tmp_path):
+    result = CliRunner().invoke(app, ["train", "ppo", *args, "--headless", "--out",
+                                      str(tmp_path / "run")])
+    assert result.exit_code == 2, result.output
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("tutor: error: "), result.stderr
+    assert args[0] in lines[0]
+    assert not (tmp_path / "run").exists()
+
+
+def test_knobs_lists_every_field_with_its_symbol_rule_and_chapter():
+    result = CliRunner().invoke(app, ["train", "ppo", "--knobs"])
+    assert result.exit_code == 0, result.output
+    assert "clip_eps (ε) = 0.2  [float; in (0, 1); chapter 4]" in result.output
+    for field in describe_fields(config_class("ppo")):
+        assert f"\n{field.name}" in "\n" + result.output
+
+
+def test_configs_import_without_jax_or_numpy():
+    code = ("import sys; from algorithms.config import parse_config, config_class; "
+            "[config_class(a)() for a in ('reinforce','npg','trpo','ppo','ddpg','td3','sac')]; "
+            "parse_config('ppo', ['clip_eps=0.1']); "
+            "print(sorted(m for m in ('jax', 'numpy', 'optax', 'gymnasium') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO,
+                         check=True, timeout=60)
+    assert out.stdout.strip() == "[]"

@@ -19,15 +19,13 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from typing import Any
 
 import pymunk
 from pymunk import cp, ffi
 
 ENV_VARIABLE = "MINI_ENVS_PUBLIC_PHYSICS"
 
-# Constraint property name -> the Chipmunk setter that property calls. (A body's force is the other
-# control: Chipmunk clears it after every engine step, so it is set again before each one.)
+# Constraint property name -> the Chipmunk setter that property calls.
 _CONSTRAINT_SETTERS = {"max_force": cp.cpConstraintSetMaxForce, "rate": cp.cpSimpleMotorSetRate}
 # Body property name -> the Chipmunk getter that property calls.
 _READS = {
@@ -49,22 +47,22 @@ def use_fast_path(public_physics: bool | None) -> bool:
 
 
 class FastStepper:
-    """Sets some properties, runs `substeps` engine steps of `h` seconds, reads some properties back.
+    """Runs `substeps` engine steps of `h` seconds with the given controls, then reads bodies back.
 
-    ``FastStepper(space, h, n, controls, reads).step(*values)`` computes what this pymunk does::
+    ``FastStepper(space, h, n, reads, pushed=body, settings=pairs)`` is built once per space; its
+    ``step(push, values)`` computes what this pymunk does::
 
-        for (constraint, name), value in zip(controls, values):  # "max_force", "rate": once
+        for (constraint, name), value in zip(settings, values):  # e.g. a motor's "max_force"
             setattr(constraint, name, value)
         for _ in range(n):
-            body.force = force  # if controls hold (body, "force"): again before every engine step
+            pushed.force = push  # again before every engine step: Chipmunk clears it after each
             space.step(h)
         return [getattr(body, name) for body, name in reads]
 
-    `controls` are (pymunk object, property name) pairs: at most one (body, "force"), whose value is
-    an (x, y) pair, and any constraint properties named in `_CONSTRAINT_SETTERS`. `reads` are
-    (body, name) pairs with the names of `_READS`; vectors come back as cffi `cpVect`s, which have
-    the `.x` and `.y` of the `Vec2d` the property would build. The stepper keeps the space alive as
-    long as it lives (the handles are its).
+    `settings` are (constraint, property name) pairs with the names of `_CONSTRAINT_SETTERS`, `reads`
+    are (body, property name) pairs with the names of `_READS`. Vectors come back as cffi `cpVect`s,
+    which have the `.x` and `.y` of the `Vec2d` the property would build. The stepper keeps the
+    space alive as long as it lives (the handles are its).
     """
 
     def __init__(
@@ -72,39 +70,36 @@ class FastStepper:
         space: pymunk.Space,
         h: float,
         substeps: int,
-        controls: Sequence[tuple[Any, str]],
         reads: Sequence[tuple[pymunk.Body, str]],
+        pushed: pymunk.Body | None = None,
+        settings: Sequence[tuple[pymunk.Constraint, str]] = (),
     ) -> None:
         self._space = space
         self._space_handle = space._space
         self._h = h
         self._substeps = range(substeps)
-        self._settings = []  # (setter, constraint handle, index into step's values)
-        self._pushed = None  # (body handle, index into step's values) of the one force control
-        for index, (thing, name) in enumerate(controls):
-            if name == "force":
-                if self._pushed is not None:
-                    raise ValueError("at most one body force per stepper (the envs push one body)")
-                self._pushed = (thing._body, index)
-            else:
-                self._settings.append((_CONSTRAINT_SETTERS[name], thing._constraint, index))
-        # one cpVect, filled once per control step and handed to Chipmunk before every engine step
-        self._force_ptr = ffi.new("cpVect *")
-        self._force = self._force_ptr[0]
         self._reads = [(_READS[name], body._body) for body, name in reads]
+        self._pushed = None if pushed is None else pushed._body
+        self._settings = [(_CONSTRAINT_SETTERS[name], constraint._constraint) for constraint, name in settings]
+        # one cpVect, filled once per control step and handed to Chipmunk before every engine step
+        self._push_ptr = ffi.new("cpVect *")
+        self._push = self._push_ptr[0]
 
-    def step(self, *values: Any) -> list:
-        """One control step with the controls set to `values`; returns the reads, in their order."""
-        for setter, handle, index in self._settings:
-            setter(handle, values[index])
+    def step(self, push: tuple[float, float] = (0.0, 0.0), values: Sequence[float] = ()) -> list:
+        """One control step: `values` (in the order of `settings`) for the settings, the force `push` on
+        the pushed body; returns the reads."""
+        if values:  # (this test is cheaper than even an empty zip)
+            # strict=True would cost 0.15 us a step; the envs pass one value per setting
+            for (setter, handle), value in zip(self._settings, values, strict=False):
+                setter(handle, value)
         space, h, engine_step = self._space_handle, self._h, _SPACE_STEP
         if self._pushed is None:
             for _ in self._substeps:
                 engine_step(space, h)
         else:
-            (body, index), force, set_force = self._pushed, self._force, _SET_FORCE
-            force.x, force.y = values[index]
+            body, vector, set_force = self._pushed, self._push, _SET_FORCE
+            vector.x, vector.y = push
             for _ in self._substeps:
-                set_force(body, force)
+                set_force(body, vector)
                 engine_step(space, h)
         return [get(handle) for get, handle in self._reads]

@@ -104,7 +104,7 @@ class _CartPoleBase(gym.Env):
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         self.render_mode = render_mode
         self.observation_space = spaces.Box(-OBS_HIGH, OBS_HIGH, dtype=np.float32)
-        self.fast_physics = use_fast_path(public_physics)
+        self.fast_physics = use_fast_path(public_physics)  # True: `step` runs through mini_envs/_fast_step.py
         self._space: pymunk.Space | None = None
         self._fast: FastStepper | None = None
         self._live = False  # True between reset() and the terminating step
@@ -144,7 +144,7 @@ class _CartPoleBase(gym.Env):
         self._space, self._cart, self._pole, self._joints = space, cart, pole, (track, pivot)
         if self.fast_physics:  # the control step of `_advance`, run by mini_envs/_fast_step.py
             reads = ((cart, "position"), (cart, "velocity"), (pole, "angle"), (pole, "angular_velocity"))
-            self._fast = FastStepper(space, self._h, SUBSTEPS, controls=((cart, "force"),), reads=reads)
+            self._fast = FastStepper(space, self._h, SUBSTEPS, reads, pushed=cart)
 
     def _forget_solver_cache(self) -> None:
         """Zero what the solver carries from one step to the next, so no episode leaks into the next.

@@ -118,7 +118,7 @@ class ReacherEnv(gym.Env):
         )
         self.observation_space = spaces.Box(-high, high, dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self.fast_physics = use_fast_path(public_physics)
+        self.fast_physics = use_fast_path(public_physics)  # True: `step` runs through mini_envs/_fast_step.py
         self._space: pymunk.Space | None = None
         self._fast: FastStepper | None = None
         self._steps = 0
@@ -182,10 +182,10 @@ class ReacherEnv(gym.Env):
         self._joints = (shoulder, elbow, *motors, *dampers)
         self._motors = motors
         if self.fast_physics:  # the control step of `step`, run by mini_envs/_fast_step.py
-            controls = [(motor, name) for motor in motors for name in ("max_force", "rate")]
             reads = [(upper, "angle"), (upper, "angular_velocity")]
             reads += [(fore, "angle"), (fore, "angular_velocity"), (fore, "position")]
-            self._fast = FastStepper(space, self._h, SUBSTEPS, controls, reads)
+            settings = [(motor, name) for motor in motors for name in ("max_force", "rate")]
+            self._fast = FastStepper(space, self._h, SUBSTEPS, reads, settings=settings)
 
     def _forget_solver_cache(self) -> None:
         """Zero the joints' and motors' warm-start impulses (see `CartPoleEnv._forget_solver_cache`)."""
@@ -262,7 +262,7 @@ class ReacherEnv(gym.Env):
                 space.step(h)
             state = self._read_bodies()
         else:  # the same engine calls and reads, without pymunk's Python layer (mini_envs/_fast_step.py)
-            state = self._fast.step(limit1, rate1, limit2, rate2)
+            state = self._fast.step(values=(limit1, rate1, limit2, rate2))
         self._steps += 1
         obs, distance = self._observe(*state)
         reward = -distance - self.control_cost_weight * (a1 * a1 + a2 * a2)

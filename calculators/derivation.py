@@ -39,7 +39,7 @@ import math
 import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 SCHEMA = "rl-tutor.derivation/1"
 #: The Rich style of a table row the calculator highlights.
@@ -174,8 +174,7 @@ class Table:
         return grid
 
 
-@dataclass(frozen=True)
-class Line:
+class Line(NamedTuple):
     """One numbered line of working, as every rendering shows it."""
 
     number: int

@@ -13,16 +13,15 @@ An input is named as in the chapters (``logp_new``); its command-line flag is th
 dashes (``--logp-new``). Values arrive as text (``"0.5,0.5"``), as a pair of texts for a pair of
 Gaussians, or as ``True`` for a flag given on the command line; every bad value raises
 ``CalcInputError`` naming the input. Standard library only; a calculator's module is imported
-when it runs.
+when it runs. The declarations are named tuples, not dataclasses: they are built on every
+start of ``tutor calc``, and a named tuple class costs a fifth of a frozen dataclass's.
 """
 
 from __future__ import annotations
 
 import re
-import shlex
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from calculators.checks import CalcInputError
 
@@ -102,8 +101,7 @@ def _gaussians(param: str, value: str | Sequence[str]) -> tuple[tuple[list[float
     return tuple(_gaussian(param, t) for t in texts)
 
 
-@dataclass(frozen=True)
-class Kind:
+class Kind(NamedTuple):
     """One sort of input: how it is read from text, shown in ``--help`` and described."""
 
     name: str
@@ -120,8 +118,7 @@ FLAG = Kind("flag", _flag, "", "a switch: the name alone", words=0)
 GAUSSIANS = Kind("gaussians", _gaussians, "<p q>", 'quoted pair: "0,1 1,2"', words=2)
 
 
-@dataclass(frozen=True)
-class Input:
+class Input(NamedTuple):
     """One input of a calculator. ``default`` is a value (not text); None means "not given"."""
 
     name: str
@@ -152,8 +149,7 @@ def _either(names: Sequence[str], joiner: str) -> str:
     return flags[0] if len(flags) == 1 else ", ".join(flags[:-1]) + f" {joiner} " + flags[-1]
 
 
-@dataclass(frozen=True)
-class Needs:
+class Needs(NamedTuple):
     """Any of ``inputs`` makes sense only with every one of ``needs`` given too."""
 
     inputs: tuple[str, ...]
@@ -166,8 +162,7 @@ class Needs:
             raise CalcInputError(used[0], f"{self.why}: give {_either(self.needs, 'and')}")
 
 
-@dataclass(frozen=True)
-class Excludes:
+class Excludes(NamedTuple):
     """``input`` cannot be combined with any of ``others``."""
 
     input: str
@@ -184,8 +179,7 @@ class Excludes:
 # --- calculators ----------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class Calculator:
+class Calculator(NamedTuple):
     """A calculator as every front end sees it: name, inputs, rules, examples and its function.
 
     ``work`` receives every input by name (defaults filled in, None where an optional input was
@@ -244,13 +238,22 @@ def parse_line(text: str) -> tuple[str, dict[str, str]]:
     Words are split as a shell would, so a value with a space is quoted: ``gaussian="0,1 1,2"``.
     A word without ``=`` is a flag set to true.
     """
-    try:
-        words = shlex.split(text)
-    except ValueError as exc:  # an unbalanced quote
-        raise CalcInputError("", f"cannot read the line: {exc}") from None
+    words = split_words(text)
     if not words:
         raise CalcInputError("", "the line is empty: write a calculator's name and its inputs")
     return words[0], parse_words(words[1:])
+
+
+def split_words(text: str) -> list[str]:
+    """Split a line into words as a shell would (quotes group, a backslash escapes)."""
+    if not any(c in text for c in "\"'\\"):
+        return text.split()  # what shlex gives without quotes or escapes, without importing it
+    import shlex
+
+    try:
+        return shlex.split(text)
+    except ValueError as exc:  # an unbalanced quote
+        raise CalcInputError("", f"cannot read the line: {exc}") from None
 
 
 def parse_words(words: Sequence[str]) -> dict[str, str]:

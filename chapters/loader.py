@@ -111,12 +111,10 @@ def parse_reference(body: str) -> tuple[str, dict[str, str], str | None, str | N
 
     Everything but ``@step`` and ``:format`` is a calculator line, read by the registry.
     """
-    import shlex
-
-    from calculators.registry import parse_words
+    from calculators.registry import parse_words, split_words
 
     try:
-        kind, *words = shlex.split(body)
+        kind, *words = split_words(body)
     except ValueError as exc:  # an unbalanced quote, or nothing at all
         raise ChapterError(f"{{{{ {body} }}}}: cannot read the reference ({exc})") from None
     step = next((w[1:] for w in words if w.startswith("@")), None)

@@ -47,15 +47,16 @@ def use_fast_path(public_physics: bool | None) -> bool:
 
 
 class FastStepper:
-    """Runs `substeps` engine steps of `h` seconds with the given controls, then reads bodies back.
+    """One control step in one call: `substeps` engine steps of `h` seconds, then reads of some bodies.
 
-    ``FastStepper(space, h, n, reads, pushed=body, settings=pairs)`` is built once per space; its
-    ``step(push, values)`` computes what this pymunk does::
+    Built once per space, with either a body to push (the cart-pole) or constraint properties to
+    set (the reacher's motors): ``FastStepper(space, h, n, reads, pushed=body).push(force)`` and
+    ``FastStepper(space, h, n, reads, settings=pairs).step(values)`` compute what this pymunk does::
 
-        for (constraint, name), value in zip(settings, values):  # e.g. a motor's "max_force"
+        for (constraint, name), value in zip(settings, values):  # step: e.g. a motor's "max_force"
             setattr(constraint, name, value)
         for _ in range(n):
-            pushed.force = push  # again before every engine step: Chipmunk clears it after each
+            pushed.force = force  # push: before every engine step, as Chipmunk clears it after each
             space.step(h)
         return [getattr(body, name) for body, name in reads]
 
@@ -82,24 +83,25 @@ class FastStepper:
         self._pushed = None if pushed is None else pushed._body
         self._settings = [(_CONSTRAINT_SETTERS[name], constraint._constraint) for constraint, name in settings]
         # one cpVect, filled once per control step and handed to Chipmunk before every engine step
-        self._push_ptr = ffi.new("cpVect *")
-        self._push = self._push_ptr[0]
+        self._force_ptr = ffi.new("cpVect *")
+        self._force = self._force_ptr[0]
 
-    def step(self, push: tuple[float, float] = (0.0, 0.0), values: Sequence[float] = ()) -> list:
-        """One control step: `values` (in the order of `settings`) for the settings, the force `push` on
-        the pushed body; returns the reads."""
-        if values:  # (this test is cheaper than even an empty zip)
-            # strict=True would cost 0.15 us a step; the envs pass one value per setting
-            for (setter, handle), value in zip(self._settings, values, strict=False):
-                setter(handle, value)
+    def push(self, force: tuple[float, float]) -> list:
+        """One control step with `force` (x, y) on the pushed body; returns the reads."""
         space, h, engine_step = self._space_handle, self._h, _SPACE_STEP
-        if self._pushed is None:
-            for _ in self._substeps:
-                engine_step(space, h)
-        else:
-            body, vector, set_force = self._pushed, self._push, _SET_FORCE
-            vector.x, vector.y = push
-            for _ in self._substeps:
-                set_force(body, vector)
-                engine_step(space, h)
+        body, vector, set_force = self._pushed, self._force, _SET_FORCE
+        vector.x, vector.y = force
+        for _ in self._substeps:
+            set_force(body, vector)
+            engine_step(space, h)
+        return [get(handle) for get, handle in self._reads]
+
+    def step(self, values: Sequence[float]) -> list:
+        """One control step after setting the settings to `values` (one each, in order); the reads."""
+        # (strict=True would cost 0.15 us a step, and the envs pass one value per setting)
+        for (setter, handle), value in zip(self._settings, values, strict=False):
+            setter(handle, value)
+        space, h, engine_step = self._space_handle, self._h, _SPACE_STEP
+        for _ in self._substeps:
+            engine_step(space, h)
         return [get(handle) for get, handle in self._reads]

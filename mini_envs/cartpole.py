@@ -191,7 +191,7 @@ class _CartPoleBase(gym.Env):
             position, velocity = cart.position, cart.velocity
             angle, angular_velocity = pole.angle, pole.angular_velocity
         else:  # the same engine calls and reads, without pymunk's Python layer (mini_envs/_fast_step.py)
-            position, velocity, angle, angular_velocity = self._fast.step((force, 0.0))
+            position, velocity, angle, angular_velocity = self._fast.push((force, 0.0))
         x, x_dot, theta, theta_dot = position.x, velocity.x, -angle, -angular_velocity  # θ = -angle
         self._steps += 1
         terminated = not (-X_THRESHOLD <= x <= X_THRESHOLD and -THETA_THRESHOLD <= theta <= THETA_THRESHOLD)

@@ -262,7 +262,7 @@ class ReacherEnv(gym.Env):
                 space.step(h)
             state = self._read_bodies()
         else:  # the same engine calls and reads, without pymunk's Python layer (mini_envs/_fast_step.py)
-            state = self._fast.step(values=(limit1, rate1, limit2, rate2))
+            state = self._fast.step((limit1, rate1, limit2, rate2))
         self._steps += 1
         obs, distance = self._observe(*state)
         reward = -distance - self.control_cost_weight * (a1 * a1 + a2 * a2)

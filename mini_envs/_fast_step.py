@@ -1,16 +1,18 @@
 """The envs' speed path: one control step of a pymunk Space in one call, straight into Chipmunk.
 
 The envs are written in plain pymunk, and that code is the reference. What it costs: every
-`pymunk.Space.step` wraps one `cpSpaceStep` in Python bookkeeping (checks of new bodies, a lock,
-deferred adds and removes, post-step callbacks), about 0.5 us on top of the ~0.5 us the engine needs
-for these two-body spaces, and every `Body` or constraint property adds ~0.3 us to its one C call
-(plus a `Vec2d` per vector read). With four engine steps per control step that is about half of a
-cart-pole step. These envs need none of the bookkeeping (no shapes, no callbacks, nothing added or
-removed during a step), so `FastStepper` makes the same C calls in the same order through pymunk's
-cffi handles (`pymunk.cp`, `Space._space`, `Body._body`, `Constraint._constraint`): the same numbers
-bit for bit, tested in `tests/test_envs_fastpath.py`; bench/RESULTS.md (section env_steps) measures
-what it buys.
+`pymunk.Space.step` wraps one `cpSpaceStep` in Python bookkeeping (checks of newly added bodies, a
+lock, deferred adds and removes, post-step callbacks), about 0.5 us on top of the ~0.55 us the
+engine needs for these two-body spaces, and every `Body` or constraint property adds 0.2-0.45 us to
+its one C call (a vector read builds a `Vec2d`). With four engine steps, four force writes and four
+reads per control step, that is nearly half of a cart-pole step on the public path. The envs
+need none of the bookkeeping (no shapes, no callbacks, nothing added or removed during a step), so
+`FastStepper` makes the same C calls in the same order through pymunk's cffi handles
+(`pymunk.cp`, `Space._space`, `Body._body`, `Constraint._constraint`): the same numbers bit for
+bit, tested in `tests/test_envs_fastpath.py`. bench/RESULTS.md (section env_steps) measures what
+it buys.
 
+Only `step` takes this path; `reset` and everything else use the public properties on both paths.
 The envs use it unless `public_physics=True` is passed or ``MINI_ENVS_PUBLIC_PHYSICS=1`` is set
 (`use_fast_path`). Nothing else in `mini_envs` touches pymunk's private handles.
 """

@@ -29,9 +29,9 @@ work τ·q̇ and the damping removes c‖q̇‖², so the kinetic energy ½q̇�
 impulses as the cart-pole does (see `mini_envs.cartpole`), so episodes cannot leak solver state.
 
 Speed. As in the cart-pole, this is plain pymunk and ``public_physics=True`` (or
-``MINI_ENVS_PUBLIC_PHYSICS=1``) runs exactly it; by default `step` sets the motors the same way and
-hands the four ``space.step(h)`` and the reads to `mini_envs._fast_step`: bitwise the same
-trajectories, fewer Python calls.
+``MINI_ENVS_PUBLIC_PHYSICS=1``) runs exactly it; by default `step` hands the motors' settings, the
+four ``space.step(h)`` and the reads to `mini_envs._fast_step`, which makes the same Chipmunk calls
+with less Python: bitwise the same trajectories (tested), measured in bench/RESULTS.md.
 """
 
 from __future__ import annotations

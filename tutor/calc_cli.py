@@ -32,7 +32,7 @@ AsciiOpt = typer.Option(False, "--ascii", help="Draw the picture with plain ASCI
 
 
 def _input_error(option: str, rule: str) -> Exception:
-    from tutor.cli import InputError
+    from tutor.errors import InputError
 
     return InputError(option, rule)
 

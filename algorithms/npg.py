@@ -32,6 +32,7 @@ from algorithms.common.critic import fit_value
 from algorithms.common.fisher import fisher_vector_product
 from algorithms.common.gae import gae
 from algorithms.common.onpolicy import run_on_policy
+from algorithms.common.optim import init_optimizer
 from algorithms.config.npg import Config
 from algorithms.interface import Event
 
@@ -93,7 +94,7 @@ def init_state(config, rng, obs_dim: int, spec: pi.ActionSpec):
         "policy": pi.init_policy(rng, obs_dim, spec, config.hidden_sizes, config.init_log_std),
         "value": pi.init_value(rng, obs_dim, config.hidden_sizes),
     }
-    return params, value_optimizer(config).init(params["value"])
+    return params, init_optimizer(value_optimizer(config), params["value"])
 
 
 @partial(jax.jit, static_argnames=("config", "spec"))

@@ -33,6 +33,7 @@ import optax
 from algorithms.common import policy as pi
 from algorithms.common.gae import gae
 from algorithms.common.onpolicy import run_on_policy
+from algorithms.common.optim import init_optimizer
 from algorithms.config.ppo import Config
 from algorithms.interface import Event
 
@@ -98,7 +99,7 @@ def init_state(config: Config, rng, obs_dim: int, spec: pi.ActionSpec):
         "policy": pi.init_policy(rng, obs_dim, spec, config.hidden_sizes, config.init_log_std),
         "value": pi.init_value(rng, obs_dim, config.hidden_sizes),
     }
-    return params, jax.jit(make_optimizer(config).init)(params)
+    return params, init_optimizer(make_optimizer(config), params)
 
 
 @partial(jax.jit, static_argnames=("config", "spec"))

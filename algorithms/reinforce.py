@@ -30,6 +30,7 @@ from algorithms.common import policy as pi
 from algorithms.common.critic import fit_value
 from algorithms.common.gae import reward_to_go
 from algorithms.common.onpolicy import run_on_policy
+from algorithms.common.optim import init_optimizer
 from algorithms.config.reinforce import Config
 from algorithms.interface import Event
 
@@ -56,8 +57,8 @@ def init_state(config: Config, rng, obs_dim: int, spec: pi.ActionSpec):
         "policy": pi.init_policy(rng, obs_dim, spec, config.hidden_sizes, config.init_log_std),
         "value": pi.init_value(rng, obs_dim, config.hidden_sizes),
     }
-    return (params, policy_optimizer(config).init(params["policy"]),
-            value_optimizer(config).init(params["value"]))
+    return (params, init_optimizer(policy_optimizer(config), params["policy"]),
+            init_optimizer(value_optimizer(config), params["value"]))
 
 
 @partial(jax.jit, static_argnames=("config", "spec"))

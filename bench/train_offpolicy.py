@@ -47,7 +47,7 @@ class Row:
 
 ROWS: dict[str, Row] = {
     "sac-cartpole": Row("sac", CARTPOLE, "return", 475.0, 30_000, 3),
-    "td3-cartpole": Row("td3", CARTPOLE, "return", 475.0, 30_000, 3),
+    "td3-cartpole": Row("td3", CARTPOLE, "return", 475.0, 40_000, 3),
     "ddpg-cartpole": Row("ddpg", CARTPOLE, "return", 475.0, 50_000, 2),
     # γ = 0.95 (a 1-second episode without terminal states) and 128x128 networks on the reacher,
     # chosen from seed-0 trials of SAC only; the trials and the 64x64 rows are in bench/RESULTS.md

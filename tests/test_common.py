@@ -100,7 +100,8 @@ def test_gaussian_entropy_and_kl_match_closed_forms_and_monte_carlo():
     )
     closed = math.log(2.0) + (1.0 + 1.0) / (2 * 4.0) - 0.5
     assert float(D.gaussian_kl(mean_p, log_std_p, mean_q, log_std_q)) == pytest.approx(closed, rel=1e-5)
-    samples = D.gaussian_sample(jax.random.PRNGKey(0), jnp.zeros((200_000, 1)), jnp.zeros(1))
+    spec = pi.ActionSpec(discrete=False, n=1)
+    samples = pi.sample_on_host(np.random.default_rng(0), (np.zeros((200_000, 1)), np.zeros(1)), spec)
     mc = jnp.mean(
         D.gaussian_log_prob(mean_p, log_std_p, samples) - D.gaussian_log_prob(mean_q, log_std_q, samples)
     )

@@ -140,11 +140,6 @@ class Progress:
         ch.quiz[question_id] = option
         ch.quiz_correct[question_id] = correct
 
-    def reset_quiz(self, chapter_id: int) -> None:
-        ch = self.chapter(chapter_id)
-        ch.quiz.clear()
-        ch.quiz_correct.clear()
-
 
 def _aside_name(path: Path) -> Path:
     n = 1

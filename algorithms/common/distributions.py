@@ -1,4 +1,5 @@
-"""Categorical and diagonal-Gaussian action distributions: sample, log-prob, entropy, KL.
+"""Categorical and diagonal-Gaussian action distributions: log-prob, entropy, KL (sampling
+happens on the host, ``policy.sample_on_host``).
 
 Plain functions on arrays; the last axis is the action axis. A categorical is given by its logits,
 a diagonal Gaussian by ``(mean, log_std)`` with ``log_std`` broadcastable to ``mean``.
@@ -15,11 +16,6 @@ _LOG_2PI = math.log(2.0 * math.pi)
 
 
 # --- categorical ----------------------------------------------------------------------------------
-def categorical_sample(key: jax.Array, logits: jax.Array) -> jax.Array:
-    """a ~ softmax(logits)."""
-    return jax.random.categorical(key, logits, axis=-1)
-
-
 def categorical_log_prob(logits: jax.Array, actions: jax.Array) -> jax.Array:
     """log π(a) = logits_a − logsumexp(logits)."""
     log_p = jax.nn.log_softmax(logits, axis=-1)
@@ -40,11 +36,6 @@ def categorical_kl(logits_p: jax.Array, logits_q: jax.Array) -> jax.Array:
 
 
 # --- diagonal Gaussian ----------------------------------------------------------------------------
-def gaussian_sample(key: jax.Array, mean: jax.Array, log_std: jax.Array) -> jax.Array:
-    """a = μ + σ ⊙ ε,  ε ~ N(0, I)."""
-    return mean + jnp.exp(log_std) * jax.random.normal(key, jnp.shape(mean))
-
-
 def gaussian_log_prob(mean: jax.Array, log_std: jax.Array, actions: jax.Array) -> jax.Array:
     """log π(a) = −½ Σ_i [((a_i − μ_i)/σ_i)² + 2 log σ_i + log 2π]."""
     log_std = jnp.broadcast_to(log_std, jnp.shape(mean))

@@ -62,23 +62,60 @@ def runs_root() -> Path:
     return Path(env) if env else Path(platformdirs.user_data_dir("rl-tutor")) / "runs"
 
 
-def new_run_dir(algo: str, env_id: str, root: Path | None = None) -> Path:
-    """A fresh directory name under ``root``: ``<algo>-<env>-<UTC time>`` (with -2, -3 if taken)."""
+def new_run_dir(algo: str, env_id: str = "", root: Path | None = None) -> Path:
+    """A new, empty directory under ``root``, named ``<algo>-<YYMMDD>-<HHMMSS>`` in UTC (-2, -3
+    if taken): short enough to type and to show whole at 80 columns; the env and the knobs are in
+    the run's label."""
     root = runs_root() if root is None else root
-    stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
-    base = f"{algo}-{re.sub(r'[^A-Za-z0-9_.-]+', '_', env_id)}-{stamp}"
-    path, n = root / base, 1
-    while path.exists():
-        n += 1
-        path = root / f"{base}-{n}"
-    return path
+    root.mkdir(parents=True, exist_ok=True)
+    base = f"{algo}-{datetime.now(UTC).strftime('%y%m%d-%H%M%S')}"
+    n = 1
+    while True:
+        path = root / (base if n == 1 else f"{base}-{n}")
+        try:
+            path.mkdir()  # made here, so two runs started in the same second get two names
+            return path
+        except FileExistsError:
+            n += 1
+
+
+#: Knobs a label leaves out: the budget and the evaluation cadence say nothing about the method.
+_UNLABELLED = ("total_steps", "seed", "eval_every", "eval_episodes")
+
+
+def run_label(algo: str, env_id: str, config: Any) -> str:
+    """A short name a person can read, from what differs: the algorithm, the env when it is not
+    the family's usual one, every knob changed from its default (by its symbol where it has one),
+    and the seed. E.g. ``ppo ε=0.1 s0``, ``sac autotune_alpha=off s1``, ``td3 Reacher γ=0.95 s2``."""
+
+    from algorithms.config import describe_fields
+    from algorithms.interface import family_of
+
+    parts = [algo]
+    usual = "mini_envs/CartPole-v0" if family_of(algo) == "on-policy" else \
+        "mini_envs/CartPoleContinuous-v0"
+    if env_id and env_id != usual:
+        parts.append(re.sub(r"-v\d+$", "", env_id.split("/")[-1]))
+    for field in describe_fields(type(config)):
+        value = getattr(config, field.name)
+        if field.name in _UNLABELLED or value == field.default:
+            continue
+        name = field.knob.symbol or field.name
+        if isinstance(value, bool):
+            parts.append(f"{name}={'on' if value else 'off'}")
+        elif isinstance(value, float):
+            parts.append(f"{name}={value:g}")
+        elif isinstance(value, tuple):
+            parts.append(f"{name}={','.join(str(v) for v in value)}")
+        else:
+            parts.append(f"{name}={value}")
+    parts.append(f"s{config.seed}")
+    return " ".join(parts)
 
 
 def check_new_run_dir(path: Path) -> None:
     """Raise RunDirError unless a run can be written to ``path`` (a new or empty directory whose
     parents can be made)."""
-    if str(path) == "":
-        raise RunDirError("--out", "is empty; give a directory")
     if path.exists() and not path.is_dir():
         raise RunDirError(str(path), "exists and is not a directory")
     if (path / CONFIG).exists():
@@ -140,6 +177,8 @@ class RunState:
     algo: str
     env_id: str
     run_dir: str
+    label: str = ""  # a short human name, e.g. "ppo ε=0.1 s0" (``run_label``)
+    experiment: str = ""  # the chapter experiment the run belongs to, if any
     status: str = "running"  # running | budget | stopped | nan | error (| interrupted, when read)
     message: str = ""  # one line: why it stopped, or what failed
     steps: int = 0
@@ -155,12 +194,14 @@ class RunState:
     started: str = ""
     finished: str = ""
     pid: int = 0  # the training process, so a reader can tell a dead "running" run
+    checkpoint: dict[str, Any] | None = None  # {"step", "request"} of the last checkpoint.npz
 
 
 class RunWriter:
     """Appends events to metrics.jsonl and keeps summary.json up to date."""
 
-    def __init__(self, run_dir: Path, algo: str, env_id: str, config: Any) -> None:
+    def __init__(self, run_dir: Path, algo: str, env_id: str, config: Any, label: str = "",
+                 experiment: str = "") -> None:
         from algorithms.config import config_to_dict
 
         self.run_dir = Path(run_dir)
@@ -168,6 +209,8 @@ class RunWriter:
         write_json_atomic(self.run_dir / CONFIG,
                           {"algo": algo, "env_id": env_id, "config": config_to_dict(config)})
         self.state = RunState(algo=algo, env_id=env_id, run_dir=str(self.run_dir),
+                              label=label or run_label(algo, env_id, config),
+                              experiment=experiment,
                               started=datetime.now(UTC).isoformat(timespec="seconds"),
                               pid=os.getpid())
         self.returns: list[float] = []
@@ -309,6 +352,8 @@ def resolve_run(name: str, root: Path | None = None) -> Path:
         if is_run_dir(root / name):
             return root / name
         matches = sorted(p for p in root.iterdir() if p.name.startswith(name) and is_run_dir(p))
+        if not matches:
+            matches = [p for p in sorted(root.iterdir()) if is_run_dir(p) and _label_of(p) == name]
         if len(matches) == 1:
             return matches[0]
         if len(matches) > 1:
@@ -317,7 +362,15 @@ def resolve_run(name: str, root: Path | None = None) -> Path:
                               "of the name")
     if path.exists():
         raise RunDirError("RUN", f"{name} is not a run directory (it has no {CONFIG})")
-    raise RunDirError("RUN", f"no run {name!r} (neither a run directory nor a run under {root})")
+    raise RunDirError("RUN", f"no run {name!r} (neither a run directory nor a run name, prefix "
+                      f"or label under {root})")
+
+
+def _label_of(run_dir: Path) -> str:
+    try:
+        return str(read_summary(run_dir).get("label", ""))
+    except RunDirError:
+        return ""
 
 
 def _read_json(path: Path, where: str) -> Any:

@@ -59,6 +59,9 @@ def train_run(
     should_stop: Callable[[], bool] | None = None,
     eval_episodes: int = 10,
     handle_sigint: bool = True,
+    label: str = "",
+    experiment: str = "",
+    on_start: Callable[[rundir.RunWriter], None] | None = None,
 ) -> rundir.RunState:
     """Train ``algo`` on ``env_id`` with ``config`` into ``run_dir``; returns the final RunState.
 
@@ -67,12 +70,16 @@ def train_run(
     "stopped") when ``should_stop()`` turns true or on Ctrl-C; keeps the parameters from before a
     NaN (status "nan"). After a run that produced parameters, evaluates its deterministic policy
     over ``eval_episodes`` seeded episodes. Raises TrainingFailed after recording the reason.
+    ``label`` names the run for people (default ``rundir.run_label``); ``on_start(writer)`` is
+    called once the run directory exists.
     """
     from algorithms.common.jax_setup import configure_jax
 
     configure_jax()
     module = load_algorithm(algo)
-    writer = rundir.RunWriter(run_dir, algo, env_id, config)
+    writer = rundir.RunWriter(run_dir, algo, env_id, config, label, experiment)
+    if on_start is not None:
+        on_start(writer)
     final: Finished | None = None
     sigint = _StopOnSigint() if handle_sigint else contextlib.nullcontext()
     try:

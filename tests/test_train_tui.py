@@ -1,6 +1,5 @@
 """The Train mode driven from the TUI: a real (tiny) training process per test, Pilot key presses."""
 
-import asyncio
 import json
 import time
 from pathlib import Path
@@ -94,17 +93,21 @@ async def test_pause_resume_stop_keep_the_run_dir(runs_dir, tmp_path):
         assert json.loads((run_dir / "summary.json").read_text())["status"] == "stopped"
 
 
-async def test_a_killed_training_process_shows_an_error_and_the_ui_goes_on(runs_dir, tmp_path):
+async def test_a_killed_training_process_reads_as_interrupted_and_the_ui_goes_on(runs_dir, tmp_path):
     app = TutorApp(progress_path=tmp_path / "p.json")
     async with app.run_test(size=(80, 24)) as pilot:
         screen = await start_from_form(pilot, "400000")
         session = screen.session()
         assert await wait_for(pilot, lambda: screen.data().updates >= 1)
         session.process.kill()
-        assert await wait_for(pilot, lambda: screen.data().status == "error", timeout=30)
-        assert "ended unexpectedly" in screen.data().message
-        assert "error" in str(screen.query_one("#train-status").render())
-        assert not session.process.is_alive()
+        assert await wait_for(pilot, lambda: screen.data().status == "interrupted", timeout=30)
+        assert "without a final status" in screen.data().message
+        assert "interrupted" in str(screen.query_one("#train-status").render())
+        assert session.process.poll() is not None
+        # the runs browser says the same of it: no process, no final status
+        from algorithms import rundir
+
+        assert rundir.read_summary(session.run_dir)["status"] == "interrupted"
         await pilot.press("v")
         await pilot.pause()
         assert screen.view == "env"
@@ -113,14 +116,65 @@ async def test_a_killed_training_process_shows_an_error_and_the_ui_goes_on(runs_
         assert type(app.screen).__name__ == "HomeScreen"
 
 
-async def test_quitting_the_app_ends_its_training_processes(runs_dir, tmp_path):
+async def test_quitting_with_a_run_asks_then_stops_it_keeping_params_and_status(runs_dir, tmp_path):
     app = TutorApp(progress_path=tmp_path / "p.json")
     async with app.run_test(size=(80, 24)) as pilot:
         screen = await start_from_form(pilot, "400000")
         session = screen.session()
-        assert await wait_for(pilot, lambda: session.process.is_alive())
-    await asyncio.sleep(0.1)
-    assert not session.process.is_alive()
+        assert await wait_for(pilot, lambda: screen.data().updates >= 1)
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+        assert type(app.screen).__name__ == "QuitScreen"
+        await pilot.press("escape")  # cancel: still here, still training
+        await pilot.pause()
+        assert app.screen is screen and session.running
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+        await pilot.press("s")
+        assert await wait_for(pilot, lambda: session.process.poll() is not None, timeout=60)
+    summary = json.loads((session.run_dir / "summary.json").read_text())
+    assert summary["status"] == "stopped" and summary["steps"] < 400000
+    assert (session.run_dir / "params.npz").exists()
+
+
+async def test_leaving_a_run_running_and_reattaching_from_home_starts_no_copy(runs_dir, tmp_path):
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = await start_from_form(pilot, "400000")
+        session = screen.session()
+        assert await wait_for(pilot, lambda: screen.data().updates >= 1)
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+        await pilot.press("l")  # leave it running
+    try:
+        assert session.process.poll() is None, "the run trains on after the tutor quits"
+        again = TutorApp(progress_path=tmp_path / "p.json")
+        async with again.run_test(size=(80, 24)) as pilot:
+            await pilot.pause()
+            home = again.screen
+            options = home.query_one("#chapters")
+            first = options.get_option_at_index(0)
+            assert first.id.startswith("run:") and "training" in str(first.prompt)
+            await pilot.press("enter")  # the active run is the first row
+            await pilot.pause()
+            live = again.screen
+            assert isinstance(live, TrainScreen)
+            attached = live.session()
+            assert attached.run_dir == session.run_dir and attached.process is None
+            steps = live.data().steps
+            assert await wait_for(pilot, lambda: live.data().steps > steps, timeout=60)
+            # the runs browser opens the same live session, not a snapshot or a second run
+            await pilot.press("f2")
+            await pilot.pause()
+            await pilot.press("enter")
+            await pilot.pause()
+            assert again.screen.session() is attached
+            await pilot.press("x")  # its controls work from here: stop it
+            assert await wait_for(pilot, lambda: not attached.running, timeout=60)
+            assert attached.data.status == "stopped"
+        assert len([p for p in runs_dir.iterdir() if (p / "config.json").exists()]) == 1
+    finally:
+        session.kill()
 
 
 async def test_runs_browser_opens_and_compares_recorded_runs(tmp_path, monkeypatch):

@@ -66,7 +66,7 @@ class TutorApp(App):
         self.start_chapter = start_chapter
         self.start_runs = start_runs or []  # RunSpecs to start training at once
         self._too_small = False
-        self.sessions: list = []  # every training process started from the UI
+        self.sessions: dict[str, object] = {}  # run dir -> TrainingSession, started or attached
         self._home_shown = False  # screens go on the stack only after the home screen is there
 
     # --- lifecycle ----------------------------------------------------------------------------
@@ -110,12 +110,22 @@ class TutorApp(App):
     def on_unmount(self) -> None:
         self._remember_chapter_position()
         self.save_progress()
-        self.end_training()
 
-    def end_training(self) -> None:
-        """Quitting ends every training process this app started (no orphans)."""
-        for session in self.sessions:
-            session.kill()
+    # --- quitting with runs in flight ---------------------------------------------------------
+    def running_sessions(self) -> list:
+        return [s for s in self.sessions.values() if s.running]
+
+    async def action_quit(self) -> None:
+        """Quit; with runs training, ask first: stop them (keeping what they learned), leave
+        them running, or stay."""
+        running = self.running_sessions()
+        if not running:
+            self.exit()
+            return
+        from tutor.screens.quit import QuitScreen
+
+        if not isinstance(self.screen, QuitScreen):
+            self.push_screen(QuitScreen(running))
 
     # --- the Train mode -----------------------------------------------------------------------
     def open_train_form(self, algo: str = "ppo") -> None:
@@ -133,23 +143,69 @@ class TutorApp(App):
         for spec in specs:
             session = TrainingSession(spec)
             session.start()
-            self.sessions.append(session)
+            self.sessions[str(session.run_dir)] = session
             started.append(session)
         self._remember_chapter_position()
         self._replace_top(TrainScreen(list(started), title))
         return started
 
+    def session_for(self, run_dir) -> object:
+        """The session following ``run_dir``: this app's own, or a new one attached to it."""
+        from tutor.training.session import TrainingSession
+
+        key = str(run_dir)
+        if key not in self.sessions:
+            self.sessions[key] = TrainingSession.attach(run_dir)
+        return self.sessions[key]
+
     def start_experiment(self, name: str) -> None:
+        """Start a chapter's experiment, or show it if it is training already."""
         from tutor.experiments import EXPERIMENTS
+        from tutor.training.session import active_runs
 
         experiment = EXPERIMENTS[name]
-        self.start_training([run.spec() for run in experiment.runs], experiment.title)
+        live = [self.session_for(d) for d in active_runs() if self._experiment_of(d) == name]
+        live = [s for s in live if s.running]
+        if live:
+            self.notify(f"“{experiment.title}” is training already: here it is.", timeout=4)
+            self.open_sessions(live, experiment.title)
+            return
+        self.start_training([run.spec(experiment=name) for run in experiment.runs],
+                            experiment.title)
+
+    @staticmethod
+    def _experiment_of(run_dir) -> str:
+        from algorithms import rundir
+
+        try:
+            return str(rundir.read_summary(Path(run_dir)).get("experiment", ""))
+        except rundir.RunDirError:
+            return ""
+
+    def open_sessions(self, sessions: list, title: str = "") -> None:
+        from tutor.screens.train import TrainScreen
+
+        self._remember_chapter_position()
+        self._replace_top(TrainScreen(list(sessions), title))
 
     def open_recorded(self, run_dirs: list, title: str = "") -> None:
+        """Show runs: a live one re-attached (charts moving, its controls working), a finished
+        one from its files."""
+        from algorithms import rundir
         from tutor.screens.train import TrainScreen
         from tutor.training.session import RunData
 
-        self._replace_top(TrainScreen([RunData.from_run_dir(p) for p in run_dirs], title))
+        entries = []
+        for path in run_dirs:
+            try:
+                status = rundir.read_summary(Path(path)).get("status")
+            except rundir.RunDirError:
+                status = "broken"
+            if status == "running" or str(path) in self.sessions:
+                entries.append(self.session_for(path))
+            else:
+                entries.append(RunData.from_run_dir(path))
+        self._replace_top(TrainScreen(entries, title))
 
     def open_runs(self) -> None:
         from tutor.screens.runs import RunsScreen

@@ -13,9 +13,13 @@ from dataclasses import dataclass, field
 
 from tutor.plot import Frame, Plot, ascii_mode, nice_limits, stack
 
-#: Styles and ASCII marks given to overlaid series in turn; the marks keep them apart without colour.
+#: Styles, ASCII marks and line patterns given to overlaid series in turn: the marks (ASCII) and
+#: the patterns (braille: solid, dashed, dotted, long dashes), named by the legend's glyphs, keep
+#: them apart without colour (NO_COLOR, a monochrome terminal).
 SERIES_STYLES = ("curve", "curve2", "curve3", "curve4")
 SERIES_MARKS = ("*", "o", "+", "x")
+SERIES_DASHES: tuple[tuple[int, int] | bool, ...] = (False, (4, 4), (1, 3), (10, 4))
+SERIES_GLYPHS = ("━", "╍", "┈", "┅")
 
 
 def downsample(xs: Sequence[float], ys: Sequence[float], buckets: int) -> tuple[list[float], list[float]]:
@@ -68,7 +72,7 @@ def line_chart(series: Sequence[ChartSeries], width: int, height: int, *, title:
         legend_row.put(0, 0, title, "label")
         col = len(title) + 2
     for i, s in enumerate(series):
-        mark = SERIES_MARKS[i % len(SERIES_MARKS)] if use_ascii else "━"
+        mark = SERIES_MARKS[i % len(SERIES_MARKS)] if use_ascii else SERIES_GLYPHS[i % 4]
         text = f"{mark} {s.name}"
         legend_row.put(col, 0, text, SERIES_STYLES[i % len(SERIES_STYLES)])
         col += len(text) + 2
@@ -102,7 +106,8 @@ def line_chart(series: Sequence[ChartSeries], width: int, height: int, *, title:
             if points:
                 plot.add(xs, ys, style="dashed", dashed=True, char=".")
             xs, ys = downsample(s.xs, moving_average(s.ys, smooth), columns)
-        plot.add(xs, ys, style=style, char=mark, dashed=(i % 2 == 1 and not use_ascii))
+        plot.add(xs, ys, style=style, char=mark,
+                 dashed=False if use_ascii else SERIES_DASHES[i % len(SERIES_DASHES)])
     if threshold is not None:
         plot.hlines.append((threshold, "dashed"))
     return stack(legend_row, plot.render())

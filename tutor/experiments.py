@@ -32,10 +32,12 @@ class Run:
         settings = [f"{k}={v}" for k, v in self.overrides.items()]
         return parse_config(self.algo, settings, steps=self.steps)
 
-    def spec(self, **kw):
+    def spec(self, experiment: str = "", **kw):
+        from algorithms.rundir import new_run_dir
         from tutor.training.worker import RunSpec
 
-        return RunSpec(self.algo, self.env, self.config(), label=self.label, **kw)
+        return RunSpec(self.algo, self.env, self.config(), out=str(new_run_dir(self.algo)),
+                       label=self.label, experiment=experiment, **kw)
 
 
 @dataclass(frozen=True)

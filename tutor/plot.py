@@ -133,13 +133,18 @@ class Canvas:
         self._style[row][col] = style
 
     def line(self, x0: float, y0: float, x1: float, y1: float, style: str = "curve",
-             char: str = "*", dashed: bool = False) -> None:
+             char: str = "*", dashed: bool | tuple[int, int] = False, phase: int = 0) -> int:
+        """Join two pixels. ``dashed`` draws ``on`` samples then skips ``off`` ((3, 3) for
+        True); ``phase`` continues the pattern from the previous segment, and the new phase is
+        returned, so a curve of many short segments is dashed along its whole length."""
+        on, off = (3, 3) if dashed is True else (dashed or (1, 0))
         steps = max(1, int(max(abs(x1 - x0), abs(y1 - y0)) * 2))
         for i in range(steps + 1):
-            if dashed and (i // 3) % 2:
+            if off and (phase + i) % (on + off) >= on:
                 continue
             t = i / steps
             self.dot(round(x0 + (x1 - x0) * t), round(y0 + (y1 - y0) * t), style, char)
+        return phase + steps
 
     def cell(self, col: int, row: int, char: str, style: str = "text") -> None:
         """Write a whole character cell (text, a marker, a shade)."""
@@ -193,7 +198,7 @@ class Series:
     xs: Sequence[float]
     ys: Sequence[float]
     style: str = "curve"
-    dashed: bool = False
+    dashed: bool | tuple[int, int] = False  # or an (on, off) pattern of samples
     char: str = "*"
     label: str = ""
 
@@ -283,7 +288,7 @@ class Plot:
                 px, _ = to_px(xv, y0)
                 canvas.line(px, 0, px, ph - 1, style=style, char=":", dashed=True)
         for s in self.series:
-            prev = None
+            prev, phase = None, 0
             for x, y in zip(s.xs, s.ys, strict=True):
                 if not (math.isfinite(x) and math.isfinite(y)):
                     prev = None
@@ -291,7 +296,8 @@ class Plot:
                 yc = min(max(y, y0 - (y1 - y0)), y1 + (y1 - y0))  # keep lines sane off-scale
                 cur = to_px(x, yc)
                 if prev is not None:
-                    canvas.line(*prev, *cur, style=s.style, char=s.char, dashed=s.dashed)
+                    phase = canvas.line(*prev, *cur, style=s.style, char=s.char,
+                                        dashed=s.dashed, phase=phase)
                 else:
                     canvas.dot(round(cur[0]), round(cur[1]), s.style, s.char)
                 prev = cur

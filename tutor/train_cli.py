@@ -48,7 +48,8 @@ def _fmt(value: Any, digits: int = 3) -> str:
 def _summary_table(summary: dict[str, Any]):
     from rich.table import Table
 
-    table = Table(title=f"{summary.get('algo')} on {summary.get('env_id')}", show_header=False)
+    title = f"{summary.get('label') or summary.get('algo')} on {summary.get('env_id')}"
+    table = Table(title=title, show_header=False)
     table.add_column("", style="bold")
     table.add_column("")
     ev = summary.get("eval") if isinstance(summary.get("eval"), dict) else {}
@@ -121,7 +122,7 @@ def train(
     steps: int | None = typer.Option(None, "--steps", help="Env steps to train for (default: the config's total_steps)."),
     seed: int | None = typer.Option(None, "--seed", help="Seed of the networks, sampling and envs (≥ 0)."),
     settings: list[str] = typer.Option([], "--set", help="A knob, key=value (repeatable); --knobs lists them."),
-    out: Path | None = typer.Option(None, "--out", help="Run directory (default: a new one under the user data dir)."),
+    out: str | None = typer.Option(None, "--out", help="Run directory, new or empty (default: a new one under the user data dir)."),
     headless: bool = typer.Option(False, "--headless", help="Print a progress bar instead of opening the TUI's live charts (also when stdout is not a terminal)."),
     eval_episodes: int = typer.Option(10, "--eval-episodes", min=1, help="Deterministic episodes evaluated at the end."),
     knobs: bool = typer.Option(False, "--knobs", help="List ALGO's knobs (name, default, rule, what it does) and exit."),
@@ -147,11 +148,18 @@ def train(
         check_env(algo, env)
     except EnvError as exc:
         raise InputError("--env", exc.rule) from None
-    run_dir = out if out is not None else rundir.new_run_dir(algo, env)
     try:
-        rundir.check_new_run_dir(run_dir)
+        if out is not None:
+            if not out.strip():
+                raise rundir.RunDirError("--out", "is empty; give a directory")
+            run_dir = Path(out).expanduser()
+            rundir.check_new_run_dir(run_dir)
+        else:
+            run_dir = rundir.new_run_dir(algo, env)
     except rundir.RunDirError as exc:
         raise InputError("--out", exc.problem if exc.where == "--out" else str(exc)) from None
+    except OSError as exc:  # the runs folder cannot be made
+        raise InputError("--out", f"cannot make a run directory: {exc}") from None
     if not headless and sys.stdout.isatty() and sys.stdin.isatty():
         from tutor.app import run_training_app
         from tutor.training.worker import RunSpec
@@ -244,11 +252,17 @@ def runs(
     if not listed:
         console.print(f"no runs under {root or rundir.runs_root()}")
         return
-    table = Table("run", "algo", "env", "status", "steps", "return", "eval")
+    table = Table(title=f"runs under {root or rundir.runs_root()}", title_justify="left")
+    table.add_column("run (for eval, runs show)", no_wrap=True)
+    table.add_column("label", overflow="fold")
+    table.add_column("status", no_wrap=True)
+    table.add_column("steps", justify="right", no_wrap=True)
+    table.add_column("return", justify="right", no_wrap=True)
+    table.add_column("eval", justify="right", no_wrap=True)
     for s in listed:
         ev = s.get("eval") or {}
         table.add_row(
-            s["name"], str(s.get("algo", "")), str(s.get("env_id", "")), str(s.get("status", "?")),
+            s["name"], str(s.get("label") or s.get("algo", "")), str(s.get("status", "?")),
             f"{s.get('steps', 0):,}", _fmt(s.get("recent_return"), 4),
             _fmt(ev.get("mean_return"), 4) if isinstance(ev, dict) else "-",
         )

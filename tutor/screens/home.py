@@ -51,8 +51,33 @@ class HomeScreen(TutorScreen):
             self.notify(notice, severity="warning", timeout=8)
             self.app.progress.notice = ""
 
+    #: seconds between looks for runs training in the background
+    ACTIVE_RUNS_EVERY = 3.0
+
     def on_screen_resume(self) -> None:
+        self.active: list[dict] = getattr(self, "active", [])
         self.refresh_list()
+        # the runs folder is read after the first frame, so home paints as fast as ever
+        self.call_after_refresh(self.look_for_active_runs)
+        if not getattr(self, "_watching", False):
+            self._watching = True
+            self.set_interval(self.ACTIVE_RUNS_EVERY, self.look_for_active_runs)
+
+    def look_for_active_runs(self) -> None:
+        """Runs still training (started here earlier, or left running when the tutor quit) come
+        first on the list, so a run is never lost from sight."""
+        if self.app.screen is not self:
+            return
+        from algorithms import rundir
+
+        try:
+            runs = [r for r in rundir.list_runs() if r.get("status") == "running"]
+        except rundir.RunDirError:
+            runs = []
+        keys = [(r["run_dir"], r.get("steps")) for r in runs]
+        if keys != [(r["run_dir"], r.get("steps")) for r in self.active]:
+            self.active = runs
+            self.refresh_list()
 
     def refresh_list(self) -> None:
         options = self.query_one("#chapters", OptionList)
@@ -61,6 +86,11 @@ class HomeScreen(TutorScreen):
         chapters = chapter_index()
         last = self.app.progress.last_chapter
         rows = []
+        for run in getattr(self, "active", []):
+            label = str(run.get("label") or run["name"])
+            rows.append(Option(Text.assemble(("● training: ", "bold yellow"), label,
+                                             f" · {int(run.get('steps', 0)):,} steps"),
+                               id=f"run:{run['run_dir']}"))
         if last is not None and 0 <= last < len(chapters):
             rows.append(Option(Text.assemble(("▶ Continue: ", "bold"),
                                              f"chapter {last} · {chapters[last].title}"),
@@ -84,6 +114,9 @@ class HomeScreen(TutorScreen):
             return
         option_id = options.get_option_at_index(index).id or ""
         chapters = chapter_index()
+        if option_id.startswith("run:"):
+            hint.update(" Enter: watch this run live (its charts, the env, pause and stop).")
+            return
         if option_id == "continue":
             chapter = chapters[self.app.progress.last_chapter]
         else:
@@ -95,7 +128,11 @@ class HomeScreen(TutorScreen):
 
     def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
         option_id = event.option.id or ""
-        if option_id == "continue":
+        if option_id.startswith("run:"):
+            from pathlib import Path
+
+            self.app.open_recorded([Path(option_id[4:])])
+        elif option_id == "continue":
             self.app.open_chapter(self.app.progress.last_chapter)
         elif option_id.startswith("chapter-"):
             self.app.open_chapter(int(option_id.split("-")[1]))

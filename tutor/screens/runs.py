@@ -61,12 +61,16 @@ class RunsScreen(TutorScreen):
             evaluation = run.get("eval") if isinstance(run.get("eval"), dict) else {}
             evaluation = evaluation.get("mean_return")
             evaluation = evaluation if isinstance(evaluation, int | float) else None
-            mark = "●" if path in self.marked else " "
-            line = Text.assemble(
-                (f"{mark} ", "bold"), f"{Path(path).name[:44]:<45}", f"{run.get('status', ''):<8}",
-                f"{run.get('steps', 0):>8,} ",
-                f"ret {recent:7.1f}" if recent is not None else "ret    -  ",
-                f"  eval {evaluation:.1f}" if evaluation is not None else "")
+            mark = "● " if path in self.marked else "  "
+            label = str(run.get("label") or run.get("algo") or run["name"])
+            status = str(run.get("status", ""))
+            details = [run["name"], status, f"{int(run.get('steps', 0)):,} steps"]
+            if recent is not None:
+                details.append(f"return {recent:.1f}")
+            if evaluation is not None:
+                details.append(f"eval {evaluation:.1f}")
+            line = Text.assemble((mark, "bold"), (label, "bold"), "\n  ",
+                                 (" · ".join(details), "dim" if status != "running" else "yellow"))
             options.add_option(Option(line, id=path))
         if not self.runs:
             from algorithms.rundir import runs_root

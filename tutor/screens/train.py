@@ -14,6 +14,7 @@ from textual.widgets import Button, Footer, Input, Label, RadioButton, RadioSet,
 
 from algorithms.config import ConfigError, FieldInfo, config_class, describe_fields, parse_config
 from algorithms.interface import ALGORITHMS, family_of
+from algorithms.rundir import new_run_dir
 from mini_envs.catalog import envs_for
 from tutor.charts import ChartSeries, line_chart
 from tutor.screens.base import TutorScreen
@@ -137,7 +138,7 @@ class TrainFormScreen(TutorScreen):
             if text.strip() != knob.default_text():
                 settings.append(f"{knob.name}={text}")
         config = parse_config(self.algo, settings)
-        return RunSpec(self.algo, self.env_id, config)
+        return RunSpec(self.algo, self.env_id, config, out=str(new_run_dir(self.algo)))
 
     def action_start(self) -> None:
         try:
@@ -241,22 +242,32 @@ class TrainScreen(TutorScreen):
             self.query_one("#chart-panel", ChartView).redraw()
 
     def _update_status(self) -> None:
-        d = self.data()
         names = " · ".join(("▶" if i == self.selected else "") + self.data(i).title
                            for i in range(len(self.entries)))
         self.query_one("#title-bar", Static).update(
             f" Train · {self.heading + ' · ' if self.heading else ''}{names}")
+        self.query_one("#train-status", Static).update(self.status_text())
+
+    def status_text(self) -> Text:
+        """The selected run's status line: what is happening now, in words."""
+        d = self.data()
+        session = self.session()
+        if d.status in ("starting", "compiling") and session is not None and not d.updates:
+            return Text(f"starting: loading JAX and compiling the update ({session.elapsed():.0f} s"
+                        "; a run with knobs compiled before loads them from the cache)")
         recent = d.recent_return()
         minutes, seconds = divmod(int(d.wall_time), 60)
         parts = [d.status, f"{d.steps:,} steps", f"{d.steps_per_second():,.0f} steps/s",
                  f"{minutes:02d}:{seconds:02d}", f"{d.episodes} ep",
                  f"return {recent:.1f} (last 10)" if recent is not None else "no episode yet"]
         text = Text("  ".join(parts))
-        if d.status == "error":
-            text = Text(f"error: {d.message}", style="bold red")
-        elif d.message and d.status in ("nan", "stopped"):
+        if d.status in ("error", "broken"):
+            return Text(f"{d.status}: {d.message}", style="bold red")
+        if d.status == "interrupted":
+            return Text(f"interrupted: {d.message}; what it wrote is kept", style="bold yellow")
+        if d.message and d.status in ("nan", "stopped"):
             text.append(f"  {d.message}")
-        self.query_one("#train-status", Static).update(text)
+        return text
 
     def _update_env(self) -> None:
         d = self.data()

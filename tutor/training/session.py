@@ -1,14 +1,20 @@
 """The UI side of a training run: the process, its controls, and the series its charts draw.
 
-``RunData`` turns the trainer's event stream (live from a process, or read back from a finished
-run's ``metrics.jsonl``) into chart series, so a live run, a finished run and recorded test
-events all draw through the same code.
+``RunData`` turns the trainer's event stream into chart series, whether it comes from a live run
+(``TrainingSession`` follows the run directory as the worker writes it) or from a finished run's
+files, so a live run, a finished run and recorded test events all draw through the same code.
+
+A ``TrainingSession`` owns nothing but a run directory and, when it started the run, the process:
+``attach`` follows a run some other window (or an earlier session of the tutor) started, so a
+run is never trained twice and is found again after the tutor quits.
 """
 
 from __future__ import annotations
 
 import contextlib
-import queue as queue_module
+import json
+import os
+import subprocess
 import sys
 import time
 from dataclasses import dataclass, field
@@ -16,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from tutor.charts import ChartSeries
-from tutor.training.worker import RunSpec, worker_main
+from tutor.training.worker import LIVE_FRAME, RunSpec, read_control, write_control
 
 #: Chart panels: a title and the update-metric keys it overlays (shown when any is present).
 PANELS: tuple[tuple[str, tuple[str, ...]], ...] = (
@@ -45,6 +51,9 @@ class RunData:
     run_dir: str = ""
     frame: str = ""
     threshold: float | None = None
+    label: str = ""
+    experiment: str = ""
+    best_eval: dict[str, Any] | None = None
 
     def add_event(self, event: dict[str, Any]) -> None:
         kind = event.get("kind")
@@ -93,139 +102,250 @@ class RunData:
             summary = rundir.read_summary(run_dir)
         except rundir.RunDirError as exc:
             summary = {"status": "broken", "message": str(exc)}
-        data.status = str(summary.get("status", data.status))
-        data.message = str(summary.get("message", data.message))
+        data.apply_summary(summary)
+        if title is None and data.label:
+            data.title = data.label
         return data
+
+    def apply_summary(self, summary: dict[str, Any]) -> None:
+        """What summary.json says: status, its message, the label and the best evaluation."""
+        if "status" in summary:
+            self.status = str(summary["status"])
+        self.message = str(summary.get("message", self.message))
+        self.label = str(summary.get("label", self.label) or self.label)
+        self.experiment = str(summary.get("experiment", self.experiment) or "")
+        best = summary.get("best_eval")
+        self.best_eval = best if isinstance(best, dict) else None
+        if self.threshold is None and isinstance(summary.get("env_id"), str):
+            self.threshold = reward_threshold(summary["env_id"])
 
 
 class TrainingSession:
-    """One training process and its data. Call ``poll()`` often; it never blocks."""
+    """One run being trained, followed through its run directory. Call ``poll()`` often; it never
+    blocks. Either ``start()`` a new run from a ``RunSpec`` or ``attach(run_dir)`` to one."""
 
-    def __init__(self, spec: RunSpec) -> None:
+    def __init__(self, spec: RunSpec | None = None, run_dir: Path | str | None = None) -> None:
+        if spec is None and run_dir is None:
+            raise ValueError("a TrainingSession needs a RunSpec or a run directory")
         self.spec = spec
-        self.data = RunData(spec.title())
-        self.data.threshold = reward_threshold(spec.env_id)
-        self.process = None
-        self.started_at = 0.0
-        self._queue = None
-        self._pause = None
-        self._stop = None
-        self._save = None
+        self.run_dir = Path(spec.out if spec is not None else run_dir)
+        self.data = RunData(spec.title() if spec is not None else self.run_dir.name,
+                            run_dir=str(self.run_dir))
+        if spec is not None:
+            self.data.threshold = reward_threshold(spec.env_id)
+            self.data.label = spec.label
+            self.data.experiment = spec.experiment
+        self.process: subprocess.Popen | None = None
+        self.pid = 0
+        self.started_at = time.monotonic()
+        self._offset = 0  # bytes of metrics.jsonl already read
+        self._summary_mtime = 0.0
+        self._frame_mtime = 0.0
         self._ended = False
+        self._final_seen = False
         self.saved: dict[str, Any] | None = None  # the last checkpoint the worker wrote
+        self._save_requests = 0
 
     # --- lifecycle ----------------------------------------------------------------------------
     def start(self) -> None:
-        import multiprocessing
-
-        ctx = multiprocessing.get_context("spawn")
-        # Textual swaps sys.stdout/stderr for capture objects without a file descriptor, which
-        # spawn (and the resource tracker that the queue's lock starts) must pass on: lend it
-        # the real ones while the queue, the events and the process are made.
-        with contextlib.redirect_stdout(sys.__stdout__), contextlib.redirect_stderr(sys.__stderr__):
-            self._queue = ctx.Queue()
-            self._pause = ctx.Event()
-            self._stop = ctx.Event()
-            self._save = ctx.Event()
-            self.process = ctx.Process(target=worker_main,
-                                       args=(self.spec, self._queue, self._pause, self._stop,
-                                             self._save),
-                                       daemon=True, name=f"rl-tutor-train-{self.spec.algo}")
-            self.process.start()
+        """Start the worker process: its own session (it outlives the UI if asked to) and its own
+        log; it lowers its CPU priority itself."""
+        assert self.spec is not None
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        env = dict(os.environ)
+        repo = str(Path(__file__).resolve().parents[2])
+        env["PYTHONPATH"] = repo + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "tutor.training.worker", self.spec.to_json()],
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            start_new_session=True, env=env, cwd=str(self.run_dir),
+        )
+        self.pid = self.process.pid
         self.started_at = time.monotonic()
-        self.data.status = "compiling"
+        self.data.status = "starting"
+
+    @classmethod
+    def attach(cls, run_dir: Path | str) -> TrainingSession:
+        """Follow a run that is (or was) training in another process: its series so far at once,
+        then what it writes."""
+        session = cls(run_dir=run_dir)
+        session.poll()
+        return session
 
     @property
     def running(self) -> bool:
-        return self.process is not None and not self._ended
+        return not self._ended
 
     @property
     def paused(self) -> bool:
-        return bool(self._pause is not None and self._pause.is_set())
+        return bool(read_control(self.run_dir).get("pause")) and self.running
 
     def pause(self) -> None:
-        if self._pause is not None and self.running:
-            self._pause.set()
+        if self.running:
+            write_control(self.run_dir, pause=True)
             self.data.status = "paused"
 
     def resume(self) -> None:
-        if self._pause is not None and self.running:
-            self._pause.clear()
+        if self.running:
+            write_control(self.run_dir, pause=False)
             self.data.status = "running"
 
     def stop(self) -> None:
-        """Stop after the current update; the run directory keeps everything written."""
-        if self._stop is not None and self.running:
-            self._stop.set()
-            self._pause.clear()
+        """Stop after the current update, as Ctrl-C does headless: the parameters and a final
+        status are written."""
+        if self.running:
+            write_control(self.run_dir, stop=True, pause=False)
             self.data.status = "stopping"
 
     def save(self) -> None:
-        """Ask for the latest parameters in ``checkpoint.npz`` (answered with a "saved" message)."""
-        if self._save is not None and self.running:
-            self._save.set()
+        """Ask for the latest parameters in ``checkpoint.npz`` (``saved`` is set once written)."""
+        if self.running:
+            self._save_requests = int(read_control(self.run_dir).get("save", 0)) + 1
+            write_control(self.run_dir, save=self._save_requests)
 
     def kill(self) -> None:
-        """End the process now (quitting the app); nothing more is written."""
-        if self.process is not None and self.process.is_alive():
-            self.process.terminate()
-            self.process.join(timeout=3)
-            if self.process.is_alive():
-                self.process.kill()
-                self.process.join(timeout=3)
-        self._ended = True
+        """End the process now; nothing more is written (a reader sees "interrupted")."""
+        import signal
 
-    # --- the stream ---------------------------------------------------------------------------
-    def poll(self, limit: int = 2000) -> int:
-        """Take what the process sent since the last call; returns how many messages."""
-        if self._queue is None or self._ended:
+        pid = self.pid or self._summary_pid()
+        if pid and self._alive(pid):
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
+        if self.process is not None:
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                self.process.wait(timeout=5)
+        self.poll()
+
+    # --- following the run directory ----------------------------------------------------------
+    def poll(self) -> int:
+        """Read what the worker wrote since the last call; returns how many events."""
+        if self._ended:
             return 0
-        handled = 0
-        while handled < limit:
-            try:
-                kind, payload = self._queue.get_nowait()
-            except queue_module.Empty:
-                break
-            except (EOFError, OSError):
-                break
-            handled += 1
-            self._handle(kind, payload)
-        if not self._ended and self.process is not None and not self.process.is_alive():
-            # drain what it sent before it died, then report how it ended
-            try:
-                while True:
-                    kind, payload = self._queue.get(timeout=0.05)
-                    self._handle(kind, payload)
-            except (queue_module.Empty, EOFError, OSError):
-                pass
-            if not self._ended:
-                self._ended = True
-                self.data.status = "error"
-                code = self.process.exitcode
-                self.data.message = (self.data.message or
-                                     f"the training process ended unexpectedly (exit code {code})")
-        return handled
+        events = self._read_events()
+        self._read_summary()
+        self._read_frame()
+        if not self._final_seen and not self._process_alive():
+            # the process is gone: take its last words, then say how it ended
+            events += self._read_events()
+            self._read_summary(force=True)
+            if self.data.status in ("starting", "running", "paused", "stopping", "compiling"):
+                self.data.status = "interrupted"
+                code = self.process.returncode if self.process is not None else None
+                self.data.message = self.data.message or (
+                    "the training process ended without a final status"
+                    + (f" (exit code {code})" if code is not None else ""))
+            self._ended = True
+        elif self._final_seen:
+            self._ended = True
+        return events
 
-    def _handle(self, kind: str, payload: dict[str, Any]) -> None:
-        data = self.data
-        if kind == "started":
-            data.run_dir = payload["run_dir"]
-        elif kind == "event":
-            if data.status in ("compiling", "starting"):
-                data.status = "running"
-            data.add_event(payload)
-        elif kind == "frame":
-            data.frame = payload["text"]
-        elif kind == "saved":
-            self.saved = payload
-        elif kind == "done":
-            data.status = payload.get("status", "budget")
-            data.message = payload.get("message", "")
-            self._ended = True
-        elif kind == "error":
-            data.status = "error"
-            data.message = payload.get("message", "training failed")
-            self._ended = True
+    def _read_events(self) -> int:
+        path = self.run_dir / "metrics.jsonl"
+        try:
+            with open(path, "rb") as f:
+                f.seek(self._offset)
+                chunk = f.read()
+        except OSError:
+            return 0
+        end = chunk.rfind(b"\n")
+        if end < 0:
+            return 0
+        self._offset += end + 1  # a line still being written waits for the next poll
+        count = 0
+        for line in chunk[:end].splitlines():
+            try:
+                event = json.loads(line.decode("utf-8", errors="replace"))
+            except ValueError:
+                continue
+            if not isinstance(event, dict):
+                continue
+            with contextlib.suppress(KeyError, TypeError, ValueError):
+                if self.data.status in ("starting", "compiling"):
+                    self.data.status = "running"
+                self.data.add_event(event)
+                count += 1
+        return count
+
+    def _read_summary(self, force: bool = False) -> None:
+        from algorithms import rundir
+
+        path = self.run_dir / rundir.SUMMARY
+        try:
+            mtime = path.stat().st_mtime
+        except OSError:
+            return
+        if mtime == self._summary_mtime and not force:
+            return
+        self._summary_mtime = mtime
+        try:
+            summary = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return
+        if not isinstance(summary, dict):
+            return
+        self.pid = self.pid or int(summary.get("pid") or 0)
+        status = summary.get("status")
+        keep = self.data.status
+        self.data.apply_summary(summary)
+        if status == "running":
+            # the worker's summary lags the controls this session wrote and the first update
+            self.data.status = keep if keep in ("paused", "stopping", "starting") else "running"
+            if keep == "starting" and self.data.updates:
+                self.data.status = "running"
+        else:
+            self._final_seen = True
+        if self.data.label and self.spec is None:
+            self.data.title = self.data.label
+        checkpoint = summary.get("checkpoint")
+        if isinstance(checkpoint, dict) and checkpoint.get("request", 0) >= 1:
+            step = int(checkpoint.get("step", 0))
+            path = str(self.run_dir / "checkpoint.npz") if step else ""
+            if self.saved is None or self.saved.get("request") != checkpoint.get("request"):
+                self.saved = {"path": path, "step": step, "request": checkpoint.get("request")}
+
+    def _read_frame(self) -> None:
+        path = self.run_dir / LIVE_FRAME
+        try:
+            mtime = path.stat().st_mtime
+            if mtime != self._frame_mtime:
+                self._frame_mtime = mtime
+                self.data.frame = path.read_text(encoding="utf-8")
+        except OSError:
+            pass
+
+    def _summary_pid(self) -> int:
+        self._read_summary(force=True)
+        return self.pid
+
+    @staticmethod
+    def _alive(pid: int) -> bool:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        except PermissionError:
+            return True
+        return True
+
+    def _process_alive(self) -> bool:
+        if self.process is not None:
+            return self.process.poll() is None
+        pid = self.pid or self._summary_pid()
+        return bool(pid) and self._alive(pid)
+
+    def elapsed(self) -> float:
+        return time.monotonic() - self.started_at
+
+
+def active_runs(root: Path | None = None) -> list[Path]:
+    """The run directories under ``root`` whose status is "running" and whose process lives."""
+    from algorithms import rundir
+
+    out = []
+    for summary in rundir.list_runs(root):
+        if summary.get("status") == "running":
+            out.append(Path(summary["run_dir"]))
+    return out
 
 
 def reward_threshold(env_id: str) -> float | None:

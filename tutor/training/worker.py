@@ -1,121 +1,187 @@
-"""The training process: runs one algorithm through the trainer and streams its events to the UI.
+"""The training process behind the Train screen: one run, written to its run directory.
 
-Started with the ``spawn`` start method (JAX compilation holds the GIL and would freeze a UI
-thread; a forked JAX is unsafe). Messages on the queue are plain tuples of JSON-ready values:
+The UI starts it as its own process (``python -m tutor.training.worker SPEC``, in a new session, at
+a lower CPU priority), so a run survives the UI: quit and it trains on; open the tutor again and
+the Train screen re-attaches by reading the same run directory. Everything travels through that
+directory (``algorithms.rundir``):
 
-* ``("started", {"run_dir": ...})``
-* ``("event", event_json)`` for each trainer event (``interface.event_to_json``)
-* ``("frame", {"step": n, "text": ansi})`` a frame of the env acting with the current policy
-* ``("done", summary_dict)`` when the run ends, however it ends (budget, stopped, nan)
-* ``("error", {"message": ...})`` if it could not start or crashed
-
-* ``("saved", {"path": ..., "step": n})`` after a save request wrote ``checkpoint.npz``
-
-Control is three events shared with the UI: ``pause`` (the worker waits between updates while it is
-set), ``stop`` (the trainer stops after the current update and keeps everything written) and
-``save`` (write the latest parameter snapshot to ``checkpoint.npz`` in the run directory now).
+* the worker writes what every run writes (config.json, metrics.jsonl, summary.json, params.npz,
+  best.npz), and besides ``live.txt``: the latest frame of the env acting with the policy being
+  trained, rewritten every ``frame_every`` seconds;
+* the UI steers it with ``control.json`` (``{"pause": bool, "stop": bool, "save": n}``), read
+  between updates: pause waits, stop ends the run after the current update as Ctrl-C does
+  headless, and a new ``save`` number writes the latest parameters to checkpoint.npz (and
+  ``checkpoint`` into summary.json). SIGINT stops it too.
 """
 
 from __future__ import annotations
 
-import dataclasses
+import contextlib
+import json
+import os
+import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
+
+CONTROL = "control.json"
+LIVE_FRAME = "live.txt"
+LOG = "worker.log"
+#: The worker's CPU priority relative to the UI: compiling XLA must not starve the terminal.
+NICENESS = 10
 
 
 @dataclass(frozen=True)
 class RunSpec:
     """What to train: the algorithm, the env and its validated Config (``algorithms.config``), as
-    ``tutor train`` or the Train form built it. The Config itself crosses to the process."""
+    ``tutor train`` or the Train form built it, and the run directory it goes to."""
 
     algo: str
     env_id: str
     config: Any
-    out: str | None = None  # run directory; default: a new one under the user's data dir
+    out: str
     label: str = ""
+    experiment: str = ""  # the chapter experiment it belongs to, if any
     frame_every: float = 0.5  # seconds between env frames (0 = none)
 
     def title(self) -> str:
-        return self.label or f"{self.algo} {self.env_id.split('/')[-1]}"
+        """The run's label: the one given, or the one ``rundir.run_label`` derives."""
+        from algorithms.rundir import run_label
+
+        return self.label or run_label(self.algo, self.env_id, self.config)
+
+    def to_json(self) -> str:
+        from algorithms.config import config_to_dict
+
+        return json.dumps({"algo": self.algo, "env_id": self.env_id, "out": self.out,
+                           "config": config_to_dict(self.config), "label": self.label,
+                           "experiment": self.experiment, "frame_every": self.frame_every})
+
+    @classmethod
+    def from_json(cls, text: str) -> RunSpec:
+        from algorithms.config import config_from_dict
+
+        data = json.loads(text)
+        return cls(data["algo"], data["env_id"], config_from_dict(data["algo"], data["config"]),
+                   data["out"], data.get("label", ""), data.get("experiment", ""),
+                   float(data.get("frame_every", 0.5)))
 
 
-def worker_main(spec: RunSpec, queue: Any, pause: Any, stop: Any, save: Any = None) -> None:
-    """Entry point of the training process (must stay importable without side effects)."""
-    _silence_terminal()
+def read_control(run_dir: Path) -> dict[str, Any]:
+    """The UI's requests ({} when there are none or the file is being replaced)."""
     try:
-        _run(spec, queue, pause, stop, save)
-    except BaseException as exc:  # the UI must hear about any failure, then the process ends
-        queue.put(("error", {"message": f"{type(exc).__name__}: {exc}"}))
-        raise SystemExit(1) from None
+        data = json.loads((Path(run_dir) / CONTROL).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
 
 
-def _silence_terminal() -> None:
-    """The UI owns the terminal: send this process's own output (JAX's warnings) to /dev/null.
-    Everything the UI needs travels on the queue."""
-    import os
-    import sys
+def write_control(run_dir: Path, **changes: Any) -> dict[str, Any]:
+    """Update control.json atomically with ``changes``; returns the new requests."""
+    from algorithms.rundir import write_json_atomic
 
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    for fd in (1, 2):
-        os.dup2(devnull, fd)
-    os.close(devnull)
-    sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - lives as long as the process
-    sys.stderr = sys.stdout
+    control = {**read_control(run_dir), **changes}
+    Path(run_dir).mkdir(parents=True, exist_ok=True)
+    write_json_atomic(Path(run_dir) / CONTROL, control)
+    return control
 
 
-def _run(spec: RunSpec, queue: Any, pause: Any, stop: Any, save: Any) -> None:
-    from pathlib import Path
+def main(argv: list[str] | None = None) -> int:
+    """Entry point: ``python -m tutor.training.worker SPEC_JSON``."""
+    args = sys.argv[1:] if argv is None else argv
+    spec = RunSpec.from_json(args[0])
+    run_dir = Path(spec.out)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    _quiet(run_dir / LOG)
+    with contextlib.suppress(OSError):
+        os.nice(NICENESS)
+    from algorithms import trainer
 
-    from algorithms import interface, rundir, trainer
+    try:
+        train(spec, run_dir)
+    except trainer.TrainingFailed:
+        return 1  # summary.json holds the reason
+    except KeyboardInterrupt:
+        return 130
+    return 0
 
-    config = spec.config
-    run_dir = Path(spec.out) if spec.out else rundir.new_run_dir(spec.algo, spec.env_id)
-    queue.put(("started", {"run_dir": str(run_dir)}))
-    viewer = _FrameMaker(spec, config) if spec.frame_every > 0 else None
-    last_frame = 0.0
-    latest: dict[str, Any] = {}
 
-    def on_event(event: Any, _state: Any) -> None:
-        nonlocal last_frame
-        queue.put(("event", interface.event_to_json(event)))
+def _quiet(log: Path) -> None:
+    """This process has no terminal: its output (JAX's warnings, a traceback) goes to a log file
+    in the run directory."""
+    fd = os.open(log, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+    for target in (1, 2):
+        os.dup2(fd, target)
+    os.close(fd)
+    sys.stdout = sys.stderr = open(log, "a", buffering=1, encoding="utf-8")  # noqa: SIM115
+
+
+def train(spec: RunSpec, run_dir: Path) -> Any:
+    """Train ``spec`` into ``run_dir`` with the UI's controls; returns the final RunState."""
+    from algorithms import rundir, trainer
+
+    viewer = _FrameMaker(spec) if spec.frame_every > 0 else None
+    state = {"control_mtime": 0.0, "control": {}, "saved": 0, "last_frame": 0.0, "params": None}
+
+    def control() -> dict[str, Any]:
+        try:
+            mtime = (run_dir / CONTROL).stat().st_mtime
+        except OSError:
+            return state["control"]
+        if mtime != state["control_mtime"]:
+            state["control_mtime"], state["control"] = mtime, read_control(run_dir)
+        return state["control"]
+
+    def handle_save(run_state: Any) -> None:
+        wanted = int(control().get("save", 0))
+        if wanted <= state["saved"]:
+            return
+        state["saved"] = wanted
+        if state["params"] is not None:
+            params, step = state["params"]
+            rundir.save_params(run_dir / rundir.CHECKPOINT, params)
+            run_state.checkpoint = {"step": step, "request": wanted}
+        else:
+            run_state.checkpoint = {"step": 0, "request": wanted}
+        writer_summary()
+
+    def on_event(event: Any, run_state: Any) -> None:
         snapshot = getattr(event, "params", None)
         if snapshot is not None:
-            latest.update(params=snapshot, step=event.step)
+            state["params"] = (snapshot, event.step)
             if viewer is not None:
                 viewer.update_params(snapshot)
-        if save is not None and save.is_set():
-            save.clear()
-            if "params" in latest:
-                path = run_dir / rundir.CHECKPOINT
-                rundir.save_params(path, latest["params"])
-                queue.put(("saved", {"path": str(path), "step": latest["step"]}))
-            else:
-                queue.put(("saved", {"path": "", "step": 0}))
+        handle_save(run_state)
         now = time.monotonic()
-        if viewer is not None and now - last_frame >= spec.frame_every:
-            last_frame = now
+        if viewer is not None and now - state["last_frame"] >= spec.frame_every:
+            state["last_frame"] = now
             text = viewer.frame()
             if text:
-                queue.put(("frame", {"step": event.step, "text": text}))
-        while pause.is_set() and not stop.is_set():
-            time.sleep(0.05)
+                rundir.write_atomic(run_dir / LIVE_FRAME, text.encode("utf-8"))
+        while control().get("pause") and not control().get("stop"):
+            time.sleep(0.1)
+            handle_save(run_state)  # a save asked for while paused is written at once
 
-    try:
-        state = trainer.train_run(spec.algo, spec.env_id, config, run_dir, on_event=on_event,
-                                  should_stop=stop.is_set, handle_sigint=False)
-    except trainer.TrainingFailed as exc:
-        queue.put(("error", {"message": str(exc)}))
-        return
-    queue.put(("done", dataclasses.asdict(state)))
+    def should_stop() -> bool:
+        return bool(control().get("stop"))
+
+    writer_summary = lambda: None  # noqa: E731  replaced once the trainer has its writer
+
+    def on_start(writer: Any) -> None:
+        nonlocal writer_summary
+        writer_summary = writer.write_summary
+
+    return trainer.train_run(spec.algo, spec.env_id, spec.config, run_dir, on_event=on_event,
+                             should_stop=should_stop, label=spec.label,
+                             experiment=spec.experiment, on_start=on_start)
 
 
 class _FrameMaker:
     """Steps a render env with the latest policy the trainer shared, one frame per call."""
 
-    def __init__(self, spec: RunSpec, config: Any) -> None:
+    def __init__(self, spec: RunSpec) -> None:
         self.spec = spec
-        self.config = config
         self.policy = None
         self.env = None
         self.obs = None
@@ -125,7 +191,7 @@ class _FrameMaker:
         from algorithms import interface
 
         module = interface.load_algorithm(self.spec.algo)
-        self.policy = module.make_policy(params, self.spec.env_id, self.config)
+        self.policy = module.make_policy(params, self.spec.env_id, self.spec.config)
 
     def frame(self) -> str:
         import numpy as np
@@ -156,3 +222,7 @@ class _FrameMaker:
         text = self.env.render()
         label = "policy being trained" if self.policy is not None else "random actions (no policy yet)"
         return f"{text}\n  acting: {label}" if isinstance(text, str) else ""
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -199,8 +199,78 @@ async def test_runs_browser_opens_and_compares_recorded_runs(tmp_path, monkeypat
         assert screen.by_time
         # the compare view overlays one metric per run too: KL per update for both
         first = screen._compare_panel_chart(78, 8).to_plain().splitlines()[0]
-        assert first.startswith("losses") and first.count("━") == 2
+        assert first.startswith("losses") and "━ ppo-a" in first and "╍ ppo-b" in first
         await pilot.press("m")
         await pilot.pause()
         first = screen._compare_panel_chart(78, 8).to_plain().splitlines()[0]
         assert first.startswith("KL and clip fraction") and "approx_kl" in first
+
+
+async def test_the_form_at_80x24_reaches_every_knob_by_tab_with_the_focus_in_sight(tmp_path):
+    from algorithms.config import config_class, describe_fields
+
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("t")
+        await pilot.pause()
+        reached = set()
+        for _ in range(60):
+            await pilot.press("tab")
+            await pilot.pause()
+            focused = app.focused
+            assert app.screen.region.contains_region(focused.region), focused.id
+            reached.add(focused.id)
+        knobs = {f"knob-{f.name}" for f in describe_fields(config_class("ppo"))
+                 if f.name not in ("total_steps", "seed")}
+        assert knobs <= reached
+        # each knob's whole rule and help are on the screen with it
+        row = app.screen.query_one("#knob-clip_eps").parent
+        text = " ".join(str(label.render()) for label in row.query("Label"))
+        assert "half-width of the band" in text and "(0, 1)" in text and "chapter 4" in text
+
+
+def _sweep_runs(root):
+    from algorithms import rundir
+    from algorithms.config import parse_config
+
+    for eps in ("0.1", "0.3", "0.4"):  # (0.2 is the default: its label is plain "ppo s0")
+        config = parse_config("ppo", [f"clip_eps={eps}"])
+        writer = rundir.RunWriter(rundir.new_run_dir("ppo", root=root), "ppo",
+                                  "mini_envs/CartPole-v0", config)
+        writer.close("budget")
+
+
+def test_an_eps_sweep_lists_uncut_unique_labels_and_ids_at_80_columns(tmp_path, monkeypatch):
+    from typer.testing import CliRunner
+
+    from tutor.cli import app as cli
+
+    _sweep_runs(tmp_path / "runs")
+    monkeypatch.setenv("COLUMNS", "80")
+    result = CliRunner().invoke(cli, ["runs", "--root", str(tmp_path / "runs")])
+    assert result.exit_code == 0, result.output
+    assert max(len(line) for line in result.output.splitlines()) <= 80
+    ids = sorted(p.name for p in (tmp_path / "runs").iterdir())
+    assert len(set(ids)) == 3
+    for run_id in ids:
+        assert run_id in result.output  # whole, so it can be typed into tutor eval
+    for eps in ("0.1", "0.3", "0.4"):
+        assert f"ppo ε={eps} s0" in result.output
+    shown = CliRunner().invoke(cli, ["runs", "--root", str(tmp_path / "runs"), "show",
+                                     "ppo ε=0.3 s0"])
+    assert shown.exit_code == 0 and "ppo ε=0.3 s0" in shown.output
+
+
+async def test_compared_runs_differ_without_colour(tmp_path, monkeypatch):
+    monkeypatch.setenv("NO_COLOR", "1")
+    _sweep_runs(tmp_path / "runs")
+    recorded = Path(__file__).parent / "data" / "recorded_ppo"
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.open_recorded([recorded, recorded], title="compare")
+        await pilot.pause()
+        legend = app.screen._return_chart(78, 12).to_plain().splitlines()[0]
+        assert "━" in legend and "╍" in legend  # two different line patterns, named
+        titles = app.screen.titles()
+        assert titles[0] != titles[1]  # the same run twice is still told apart
+        assert titles[0] in legend and titles[1] in legend

@@ -39,6 +39,8 @@ def inputs_text(calc: Calculator) -> Text:
 
 
 class CalculatorScreen(TutorScreen):
+
+    HELP_TITLE = "the calculator"
     BINDINGS = [Binding("escape", "app.go_home", "Home", id="calc.home")]
 
     DEFAULT_CSS = """

@@ -35,6 +35,8 @@ def try_renderable(name: str) -> Group:
 class ChapterScreen(TutorScreen):
     """One chapter. n/p move between chapters, q goes home, Tab walks the interactive parts."""
 
+    HELP_TITLE = "a chapter"
+
     BINDINGS = [
         Binding("n", "next_chapter", "Next ch.", id="chapter.next"),
         Binding("p", "previous_chapter", "Prev ch.", id="chapter.previous"),

@@ -1,43 +1,73 @@
-"""The help screen: every key, and how the tutor is laid out."""
+"""The help screen: the keys of the screen it was opened from, read from its bindings (so the list
+can't drift from what the keys do), then the keys that work everywhere and a few words on the
+tutor."""
 
 from __future__ import annotations
 
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import VerticalScroll
-from textual.screen import ModalScreen
+from textual.screen import ModalScreen, Screen
 from textual.widgets import Markdown
 
-HELP = """\
-# Keys
+ABOUT = """\
+## Everywhere
 
-| Where | Key | Does |
-|---|---|---|
-| everywhere | `?` | this help |
-| everywhere | `ctrl+p` | command palette: jump to a chapter, simulation or calculator |
-| everywhere | `ctrl+q` | quit |
-| home | `↑` `↓` `enter` | choose and open a chapter |
-| home | `c` | the calculator |
-| chapter | `↑` `↓` `pgup` `pgdn` | scroll |
-| chapter | `tab` / `shift+tab` | next / previous simulation, lab or question |
-| chapter | `n` / `p` | next / previous chapter |
-| chapter | `g` | jump to the quiz |
-| chapter | `q` or `esc` | back home |
-| simulation | `←` `→` (or `h` `l`) | move its slider; its other keys show in the footer |
-| quiz | `1`-`4`, or `↑` `↓` `enter` | answer; `r` retries |
+| Key | Does |
+|---|---|
+| `?` | this help: the keys of the screen you are on |
+| `ctrl+p` | command palette: jump to a chapter, simulation, lab or calculator |
+| `ctrl+q` | quit (with runs training, you choose: stop them, keep them running, or stay) |
+| `tab` / `shift+tab` | next / previous field, simulation, lab or question |
+
+Simulations and labs show their own keys in the footer while they have the focus.
 
 Progress saves as you go (chapters read, simulations tried, labs solved, quiz answers, where
-you stopped); `tutor progress --reset` clears it. `tutor --ascii` draws plots in plain ASCII.
+you stopped); `tutor progress --reset` clears it. Runs live in the runs folder (`tutor runs`
+lists them); a run keeps training when you quit the tutor if you ask it to, and the home screen
+shows it when you come back. `tutor --ascii` draws plots in plain ASCII.
 Press `esc` or `q` to close this help.
 """
+
+#: Keys every screen has, listed once under "Everywhere".
+_GLOBAL = ("question_mark", "ctrl+q", "ctrl+p", "ctrl+c", "tab", "shift+tab")
+
+
+def screen_keys(screen: Screen) -> list[tuple[str, str]]:
+    """(key, what it does) for every binding active on ``screen``, footer-hidden ones included."""
+    rows = []
+    seen = set()
+    for key, active in screen.active_bindings.items():
+        binding = active.binding
+        if key in _GLOBAL or not binding.description or binding.action in seen:
+            continue
+        if not type(active.node).__module__.startswith("tutor.") or "copy" in binding.action:
+            continue  # a Textual widget's own cursor keys (up, down, page up, ...), copying
+        seen.add(binding.action)
+        keys = [k.strip() for k in binding.key.split(",")] if "," in binding.key else [key]
+        shown = " ".join(f"`{screen.app.get_key_display(Binding(k, ''))}`" for k in keys)
+        rows.append((shown, binding.tooltip or binding.description))
+    return rows
+
+
+def help_markdown(screen: Screen) -> str:
+    title = getattr(screen, "HELP_TITLE", "") or type(screen).__name__.removesuffix("Screen")
+    lines = [f"# Keys: {title}", "", "| Key | Does |", "|---|---|"]
+    lines += [f"| {key} | {text} |" for key, text in screen_keys(screen)]
+    return "\n".join(lines) + "\n\n" + ABOUT
 
 
 class HelpScreen(ModalScreen):
     BINDINGS = [Binding("escape,q,question_mark", "dismiss", "Close", id="help.close")]
 
+    def __init__(self, screen: Screen | None = None) -> None:
+        super().__init__()
+        self.for_screen = screen
+
     def compose(self) -> ComposeResult:
+        screen = self.for_screen or self.app.screen
         with VerticalScroll(id="help-body"):
-            yield Markdown(HELP)
+            yield Markdown(help_markdown(screen))
 
     def action_dismiss(self) -> None:
         self.dismiss()

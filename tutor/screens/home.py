@@ -29,12 +29,17 @@ def progress_cells(app, chapter: ChapterInfo) -> tuple[str, str, str]:
 class HomeScreen(TutorScreen):
     """Pick a chapter. Enter opens it; the first row continues where you left off."""
 
+    HELP_TITLE = "home"
+
     BINDINGS = [
-        Binding("q", "app.quit", "Quit", id="home.quit"),
+        Binding("q", "app.quit", "Quit", id="home.quit",
+                tooltip="quit (with runs training, you choose what happens to them)"),
         Binding("question_mark", "app.show_help_screen", "Help", id="home.help"),
-        Binding("c", "calculator", "Calculator", id="home.calculator"),
-        Binding("t", "train", "Train", id="home.train"),
-        Binding("r", "runs", "Runs", id="home.runs"),
+        Binding("c", "calculator", "Calculator", id="home.calculator",
+                tooltip="the calculator: any of the lecture's quantities, line by line"),
+        Binding("t", "train", "Train", id="home.train", tooltip="the train form: start a run"),
+        Binding("r", "runs", "Runs", id="home.runs",
+                tooltip="the runs browser: open, re-attach to or compare runs"),
     ]
 
     def compose(self) -> ComposeResult:

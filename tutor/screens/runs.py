@@ -27,11 +27,16 @@ def read_runs(root: Path | None = None) -> list[dict]:
 
 
 class RunsScreen(TutorScreen):
+    HELP_TITLE = "the runs browser"
     BINDINGS = [
-        Binding("space", "mark", "Mark", id="runs.mark"),
-        Binding("c", "compare", "Compare marked", id="runs.compare"),
+        Binding("enter", "open", "Open", id="runs.open",
+                tooltip="open the run: live if it is training, else from its files"),
+        Binding("space", "mark", "Mark", id="runs.mark", tooltip="mark / unmark for a comparison"),
+        Binding("c", "compare", "Compare marked", id="runs.compare",
+                tooltip="overlay the marked runs' curves"),
+        Binding("n", "new", "New run", id="runs.new", tooltip="the train form"),
+        Binding("question_mark", "app.show_help_screen", "Help", id="runs.help"),
         Binding("escape,q", "app.go_home", "Home", id="runs.home"),
-        Binding("n", "new", "New run", id="runs.new"),
     ]
 
     def __init__(self, root: Path | None = None) -> None:
@@ -86,6 +91,11 @@ class RunsScreen(TutorScreen):
         if options.highlighted is None or not self.runs:
             return None
         return options.get_option_at_index(options.highlighted).id
+
+    def action_open(self) -> None:
+        path = self._current()
+        if path:
+            self.app.open_recorded([Path(path)])
 
     def action_mark(self) -> None:
         path = self._current()

@@ -6,6 +6,8 @@ queues a few times a second and redraws what changed, so it stays responsive whi
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
@@ -46,10 +48,14 @@ def knob_help(field: FieldInfo) -> str:
 class TrainFormScreen(TutorScreen):
     """Pick the algorithm, env, budget, seed and the knobs that matter; F5 or Start runs it."""
 
+    HELP_TITLE = "the train form (tab moves between fields; every knob's rule is beside it)"
+
     BINDINGS = [
-        Binding("f5", "start", "Start", id="train.start"),
+        Binding("f5", "start", "Start", id="train.start",
+                tooltip="start training with these settings"),
         Binding("escape", "app.go_home", "Home", id="train.form.home"),
-        Binding("f2", "runs", "Runs", id="train.form.runs"),
+        Binding("f2", "runs", "Runs", id="train.form.runs", tooltip="the runs browser"),
+        Binding("question_mark", "app.show_help_screen", "Help", id="train.form.help"),
     ]
 
     def __init__(self, algo: str = "ppo", env_id: str | None = None) -> None:
@@ -157,18 +163,30 @@ class TrainFormScreen(TutorScreen):
 class TrainScreen(TutorScreen):
     """Live (or recorded) runs: charts, the env view, a status line and the controls."""
 
+    HELP_TITLE = "a training run"
+
     BINDINGS = [
-        Binding("space", "pause", "Pause/resume", id="train.pause"),
-        Binding("x", "stop", "Stop", id="train.stop"),
-        Binding("w", "save", "Save", id="train.save"),
-        Binding("v", "view", "View", id="train.view"),
-        Binding("m", "panel", "Metric", id="train.panel"),
-        Binding("k", "xaxis", "Steps/sec", id="train.xaxis"),
-        Binding("left_square_bracket", "select(-1)", "Prev run", show=False),
-        Binding("right_square_bracket", "select(1)", "Next run", id="train.next"),
-        Binding("n", "new", "New", id="train.new"),
-        Binding("f2", "runs", "Runs", id="train.runs"),
-        Binding("escape,q", "app.go_home", "Home", id="train.home"),
+        Binding("space", "pause", "Pause", id="train.pause",
+                tooltip="pause / resume the selected run (it waits between updates)"),
+        Binding("x", "stop", "Stop", id="train.stop",
+                tooltip="stop after the current update; parameters and a final status are saved"),
+        Binding("v", "view", "View", id="train.view",
+                tooltip="charts → the env acting with the policy → compare (several runs)"),
+        Binding("m", "panel", "Metric", id="train.panel",
+                tooltip="next metric panel: losses; KL and clip fraction; entropy and α; critic"),
+        Binding("question_mark", "app.show_help_screen", "Help", id="train.help"),
+        Binding("escape,q", "app.go_home", "Home", id="train.home",
+                tooltip="home; running runs keep training and stay on the home screen"),
+        Binding("w", "save", "Save", id="train.save", show=False,
+                tooltip="save the latest parameters now, to checkpoint.npz in the run directory"),
+        Binding("k", "xaxis", "Steps/sec", id="train.xaxis", show=False,
+                tooltip="x axes in env steps or in seconds (sample efficiency vs wall clock)"),
+        Binding("left_square_bracket", "select(-1)", "Prev run", id="train.previous",
+                show=False, tooltip="previous run of this screen"),
+        Binding("right_square_bracket", "select(1)", "Next run", id="train.next", show=False,
+                tooltip="next run of this screen"),
+        Binding("n", "new", "New", id="train.new", show=False, tooltip="the train form"),
+        Binding("f2", "runs", "Runs", id="train.runs", show=False, tooltip="the runs browser"),
     ]
 
     VIEWS = ("charts", "env", "compare")
@@ -182,11 +200,17 @@ class TrainScreen(TutorScreen):
         self.panel_index = 0
         self.by_time = False
         self._seen: tuple = ()
+        self._replay = None  # plays an ended run's policy in the env view
 
     # --- data ---------------------------------------------------------------------------------
     def data(self, i: int | None = None) -> RunData:
         entry = self.entries[self.selected if i is None else i]
         return entry.data if isinstance(entry, TrainingSession) else entry
+
+    def titles(self) -> list[str]:
+        """Each run's title, made unique: a title two runs share gets the run's number."""
+        titles = [self.data(i).title for i in range(len(self.entries))]
+        return [t if titles.count(t) == 1 else f"{t} #{i + 1}" for i, t in enumerate(titles)]
 
     def session(self) -> TrainingSession | None:
         entry = self.entries[self.selected]
@@ -204,6 +228,7 @@ class TrainScreen(TutorScreen):
 
     def on_mount(self) -> None:
         self.set_interval(POLL_SECONDS, self.tick)
+        self.set_interval(0.1, self._refresh_replay)
         self.apply_view()
         self.tick()
 
@@ -211,6 +236,8 @@ class TrainScreen(TutorScreen):
         self.query_one("#train-charts").display = self.view in ("charts", "compare")
         self.query_one("#chart-panel").display = self.view in ("charts", "compare")
         self.query_one("#env-view").display = self.view == "env"
+        if self.view != "env":
+            self._stop_replay()
         self.redraw(force=True)
 
     # --- the loop -----------------------------------------------------------------------------
@@ -242,8 +269,8 @@ class TrainScreen(TutorScreen):
             self.query_one("#chart-panel", ChartView).redraw()
 
     def _update_status(self) -> None:
-        names = " · ".join(("▶" if i == self.selected else "") + self.data(i).title
-                           for i in range(len(self.entries)))
+        names = " · ".join(("▶" if i == self.selected else "") + title
+                           for i, title in enumerate(self.titles()))
         self.query_one("#title-bar", Static).update(
             f" Train · {self.heading + ' · ' if self.heading else ''}{names}")
         self.query_one("#train-status", Static).update(self.status_text())
@@ -261,6 +288,8 @@ class TrainScreen(TutorScreen):
                  f"{minutes:02d}:{seconds:02d}", f"{d.episodes} ep",
                  f"return {recent:.1f} (last 10)" if recent is not None else "no episode yet"]
         text = Text("  ".join(parts))
+        if d.goal_step is not None:
+            text.append(f"  goal {d.threshold:g} reached at {d.goal_step:,} steps", style="bold")
         if d.status in ("error", "broken"):
             return Text(f"{d.status}: {d.message}", style="bold red")
         if d.status == "interrupted":
@@ -272,20 +301,49 @@ class TrainScreen(TutorScreen):
     def _update_env(self) -> None:
         d = self.data()
         view = self.query_one("#env-view", Static)
-        if d.frame:
+        replay = self._replay_for(d)
+        if replay is not None and replay.frame:
+            view.update(Text(replay.frame))
+        elif d.frame:
             view.update(Text(d.frame))
         else:
             view.update(Text("The env view appears once the trainer has shared a policy.",
                              style="italic"))
 
+    def _replay_for(self, d: RunData):
+        """When the selected run has ended with parameters, play them (best.npz first)."""
+        from tutor.training.replay import Replay
+
+        session = self.session()
+        ended = session is None or not session.running
+        if not ended or not d.run_dir or d.status in ("broken",):
+            self._stop_replay()
+            return None
+        if self._replay is None or self._replay.run_dir != Path(d.run_dir):
+            self._stop_replay()
+            self._replay = Replay(Path(d.run_dir)).start()
+        return self._replay
+
+    def _refresh_replay(self) -> None:
+        if self.view == "env" and self._replay is not None and self._replay.frame:
+            self.query_one("#env-view", Static).update(Text(self._replay.frame))
+
+    def _stop_replay(self) -> None:
+        if self._replay is not None:
+            self._replay.stop()
+            self._replay = None
+
+    def on_unmount(self) -> None:
+        self._stop_replay()
+
     # --- charts -------------------------------------------------------------------------------
     def _return_chart(self, width: int, height: int):
         if self.view == "compare":
             series = []
-            for i in range(len(self.entries)):
+            for i, title in enumerate(self.titles()):
                 d = self.data(i)
                 source = d.returns_by_time if self.by_time else d.returns
-                series.append(ChartSeries(d.title, source.xs, source.ys))
+                series.append(ChartSeries(title, source.xs, source.ys))
             smooth = 10
         else:
             d = self.data()
@@ -304,31 +362,38 @@ class TrainScreen(TutorScreen):
         if not panels:
             return line_chart([], width, height, title="metrics")
         title, series = panels[self.panel_index % len(panels)]
-        return line_chart(series, width, height, title=f"{title} [m: next]", xlabel="env steps")
+        d = self.data()
+        if self.by_time:
+            series = [d.in_seconds(s) for s in series]
+        return line_chart(series, width, height, title=f"{title} [m: next]",
+                          xlabel="seconds" if self.by_time else "env steps")
 
     def _compare_panel_chart(self, width: int, height: int):
         """One metric per run, overlaid: KL per update (TRPO vs PPO), entropy (SAC's α), or the
         critic's bias Q(s₀, μ(s₀)) − observed return (DDPG vs TD3)."""
         runs = [self.data(i) for i in range(len(self.entries))]
+        names = self.titles()
         titles = [t for t, _ in PANELS if any(t in dict(d.panels()) for d in runs)]
         if not titles:
             return line_chart([], width, height, title="metrics")
         title = titles[self.panel_index % len(titles)]
         keys = dict(PANELS)[title]
         series = []
-        for d in runs:
+        for d, name in zip(runs, names, strict=True):
             if title == CRITIC_PANEL and "q_estimate" in d.metrics and "observed_return" in d.metrics:
                 q, seen = d.metrics["q_estimate"], d.metrics["observed_return"]
-                bias = ChartSeries(f"{d.title} bias")
+                bias = ChartSeries(f"{name} bias")
                 for x, a, b in zip(q.xs, q.ys, seen.ys, strict=False):
                     bias.add(x, a - b)
-                series.append(bias)
+                series.append(d.in_seconds(bias) if self.by_time else bias)
                 continue
             key = next((k for k in keys if k in d.metrics and d.metrics[k].xs), None)
             if key is not None:
-                series.append(ChartSeries(f"{d.title} {key}", d.metrics[key].xs, d.metrics[key].ys))
+                one = ChartSeries(f"{name} {key}", d.metrics[key].xs, d.metrics[key].ys)
+                series.append(d.in_seconds(one) if self.by_time else one)
         label = "critic bias Q − observed" if title == CRITIC_PANEL else title
-        return line_chart(series, width, height, title=f"{label} [m: next]", xlabel="env steps")
+        return line_chart(series, width, height, title=f"{label} [m: next]",
+                          xlabel="seconds" if self.by_time else "env steps")
 
     # --- actions ------------------------------------------------------------------------------
     def action_pause(self) -> None:

@@ -41,6 +41,7 @@ class RunData:
     returns: ChartSeries = field(default_factory=lambda: ChartSeries("return"))
     returns_by_time: ChartSeries = field(default_factory=lambda: ChartSeries("return"))
     metrics: dict[str, ChartSeries] = field(default_factory=dict)
+    seconds_at_step: dict[float, float] = field(default_factory=dict)  # each update's wall time
     steps: int = 0
     updates: int = 0
     episodes: int = 0
@@ -54,6 +55,7 @@ class RunData:
     label: str = ""
     experiment: str = ""
     best_eval: dict[str, Any] | None = None
+    goal_step: int | None = None  # first update whose deterministic evaluation reached the goal
 
     def add_event(self, event: dict[str, Any]) -> None:
         kind = event.get("kind")
@@ -67,6 +69,11 @@ class RunData:
         elif kind == "update":
             self.updates = int(event.get("update", self.updates + 1))
             self.last_metrics = dict(event.get("metrics", {}))
+            self.seconds_at_step[float(step)] = self.wall_time
+            evaluated = self.last_metrics.get("eval_return")
+            if (self.goal_step is None and self.threshold is not None and evaluated is not None
+                    and evaluated >= self.threshold):
+                self.goal_step = step
             for key, value in self.last_metrics.items():
                 self.metrics.setdefault(key, ChartSeries(key)).add(step, value)
         elif kind == "finished":
@@ -79,6 +86,14 @@ class RunData:
             present = [self.metrics[k] for k in keys if k in self.metrics and self.metrics[k].xs]
             if present:
                 out.append((title, present))
+        return out
+
+    def in_seconds(self, series: ChartSeries) -> ChartSeries:
+        """An update metric's series against wall-clock seconds instead of env steps."""
+        out = ChartSeries(series.name)
+        for x, y in zip(series.xs, series.ys, strict=True):
+            if x in self.seconds_at_step:
+                out.add(self.seconds_at_step[x], y)
         return out
 
     def steps_per_second(self) -> float:
@@ -95,13 +110,15 @@ class RunData:
 
         run_dir = Path(run_dir)
         data = cls(title or run_dir.name, run_dir=str(run_dir))
-        for event in rundir.read_events(run_dir):
-            with contextlib.suppress(KeyError, TypeError, ValueError):
-                data.add_event(event)  # an event with missing or odd fields: keep the rest
         try:
             summary = rundir.read_summary(run_dir)
         except rundir.RunDirError as exc:
             summary = {"status": "broken", "message": str(exc)}
+        if isinstance(summary.get("env_id"), str):
+            data.threshold = reward_threshold(summary["env_id"])
+        for event in rundir.read_events(run_dir):
+            with contextlib.suppress(KeyError, TypeError, ValueError):
+                data.add_event(event)  # an event with missing or odd fields: keep the rest
         data.apply_summary(summary)
         if title is None and data.label:
             data.title = data.label

@@ -217,8 +217,10 @@ def main() -> None:
               f"{', '.join(f'{f:.0f}' for f in finals)} | {sum(finals) / len(finals):.0f} |")
     for name in ("sac-pendulum", "sac-pendulum-256"):
         if ours.get(name) and not any("error" in r for r in ours[name] + sb3):
-            ratio = sum(r["wall_train"] for r in sb3) / sum(r["wall_train"] for r in ours[name])
-            print(f"SB3 / {name} wall-time ratio: {ratio:.1f}x (goal: ≥ 5x at an equal or better return)")
+            ratio = sum(r["wall_train"] for r in ours[name]) / sum(r["wall_train"] for r in sb3)
+            verdict = ("" if name != "sac-pendulum-256" else
+                       f"; goal ≤ 0.1x at SB3's network size -> {'PASS' if ratio <= 0.1 else 'FAIL'}")
+            print(f"{name} / SB3 wall-time ratio for the same 20k steps: {ratio:.2f}x{verdict}")
 
 
 if __name__ == "__main__":

@@ -309,13 +309,14 @@ def speed(summary: dict, seeds: list[int], caches: dict[int, str], eval_every: i
                 cells.append("missing or not reached")
         print(f"{seed:>4}  " + "  ".join(f"{c:>28}" for c in cells))
     theirs = medians["SB3"]
-    for kind, label in (("ours warm", "warm"), ("ours cold", "cold")):
+    # issue 12's goals: at most 0.25x SB3's wall time with a warm cache, 0.5x on a first run
+    for kind, label, goal in (("ours warm", "warm", 0.25), ("ours cold", "cold", 0.5)):
         ours = medians[kind]
         if len(ours) == len(theirs) == len(seeds):
             ratio = (sum(ours) / len(ours)) / (sum(theirs) / len(theirs))
             print(f"speed, {label} cache: our PPO reaches 475 in {ratio:.2f}x SB3 PPO's wall time "
-                  f"(per-seed medians, mean over seeds; goal < 0.20) -> "
-                  f"{'PASS' if ratio < 0.2 else 'FAIL'}")
+                  f"(per-seed medians, mean over seeds; goal ≤ {goal}) -> "
+                  f"{'PASS' if ratio <= goal else 'FAIL'}")
         else:
             print(f"speed, {label} cache: no ratio (a run did not reach 475 or SB3 is missing)")
 

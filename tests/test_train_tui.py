@@ -274,3 +274,34 @@ async def test_compared_runs_differ_without_colour(tmp_path, monkeypatch):
         titles = app.screen.titles()
         assert titles[0] != titles[1]  # the same run twice is still told apart
         assert titles[0] in legend and titles[1] in legend
+
+
+async def test_a_chapters_t_shows_its_running_experiment_instead_of_starting_a_copy(
+        runs_dir, tmp_path, monkeypatch):
+    from tutor import experiments
+
+    tiny = experiments.Experiment("a tiny cliff", "one PPO run",
+                                  (experiments.Run("ppo", "mini_envs/CartPole-v0", 400_000),))
+    monkeypatch.setitem(experiments.EXPERIMENTS, "cliff", tiny)
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.open_chapter(0)
+        await pilot.pause()
+        await pilot.press("t")
+        await pilot.pause()
+        first = app.screen
+        assert isinstance(first, TrainScreen)
+        session = first.session()
+        try:
+            assert await wait_for(pilot, lambda: first.data().updates >= 1)
+            await pilot.press("escape")
+            await pilot.pause()
+            app.open_chapter(0)
+            await pilot.pause()
+            await pilot.press("t")
+            await pilot.pause()
+            again = app.screen
+            assert isinstance(again, TrainScreen) and again.session() is session
+            assert len([p for p in runs_dir.iterdir() if (p / "config.json").exists()]) == 1
+        finally:
+            session.kill()

@@ -117,6 +117,40 @@ async def test_clip_lab_working_on_request_before_solving():
         assert not solved(app)
 
 
+async def test_clip_lab_enter_checks_every_filled_cell_of_the_row():
+    app = SimHost("lab", "clip-by-hand")
+    async with app.run_test(size=(80, 24)) as pilot:
+        lab = app.widget
+        d = lab.row
+        values = {"unclipped": d.value("unclipped"), "clipped_ratio": d.value("clipped_ratio"),
+                  "loss": d.value("loss")}
+        for cell, value in values.items():
+            lab.query_one(f"#cell-{cell}", Input).value = ascii_number(value)
+        lab.query_one("#cell-gradient", Input).value = clip_by_hand.expected_gradient(d)[:3]
+        lab.query_one("#cell-unclipped", Input).focus()
+        await pilot.press("enter")  # the cursor is in the first cell; all four are checked
+        await pilot.pause()
+        assert lab.row_solved(), lab.readout()
+
+
+async def test_esc_in_a_lab_field_leaves_the_field_not_the_chapter(tmp_path):
+    from tutor.app import TutorApp
+
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.open_chapter(5, focus="clip-by-hand")
+        await pilot.pause()
+        await pilot.pause()
+        assert isinstance(app.focused, Input)
+        await pilot.press("escape")
+        await pilot.pause()
+        assert type(app.screen).__name__ == "ChapterScreen"
+        assert not isinstance(app.focused, Input)
+        await pilot.press("escape")  # a second esc goes home, as in the rest of the chapter
+        await pilot.pause()
+        assert type(app.screen).__name__ == "HomeScreen"
+
+
 # --- finite differences --------------------------------------------------------------------------
 
 async def test_finite_difference_lab_right_and_wrong():

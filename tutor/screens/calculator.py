@@ -81,7 +81,9 @@ class CalculatorScreen(TutorScreen):
         text = text.strip()
         if text in EXAMPLES:
             text = EXAMPLES[text]
-            self.query_one("#calc-input", Input).value = text
+            box = self.query_one("#calc-input", Input)
+            box.value = text
+            box.cursor_position = len(text)  # ready to edit at the end, not mid-line
         self.derivation = None
         try:  # a bad line must never crash the tutor
             name, args = parse_line(text)

@@ -59,10 +59,21 @@ class Task:
 
 
 class LabBase(Interactive):
-    """What every lab shares: focus lands in its first answer box, never on the lab itself."""
+    """What every lab shares: focus lands in its first answer box, never on the lab itself, and
+    esc leaves the box for the chapter text (a second esc goes home)."""
 
     kind = "lab"
     can_focus = False  # Tab goes straight into the answer boxes; the border shows focus-within
+
+    BINDINGS = [Binding("escape", "leave", "Leave the lab", id="lab.leave", show=False,
+                        tooltip="leave the answer box for the chapter text")]
+
+    def action_leave(self) -> None:
+        body = self.screen.query("#chapter-body")
+        if body:
+            body.first().focus(scroll_visible=False)
+        else:
+            self.screen.set_focus(None)
 
     def focus(self, scroll_visible: bool = True):
         """Focusing the lab (e.g. a palette jump) puts the cursor in its first answer box."""

@@ -256,10 +256,23 @@ class ClipByHandLab(LabBase):
                 return
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
+        """Enter checks every filled cell of the row, not only the one with the cursor."""
         event.stop()
         cell = (event.input.id or "").removeprefix("cell-")
-        if cell in CELLS:
-            self.submit(cell, event.value)
+        if cell not in CELLS:
+            return
+        filled = [c for c in CELLS if (self.index, c) not in self.right
+                  and self.query_one(f"#cell-{c}", Input).value.strip()]
+        if cell not in filled:
+            filled.insert(0, cell)
+        messages = []
+        for c in filled:
+            self.submit(c, self.query_one(f"#cell-{c}", Input).value)
+            messages.append(self._feedback)
+            if self.row_solved():
+                return
+        if len(messages) > 1:
+            self.set_feedback("  ".join(messages))
 
     def action_row(self, direction: int) -> None:
         self.index = (self.index + direction) % len(self.rows)

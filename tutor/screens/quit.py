@@ -29,13 +29,15 @@ class QuitScreen(ModalScreen):
         self.stopping_since: float | None = None
 
     def compose(self) -> ComposeResult:
+        one = len(self.sessions) == 1
+        them, each = ("it", "it") if one else ("them", "each")
         with Vertical(id="quit-box"):
             yield Static(self._question(), id="quit-question")
             yield Static(Text.assemble(
-                ("s", "bold reverse"), " stop them: each finishes its current update and saves "
-                "its parameters and a final status\n",
-                ("l", "bold reverse"), " leave them running: they train on; find them again "
-                "under Runs or on the home screen\n",
+                ("s", "bold reverse"), f" stop {them}: {each} finishes the current update and "
+                "saves its parameters and a final status\n",
+                ("l", "bold reverse"), f" leave {them} running: training goes on; find "
+                f"{them} again on the home screen or under Runs\n",
                 ("esc", "bold reverse"), " cancel: back to the tutor"), id="quit-choices")
             yield Static("", id="quit-progress")
 

@@ -163,7 +163,9 @@ class TrainFormScreen(TutorScreen):
 class TrainScreen(TutorScreen):
     """Live (or recorded) runs: charts, the env view, a status line and the controls."""
 
-    HELP_TITLE = "a training run"
+    HELP_TITLE = ("a training run (the status line: status, env steps, steps per second, time, "
+                  "episodes, the mean return of the last 10, and the step at which the "
+                  "deterministic evaluation first reached the goal)")
 
     BINDINGS = [
         Binding("space", "pause", "Pause", id="train.pause",
@@ -284,12 +286,13 @@ class TrainScreen(TutorScreen):
                         "; a run with knobs compiled before loads them from the cache)")
         recent = d.recent_return()
         minutes, seconds = divmod(int(d.wall_time), 60)
-        parts = [d.status, f"{d.steps:,} steps", f"{d.steps_per_second():,.0f} steps/s",
+        # at most 80 columns: the mean return is of the last 10 episodes (the help says so)
+        parts = [d.status, f"{d.steps:,} steps", f"{d.steps_per_second():,.0f}/s",
                  f"{minutes:02d}:{seconds:02d}", f"{d.episodes} ep",
-                 f"return {recent:.1f} (last 10)" if recent is not None else "no episode yet"]
+                 f"return {recent:.1f}" if recent is not None else "no episode yet"]
         text = Text("  ".join(parts))
         if d.goal_step is not None:
-            text.append(f"  goal {d.threshold:g} reached at {d.goal_step:,} steps", style="bold")
+            text.append(f"  goal {d.threshold:g} at {d.goal_step:,}", style="bold")
         if d.status in ("error", "broken"):
             return Text(f"{d.status}: {d.message}", style="bold red")
         if d.status == "interrupted":

@@ -301,6 +301,9 @@ class LoadedRun:
                     "best": "the run kept no best parameters (no periodic evaluation ran)",
                     "checkpoint": "no checkpoint was saved"}[which]
             raise RunDirError(where, f"missing ({hint})")
+        if not zipfile.is_zipfile(path):
+            raise RunDirError(where, "unreadable: not an .npz archive (cut short, empty, or "
+                              "another kind of file)")
         try:
             with np.load(path, allow_pickle=False) as data:
                 params = {k: data[k] for k in data.files}

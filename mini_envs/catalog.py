@@ -31,6 +31,7 @@ class EnvInfo:
     max_episode_steps: int
     goal: Goal
     ours: bool = True  # one of mini_envs (registered on import), not a Gymnasium env
+    short: str = ""  # the name `tutor envs show` takes
 
     @property
     def reward_threshold(self) -> float | None:
@@ -40,11 +41,11 @@ class EnvInfo:
 
 ENVS: dict[str, EnvInfo] = {info.id: info for info in (
     EnvInfo("mini_envs/CartPole-v0", "cart-pole, push left or right", "discrete", 500,
-            Goal("return", 475.0)),
+            Goal("return", 475.0), short="cartpole"),
     EnvInfo("mini_envs/CartPoleContinuous-v0", "cart-pole, a continuous force", "continuous", 500,
-            Goal("return", 475.0)),
+            Goal("return", 475.0), short="cartpole-continuous"),
     EnvInfo("mini_envs/Reacher-v0", "two-link arm reaching a target", "continuous", 50,
-            Goal("success", 0.8)),
+            Goal("success", 0.8), short="reacher"),
     # Gymnasium's own, for comparisons with other libraries
     EnvInfo("CartPole-v1", "Gymnasium's cart-pole", "discrete", 500, Goal("return", 475.0),
             ours=False),
@@ -54,6 +55,8 @@ ENVS: dict[str, EnvInfo] = {info.id: info for info in (
 
 #: Our envs, in the order the Train form lists them.
 OURS: tuple[str, ...] = tuple(env_id for env_id, info in ENVS.items() if info.ours)
+#: Their short names (`tutor envs show cartpole`) -> ids.
+SHORT_NAMES: dict[str, str] = {ENVS[env_id].short: env_id for env_id in OURS}
 
 
 def goal_of(env_id: str) -> Goal | None:

@@ -18,7 +18,7 @@ runner = CliRunner()
 def test_envs_lists_every_env_with_its_spaces():
     result = runner.invoke(app, ["envs"])
     assert result.exit_code == 0, result.output
-    for name, env_id in envs_cli.NAMES.items():
+    for name, env_id in envs_cli._names().items():
         assert name in result.output and env_id in result.output
     assert "Discrete(2)" in result.output
     assert "Box(-1, 1, (1,)) float32" in result.output and "Box(-1, 1, (2,)) float32" in result.output
@@ -55,8 +55,10 @@ def test_show_is_reproducible_with_a_seed():
     [
         (["show", "carpole"], "ENV: must be one of cartpole, cartpole-continuous, reacher"),
         (["show", "cartpole", "--policy", "greedy"], "--policy: must be one of random, zero"),
-        (["show", "cartpole", "--episodes", "0"], "--episodes: must be at least 1"),
-        (["show", "cartpole", "--fps", "-5"], "--fps: must be a positive"),
+        (["show", "cartpole", "--episodes", "0"], "--episodes: must be in [1, 100,000]"),
+        (["show", "cartpole", "--seed", "-1"], "--seed: must be a whole number in [0, "),
+        (["show", "cartpole", "--fps", "nan"], "--fps: must be a finite positive"),
+        (["show", "cartpole", "--fps", "-5"], "--fps: must be a finite positive"),
         (["show", "cartpole", "--episodes", "many"], "'many' is not a valid int"),
         (["show"], "Missing argument 'ENV'"),
     ],
@@ -111,7 +113,7 @@ def test_envs_cli_import_stays_light():
 def test_a_real_sigint_stops_a_running_show():
     """The process gets SIGINT mid-run (after its first episode line) and ends cleanly with 130."""
     process = subprocess.Popen(
-        [sys.executable, "-m", "tutor", "envs", "show", "cartpole", "--episodes", "1000000", "--no-animate"],
+        [sys.executable, "-m", "tutor", "envs", "show", "cartpole", "--episodes", "100000", "--no-animate"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -169,6 +169,10 @@ def progress(
     from tutor import progress as store
 
     path = store.default_path()
+    try:
+        store.check_path(path)
+    except store.ProgressPathError as exc:
+        raise InputError("progress", str(exc)) from None
     if reset:
         existed = store.reset(path)
         print(f"Progress cleared ({path})." if existed else f"No saved progress at {path}.")

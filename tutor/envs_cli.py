@@ -20,13 +20,17 @@ app = typer.Typer(
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
-# short name -> Gymnasium id; the ids are what `gymnasium.make` takes after `import mini_envs`
-NAMES = {
-    "cartpole": "mini_envs/CartPole-v0",
-    "cartpole-continuous": "mini_envs/CartPoleContinuous-v0",
-    "reacher": "mini_envs/Reacher-v0",
-}
 POLICIES = ("random", "zero")
+#: a seed Gymnasium's reset takes: a whole number in [0, 2³² − 1] once the episode index is added
+MAX_SEED = 2**32 - 1
+MAX_EPISODES = 100_000
+
+
+def _names() -> dict[str, str]:
+    """Short name -> Gymnasium id, from the one list of our envs (``mini_envs.catalog``)."""
+    from mini_envs.catalog import SHORT_NAMES
+
+    return SHORT_NAMES
 
 
 def _input_error(option: str, rule: str) -> Exception:
@@ -59,7 +63,7 @@ def envs(ctx: typer.Context) -> None:
     import mini_envs  # noqa: F401  (registers the envs)
 
     typer.echo("Mini envs on pymunk physics. In Python: import mini_envs; gymnasium.make(ID)")
-    for name, env_id in NAMES.items():
+    for name, env_id in _names().items():
         env = gym.make(env_id)
         spec = env.spec
         doc = (type(env.unwrapped).__doc__ or "").strip().splitlines()[0]
@@ -134,22 +138,29 @@ def show(
     ),
 ) -> None:
     """Play ENV in the terminal with ansi frames and print each episode's return. Ctrl-C stops."""
+    import math
+
     name = env_name.lower()
-    if name not in NAMES:
-        raise _input_error("ENV", f"must be one of {', '.join(NAMES)} (got {env_name!r})")
+    names = _names()
+    if name not in names:
+        raise _input_error("ENV", f"must be one of {', '.join(names)} (got {env_name!r})")
     if policy not in POLICIES:
         raise _input_error("--policy", f"must be one of {', '.join(POLICIES)}")
-    if episodes < 1:
-        raise _input_error("--episodes", "must be at least 1")
-    if fps is not None and not fps > 0:
-        raise _input_error("--fps", "must be a positive number of frames per second")
+    if not 1 <= episodes <= MAX_EPISODES:
+        raise _input_error("--episodes", f"must be in [1, {MAX_EPISODES:,}] (got {episodes})")
+    if not 0 <= seed <= MAX_SEED - episodes:
+        raise _input_error("--seed", f"must be a whole number in [0, {MAX_SEED - episodes:,}] "
+                           f"(got {seed})")
+    if fps is not None and not (math.isfinite(fps) and fps > 0):
+        raise _input_error("--fps", f"must be a finite positive number of frames per second "
+                           f"(got {fps})")
 
     import gymnasium as gym
     import numpy as np
 
     import mini_envs  # noqa: F401  (registers the envs)
 
-    env = gym.make(NAMES[name], render_mode="ansi")
+    env = gym.make(names[name], render_mode="ansi")
     delay = 1.0 / (fps or env.metadata["render_fps"])
     live = animate and _is_terminal()
     screen = _Screen() if live else None

@@ -28,6 +28,24 @@ def default_path() -> Path:
     return state_dir() / "progress.json"
 
 
+class ProgressPathError(ValueError):
+    """The progress file's place cannot hold it: a directory is there, or a parent is a file."""
+
+
+def check_path(path: Path) -> None:
+    """Raise ProgressPathError (its message names the path and the problem) unless ``path`` is a
+    regular file or can be made one."""
+    if path.exists() and not path.is_file():
+        raise ProgressPathError(f"{path} is not a file (a directory or a device is there); "
+                                "move it away to keep your progress")
+    parent = path.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ProgressPathError(f"{parent} is not a directory, so {path} cannot be made "
+                                "(check XDG_STATE_HOME)")
+
+
 def atomic_write_text(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` so that readers see the old file or the new one, never half."""
     import tempfile
@@ -67,11 +85,16 @@ class Progress:
     chapters: dict[int, ChapterProgress] = field(default_factory=dict)
     last_chapter: int | None = None
     notice: str = ""
+    writable: bool = True  # False when the file's place cannot hold it: nothing is saved
 
     # --- loading and saving -------------------------------------------------------------------
     @classmethod
     def load(cls, path: Path | None = None) -> Progress:
         path = path or default_path()
+        try:
+            check_path(path)
+        except ProgressPathError as exc:
+            return cls(path, notice=f"Progress is not saved this session: {exc}.", writable=False)
         if not path.exists():
             return cls(path)
         try:
@@ -112,7 +135,8 @@ class Progress:
         }
 
     def save(self) -> None:
-        atomic_write_text(self.path, json.dumps(self.to_dict(), indent=1) + "\n")
+        if self.writable:
+            atomic_write_text(self.path, json.dumps(self.to_dict(), indent=1) + "\n")
 
     # --- updates ------------------------------------------------------------------------------
     def chapter(self, chapter_id: int) -> ChapterProgress:
@@ -151,8 +175,9 @@ def _aside_name(path: Path) -> Path:
 
 
 def reset(path: Path | None = None) -> bool:
-    """Delete saved progress; True if there was any."""
+    """Delete saved progress; True if there was any (ProgressPathError if the path is no file)."""
     path = path or default_path()
+    check_path(path)
     try:
         path.unlink()
         return True

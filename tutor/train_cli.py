@@ -25,7 +25,7 @@ def _config_error(exc, steps: int | None = None, seed: int | None = None) -> Inp
         return InputError("--seed", exc.rule)
     if exc.field in ("ALGO", "--set"):
         return InputError(exc.field, exc.rule)
-    return InputError("--set", str(exc))
+    return InputError(f"--set {exc.field}", exc.rule)
 
 
 def _run_error(exc) -> InputError:
@@ -124,7 +124,7 @@ def train(
     settings: list[str] = typer.Option([], "--set", help="A knob, key=value (repeatable); --knobs lists them."),
     out: str | None = typer.Option(None, "--out", help="Run directory, new or empty (default: a new one under the user data dir)."),
     headless: bool = typer.Option(False, "--headless", help="Print a progress bar instead of opening the TUI's live charts (also when stdout is not a terminal)."),
-    eval_episodes: int = typer.Option(10, "--eval-episodes", min=1, help="Deterministic episodes evaluated at the end."),
+    eval_episodes: int = typer.Option(10, "--eval-episodes", min=1, max=1000, help="Deterministic episodes evaluated at the end (1 to 1000)."),
     knobs: bool = typer.Option(False, "--knobs", help="List ALGO's knobs (name, default, rule, what it does) and exit."),
 ) -> None:
     """Train ALGO on ENV, writing config.json, metrics.jsonl, summary.json, params.npz and best.npz.
@@ -301,7 +301,7 @@ def _finite_fps(value: float) -> float:
 
 def evaluate(
     run: str = typer.Argument(..., help="A run name (or unique prefix) or directory."),
-    episodes: int = typer.Option(10, "--episodes", min=1, help="Deterministic episodes to run."),
+    episodes: int = typer.Option(10, "--episodes", min=1, max=1000, help="Deterministic episodes to run (1 to 1000; they run side by side)."),
     render: bool = typer.Option(False, "--render", help="Draw the first episode's frames in the terminal."),
     fps: float = typer.Option(30.0, "--fps", callback=_finite_fps, help="Frames per second with --render (0: as fast as possible)."),
     params: str = typer.Option("auto", "--params", help="Which parameters: best (the best periodic evaluation's, best.npz), final (params.npz), or auto: best if the run kept them, else final."),
@@ -314,8 +314,14 @@ def evaluate(
 
     if params not in ("auto", "best", "final"):
         raise InputError("--params", f"must be auto, best or final, not {params!r}")
+    from algorithms.common.envs import EnvError, check_env
+
     try:
         loaded = rundir.load_run(run, root)
+        try:
+            check_env(loaded.algo, loaded.env_id)
+        except EnvError as exc:
+            raise rundir.RunDirError(f"{loaded.run_dir}/{rundir.CONFIG}", exc.rule) from None
         which = params if params != "auto" else ("best" if loaded.has_params("best") else "final")
         console = Console()
         if render:

@@ -48,33 +48,80 @@ HIGHLIGHT_STYLE = "bold yellow"
 Value = float | int | bool | str | tuple[float, ...]
 
 
-def fmt(value: Any, places: int | None = None) -> str:
-    """Format a value for display: up to 4 significant decimals, or fixed ``places`` decimals."""
+#: Every number is shown with this many significant digits (trailing zeros dropped) ...
+SIGNIFICANT = 4
+#: ... unless, to 12 digits (below that is rounding noise), it has at most this many: then it
+#: is shown exactly, so a worked line checks by hand (1 + 0.99 × 10.3 = 11.197, not 11.2).
+EXACT_DIGITS = 6
+
+
+def _significant_digits(text: str) -> int:
+    """How many significant digits a number's decimal text has: '0.000159' → 3, '11.197' → 5."""
+    mantissa = text.lower().lstrip("-").partition("e")[0].replace(".", "")
+    return max(len(mantissa.strip("0")), 1)
+
+
+def _scientific(mantissa: str, exponent: int) -> str:
+    """``1.500`` and ``-5`` → ``1.5e−5``: trailing zeros dropped, no padding of the exponent."""
+    if "." in mantissa:
+        mantissa = mantissa.rstrip("0").rstrip(".")
+    return f"{mantissa}e{exponent}"
+
+
+def fmt(value: Any, places: int | None = None, digits: int = SIGNIFICANT) -> str:
+    """Format a value for display with ``digits`` significant digits.
+
+    A value that is a short decimal to 12 digits (at most ``EXACT_DIGITS`` significant digits:
+    11.197, 0.000159) is shown exactly; any other is rounded to ``digits`` significant digits (0.0894427… → 0.08944),
+    never rounding away the digits before the point (12345.67 → 12346). Trailing zeros are dropped,
+    so integers and round numbers stay clean (3, 2.4, 0.5). ``places`` asks for at least that many
+    decimals, as the lecture's tables print them (1.80, −3.00), never for fewer significant
+    digits. Below 1e−4 and from 1e6 on a value is written as 1.593e−5 or 2.5e8; a number beyond
+    the float range (a ``Decimal``) is written the same way.
+    """
     if isinstance(value, bool):
         return "yes" if value else "no"
-    if isinstance(value, int | float):
-        x = float(value)
-        if math.isnan(x):
-            return "nan"
-        if math.isinf(x):
-            return "∞" if x > 0 else "−∞"
-        if places is not None:
-            text = f"{x:.{places}f}"
-        elif x != 0 and (abs(x) >= 1e6 or abs(x) < 1e-4):
-            text = f"{x:.4g}"
-        else:
-            text = f"{x:.4f}".rstrip("0").rstrip(".")
-        if text in ("-0", "-0.0") or (text.startswith("-") and float(text) == 0):
-            text = text[1:]
-        return text.replace("-", "−")
+    if isinstance(value, str):
+        return value
     if isinstance(value, list | tuple):
-        return "(" + ", ".join(fmt(v, places) for v in value) + ")"
-    return str(value)
+        return "(" + ", ".join(fmt(v, places, digits) for v in value) + ")"
+    try:
+        x = float(value)
+    except (TypeError, ValueError, OverflowError):
+        return str(value)
+    if math.isnan(x):
+        return "nan"
+    # a Decimal keeps its own exponent: it may lie beyond the float range
+    exact: Any = value if hasattr(value, "is_finite") else x
+    if math.isinf(x) and not (exact is not x and exact.is_finite()):
+        return "∞" if x > 0 else "−∞"
+    if exact == 0:
+        return "0." + "0" * places if places else "0"
+    shortest = _significant_digits(format(exact, ".12g"))  # 11.197000000000001 is 11.197
+    if digits < shortest <= EXACT_DIGITS:
+        digits = shortest
+    # the decade of the value: 999999 stays positional, 0.0000159 does not
+    if exact is x:
+        decade = math.floor(math.log10(abs(x)))
+    else:
+        decade = int(format(exact, ".16e").partition("e")[2])
+    if decade < -4 or decade >= 6:
+        mantissa, _, exponent = format(exact, f".{digits - 1}e").partition("e")
+        text = _scientific(mantissa, int(exponent))
+    else:
+        # one decimal too many where rounding reaches the next decade (9.99996): it is a 0, dropped
+        decimals = max(digits - 1 - decade, places or 0, 0)
+        text = f"{x:.{decimals}f}"
+        if decimals > (places or 0):
+            keep = text.index(".") + (places or 0)
+            text = text[:keep + 1] + text[keep + 1:].rstrip("0")
+            text = text.rstrip(".")
+    return text.replace("-", "−")
 
 
-def fmtp(value: Any, places: int | None = None) -> str:
+def fmtp(value: Any, places: int | None = None, digits: int = SIGNIFICANT) -> str:
     """Like ``fmt`` but a negative number comes in parentheses, for use after an operator."""
-    text = fmt(value, places)
+    text = fmt(value, places, digits)
     return f"({text})" if text.startswith("−") else text
 
 

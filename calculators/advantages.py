@@ -46,21 +46,26 @@ def returns(rewards: Sequence[float], values: Sequence[float] | None = None, gam
     for t in reversed(range(n)):
         running = rewards[t] + gamma * running
         rtg[t] = running
+    sources = {"rewards": rewards, "values": values, "last_value": last_value}
+    checks.all_fit("a return-to-go Gt", rtg, sources)
+    checks.all_fit("a TD error δt", deltas, sources)
+    checks.all_fit("a GAE advantage Ât", advantages, sources)
     steps: list[Step] = []
     for t in reversed(range(n)):
         v_next = values[t + 1] if t + 1 < n else last_value
         nxt = f"V(s{t + 1})" if t + 1 < n else f"V(s{n}) = last value"
         steps.append(Step(f"return_{t}", f"return-to-go at t = {t}", f"G{t} = r{t} + γ·G{t + 1}",
                           f"{fmt(rewards[t])} + {fmtp(gamma)} × "
-                          f"{fmt(rtg[t + 1] if t + 1 < n else last_value)}", rtg[t]))
+                          f"{fmtp(rtg[t + 1] if t + 1 < n else last_value)}", rtg[t]))
         steps.append(Step(f"delta_{t}", f"TD error at t = {t}", f"δ{t} = r{t} + γ·{nxt} − V(s{t})",
                           f"{fmt(rewards[t])} + {fmtp(gamma)} × {fmtp(v_next)} − {fmtp(values[t])}",
                           deltas[t]))
-        later = f"{fmt(advantages[t + 1])}" if t + 1 < n else "0"
+        later = fmtp(advantages[t + 1]) if t + 1 < n else "0"
         steps.append(Step(f"adv_{t}", f"GAE advantage at t = {t}", f"Â{t} = δ{t} + γλ·Â{t + 1}",
                           f"{fmt(deltas[t])} + {fmtp(gamma)} × {fmtp(lam)} × {later}",
                           advantages[t]))
-    targets = [a + v for a, v in zip(advantages, values, strict=True)]
+    targets = checks.all_fit("a value target Ât + V(st)",
+                             (a + v for a, v in zip(advantages, values, strict=True)), sources)
     steps += [
         Step("returns", "discounted returns-to-go", "Gt", "by t", tuple(rtg)),
         Step("deltas", "TD errors", "δt", "by t", tuple(deltas)),

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
 
 class CalcInputError(ValueError):
@@ -18,6 +18,46 @@ class CalcInputError(ValueError):
     @property
     def option(self) -> str:
         return "--" + self.param.replace("_", "-")
+
+
+def _extremity(values: float | Sequence[float]) -> float:
+    """How far from 1 the most extreme nonzero number is, in decades (|log10 |x||)."""
+    items = values if isinstance(values, Sequence) else [values]
+    return max((abs(math.log10(abs(x))) for x in items if x and math.isfinite(x)), default=0.0)
+
+
+def beyond_range(what: str, inputs: Mapping[str, float | Sequence[float]]) -> CalcInputError:
+    """The error for a result whose true value is finite but beyond the float range.
+
+    It names the most extreme of ``inputs`` (the input by name, with its value or values): a huge
+    curvature, or a tiny σ that a KL divides by.
+    """
+    param = max(inputs, key=lambda name: _extremity(inputs[name]))
+    return CalcInputError(param, f"{what} overflows the float range (±1.8e308)")
+
+
+def fits(what: str, value: float, inputs: Mapping[str, float | Sequence[float]]) -> float:
+    """``value`` if it is a finite float, else the ``beyond_range`` error for ``what``."""
+    if not math.isfinite(value):
+        raise beyond_range(what, inputs)
+    return value
+
+
+def all_fit(what: str, values: Iterable[float],
+            inputs: Mapping[str, float | Sequence[float]]) -> list[float]:
+    """Every one of ``values`` if all are finite floats, else the ``beyond_range`` error."""
+    out = list(values)
+    if not all(math.isfinite(v) for v in out):
+        raise beyond_range(what, inputs)
+    return out
+
+
+def total(what: str, values: Iterable[float], inputs: Mapping[str, float | Sequence[float]]) -> float:
+    """The exact sum (``math.fsum``) of finite ``values``, or the ``beyond_range`` error."""
+    try:
+        return fits(what, math.fsum(values), inputs)
+    except OverflowError:  # fsum's "intermediate overflow"
+        raise beyond_range(what, inputs) from None
 
 
 def finite(param: str, x: float) -> float:
@@ -61,11 +101,15 @@ def probabilities(param: str, ps: Sequence[float], normalize: bool = False,
     out = vector(param, ps, min_len=min_len)
     if any(p < 0 for p in out):
         raise CalcInputError(param, "probabilities must be ≥ 0")
-    total = math.fsum(out)
+    top = max(out)
+    # summed as multiples of the largest, so 1e308,1e308 does not overflow
+    total = top * math.fsum(p / top for p in out) if top > 0 else 0.0
     if normalize:
         if total <= 0:
             raise CalcInputError(param, "probabilities must not all be 0")
-        return [p / total for p in out]
+        scaled = [p / top for p in out]
+        share = math.fsum(scaled)
+        return [p / share for p in scaled]
     if abs(total - 1.0) > 1e-6:
         raise CalcInputError(
             param, f"probabilities must sum to 1 (they sum to {total:.6g}); or pass --normalize"

@@ -16,6 +16,8 @@ DEFAULT_EPS = 0.2
 #: A ratio beyond this factor (or below its inverse) is called extreme: a few such samples
 #: dominate an importance-sampled average.
 EXTREME_RATIO = 10.0
+#: exp(x) overflows a float beyond this x.
+LOG_FLOAT_MAX = math.log(1.7976931348623157e308)
 
 
 def clip_value(r: float, eps: float) -> float:
@@ -88,7 +90,7 @@ def ratio(new: float | None = None, old: float | None = None, *, logp_new: float
             raise checks.CalcInputError("new", f"a probability must lie in (0, 1] (got {new:g})")
         if not 0 < old <= 1:
             raise checks.CalcInputError("old", f"a probability must lie in (0, 1] (got {old:g})")
-        r = new / old
+        r = checks.fits("r = πnew/πold", new / old, {"old": old})
         first = Step("ratio", "probability ratio", "r = πnew(a|s) / πold(a|s)",
                      f"{fmt(new)} / {fmtp(old)}", r)
         inputs = {"new": new, "old": old, "eps": eps}
@@ -98,9 +100,10 @@ def ratio(new: float | None = None, old: float | None = None, *, logp_new: float
             raise checks.CalcInputError("new", "give --new and --old, or --logp-new and --logp-old")
         logp_new = checks.finite("logp_new", logp_new)
         logp_old = checks.finite("logp_old", logp_old)
-        diff = logp_new - logp_old
-        if diff > 700:
-            raise checks.CalcInputError("logp_new", "log π_new − log π_old is too large to exponentiate")
+        logs = {"logp_new": logp_new, "logp_old": logp_old}
+        diff = checks.fits("log πnew − log πold", logp_new - logp_old, logs)
+        if diff > LOG_FLOAT_MAX:
+            raise checks.beyond_range("r = exp(log πnew − log πold)", logs)
         r = math.exp(diff)
         steps = [
             Step("log_ratio", "log-ratio", "log r = log πnew − log πold",
@@ -139,7 +142,8 @@ def clip(r: float, adv: float, eps: float = DEFAULT_EPS) -> Derivation:
     eps = checks.epsilon("eps", eps)
     lo, hi = 1 - eps, 1 + eps
     cr = clip_value(r, eps)
-    unclipped, clipped = r * adv, cr * adv
+    unclipped = checks.fits("r·A", r * adv, {"r": r, "adv": adv})
+    clipped = checks.fits("clip(r, 1−ε, 1+ε)·A", cr * adv, {"adv": adv})
     loss = min(unclipped, clipped)
     picked = _picked(r, adv, eps)
     grad = clipped_objective_grad(r, adv, eps)

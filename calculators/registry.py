@@ -19,10 +19,12 @@ start of ``tutor calc``, and a named tuple class costs a fifth of a frozen datac
 
 from __future__ import annotations
 
+import math
 import re
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import TYPE_CHECKING, Any, NamedTuple
 
+from calculators import checks
 from calculators.checks import CalcInputError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -43,23 +45,32 @@ def line_spelling(text: str) -> str:
 # --- reading text ---------------------------------------------------------------------------------
 
 
-def _number(param: str, text: str) -> float:
+def _read_number(param: str, item: str, in_list: bool = False) -> float:
+    """One number as a user writes it: ASCII digits (``−`` may stand for ``-``), finite."""
+    word = item.strip().replace("−", "-")
+    where = " (lists are comma-separated)" if in_list else ""
+    if not word:
+        raise CalcInputError(param, f"expected a number, got an empty item{where}" if in_list
+                             else "expected a number, got nothing")
+    if not word.isascii():  # float() would read '１' and '𝟙'; the training CLI refuses them too
+        raise CalcInputError(param, f"must be a number written with ASCII digits, not {item.strip()!r}")
     try:
-        return float(text.strip().replace("−", "-"))
+        x = float(word)
     except ValueError:
-        raise CalcInputError(param, f"expected a number, got {text!r}") from None
+        raise CalcInputError(param, f"expected a number, got {item.strip()!r}{where}") from None
+    if math.isnan(x) or (math.isinf(x) and "inf" in word.lower()):
+        raise CalcInputError(param, f"must be a finite number, got {item.strip()!r}")
+    if math.isinf(x):
+        raise CalcInputError(param, f"{item.strip()!r} is beyond the float range (±1.8e308)")
+    return x
+
+
+def _number(param: str, text: str) -> float:
+    return _read_number(param, text)
 
 
 def _numbers(param: str, text: str) -> list[float]:
-    out = []
-    for item in text.split(","):
-        try:
-            out.append(float(item.strip().replace("−", "-")))
-        except ValueError:
-            raise CalcInputError(
-                param, f"expected a number, got {item.strip()!r} (lists are comma-separated)"
-            ) from None
-    return out
+    return [_read_number(param, item, in_list=True) for item in text.split(",")]
 
 
 def _matrix(param: str, text: str) -> list[list[float]]:
@@ -193,6 +204,9 @@ class Calculator(NamedTuple):
     work: Callable[[dict[str, Any]], Derivation]
     examples: tuple[str, ...]
     rules: tuple[Needs | Excludes, ...] = ()
+    #: steps (keys, or their beginnings) whose value may be ±∞ or undefined because the math
+    #: says so, as a KL where q is 0; any other step that is not finite is an overflow
+    unbounded: tuple[str, ...] = ()
 
     def input(self, name: str) -> Input:
         for item in self.inputs:
@@ -214,8 +228,20 @@ class Calculator(NamedTuple):
         return values
 
     def run(self, given: Mapping[str, Any]) -> Derivation:
-        """Read the given inputs (text, or True for a flag) and work the calculation."""
-        return self.work(self.read(given))
+        """Read the given inputs (text, or True for a flag) and work the calculation.
+
+        A calculator reports its own overflows, naming the input; should one slip through, a step
+        that is not finite is still refused here, never shown as ∞ or nan.
+        """
+        values = self.read(given)
+        derivation = self.work(values)
+        for d in (derivation, *derivation.children):
+            for step in d.steps:
+                if not step.key.startswith(self.unbounded) and not _finite(step.value):
+                    numbers = {name: list(_flat(values[name])) for name in given}
+                    raise checks.beyond_range(step.formula or step.label,
+                                              {k: v for k, v in numbers.items() if v} or {"": []})
+        return derivation
 
     def cli_example(self, line: str) -> str:
         """An example line (``clip r=1.5 adv=2``) as a command (``tutor calc clip --r 1.5 --adv 2``)."""
@@ -230,6 +256,21 @@ class Calculator(NamedTuple):
             else:
                 words += [item.flag, f'"{text}"' if ";" in text or " " in text else text]
         return " ".join(words)
+
+
+def _flat(value: Any) -> Iterator[float]:
+    """The numbers in an input's value: a number, a list, a matrix or a pair of Gaussians."""
+    if isinstance(value, bool):
+        return
+    if isinstance(value, int | float):
+        yield float(value)
+    elif isinstance(value, list | tuple):
+        for item in value:
+            yield from _flat(item)
+
+
+def _finite(value: Any) -> bool:
+    return all(math.isfinite(x) for x in _flat(value))
 
 
 def parse_line(text: str) -> tuple[str, dict[str, str]]:
@@ -371,6 +412,7 @@ _ALL = (
             Needs(("temperature",), ("logits_p", "logits_q"), "the temperature divides logits"),
             Needs(("normalize",), ("p", "q"), "--normalize rescales probabilities"),
         ),
+        unbounded=("pq_term_", "qp_term_", "kl_pq", "kl_qp", "asymmetry"),
     ),
     Calculator(
         "entropy", "Entropy H = −Σ p ln p term by term, ln n as its ceiling, and SAC's bonus αH.",

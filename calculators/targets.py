@@ -30,7 +30,7 @@ def td3_target(r: float, gamma: float, q1: float, q2: float, done: bool = False,
             raise checks.CalcInputError("noise_clip", f"the noise clip c must be > 0 (got {noise_clip:g})")
         if not low < high:
             raise checks.CalcInputError("low", f"--low must be below --high (got {low:g}, {high:g})")
-        raw = noise * z
+        raw = checks.fits("ε = σ·z", noise * z, {"noise": noise, "z": z})
         clipped = min(max(raw, -noise_clip), noise_clip)
         action = min(max(mu_next + clipped, low), high)
         steps += [
@@ -44,8 +44,10 @@ def td3_target(r: float, gamma: float, q1: float, q2: float, done: bool = False,
                    "low": low, "high": high}
     min_q = min(q1, q2)
     not_done = 0.0 if done else 1.0
-    target = r + gamma * not_done * min_q
-    single = r + gamma * not_done * q1
+    sources = {"r": r, "q1": q1, "q2": q2}
+    target = checks.fits("y = r + γ(1 − d)·min Q′", r + gamma * not_done * min_q, sources)
+    single = checks.fits("r + γ(1 − d)·Q1′", r + gamma * not_done * q1, sources)
+    gap = checks.fits("DDPG − TD3", single - target, sources)
     steps += [
         Step("min_q", "twin-critic minimum", "min(Q1′(s′,ã), Q2′(s′,ã))", f"min({fmt(q1)}, {fmt(q2)})",
              min_q),
@@ -55,12 +57,12 @@ def td3_target(r: float, gamma: float, q1: float, q2: float, done: bool = False,
         Step("single_target", "DDPG's target with Q1′ alone", "r + γ(1 − d)·Q1′",
              f"{fmt(r)} + {fmtp(gamma)} × {fmtp(not_done)} × {fmtp(q1)}", single),
         Step("gap", "how much the min lowers the target", "DDPG − TD3", f"{fmt(single)} − {fmtp(target)}",
-             single - target),
+             gap),
     ]
     if done:
         meaning = "The episode ended at s′: nothing is bootstrapped, the target is the reward alone."
     else:
-        meaning = (f"Taking the smaller critic lowers the target by {fmt(single - target)}: an error "
+        meaning = (f"Taking the smaller critic lowers the target by {fmt(gap)}: an error "
                    "that makes one critic too optimistic is not copied into the target.")
     return Derivation("td3-target", "TD3 Bellman target", inputs, tuple(steps), "target", meaning)
 
@@ -74,10 +76,11 @@ def sac_target(r: float, gamma: float, q1: float, q2: float, alpha: float, logp:
         raise checks.CalcInputError("alpha", f"the temperature α must be ≥ 0 (got {alpha:g})")
     logp = checks.finite("logp", logp)
     min_q = min(q1, q2)
-    bonus = -alpha * logp
-    soft = min_q + bonus
+    sources = {"r": r, "q1": q1, "q2": q2, "alpha": alpha, "logp": logp}
+    bonus = checks.fits("−α log π(a′|s′)", -alpha * logp, {"alpha": alpha, "logp": logp}) + 0.0
+    soft = checks.fits("V(s′) = min Q′ − α log π(a′|s′)", min_q + bonus, sources)
     not_done = 0.0 if done else 1.0
-    target = r + gamma * not_done * soft
+    target = checks.fits("y = r + γ(1 − d)·V(s′)", r + gamma * not_done * soft, sources)
     steps = (
         Step("min_q", "twin-critic minimum", "min(Q1′(s′,a′), Q2′(s′,a′))",
              f"min({fmt(q1)}, {fmt(q2)})", min_q),

@@ -1,71 +1,111 @@
-"""The natural gradient step F⁻¹g beside the vanilla one, and TRPO's largest step (chapters 2, 3)."""
+"""The natural gradient step F⁻¹g beside the vanilla one, and TRPO's largest step (chapters 2, 3).
+
+The linear algebra runs in ``decimal`` with 40 digits and an exponent range far beyond a float's,
+so a Fisher matrix of 1e−20 is as positive definite as one of 1, a g of 1e−200 is not the zero
+vector, and gᵀFg = 1e310 on the way to a KL of 5e307 does not overflow. A shown value that does
+not fit a float is an error naming the input; one that underflows is shown exactly (its JSON
+value is then the nearest float, 0).
+"""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from decimal import Context, Decimal, localcontext
 
 from calculators import checks
 from calculators.derivation import Derivation, Step, fmt, fmtp
 
 Matrix = list[list[float]]
 
+#: Enough digits that no test below sees rounding, and exponents no input can reach.
+_CONTEXT = Context(prec=40, Emax=10**6, Emin=-10**6)
+#: A pivot of the Cholesky factorisation at or below this fraction of its diagonal entry counts as
+#: zero: the matrix is singular to twelve digits, whatever its scale.
+PIVOT_TOLERANCE = Decimal("1e-12")
 
-def cholesky(a: Matrix) -> Matrix:
-    """Lower-triangular L with L·Lᵀ = a; raises ValueError if a is not positive definite."""
+
+def _cholesky(a: list[list[Decimal]]) -> list[list[Decimal]]:
+    """Lower-triangular L with L·Lᵀ = a; ValueError if a is not positive definite (scale-free).
+
+    Call it inside ``localcontext(_CONTEXT)``, as every Decimal function here.
+    """
     n = len(a)
-    lower = [[0.0] * n for _ in range(n)]
+    lower = [[Decimal(0)] * n for _ in range(n)]
     for i in range(n):
         for j in range(i + 1):
-            s = a[i][j] - math.fsum(lower[i][k] * lower[j][k] for k in range(j))
+            s = a[i][j] - sum((lower[i][k] * lower[j][k] for k in range(j)), Decimal(0))
             if i == j:
-                if s <= 1e-12 * max(1.0, abs(a[i][i])):
+                if a[i][i] <= 0 or s <= PIVOT_TOLERANCE * a[i][i]:
                     raise ValueError("not positive definite")
-                lower[i][i] = math.sqrt(s)
+                lower[i][i] = s.sqrt()
             else:
                 lower[i][j] = s / lower[j][j]
     return lower
 
 
-def solve_spd(a: Matrix, b: Sequence[float]) -> list[float]:
-    """x with a·x = b for symmetric positive-definite a, by Cholesky and two triangular solves."""
-    lower = cholesky(a)
+def _solve(a: list[list[Decimal]], b: Sequence[Decimal]) -> list[Decimal]:
+    """x with a·x = b for symmetric positive-definite a: Cholesky and two triangular solves."""
+    lower = _cholesky(a)
     n = len(b)
-    y = [0.0] * n
+    y = [Decimal(0)] * n
     for i in range(n):
-        y[i] = (b[i] - math.fsum(lower[i][k] * y[k] for k in range(i))) / lower[i][i]
-    x = [0.0] * n
+        y[i] = (b[i] - sum((lower[i][k] * y[k] for k in range(i)), Decimal(0))) / lower[i][i]
+    x = [Decimal(0)] * n
     for i in reversed(range(n)):
-        x[i] = (y[i] - math.fsum(lower[k][i] * x[k] for k in range(i + 1, n))) / lower[i][i]
+        x[i] = (y[i] - sum((lower[k][i] * x[k] for k in range(i + 1, n)), Decimal(0))) / lower[i][i]
     return x
 
 
-def _matvec(a: Matrix, v: Sequence[float]) -> list[float]:
-    return [math.fsum(aij * vj for aij, vj in zip(row, v, strict=True)) for row in a]
+def _symmetric(rows: Sequence[Sequence[float]]) -> list[list[Decimal]]:
+    """(F + Fᵀ)/2 in decimals: the factorisation reads one triangle, the products both."""
+    n = len(rows)
+    return [[(Decimal(rows[i][j]) + Decimal(rows[j][i])) / 2 for j in range(n)] for i in range(n)]
 
 
-def _dot(u: Sequence[float], v: Sequence[float]) -> float:
-    return math.fsum(x * y for x, y in zip(u, v, strict=True))
+def _matvec(a: Sequence[Sequence[Decimal]], v: Sequence[Decimal]) -> list[Decimal]:
+    return [_dot(row, v) for row in a]
+
+
+def _dot(u: Sequence[Decimal], v: Sequence[Decimal]) -> Decimal:
+    return sum((x * y for x, y in zip(u, v, strict=True)), Decimal(0))
+
+
+def cholesky(a: Matrix) -> Matrix:
+    """Lower-triangular L with L·Lᵀ = a; raises ValueError if a is not positive definite."""
+    with localcontext(_CONTEXT):
+        return [[float(x) for x in row] for row in _cholesky(_symmetric(a))]
+
+
+def solve_spd(a: Matrix, b: Sequence[float]) -> list[float]:
+    """x with a·x = b for symmetric positive-definite a, by Cholesky and two triangular solves."""
+    with localcontext(_CONTEXT):
+        return [float(x) for x in _solve(_symmetric(a), [Decimal(v) for v in b])]
 
 
 def quadratic_kl(fisher: Matrix, step: Sequence[float]) -> float:
     """The second-order KL estimate ½ ΔθᵀFΔθ."""
-    return 0.5 * _dot(step, _matvec(fisher, step))
+    with localcontext(_CONTEXT):
+        s = [Decimal(x) for x in step]
+        return float(_dot(s, _matvec(_symmetric(fisher), s)) / 2)
 
 
 def check_fisher(fisher: Sequence[Sequence[float]]) -> Matrix:
+    """F as a square, symmetric (to nine digits of its largest entry), positive-definite matrix."""
     rows = [checks.vector("fisher", row) for row in fisher]
     n = len(rows)
     if n == 0 or any(len(row) != n for row in rows):
         raise checks.CalcInputError("fisher", "F must be a square matrix (rows separated by ';')")
+    scale = max(abs(x) for row in rows for x in row)
     for i in range(n):
         for j in range(i):
-            if not math.isclose(rows[i][j], rows[j][i], rel_tol=1e-9, abs_tol=1e-12):
+            if not math.isclose(rows[i][j], rows[j][i], rel_tol=1e-9, abs_tol=1e-9 * scale):
                 raise checks.CalcInputError(
                     "fisher", f"F must be symmetric (F[{i + 1},{j + 1}] = {rows[i][j]:g} but "
                     f"F[{j + 1},{i + 1}] = {rows[j][i]:g})")
     try:
-        cholesky(rows)
+        with localcontext(_CONTEXT):
+            _cholesky(_symmetric(rows))
     except ValueError:
         raise checks.CalcInputError("fisher", "F must be positive definite (a Fisher matrix with a "
                                     "zero or negative direction has no inverse)") from None
@@ -82,46 +122,13 @@ def npg(fisher: Sequence[Sequence[float]], grad: Sequence[float], delta: float =
                                     f"(got {len(grad)})")
     delta = checks.positive("delta", delta)
     alpha = checks.positive("alpha", alpha)
-    natural = solve_spd(fisher, grad)
-    g_nat = _dot(grad, natural)  # gᵀF⁻¹g > 0 whenever g ≠ 0
-    if g_nat <= 0:
+    if not any(grad):  # exactly zero: a g of 1e−200 still has a direction
         raise checks.CalcInputError("grad", "g must not be the zero vector")
-    vanilla_step = [alpha * g for g in grad]
-    natural_step = [alpha * x for x in natural]
-    beta = math.sqrt(2 * delta / g_nat)
-    trpo_step = [beta * x for x in natural]
-    g_f_g = _dot(grad, _matvec(fisher, grad))
-    g_g = _dot(grad, grad)
-    # the vanilla direction scaled to KL = δ: Δθ = √(2δ/gᵀFg)·g, so gᵀΔθ = √(2δ/gᵀFg)·gᵀg
-    beta_vanilla = math.sqrt(2 * delta / g_f_g)
-    gain_vanilla = beta_vanilla * g_g
-    gain_natural = _dot(grad, trpo_step)
+    sources = {"fisher": [x for row in fisher for x in row], "grad": grad, "delta": delta,
+               "alpha": alpha}
     fs = ";".join(",".join(fmt(x) for x in row) for row in fisher)
-    steps = (
-        Step("natural", "natural direction", "F⁻¹g", f"solve F x = g, F = [{fs}], g = {fmt(tuple(grad))}",
-             tuple(natural)),
-        Step("vanilla_step", "vanilla step", "Δθ = α g", f"{fmt(alpha)} × {fmtp(tuple(grad))}",
-             tuple(vanilla_step)),
-        Step("vanilla_kl", "its KL estimate", "½ ΔθᵀFΔθ = ½α² gᵀFg",
-             f"½ × {fmtp(alpha)}² × {fmtp(g_f_g)}", quadratic_kl(fisher, vanilla_step)),
-        Step("natural_step", "natural step", "Δθ = α F⁻¹g", f"{fmt(alpha)} × {fmtp(tuple(natural))}",
-             tuple(natural_step)),
-        Step("natural_kl", "its KL estimate", "½ ΔθᵀFΔθ = ½α² gᵀF⁻¹g",
-             f"½ × {fmtp(alpha)}² × {fmtp(g_nat)}", quadratic_kl(fisher, natural_step)),
-        Step("g_finv_g", "gᵀF⁻¹g", "gᵀF⁻¹g", f"{fmt(tuple(grad))} · {fmt(tuple(natural))}", g_nat),
-        Step("max_step", "TRPO's largest step size", "β = √(2δ / gᵀF⁻¹g)",
-             f"√(2 × {fmtp(delta)} / {fmtp(g_nat)})", beta),
-        Step("trpo_step", "TRPO's step", "Δθ = β F⁻¹g", f"{fmt(beta)} × {fmtp(tuple(natural))}",
-             tuple(trpo_step)),
-        Step("trpo_kl", "its KL estimate", "½ ΔθᵀFΔθ", "equals δ by construction",
-             quadratic_kl(fisher, trpo_step)),
-        Step("gain_vanilla", "first-order gain, vanilla step with KL = δ",
-             "gᵀΔθ = √(2δ/gᵀFg)·gᵀg", f"√(2 × {fmtp(delta)} / {fmtp(g_f_g)}) × {fmtp(g_g)}",
-             gain_vanilla),
-        Step("gain_natural", "first-order gain, natural step with KL = δ", "gᵀΔθ = √(2δ·gᵀF⁻¹g)",
-             f"√(2 × {fmtp(delta)} × {fmtp(g_nat)})", gain_natural),
-    )
-    ratio = gain_natural / gain_vanilla
+    with localcontext(_CONTEXT):
+        steps, ratio = _npg_steps(fisher, grad, delta, alpha, fs, sources)
     meaning = (f"For the same KL budget δ = {fmt(delta)}, the natural step promises {fmt(ratio)}× the "
                "improvement of the vanilla step: it spends the budget on directions that change the "
                "return, not the policy." if ratio > 1 + 1e-9 else
@@ -129,3 +136,58 @@ def npg(fisher: Sequence[Sequence[float]], grad: Sequence[float], delta: float =
                f"(δ = {fmt(delta)}); the natural step matters when F is lopsided.")
     inputs = {"fisher": fs, "grad": tuple(grad), "delta": delta, "alpha": alpha}
     return Derivation("npg", "Natural gradient and TRPO's step", inputs, steps, "natural", meaning)
+
+
+def _npg_steps(fisher: Matrix, grad: list[float], delta: float, alpha: float, fs: str,
+               sources: dict) -> tuple[tuple[Step, ...], float]:
+    """The steps of ``npg`` and the ratio of its two gains, worked in decimals."""
+    f = _symmetric(fisher)
+    g = [Decimal(x) for x in grad]
+    a, d, two = Decimal(alpha), Decimal(delta), Decimal(2)
+    natural = _solve(f, g)
+    g_nat = _dot(g, natural)  # gᵀF⁻¹g > 0 whenever g ≠ 0
+    g_f_g = _dot(g, _matvec(f, g))
+    g_g = _dot(g, g)
+    vanilla_step = [a * x for x in g]
+    natural_step = [a * x for x in natural]
+    beta = (two * d / g_nat).sqrt()
+    trpo_step = [beta * x for x in natural]
+    # the vanilla direction scaled to KL = δ: Δθ = √(2δ/gᵀFg)·g, so gᵀΔθ = √(2δ/gᵀFg)·gᵀg
+    gain_vanilla = (two * d / g_f_g).sqrt() * g_g
+    gain_natural = _dot(g, trpo_step)
+
+    def step(key: str, label: str, formula: str, sub: str, x: Decimal | list[Decimal]) -> Step:
+        """A step whose value is x as float(s); an error naming the most extreme input if x
+        overflows a float. The display is x's own, exact where a float would underflow."""
+        floats = tuple(float(v) for v in (x if isinstance(x, list) else [x]))
+        if not all(math.isfinite(v) for v in floats):
+            raise checks.beyond_range(formula, sources)
+        return Step(key, label, formula, sub, floats if isinstance(x, list) else floats[0],
+                    display=fmt(x))
+
+    steps = (
+        step("natural", "natural direction", "F⁻¹g",
+             f"solve F x = g, F = [{fs}], g = {fmt(tuple(grad))}", natural),
+        step("vanilla_step", "vanilla step", "Δθ = α g", f"{fmt(alpha)} × {fmtp(tuple(grad))}",
+             vanilla_step),
+        step("vanilla_kl", "its KL estimate", "½ ΔθᵀFΔθ = ½α² gᵀFg",
+             f"½ × {fmtp(alpha)}² × {fmtp(g_f_g)}", a * a * g_f_g / two),
+        step("natural_step", "natural step", "Δθ = α F⁻¹g", f"{fmt(alpha)} × {fmtp(natural)}",
+             natural_step),
+        step("natural_kl", "its KL estimate", "½ ΔθᵀFΔθ = ½α² gᵀF⁻¹g",
+             f"½ × {fmtp(alpha)}² × {fmtp(g_nat)}", _dot(natural_step, _matvec(f, natural_step)) / two),
+        step("g_finv_g", "gᵀF⁻¹g", "gᵀF⁻¹g", f"{fmt(tuple(grad))} · {fmt(natural)}", g_nat),
+        step("max_step", "TRPO's largest step size", "β = √(2δ / gᵀF⁻¹g)",
+             f"√(2 × {fmtp(delta)} / {fmtp(g_nat)})", beta),
+        step("trpo_step", "TRPO's step", "Δθ = β F⁻¹g", f"{fmt(beta)} × {fmtp(natural)}",
+             trpo_step),
+        step("trpo_kl", "its KL estimate", "½ ΔθᵀFΔθ", "equals δ by construction",
+             _dot(trpo_step, _matvec(f, trpo_step)) / two),
+        step("gain_vanilla", "first-order gain, vanilla step with KL = δ",
+             "gᵀΔθ = √(2δ/gᵀFg)·gᵀg", f"√(2 × {fmtp(delta)} / {fmtp(g_f_g)}) × {fmtp(g_g)}",
+             gain_vanilla),
+        step("gain_natural", "first-order gain, natural step with KL = δ", "gᵀΔθ = √(2δ·gᵀF⁻¹g)",
+             f"√(2 × {fmtp(delta)} × {fmtp(g_nat)})", gain_natural),
+    )
+    # scale-free, √(gᵀF⁻¹g · gᵀFg) / gᵀg ≥ 1, so it always fits a float
+    return steps, float(gain_natural / gain_vanilla)

@@ -207,8 +207,11 @@ def commands(draw):
     if kind == "runs-show":
         return ["runs", "show", draw(words)]
     if kind == "envs":
+        # a valid episode count plays that many episodes: keep the valid ones to a few
+        episodes = draw(st.one_of(st.sampled_from(["1", "2"]), numbers.filter(
+            lambda t: not t.strip().isdigit() or int(t) > 10**6 or int(t) == 0)))
         return ["envs", "show", draw(st.sampled_from(["cartpole", "reacher", "nosuch"])),
-                "--episodes", draw(numbers), "--seed", draw(numbers), "--fps", draw(numbers),
+                "--episodes", episodes, "--seed", draw(numbers), "--fps", draw(numbers),
                 "--no-animate"]
     return ["progress"]
 

@@ -214,14 +214,16 @@ async def test_the_form_at_80x24_reaches_every_knob_by_tab_with_the_focus_in_sig
         await pilot.press("t")
         await pilot.pause()
         reached = set()
-        for _ in range(60):
+        knobs = {f"knob-{f.name}" for f in describe_fields(config_class("ppo"))
+                 if f.name not in ("total_steps", "seed")}
+        for _ in range(len(knobs) + 8):
             await pilot.press("tab")
             await pilot.pause()
             focused = app.focused
             assert app.screen.region.contains_region(focused.region), focused.id
             reached.add(focused.id)
-        knobs = {f"knob-{f.name}" for f in describe_fields(config_class("ppo"))
-                 if f.name not in ("total_steps", "seed")}
+            if knobs <= reached:
+                break
         assert knobs <= reached
         # each knob's whole rule and help are on the screen with it
         row = app.screen.query_one("#knob-clip_eps").parent

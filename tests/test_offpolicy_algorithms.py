@@ -204,3 +204,30 @@ def test_observation_normalisation_travels_with_the_params():
     batch = policy(obs)
     assert batch.shape == (2, 1) and np.all(np.abs(batch) <= 2.0)
     np.testing.assert_allclose(policy(obs[1]), batch[1], rtol=1e-6)
+
+
+def test_the_overestimation_probe_bootstraps_an_episode_the_time_limit_cut():
+    # Pendulum's episodes all end by the 200-step limit: the observed return of such an episode
+    # is Σ γᵗ rₜ + γ²⁰⁰ Q(s_T, μ(s_T)). With a critic that answers a constant c, the observed
+    # return moves by exactly γ²⁰⁰ · Δc when c does.
+    import jax.numpy as jnp
+
+    def observed_with(c):
+        def constant_q(state, obs, config, box):
+            return jnp.full((obs.shape[0],), c, jnp.float32)
+
+        config = _tiny(ddpg, total_steps=450, warmup_steps=300, update_every=50)
+        events = list(ddpg_run_with_q(config, constant_q))
+        probe = [e.metrics for e in events if isinstance(e, UpdateEvent)][-1]
+        assert probe["q_estimate"] == pytest.approx(c)
+        return probe["observed_return"]
+
+    gamma = ddpg.Config().gamma
+    assert observed_with(10.0) - observed_with(0.0) == pytest.approx(gamma**200 * 10.0, rel=1e-4)
+
+
+def ddpg_run_with_q(config, q_value):
+    from algorithms.common.offpolicy import run_off_policy
+
+    return run_off_policy(config, "Pendulum-v1", init_state=ddpg.init_state, update=ddpg.update,
+                          act=ddpg.act, q_value=q_value, export=ddpg.export)

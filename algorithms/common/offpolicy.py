@@ -19,7 +19,11 @@ The algorithm gives (its module's functions, passed by name):
 
 The rest of the contract (events, evaluation, NaN, stopping) is ``common.loop``'s. The loop also
 measures overestimation: the critic's Q(s₀, μ(s₀)) on the start states of the last few episodes,
-next to the discounted return Σₜ γᵗ rₜ actually observed from them.
+next to the discounted return observed from them, G₀ = Σₜ γᵗ rₜ. An episode cut by the time limit
+did not end there (its critic rightly bootstraps through the cut), so its G₀ gets the tail the
+cut removed, γᵀ·Q(s_T, μ(s_T)), from the same critic: a bias in that tail is scaled by γᵀ (0.007
+on the 500-step cart-poles, 0.13 on Pendulum's 200 steps, 0.6 on the reacher's 50 at γ = 0.99),
+so the comparison is sharpest where γᵀ is small.
 """
 
 from __future__ import annotations
@@ -101,9 +105,10 @@ def run_off_policy(
         def policy(actor):
             return lambda o: act(actor, norm(o), config, box, None)
 
-        # (start state, discounted return observed from it) of the last few finished episodes
-        probes: deque[tuple[np.ndarray, float]] = deque(maxlen=config.probe_episodes)
-        probe_obs = np.zeros((config.probe_episodes, obs_dim), np.float32)
+        # of the last few finished episodes: (s₀, Σₜ γᵗ rₜ, γᵀ if cut by the time limit else 0, s_T)
+        probes: deque[tuple[np.ndarray, float, float, np.ndarray]] = deque(
+            maxlen=config.probe_episodes)
+        probe_obs = np.zeros((2 * config.probe_episodes, obs_dim), np.float32)
 
         def start_episode(seed=None):
             s = np.asarray(env.reset(seed=seed)[0], np.float32).reshape(-1)
@@ -134,7 +139,8 @@ def run_off_policy(
                 if terminated or truncated:
                     extra = {"is_success": float(info["is_success"])} if "is_success" in info else {}
                     yield record.episode(step, ep_return, ep_length, extra)
-                    probes.append((start_obs, ep_discounted))
+                    tail = discount if truncated and not terminated else 0.0
+                    probes.append((start_obs, ep_discounted, tail, obs))
                     obs = start_episode()
                     start_obs, ep_return, ep_discounted, discount, ep_length = obs, 0.0, 0.0, 1.0, 0
 
@@ -152,11 +158,14 @@ def run_off_policy(
                 state, n_updates = new_state, n_updates + updates_per_call
                 actor = jax.device_get(state.actor)
                 if probes:
-                    k = len(probes)
+                    k, n = len(probes), config.probe_episodes
                     probe_obs[:k] = np.stack([p[0] for p in probes])
-                    q = np.asarray(q_value(state, norm(probe_obs), config, box))[:k]
-                    metrics["q_estimate"] = float(q.mean())  # Q(s₀, μ(s₀)) over the start states
-                    metrics["observed_return"] = float(np.mean([p[1] for p in probes]))
+                    probe_obs[n:n + k] = np.stack([p[3] for p in probes])
+                    q = np.asarray(q_value(state, norm(probe_obs), config, box))
+                    metrics["q_estimate"] = float(q[:k].mean())  # Q(s₀, μ(s₀)), start states
+                    # G₀ = Σₜ γᵗ rₜ (+ γᵀ Q(s_T, μ(s_T)) for an episode the time limit cut)
+                    observed = [p[1] + p[2] * q[n + i] for i, p in enumerate(probes)]
+                    metrics["observed_return"] = float(np.mean(observed))
                     metrics["overestimation"] = metrics["q_estimate"] - metrics["observed_return"]
                 yield record.update(step, n_updates, metrics, lambda s=state: exported(s),
                                     lambda a=actor: policy(a))

@@ -30,7 +30,12 @@ import numpy as np
 import optax
 
 from algorithms.common.mlp import apply_mlp, host_relu, init_mlp
-from algorithms.common.offpolicy import ActionBox, run_off_policy, saved_actor_policy
+from algorithms.common.offpolicy import (
+    ActionBox,
+    fused_updates,
+    run_off_policy,
+    saved_actor_policy,
+)
 from algorithms.common.optim import init_optimizer
 from algorithms.common.params_io import flatten_params
 from algorithms.common.polyak import polyak_update
@@ -122,6 +127,10 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
     updates, actor_opt = actor_optim.update(descent, state.actor_opt, state.actor)
     actor = optax.apply_updates(state.actor, updates)
 
+    n = config.probe_samples
+    probe = {"reward": reward[:n], "done": batch["done"][:n], "q_next": q_next[:n], "target": y[:n],
+             "q": q[:n], "td_error": (q - y)[:n],
+             **action_gradient_probe(mu, lambda s, a: q_value(critic, s, a), state.actor, obs)}
     state = State(
         actor,
         critic,
@@ -131,14 +140,21 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
         critic_opt,
     )
     metrics = {"critic_loss": loss_q, "actor_objective": q_pi, "q_mean": jnp.mean(q)}
-    return state, metrics
+    return state, metrics, probe
+
+
+def action_gradient_probe(mu, q_fn, actor, obs, count: int = 8) -> dict:
+    """∇aQ(s, a) at a = μθ(s) for the first ``count`` states: the slope the actor climbs."""
+    action = mu(actor, obs[:count])
+    return {"policy_action": action, "action_gradient": action_gradient(q_fn, obs[:count], action)}
 
 
 @partial(jax.jit, static_argnames=("config", "box"))
 def update(state: State, batches, config: Config, box: ActionBox):
-    """``update_one`` on each minibatch of ``batches`` in turn; the metrics are their means."""
-    state, metrics = jax.lax.scan(lambda s, b: update_one(s, b, config, box), state, batches)
-    return state, jax.tree.map(jnp.mean, metrics)
+    """``update_one`` on each minibatch of ``batches`` in turn; the metrics are their means, the
+    probe the last minibatch's: per sample the target y, Q and the TD error, and ∇aQ at μ(s)."""
+    return fused_updates(update_one, state, batches, config, box)
+
 
 
 def act(actor, obs: np.ndarray, config: Config, box: ActionBox, rng=None) -> np.ndarray:

@@ -82,6 +82,10 @@ class UpdateEvent:
     #: parameters that were evaluated, which the trainer keeps as best.npz if they did best. Never
     #: written to metrics.jsonl; None on most updates.
     params: dict[str, Any] | None = None
+    #: Every ``config.probe_every``-th update: a small probe of its batch, the per-sample numbers
+    #: the chapter's table names (lists of floats by name; see each algorithm's ``probe``), which
+    #: the trainer keeps in probes.jsonl. None on the other updates.
+    probe: dict[str, Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -107,7 +111,7 @@ def event_to_json(event: Event) -> dict[str, Any]:
     """One event as a JSON-ready dict, without parameter arrays (which are never copied)."""
     data = {}
     for f in dataclasses.fields(event):
-        if f.name == "params":
+        if f.name in ("params", "probe"):
             continue
         value = getattr(event, f.name)
         data[f.name] = dict(value) if isinstance(value, dict) else value

@@ -85,6 +85,19 @@ def natural_step(surrogate, mean_kl, theta_old, delta: float, cg_iters: int, dam
     return step, g, fvp
 
 
+def step_probe(step, g, fvp, surrogate, mean_kl, theta_old, theta_new) -> dict:
+    """What the quadratic model predicted for the step and what it measured: ½ΔᵀFΔ against the
+    measured mean KL, gᵀΔ against the surrogate's actual improvement."""
+    return {
+        "predicted_kl": 0.5 * jnp.dot(step, fvp(step)),
+        "predicted_improvement": jnp.dot(g, step),
+        "measured_kl": mean_kl(theta_new),
+        "measured_improvement": surrogate(theta_new) - surrogate(theta_old),
+        "step_norm": jnp.linalg.norm(theta_new - theta_old),
+        "grad_norm": jnp.linalg.norm(g),
+    }
+
+
 def value_optimizer(config) -> optax.GradientTransformation:
     return optax.adam(config.value_learning_rate)
 
@@ -99,7 +112,8 @@ def init_state(config, rng, obs_dim: int, spec: pi.ActionSpec):
 
 @partial(jax.jit, static_argnames=("config", "spec"))
 def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
-    """One natural-gradient step and a few epochs fitting V_φ: ``(params, opt state), metrics``."""
+    """One natural-gradient step and a few epochs fitting V_φ: ``(params, opt state), metrics,
+    probe``."""
     params, value_opt_state = state
     samples = flat_batch(params, batch, spec, config.gamma, config.gae_lambda,
                          config.normalize_advantages)
@@ -123,7 +137,8 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
         "value_loss": v_loss,
         "entropy": pi.entropy(dist, spec).mean(),
     }
-    return ({"policy": new_policy, "value": value_params}, value_opt_state), metrics
+    probe = step_probe(step, g, fvp, surrogate, mean_kl, theta_old, theta_new)
+    return ({"policy": new_policy, "value": value_params}, value_opt_state), metrics, probe
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:

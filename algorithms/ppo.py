@@ -37,7 +37,7 @@ from algorithms.common.optim import init_optimizer
 from algorithms.config.ppo import Config
 from algorithms.interface import Event
 
-__all__ = ["Config", "clipped_surrogate", "ppo_loss", "make_optimizer", "update", "train",
+__all__ = ["Config", "clipped_surrogate", "ppo_loss", "make_optimizer", "update", "probe", "train",
            "make_policy"]
 
 
@@ -77,6 +77,40 @@ def ppo_loss(params, batch: dict, config: Config, spec: pi.ActionSpec):
     return loss, aux
 
 
+def probe(params, samples: dict, config: Config, spec: pi.ActionSpec) -> dict:
+    """Chapter 5's table on this update's own batch, after its epochs: for the first
+    ``probe_samples`` samples r, Â, L^CLIP and ∂L/∂r (0 where the clip went flat); for the whole
+    batch the ratios' histogram over [1 − 3ε, 1 + 3ε] split by the sign of Â, the fraction past
+    each edge of the band, and the approximate KL. Â is normalised over the batch here (the loss
+    normalises each minibatch)."""
+    n, eps = config.probe_samples, config.clip_eps
+    dist = pi.distribution(params["policy"], samples["obs"], spec)
+    log_ratio = pi.log_prob(dist, samples["actions"], spec) - samples["log_probs"]
+    ratio = jnp.exp(log_ratio)
+    adv = samples["advantages"]
+    if config.normalize_advantages:
+        adv = (adv - adv.mean()) / (adv.std() + 1e-8)
+    slope = jax.vmap(jax.grad(lambda r, a: clipped_surrogate(r, a, eps)))
+    edges = jnp.linspace(1.0 - 3 * eps, 1.0 + 3 * eps, 25)
+    inside = jnp.clip(ratio, edges[0], edges[-1])  # the outermost bins also count what lies past
+
+    def histogram(mask):
+        return jnp.histogram(inside, bins=edges, weights=mask.astype(jnp.float32))[0]
+
+    return {
+        "ratio": ratio[:n],
+        "advantage": adv[:n],
+        "objective": clipped_surrogate(ratio[:n], adv[:n], eps),
+        "gradient": slope(ratio[:n], adv[:n]),
+        "hist_edges": edges,
+        "hist_positive": histogram(adv > 0),
+        "hist_negative": histogram(adv < 0),
+        "clip_high": jnp.mean(ratio > 1.0 + eps),
+        "clip_low": jnp.mean(ratio < 1.0 - eps),
+        "approx_kl": jnp.mean((ratio - 1.0) - log_ratio),
+    }
+
+
 def num_updates(config: Config) -> int:
     return max(1, config.total_steps // (config.num_envs * config.num_steps))
 
@@ -104,7 +138,7 @@ def init_state(config: Config, rng, obs_dim: int, spec: pi.ActionSpec):
 
 @partial(jax.jit, static_argnames=("config", "spec"))
 def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
-    """Every epoch and minibatch of one rollout: ``(params, opt_state), metrics``."""
+    """Every epoch and minibatch of one rollout: ``(params, opt_state), metrics, probe``."""
     params, opt_state = state
     optimizer = make_optimizer(config)
     values, last_values, log_probs = pi.rollout_statistics(params, batch, spec)
@@ -145,7 +179,7 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
     metrics = {k: v.mean() for k, v in aux.items() if k != "applied"}
     metrics["minibatch_steps"] = aux["applied"].sum()
     metrics["explained_variance"] = explained_variance(flat(values), samples["returns"])
-    return (params, opt_state), metrics
+    return (params, opt_state), metrics, probe(params, samples, config, spec)
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:

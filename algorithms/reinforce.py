@@ -61,9 +61,29 @@ def init_state(config: Config, rng, obs_dim: int, spec: pi.ActionSpec):
             init_optimizer(value_optimizer(config), params["value"]))
 
 
+def probe(policy_params, new_policy, samples: dict, grads, config: Config,
+          spec: pi.ActionSpec) -> dict:
+    """Chapter 0's estimator on this update's batch: for the first ``probe_samples`` samples
+    log π_θ(a|s), Â and the term log π · Â whose mean's gradient is ĝ; for the step, ‖ĝ‖, the
+    step size α and how far θ moved, ‖Δθ‖ (α‖ĝ‖ for SGD)."""
+    n = config.probe_samples
+    dist = pi.distribution(policy_params, samples["obs"][:n], spec)
+    log_prob = pi.log_prob(dist, samples["actions"][:n], spec)
+    moved = jax.tree.map(lambda new, old: new - old, new_policy, policy_params)
+    return {
+        "log_prob": log_prob,
+        "advantage": samples["advantages"][:n],
+        "weighted": log_prob * samples["advantages"][:n],
+        "grad_norm": optax.tree.norm(grads),
+        "step_size": jnp.float32(config.learning_rate),
+        "step_norm": optax.tree.norm(moved),
+    }
+
+
 @partial(jax.jit, static_argnames=("config", "spec"))
 def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
-    """One policy-gradient step and a few epochs fitting V_φ: ``(params, opt states), metrics``."""
+    """One policy-gradient step and a few epochs fitting V_φ: ``(params, opt states), metrics,
+    probe``."""
     params, policy_opt_state, value_opt_state = state
     values, last_values, _ = pi.rollout_statistics(params, batch, spec)
     # Ĝ_t = r_t + γ Ĝ_{t+1} within each episode
@@ -98,7 +118,8 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
         "grad_norm": optax.tree.norm(grads),
     }
     new_params = {"policy": new_policy, "value": value_params}
-    return (new_params, policy_opt_state, value_opt_state), metrics
+    return ((new_params, policy_opt_state, value_opt_state), metrics,
+            probe(params["policy"], new_policy, samples, grads, config, spec))
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:

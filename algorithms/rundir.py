@@ -9,7 +9,11 @@ A run directory holds:
   run goes (``RunState``);
 * ``params.npz``: the final parameters (flat names, ``common.params_io``);
 * ``best.npz``: the parameters of the best periodic evaluation so far (when the run evaluates);
-* ``checkpoint.npz``: parameters saved on request from the Train screen.
+* ``checkpoint.npz``: parameters saved on request from the Train screen;
+* ``probes.jsonl``: one probe per line, ``{"update", "step", "wall_time", ...the algorithm's
+  per-sample numbers}`` (``tutor inspect`` shows them as the chapter's table), written as the run
+  goes; at most ``MAX_PROBES`` lines, spread evenly over the run (when the file is full, every
+  other line is dropped and later probes are kept half as often).
 
 Files that are rewritten go through a temp file and ``os.replace``, so a reader never sees half
 of one. The trainer writes through ``RunWriter``; ``tutor runs``, ``tutor eval``, the benches and
@@ -37,6 +41,8 @@ SUMMARY = "summary.json"
 PARAMS = "params.npz"
 BEST = "best.npz"
 CHECKPOINT = "checkpoint.npz"
+PROBES = "probes.jsonl"
+MAX_PROBES = 100
 
 #: Statuses a run can end with; "running" while it trains, "interrupted" when a reader finds a
 #: "running" run whose process is gone (killed, or the machine went down).
@@ -216,6 +222,9 @@ class RunWriter:
         self.returns: list[float] = []
         self.lengths: list[int] = []
         self.metrics_file = open(self.run_dir / METRICS, "a", encoding="utf-8")  # noqa: SIM115
+        self.probes_kept = 0
+        self.probes_seen = 0
+        self.probe_stride = 1  # keep one probe in this many (doubles each time the file fills)
         self._last_summary = 0.0
         self.write_summary()
 
@@ -244,8 +253,27 @@ class RunWriter:
             state.last_metrics = dict(event.metrics)
             if "eval_return" in event.metrics and event.params is not None:
                 self.offer_best(event.params, event.step, event.metrics["eval_return"])
+            if getattr(event, "probe", None) is not None:
+                self.record_probe(event)
             if time.monotonic() - self._last_summary > 1.0:
                 self.write_summary()
+
+    def record_probe(self, event: Any) -> None:
+        """Append the event's probe to probes.jsonl, keeping the file within MAX_PROBES lines."""
+        self.probes_seen += 1
+        if (self.probes_seen - 1) % self.probe_stride:
+            return
+        line = {"update": event.update, "step": event.step, "wall_time": event.wall_time,
+                **event.probe}
+        path = self.run_dir / PROBES
+        with open(path, "a", encoding="utf-8") as f:
+            f.write(json.dumps(line) + "\n")
+        self.probes_kept += 1
+        if self.probes_kept >= MAX_PROBES:
+            kept = path.read_text(encoding="utf-8").splitlines()[::2]
+            write_atomic(path, ("\n".join(kept) + "\n").encode("utf-8"))
+            self.probes_kept = len(kept)
+            self.probe_stride *= 2
 
     def offer_best(self, params: dict[str, Any], step: int, mean_return: float) -> None:
         """Keep ``params`` as best.npz if their evaluation beats every earlier one."""
@@ -456,6 +484,23 @@ def read_events(run_dir: Path) -> list[dict[str, Any]]:
         if isinstance(event, dict) and isinstance(event.get("kind"), str):
             events.append(event)
     return events
+
+
+def read_probes(run_dir: Path) -> list[dict[str, Any]]:
+    """The probes of probes.jsonl, oldest first (a line still being written is skipped)."""
+    try:
+        text = (Path(run_dir) / PROBES).read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return []
+    probes = []
+    for line in text.splitlines():
+        try:
+            probe = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        if isinstance(probe, dict) and isinstance(probe.get("update"), int):
+            probes.append(probe)
+    return probes
 
 
 def list_runs(root: Path | None = None) -> list[dict[str, Any]]:

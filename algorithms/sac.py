@@ -30,7 +30,12 @@ import optax
 
 from algorithms.common import squashed
 from algorithms.common.mlp import apply_mlp, host_relu, init_mlp
-from algorithms.common.offpolicy import ActionBox, run_off_policy, saved_actor_policy
+from algorithms.common.offpolicy import (
+    ActionBox,
+    fused_updates,
+    run_off_policy,
+    saved_actor_policy,
+)
 from algorithms.common.optim import init_optimizer
 from algorithms.common.params_io import flatten_params
 from algorithms.common.polyak import polyak_update
@@ -148,6 +153,11 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
     else:
         log_alpha, alpha_opt = state.log_alpha, state.alpha_opt
 
+    n = config.probe_samples
+    probe = {"reward": batch["reward"][:n], "done": batch["done"][:n], "q1_next": q1_next[:n],
+             "q2_next": q2_next[:n], "logp_next": logp_next[:n], "alpha": alpha, "target": y[:n],
+             "q1": q1[:n], "q2": q_value(state.critics[1], batch["obs"], batch["action"])[:n],
+             "entropy": -jnp.mean(logp), "target_entropy": jnp.float32(target_entropy(config, box))}
     state = State(actor, critics, polyak_update(state.critics_target, critics, config.tau),
                   log_alpha, actor_opt, critic_opt, alpha_opt, key)
     metrics = {
@@ -158,14 +168,16 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
         "entropy": -jnp.mean(logp),  # H ≈ −mean log π(ã|s), a one-sample estimate per state
         "q_mean": jnp.mean(q1),
     }
-    return state, metrics
+    return state, metrics, probe
 
 
 @partial(jax.jit, static_argnames=("config", "box"))
 def update(state: State, batches, config: Config, box: ActionBox):
-    """``update_one`` on each minibatch of ``batches`` in turn; the metrics are their means."""
-    state, metrics = jax.lax.scan(lambda s, b: update_one(s, b, config, box), state, batches)
-    return state, jax.tree.map(jnp.mean, metrics)
+    """``update_one`` on each minibatch of ``batches`` in turn; the metrics are their means, the
+    probe the last minibatch's: per sample the soft target's parts (both target critics,
+    log π(a′|s′), α) and y, Q₁, Q₂; the policy's entropy against its target."""
+    return fused_updates(update_one, state, batches, config, box)
+
 
 
 def act(actor, obs: np.ndarray, config: Config, box: ActionBox, rng=None) -> np.ndarray:

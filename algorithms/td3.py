@@ -23,13 +23,19 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from algorithms.common.offpolicy import ActionBox, run_off_policy, saved_actor_policy
+from algorithms.common.offpolicy import (
+    ActionBox,
+    fused_updates,
+    run_off_policy,
+    saved_actor_policy,
+)
 from algorithms.common.optim import init_optimizer
 from algorithms.common.params_io import flatten_params
 from algorithms.common.polyak import polyak_update
 from algorithms.config.td3 import Config
 from algorithms.ddpg import (
     act,
+    action_gradient_probe,
     deterministic_policy_gradient,
     init_actor,
     init_critic,
@@ -74,22 +80,26 @@ def init_state(config: Config, rng, obs_dim: int, box: ActionBox) -> State:
 
 
 def critic_target(state: State, batch, key, config: Config, box: ActionBox):
-    """The TD target y for a minibatch (patches 1 and 2 live here)."""
-    next_action = policy(state.actor_target, batch["next_obs"], box)
+    """The TD target y for a minibatch (patches 1 and 2 live here), and its parts for the probe."""
+    mu_next = policy(state.actor_target, batch["next_obs"], box)
+    next_action, z = mu_next, jnp.zeros_like(mu_next)
     if config.target_policy_smoothing:
-        z = jax.random.normal(key, next_action.shape)
+        z = jax.random.normal(key, mu_next.shape)
         next_action = smoothed_target_action(
-            next_action, z, config.target_noise, config.target_noise_clip, box.scale,
+            mu_next, z, config.target_noise, config.target_noise_clip, box.scale,
             np.asarray(box.low), np.asarray(box.high))
     q_next = [q_value(phi, batch["next_obs"], next_action) for phi in state.critics_target]
-    return td3_target(batch["reward"], config.gamma, batch["done"], q_next[0], q_next[-1],
-                      config.twin_critics)
+    y = td3_target(batch["reward"], config.gamma, batch["done"], q_next[0], q_next[-1],
+                   config.twin_critics)
+    return y, {"mu_next": mu_next, "z": z, "next_action": next_action, "q1_next": q_next[0],
+               "q2_next": q_next[-1]}
 
 
 def update_one(state: State, batch, config: Config, box: ActionBox):
     """One critic step and, every ``policy_delay``-th time, one actor step and the Polyak steps."""
     key, k_target = jax.random.split(state.key)
-    y = jax.lax.stop_gradient(critic_target(state, batch, k_target, config, box))
+    y, parts = critic_target(state, batch, k_target, config, box)
+    y = jax.lax.stop_gradient(y)
 
     def critic_loss(critics):
         qs = [q_value(phi, batch["obs"], batch["action"]) for phi in critics]
@@ -98,8 +108,15 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
     critic_optim, actor_optim = optax.adam(config.critic_lr), optax.adam(config.actor_lr)
     (loss_q, q1), grads = jax.value_and_grad(critic_loss, has_aux=True)(state.critics)
     updates, critic_opt = critic_optim.update(grads, state.critic_opt, state.critics)
+    n = config.probe_samples
+    q2 = q_value(state.critics[-1], batch["obs"], batch["action"])
+    probe = {"reward": batch["reward"][:n], "done": batch["done"][:n],
+             **{k: v[:n] for k, v in parts.items()}, "target": y[:n], "q1": q1[:n], "q2": q2[:n],
+             "td_error": (q1 - y)[:n]}
     critics = optax.apply_updates(state.critics, updates)
     mu = partial(policy, box=box)
+    probe.update(action_gradient_probe(mu, lambda s, a: q_value(critics[0], s, a), state.actor,
+                                       batch["obs"]))
 
     def actor_and_targets(_):
         ascent, q_pi = deterministic_policy_gradient(
@@ -123,14 +140,15 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
     state = State(actor, critics, actor_target, critics_target, actor_opt, critic_opt, key,
                   state.step + 1)
     metrics = {"critic_loss": loss_q, "actor_objective": q_pi, "q_mean": jnp.mean(q1)}
-    return state, metrics
+    return state, metrics, probe
 
 
 @partial(jax.jit, static_argnames=("config", "box"))
 def update(state: State, batches, config: Config, box: ActionBox):
-    """``update_one`` on each minibatch of ``batches`` in turn; the metrics are their means."""
-    state, metrics = jax.lax.scan(lambda s, b: update_one(s, b, config, box), state, batches)
-    return state, jax.tree.map(jnp.mean, metrics)
+    """``update_one`` on each minibatch of ``batches`` in turn; the metrics are their means, the
+    probe the last minibatch's: per sample the smoothed target action, both target critics, y,
+    Q₁, Q₂ and the TD error, and ∇aQ₁ at μ(s)."""
+    return fused_updates(update_one, state, batches, config, box)
 
 
 @partial(jax.jit, static_argnames=("config", "box"))

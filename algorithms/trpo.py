@@ -32,12 +32,36 @@ from algorithms.common.linesearch import backtracking_line_search
 from algorithms.common.onpolicy import run_on_policy
 from algorithms.config.trpo import Config
 from algorithms.interface import Event
-from algorithms.npg import flat_batch, init_state, natural_step, surrogate_and_kl, value_optimizer
+from algorithms.npg import (
+    flat_batch,
+    init_state,
+    natural_step,
+    step_probe,
+    surrogate_and_kl,
+    value_optimizer,
+)
+
+
+def line_search_record(acceptable, surrogate, mean_kl, theta_old, step, config: Config) -> dict:
+    """Every candidate θ + βʲΔ the line search may try, j = 0 .. max_backtracks − 1: its measured
+    mean KL, its surrogate improvement and whether it is acceptable (the search takes the first
+    acceptable one, so this record and the search agree by construction)."""
+    fractions = config.backtrack_coef ** jnp.arange(config.max_backtracks)
+    candidates = theta_old + fractions[:, None] * step
+    surrogate_old = surrogate(theta_old)
+    return {
+        "fraction": fractions,
+        "kl": jax.vmap(mean_kl)(candidates),
+        "improvement": jax.vmap(surrogate)(candidates) - surrogate_old,
+        "acceptable": jax.vmap(acceptable)(candidates).astype(jnp.float32),
+        "delta": jnp.float32(config.delta),
+    }
 
 
 @partial(jax.jit, static_argnames=("config", "spec"))
 def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
-    """NPG's step, the line search, and a few epochs fitting V_φ: ``(params, opt state), metrics``."""
+    """NPG's step, the line search, and a few epochs fitting V_φ: ``(params, opt state), metrics,
+    probe``."""
     params, value_opt_state = state
     samples = flat_batch(params, batch, spec, config.gamma, config.gae_lambda,
                          config.normalize_advantages)
@@ -72,7 +96,12 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
         "value_loss": v_loss,
         "entropy": pi.entropy(dist, spec).mean(),
     }
-    return ({"policy": new_policy, "value": value_params}, value_opt_state), metrics
+    probe = step_probe(step, g, fvp, surrogate, mean_kl, theta_old, theta_new)
+    probe.update({f"search_{k}": v for k, v in line_search_record(
+        acceptable, surrogate, mean_kl, theta_old, step, config).items()})
+    probe["backtracks"] = backtracks.astype(jnp.float32)
+    probe["accepted"] = accepted.astype(jnp.float32)
+    return ({"policy": new_policy, "value": value_params}, value_opt_state), metrics, probe
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:

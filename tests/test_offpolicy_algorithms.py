@@ -127,7 +127,8 @@ def _filled_buffer(env_id="Pendulum-v1", n=2_000, seed=0):
 def _sac_update(config, env, buffer, n_updates):
     box = ActionBox.of(env.action_space)
     state = sac.init_state(config, np.random.default_rng(0), 3, box)
-    return sac.update(state, jax.device_put(buffer.sample(64, n_updates)), config, box)
+    state, metrics, _ = sac.update(state, jax.device_put(buffer.sample(64, n_updates)), config, box)
+    return state, metrics
 
 
 @pytest.mark.parametrize(("target_entropy", "direction"), [(1.3, +1), (-6.0, -1)])

@@ -44,7 +44,7 @@ def saved_run(tmp_path_factory, jax_cache):
 def test_run_directory_holds_config_metrics_params_and_summary(saved_run):
     run_dir, config, state = saved_run
     assert sorted(p.name for p in run_dir.iterdir()) == [
-        "best.npz", "config.json", "metrics.jsonl", "params.npz", "summary.json"
+        "best.npz", "config.json", "metrics.jsonl", "params.npz", "probes.jsonl", "summary.json"
     ]
     saved = json.loads((run_dir / "config.json").read_text())
     assert saved["algo"] == "ppo" and saved["env_id"] == CARTPOLE

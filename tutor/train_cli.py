@@ -1,4 +1,5 @@
-"""`tutor train`, `tutor runs`, `tutor eval`: train an algorithm headless, list runs, replay a policy.
+"""`tutor train`, `tutor runs`, `tutor eval`, `tutor inspect`: train headless, list runs, replay a
+policy, and read an update's probe as the chapter's table.
 
 Only typer and click are imported here; jax, gymnasium and the algorithms load inside the
 commands, so `tutor calc ...` (which imports tutor.cli) stays fast.
@@ -340,6 +341,81 @@ def evaluate(
         console.print(f"success rate {result['success_rate']:.0%}")
 
 
+def inspect(
+    run: str = typer.Argument(..., help="A run name (or unique prefix or label) or directory."),
+    update: int | None = typer.Option(None, "--update", help="The probe of this update (default: the latest; `--update 0` lists them)."),
+    row: int | None = typer.Option(None, "--row", help="Work this row's sample through the calculator, line by line (1 is the first row)."),
+    as_json: bool = typer.Option(False, "--json", help="The probe, its table and the row derivations as JSON."),
+    root: Path | None = typer.Option(None, "--root", help="Where runs live (default: the user data dir)."),
+) -> None:
+    """The chapter's table filled with one update's own samples (its probe), worked by the
+    calculators; works on a finished run and on one still training."""
+    import json as json_module
+
+    from rich.console import Console
+
+    from algorithms import rundir
+    from tutor.inspect import action_box, view
+
+    try:
+        loaded = rundir.load_run(run, root)
+    except rundir.RunDirError as exc:
+        raise _run_error(exc) from None
+    probes = rundir.read_probes(loaded.run_dir)
+    if not probes:
+        raise InputError("RUN", f"{loaded.run_dir} has no probes yet (probes.jsonl; the run keeps "
+                         f"one every {loaded.config.probe_every} updates, from its first)")
+    updates = [p["update"] for p in probes]
+    console = Console(highlight=False)
+    if update == 0:
+        console.print(f"{loaded.summary.get('label') or loaded.name}: probes of updates "
+                      + ", ".join(f"{u:,}" for u in updates))
+        return
+    if update is None:
+        probe = probes[-1]
+    else:
+        matches = [p for p in probes if p["update"] == update]
+        if not matches:
+            near = min(updates, key=lambda u: abs(u - update))
+            raise InputError("--update", f"no probe of update {update:,} (the nearest is {near:,}; "
+                             "--update 0 lists them)")
+        probe = matches[0]
+    shown = view(loaded.algo, loaded.config, probe, action_box(loaded.env_id))
+    if row is not None and not 1 <= row <= len(shown.derivations):
+        raise InputError("--row", f"must be in [1, {len(shown.derivations)}] (got {row})")
+    derivation = shown.row_derivation(row - 1) if row is not None else None
+    if row is not None and derivation is None:
+        raise InputError("--row", f"{loaded.algo}'s probe rows have no per-sample derivation")
+    if as_json:
+        data = {"run": str(loaded.run_dir), "algo": loaded.algo, "probe": probe,
+                "table": shown.table.to_dict(), "extra": [t.to_dict() for t in shown.extra],
+                "notes": list(shown.notes)}
+        if derivation is not None:
+            data["derivation"] = derivation.to_dict()
+        sys.stdout.write(json_module.dumps(data, ensure_ascii=False) + "\n")
+        return
+    plain = bool(os.environ.get("NO_COLOR")) or not console.is_terminal
+    def show(table) -> None:
+        if plain:
+            console.print("\n".join(table.plain_lines()), markup=False)
+        else:
+            console.print(table)
+    console.print(f"{loaded.summary.get('label') or loaded.name} · {shown.title}", markup=False)
+    if derivation is not None:
+        console.print(derivation.to_plain() if plain else derivation)
+        return
+    show(shown.table)
+    for table in shown.extra:
+        console.print()
+        show(table)
+    for note in shown.notes:
+        console.print(note, markup=False)
+    if shown.derivations and shown.derivations[0] is not None:
+        console.print(f"--row N works row N through the calculator; --update K another update "
+                      f"(probes: {updates[0]:,} … {updates[-1]:,}, {len(updates)} in all)",
+                      markup=False)
+
+
 def _render_episode(loaded, console, fps: float = 30.0, which: str = "final") -> None:
     """One episode drawn frame by frame: the env's own terminal ('ansi') rendering if it has one,
     else its rgb_array frames as half-block characters."""
@@ -400,7 +476,8 @@ def _half_blocks(rgb, width: int = 80):
 
 
 def register(app: typer.Typer) -> None:
-    """Add `train`, `runs` (with `runs show`) and `eval` to the root app."""
+    """Add `train`, `runs` (with `runs show`), `eval` and `inspect` to the root app."""
     app.command("train")(train)
     app.add_typer(runs_app, name="runs")
     app.command("eval")(evaluate)
+    app.command("inspect")(inspect)

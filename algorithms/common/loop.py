@@ -40,6 +40,8 @@ class LoopRecorder:
         self.evaluation = PeriodicEvaluation(env_id, config.eval_every, config.eval_episodes,
                                              config.seed)
         self.last_snapshot = -math.inf
+        self.probe_every = getattr(config, "probe_every", 0)
+        self.calls = 0  # update calls so far (an off-policy call fuses several updates)
 
     def seconds(self) -> float:
         """Seconds since the loop started."""
@@ -52,10 +54,12 @@ class LoopRecorder:
 
     def update(self, step: int, update: int, metrics: dict[str, float],
                export: Callable[[], FlatParams],
-               policy: Callable[[], Callable[[np.ndarray], np.ndarray]]) -> UpdateEvent:
+               policy: Callable[[], Callable[[np.ndarray], np.ndarray]],
+               probe: Any = None) -> UpdateEvent:
         """The UpdateEvent after an update: runs the periodic evaluation when it is due (with
         ``policy()``, the deterministic policy of the new parameters) and attaches ``export()``
-        when it did, or when the last snapshot is a second old."""
+        when it did, or when the last snapshot is a second old; attaches the update's probe (a
+        device-side dict, fetched here) on the first and every ``probe_every``-th update call."""
         snapshot = None
         if self.evaluation.due(step):
             metrics = {**metrics, **self.evaluation(policy(), step)}
@@ -64,7 +68,12 @@ class LoopRecorder:
             snapshot = export()
         if snapshot is not None:
             self.last_snapshot = self.seconds()
-        return UpdateEvent(step, update, self.seconds(), metrics, params=snapshot)
+        self.calls += 1
+        kept = None
+        if probe is not None and self.probe_every and (
+                self.calls == 1 or self.calls % self.probe_every == 0):
+            kept = host_probe(probe)
+        return UpdateEvent(step, update, self.seconds(), metrics, params=snapshot, probe=kept)
 
     def finished(self, step: int, params: FlatParams, reason: str = "budget",
                  message: str = "") -> Finished:
@@ -76,6 +85,17 @@ def host_metrics(metrics: dict[str, Any]) -> dict[str, float]:
     import jax
 
     return {k: float(v) for k, v in jax.device_get(metrics).items()}
+
+
+def host_probe(probe: dict[str, Any]) -> dict[str, Any]:
+    """A probe's arrays as JSON-ready Python lists and floats (one device-to-host copy)."""
+    import jax
+
+    out = {}
+    for key, value in jax.device_get(probe).items():
+        array = np.asarray(value)
+        out[key] = array.tolist() if array.ndim else array.item()
+    return out
 
 
 def non_finite(metrics: dict[str, float]) -> list[str]:

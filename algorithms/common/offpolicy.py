@@ -10,8 +10,9 @@ The algorithm gives (its module's functions, passed by name):
 
 * ``init_state(config, rng, obs_dim, box) -> state``: a NamedTuple whose ``actor`` field holds
   the actor's parameters;
-* ``update(state, batches, config, box) -> (state, metrics)``: jitted with ``config`` and ``box``
-  static; ``batches`` have leading axes ``(n_updates, batch_size)``, metrics are means over them;
+* ``update(state, batches, config, box) -> (state, metrics, probe)``: jitted with ``config`` and
+  ``box`` static; ``batches`` have leading axes ``(n_updates, batch_size)``, metrics are means
+  over them, the probe holds the per-sample numbers of the last update's minibatch;
 * ``act(actor, obs, config, box, rng) -> action``: numpy, on a host copy of ``state.actor``; an
   exploring action, or the deterministic one when ``rng`` is None;
 * ``q_value(state, obs, config, box) -> Q(s, μ(s))``: jitted, for the overestimation probe;
@@ -69,6 +70,20 @@ class ActionBox:
     @property
     def bias(self) -> np.ndarray:
         return (np.asarray(self.high, np.float32) + np.asarray(self.low, np.float32)) / 2.0
+
+
+def fused_updates(update_one: Callable, state: Any, batches: Any, config: Any, box: ActionBox):
+    """``update_one(state, batch, config, box) -> (state, metrics, probe)`` on each minibatch of
+    ``batches`` in turn, as one ``lax.scan``: the last state, the metrics' means over the
+    minibatches, and the last minibatch's probe."""
+    import jax.numpy as jnp
+
+    def step(state, batch):
+        state, metrics, probe = update_one(state, batch, config, box)
+        return state, (metrics, probe)
+
+    state, (metrics, probes) = jax.lax.scan(step, state, batches)
+    return state, jax.tree.map(jnp.mean, metrics), jax.tree.map(lambda x: x[-1], probes)
 
 
 def run_off_policy(
@@ -148,7 +163,7 @@ def run_off_policy(
                     continue
                 batches = buffer.sample(config.batch_size, updates_per_call)
                 batches["obs"], batches["next_obs"] = norm(batches["obs"]), norm(batches["next_obs"])
-                new_state, metrics = update(state, jax.device_put(batches), config, box)
+                new_state, metrics, probe = update(state, jax.device_put(batches), config, box)
                 metrics = host_metrics(metrics)
                 bad = non_finite(metrics)
                 if bad:
@@ -168,7 +183,7 @@ def run_off_policy(
                     metrics["observed_return"] = float(np.mean(observed))
                     metrics["overestimation"] = metrics["q_estimate"] - metrics["observed_return"]
                 yield record.update(step, n_updates, metrics, lambda s=state: exported(s),
-                                    lambda a=actor: policy(a))
+                                    lambda a=actor: policy(a), probe)
             except StopTraining:
                 yield record.finished(step, exported(state), "stopped",
                                       f"stopped at step {step:,} after {n_updates:,} updates")

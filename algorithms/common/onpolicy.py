@@ -6,7 +6,8 @@
         yield the finished episodes, then an UpdateEvent
 
 The algorithm gives ``init_state(config, rng, obs_dim, spec) -> state`` (the agent's params
-``{"policy", "value"}`` first) and ``update(state, batch, config, spec) -> (state, metrics)``,
+``{"policy", "value"}`` first) and ``update(state, batch, config, spec) -> (state, metrics,
+probe)``, the probe being the per-sample numbers its chapter's table names,
 jitted with ``config`` and ``spec`` static (so runs with equal configs share one compiled update),
 whose ``batch`` is the rollout (arrays ``[T, N, ...]``) plus ``"shuffles"``: ``num_shuffles``
 permutations of the batch indices drawn on the host, for minibatch order. The rest of the contract (events, evaluation, NaN, stopping) is ``common.loop``'s.
@@ -66,7 +67,7 @@ def run_on_policy(
             batch = dict(vars(rollout))
             batch["shuffles"] = np.stack(
                 [rng.permutation(batch_size) for _ in range(num_shuffles)]).astype(np.int32)
-            new_state, metrics = update(state, jax.device_put(batch), config, spec)
+            new_state, metrics, probe = update(state, jax.device_put(batch), config, spec)
             metrics = host_metrics(metrics)
             try:
                 for ep in episodes:
@@ -78,7 +79,7 @@ def run_on_policy(
                     return
                 state = new_state
                 yield record.update(collector.steps, k, metrics, lambda s=state: export(s),
-                                    lambda s=state: policy(s))
+                                    lambda s=state: policy(s), probe)
             except StopTraining:
                 yield record.finished(collector.steps, export(state), "stopped")
                 return

@@ -119,6 +119,15 @@ def eval_episodes() -> Any:
     return knob(10, "episodes per periodic evaluation", domain=COUNT)
 
 
+def probe_every() -> Any:
+    return knob(10, "keep a probe of every this many updates: the chapter's per-sample table on "
+                "the update's own batch (tutor inspect; 0: none)", domain=NON_NEGATIVE_INT)
+
+
+def probe_samples() -> Any:
+    return knob(32, "samples of the batch each probe keeps", domain=Domain(1, 1024))
+
+
 def hidden_sizes(default: tuple[int, ...] = (64, 64)) -> Any:
     return knob(default, "widths of the hidden layers of every network", domain=COUNT)
 

@@ -21,6 +21,8 @@ from algorithms.config.fields import (
     hidden_sizes,
     knob,
     normalize_obs,
+    probe_every,
+    probe_samples,
     seed,
     total_steps,
 )
@@ -59,6 +61,8 @@ class Config:
                                symbol="log σ")
     eval_every: int = eval_every(5_000)
     eval_episodes: int = eval_episodes()
+    probe_every: int = probe_every()
+    probe_samples: int = probe_samples()
 
     def __post_init__(self) -> None:
         check_fields(self)

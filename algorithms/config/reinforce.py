@@ -19,6 +19,8 @@ from algorithms.config.fields import (
     hidden_sizes,
     knob,
     normalize_obs,
+    probe_every,
+    probe_samples,
     seed,
     total_steps,
 )
@@ -46,6 +48,8 @@ class Config:
                                symbol="log σ")
     eval_every: int = eval_every(10_000)
     eval_episodes: int = eval_episodes()
+    probe_every: int = probe_every()
+    probe_samples: int = probe_samples()
 
     def __post_init__(self) -> None:
         check_fields(self)

@@ -18,6 +18,8 @@ from algorithms.config.fields import (
     hidden_sizes,
     knob,
     normalize_obs,
+    probe_every,
+    probe_samples,
     seed,
     total_steps,
 )
@@ -55,6 +57,8 @@ class Config:
     normalize_obs: bool = normalize_obs()
     eval_every: int = eval_every(5_000)
     eval_episodes: int = eval_episodes()
+    probe_every: int = probe_every()
+    probe_samples: int = probe_samples()
 
     def __post_init__(self) -> None:
         check_fields(self)

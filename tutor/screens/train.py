@@ -176,6 +176,8 @@ class TrainScreen(TutorScreen):
                 tooltip="charts → the env acting with the policy → compare (several runs)"),
         Binding("m", "panel", "Metric", id="train.panel",
                 tooltip="next metric panel: losses; KL and clip fraction; entropy and α; critic"),
+        Binding("i", "inspect", "Inspect", id="train.inspect",
+                tooltip="the chapter's table filled with an update's own samples (its probe)"),
         Binding("question_mark", "app.show_help_screen", "Help", id="train.help"),
         Binding("escape,q", "app.go_home", "Home", id="train.home",
                 tooltip="home; running runs keep training and stay on the home screen"),
@@ -440,6 +442,15 @@ class TrainScreen(TutorScreen):
 
     def action_new(self) -> None:
         self.app.open_train_form()
+
+    def action_inspect(self) -> None:
+        from tutor.screens.inspect import InspectScreen
+
+        d = self.data()
+        if not d.run_dir:
+            self.notify("This run has no run directory yet.", timeout=3)
+            return
+        self.app.push_screen(InspectScreen(Path(d.run_dir)))
 
     def action_runs(self) -> None:
         self.app.open_runs()

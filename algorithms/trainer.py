@@ -62,6 +62,7 @@ def train_run(
     label: str = "",
     experiment: str = "",
     on_start: Callable[[rundir.RunWriter], None] | None = None,
+    group: str = "",
 ) -> rundir.RunState:
     """Train ``algo`` on ``env_id`` with ``config`` into ``run_dir``; returns the final RunState.
 
@@ -77,7 +78,7 @@ def train_run(
 
     configure_jax()
     module = load_algorithm(algo)
-    writer = rundir.RunWriter(run_dir, algo, env_id, config, label, experiment)
+    writer = rundir.RunWriter(run_dir, algo, env_id, config, label, experiment, group)
     if on_start is not None:
         on_start(writer)
     final: Finished | None = None

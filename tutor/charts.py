@@ -112,3 +112,93 @@ def line_chart(series: Sequence[ChartSeries], width: int, height: int, *, title:
         plot.hlines.append((threshold, "dashed"))
     return stack(legend_row, plot.render())
 
+
+
+def _at(xs: Sequence[float], ys: Sequence[float], x: float) -> float | None:
+    """A series' value at ``x`` by linear interpolation (None outside its range)."""
+    import bisect
+
+    if not xs or x < xs[0] or x > xs[-1]:
+        return None
+    i = bisect.bisect_left(xs, x)
+    if i < len(xs) and xs[i] == x:
+        return ys[i]
+    x0, x1, y0, y1 = xs[i - 1], xs[i], ys[i - 1], ys[i]
+    return y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+
+
+def _quantile(sorted_values: list[float], q: float) -> float:
+    """The q-quantile by linear interpolation between the closest ranks."""
+    pos = q * (len(sorted_values) - 1)
+    lo = int(math.floor(pos))
+    hi = min(lo + 1, len(sorted_values) - 1)
+    return sorted_values[lo] + (sorted_values[hi] - sorted_values[lo]) * (pos - lo)
+
+
+def spread(runs: Sequence[ChartSeries], points: int, smooth: int = 10) -> dict[str, list[float]]:
+    """The runs' median, quartiles, min and max at ``points`` evenly spaced x values, each run
+    first smoothed by a ``smooth``-episode moving average; a point counts the runs that have
+    reached it (``count``)."""
+    curves = [(s.xs, moving_average(s.ys, smooth)) for s in runs if s.xs]
+    out: dict[str, list[float]] = {k: [] for k in ("x", "median", "q25", "q75", "min", "max",
+                                                     "count")}
+    if not curves:
+        return out
+    lo = min(xs[0] for xs, _ in curves)
+    hi = max(xs[-1] for xs, _ in curves)
+    for i in range(points):
+        x = lo + (hi - lo) * i / max(1, points - 1)
+        values = sorted(v for v in (_at(xs, ys, x) for xs, ys in curves) if v is not None)
+        if not values:
+            continue
+        out["x"].append(x)
+        out["median"].append(_quantile(values, 0.5))
+        out["q25"].append(_quantile(values, 0.25))
+        out["q75"].append(_quantile(values, 0.75))
+        out["min"].append(values[0])
+        out["max"].append(values[-1])
+        out["count"].append(float(len(values)))
+    return out
+
+
+def band_chart(runs: Sequence[ChartSeries], width: int, height: int, *, title: str = "",
+               xlabel: str = "", threshold: float | None = None, smooth: int = 10,
+               show_runs: bool = False, ascii: bool | None = None) -> Frame:
+    """Several runs of one setting (seeds) as their spread: the median solid, the middle half
+    (interquartile range) shaded, min and max dotted; each run's own line too if ``show_runs``."""
+    use_ascii = ascii_mode(ascii)
+    legend = Frame.blank(width, 1)
+    parts = [(title, "label"), (f"━ median of {len(runs)}", "curve"),
+             ("░ middle half" if not use_ascii else ": middle half", "curve2"),
+             ("┈ min–max" if not use_ascii else ". min-max", "dashed")]
+    if threshold is not None:
+        parts.append((("-- " if use_ascii else "┄ ") + f"goal {threshold:g}", "dashed"))
+    col = 0
+    for text, style in parts:
+        if text:
+            legend.put(col, 0, text, style)
+            col += len(text) + 2
+    plot_height = max(4, height - 1)
+    points = max(8, (width - 8) * (1 if use_ascii else 2))
+    band = spread(runs, points, smooth)
+    if not band["x"]:
+        body = Frame.blank(width, plot_height)
+        body.put(2, plot_height // 2, "waiting for data…", "label")
+        return stack(legend, body)
+    values = band["min"] + band["max"] + ([threshold] if threshold is not None else [])
+    plot = Plot(xlim=(band["x"][0], band["x"][-1] if band["x"][-1] > band["x"][0] else
+                      band["x"][0] + 1), ylim=nice_limits(min(values), max(values)), width=width,
+                height=plot_height, ascii=use_ascii, xlabel=xlabel)
+    plot.fills.append((band["x"], band["q25"], band["q75"], "curve2"))
+    if show_runs:
+        for i, s in enumerate(runs):
+            if s.xs:
+                xs, ys = downsample(s.xs, moving_average(s.ys, smooth), points)
+                plot.add(xs, ys, style=SERIES_STYLES[(i + 2) % len(SERIES_STYLES)],
+                         char=SERIES_MARKS[i % len(SERIES_MARKS)], dashed=(1, 5))
+    plot.add(band["x"], band["min"], style="dashed", dashed=(1, 3), char=".")
+    plot.add(band["x"], band["max"], style="dashed", dashed=(1, 3), char=".")
+    plot.add(band["x"], band["median"], style="curve", char="*")
+    if threshold is not None:
+        plot.hlines.append((threshold, "dashed"))
+    return stack(legend, plot.render())

@@ -224,6 +224,9 @@ class Plot:
     series: list[Series] = field(default_factory=list)
     marks: list[Mark] = field(default_factory=list)
     bands: list[tuple[float, float, str]] = field(default_factory=list)  # x0, x1, style
+    #: shaded regions between two curves over the same xs: (xs, lower ys, upper ys, style)
+    fills: list[tuple[Sequence[float], Sequence[float], Sequence[float], str]] = field(
+        default_factory=list)
     vlines: list[tuple[float, str]] = field(default_factory=list)
     hlines: list[tuple[float, str]] = field(default_factory=list)
     xlabel: str = ""
@@ -279,6 +282,18 @@ class Plot:
             c1 = int(min(pw - 1.0, to_px(min(bx1, x1), 0)[0]) / (pw / plot_w))
             for c in range(c0, c1 + 1):
                 canvas.cell(c, plot_h - 1, "-" if use_ascii else "▁", style)
+        for xs, lows, highs, style in self.fills:
+            # every other pixel row between the two curves: a texture lighter than any line
+            for i in range(len(xs) - 1):
+                a, b = to_px(xs[i], lows[i]), to_px(xs[i + 1], lows[i + 1])
+                top_a, top_b = to_px(xs[i], highs[i])[1], to_px(xs[i + 1], highs[i + 1])[1]
+                for px in range(round(a[0]), round(b[0]) + 1):
+                    t = 0.0 if b[0] == a[0] else (px - a[0]) / (b[0] - a[0])
+                    bottom = a[1] + (b[1] - a[1]) * t
+                    top = top_a + (top_b - top_a) * t
+                    for py in range(max(0, round(top)), min(ph - 1, round(bottom)) + 1):
+                        if (py + px) % 2 == 0:
+                            canvas.dot(px, py, style, ":")
         for yv, style in self.hlines:
             if y0 <= yv <= y1:
                 _, py = to_px(x0, yv)

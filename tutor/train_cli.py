@@ -122,6 +122,7 @@ def train(
     env: str = typer.Option("mini_envs/CartPole-v0", "--env", help="A Gymnasium env id (`tutor envs` lists ours; ddpg, td3 and sac need continuous actions, e.g. mini_envs/CartPoleContinuous-v0)."),
     steps: int | None = typer.Option(None, "--steps", help="Env steps to train for (default: the config's total_steps)."),
     seed: int | None = typer.Option(None, "--seed", help="Seed of the networks, sampling and envs (≥ 0)."),
+    seeds: str | None = typer.Option(None, "--seeds", help="Several seeds side by side, e.g. 0-4 or 0,2,5: one run each, in parallel processes (at most one per CPU at a time, or RL_TUTOR_PARALLEL), and a summary of how many reached the goal."),
     settings: list[str] = typer.Option([], "--set", help="A knob, key=value (repeatable); --knobs lists them."),
     out: str | None = typer.Option(None, "--out", help="Run directory, new or empty (default: a new one under the user data dir)."),
     headless: bool = typer.Option(False, "--headless", help="Print a progress bar instead of opening the TUI's live charts (also when stdout is not a terminal)."),
@@ -145,10 +146,24 @@ def train(
         config = parse_config(algo, settings, steps=steps, seed=seed)
     except ConfigError as exc:
         raise _config_error(exc, steps, seed) from None
+    seed_list = None
+    if seeds is not None:
+        if seed is not None:
+            raise InputError("--seeds", "give --seed or --seeds, not both")
+        if out is not None:
+            raise InputError("--out", "with --seeds each seed gets its own run directory under "
+                             "the runs folder; --out takes one run")
+        try:
+            seed_list = rundir.parse_seeds(seeds)
+        except rundir.RunDirError as exc:
+            raise InputError("--seeds", exc.problem) from None
     try:
         check_env(algo, env)
     except EnvError as exc:
         raise InputError("--env", exc.rule) from None
+    if seed_list is not None:
+        _train_seeds(algo, env, config, seed_list, headless, eval_episodes)
+        return
     try:
         if out is not None:
             if not out.strip():
@@ -168,6 +183,107 @@ def train(
         run_training_app([RunSpec(algo, env, config, out=str(run_dir))])
         return
     _train_headless(algo, env, config, run_dir, eval_episodes)
+
+
+def _train_seeds(algo: str, env: str, config: Any, seeds: list[int], headless: bool,
+                 eval_episodes: int) -> None:
+    """One run per seed, side by side in worker processes (at most one per CPU at a time), with
+    a progress bar each; Ctrl-C stops them all after their current updates (a second Ctrl-C
+    ends them at once). Then the group's summary: how many seeds reached the goal, and when."""
+    import contextlib
+    import dataclasses
+    import time
+
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn
+
+    from algorithms import rundir
+    from tutor.training.session import TrainingSession, reward_threshold
+    from tutor.training.worker import RunSpec
+
+    root = rundir.runs_root()
+    try:
+        run_dirs = [rundir.new_run_dir(algo, root=root) for _ in seeds]
+    except OSError as exc:
+        raise InputError("--seeds", f"cannot make the run directories: {exc}") from None
+    group = f"{run_dirs[0].name}-seeds"
+    specs = [RunSpec(algo, env, dataclasses.replace(config, seed=s), out=str(d), group=group,
+                     frame_every=0.0 if headless or not sys.stdout.isatty() else 0.5,
+                     eval_episodes=eval_episodes)
+             for s, d in zip(seeds, run_dirs, strict=True)]
+    if not headless and sys.stdout.isatty() and sys.stdin.isatty():
+        from tutor.app import run_training_app
+
+        run_training_app(specs)
+        return
+    console = Console()
+    threshold = reward_threshold(env)
+    parallel = max(1, int(os.environ.get("RL_TUTOR_PARALLEL") or 0) or os.cpu_count() or 1)
+    console.print(f"[bold]{algo}[/] on {env}, seeds {', '.join(map(str, seeds))} → {root} "
+                  f"(group {group}); at most {parallel} train at once")
+    sessions = [TrainingSession(spec) for spec in specs]
+    waiting = list(sessions)
+    running: list = []
+    progress = Progress(TextColumn("{task.description:<14}"), BarColumn(bar_width=20),
+                        TaskProgressColumn(), TextColumn("{task.fields[stats]}"),
+                        console=console, refresh_per_second=2)
+    tasks = {id(s): progress.add_task(s.data.title, total=config.total_steps, stats="waiting")
+             for s in sessions}
+    interrupted = 0
+    with progress:
+        while waiting or running:
+            try:
+                while waiting and len(running) < parallel and not interrupted:
+                    session = waiting.pop(0)
+                    session.start()
+                    running.append(session)
+                for session in list(running):
+                    session.poll()
+                    d = session.data
+                    recent = d.recent_return()
+                    stats = d.status if recent is None else f"{d.status}  return {recent:.1f}"
+                    if d.goal_step is not None:
+                        stats += f"  goal at {d.goal_step:,}"
+                    progress.update(tasks[id(session)], completed=min(d.steps, config.total_steps),
+                                    stats=stats)
+                    if not session.running:
+                        running.remove(session)
+                if interrupted and not running:
+                    break
+                time.sleep(0.3)
+            except KeyboardInterrupt:
+                interrupted += 1
+                if interrupted == 1:
+                    console.print("[yellow]stopping every seed after its current update "
+                                  "(Ctrl-C again ends them now)[/]")
+                    waiting.clear()
+                    for session in running:
+                        session.stop()
+                else:
+                    for session in running:
+                        session.kill()
+                    running.clear()
+    started = [Path(s.run_dir) for s in sessions if s.process is not None]
+    for session in sessions:
+        if session.process is None:  # a seed Ctrl-C kept from starting leaves nothing behind
+            with contextlib.suppress(OSError):
+                Path(session.run_dir).rmdir()
+    summary = rundir.write_group_summary(root, group, started, threshold)
+    from rich.table import Table
+
+    table = Table("run", "label", "status", "final eval", "goal reached at", title_justify="left")
+    for run in summary["runs"]:
+        table.add_row(run["run"], str(run["label"]), str(run["status"]),
+                      "-" if run["eval"] is None else f"{run['eval']:.1f}",
+                      "-" if run["goal_step"] is None else f"{run['goal_step']:,} steps")
+    console.print(table)
+    if threshold is not None:
+        median = summary["median_goal_step"]
+        when = f"; the median seed at {median:,} steps" if median is not None else ""
+        console.print(f"[bold]{summary['reached']} of {summary['of']} seeds reached "
+                      f"{threshold:g}{when}[/] (summary: {root / (group + '.group.json')})")
+    if interrupted > 1:
+        raise typer.Exit(130)
 
 
 def _train_headless(algo: str, env: str, config: Any, run_dir: Path, eval_episodes: int) -> None:

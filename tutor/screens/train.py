@@ -181,6 +181,8 @@ class TrainScreen(TutorScreen):
         Binding("question_mark", "app.show_help_screen", "Help", id="train.help"),
         Binding("escape,q", "app.go_home", "Home", id="train.home",
                 tooltip="home; running runs keep training and stay on the home screen"),
+        Binding("s", "seed_lines", "Seed lines", id="train.seeds", show=False,
+                tooltip="in the seeds view: each seed's own line over the spread, or not"),
         Binding("w", "save", "Save", id="train.save", show=False,
                 tooltip="save the latest parameters now, to checkpoint.npz in the run directory"),
         Binding("k", "xaxis", "Steps/sec", id="train.xaxis", show=False,
@@ -194,13 +196,16 @@ class TrainScreen(TutorScreen):
     ]
 
     VIEWS = ("charts", "env", "compare")
+    SEED_VIEWS = ("seeds", "compare", "charts", "env")  # several seeds of one setting
 
     def __init__(self, entries: list[TrainingSession | RunData], title: str = "") -> None:
         super().__init__()
         self.entries = entries
         self.heading = title
         self.selected = 0
-        self.view = "compare" if len(entries) > 1 else "charts"
+        self.show_seed_lines = False
+        self.view = ("seeds" if self.is_seed_group() else
+                     "compare" if len(entries) > 1 else "charts")
         self.panel_index = 0
         self.by_time = False
         self._seen: tuple = ()
@@ -210,6 +215,11 @@ class TrainScreen(TutorScreen):
     def data(self, i: int | None = None) -> RunData:
         entry = self.entries[self.selected if i is None else i]
         return entry.data if isinstance(entry, TrainingSession) else entry
+
+    def is_seed_group(self) -> bool:
+        """Several runs of one seed group (tutor train --seeds): drawn as their spread."""
+        groups = {self.data(i).group for i in range(len(self.entries))}
+        return len(self.entries) > 1 and len(groups) == 1 and "" not in groups
 
     def titles(self) -> list[str]:
         """Each run's title, made unique: a title two runs share gets the run's number."""
@@ -237,8 +247,8 @@ class TrainScreen(TutorScreen):
         self.tick()
 
     def apply_view(self) -> None:
-        self.query_one("#train-charts").display = self.view in ("charts", "compare")
-        self.query_one("#chart-panel").display = self.view in ("charts", "compare")
+        self.query_one("#train-charts").display = self.view in ("charts", "compare", "seeds")
+        self.query_one("#chart-panel").display = self.view in ("charts", "compare", "seeds")
         self.query_one("#env-view").display = self.view == "env"
         if self.view != "env":
             self._stop_replay()
@@ -281,6 +291,8 @@ class TrainScreen(TutorScreen):
 
     def status_text(self) -> Text:
         """The selected run's status line: what is happening now, in words."""
+        if self.view == "seeds":
+            return self.seeds_text()
         d = self.data()
         session = self.session()
         if d.status in ("starting", "compiling") and session is not None and not d.updates:
@@ -302,6 +314,19 @@ class TrainScreen(TutorScreen):
         if d.message and d.status in ("nan", "stopped"):
             text.append(f"  {d.message}")
         return text
+
+    def seeds_text(self) -> Text:
+        """How the seeds are doing: how many are still training, how many reached the goal."""
+        runs = [self.data(i) for i in range(len(self.entries))]
+        live = sum(1 for i, e in enumerate(self.entries)
+                   if isinstance(e, TrainingSession) and e.running)
+        reached = sorted(d.goal_step for d in runs if d.goal_step is not None)
+        parts = [f"{len(runs)} seeds", f"{live} training" if live else "all ended"]
+        threshold = runs[0].threshold
+        if threshold is not None:
+            when = f", the median at {reached[len(reached) // 2]:,}" if reached else ""
+            parts.append(f"{len(reached)} reached {threshold:g}{when}")
+        return Text("  ".join(parts) + "  (s: each seed's line)")
 
     def _update_env(self) -> None:
         d = self.data()
@@ -343,6 +368,17 @@ class TrainScreen(TutorScreen):
 
     # --- charts -------------------------------------------------------------------------------
     def _return_chart(self, width: int, height: int):
+        if self.view == "seeds":
+            from tutor.charts import band_chart
+
+            runs = []
+            for i in range(len(self.entries)):
+                d = self.data(i)
+                source = d.returns_by_time if self.by_time else d.returns
+                runs.append(ChartSeries(d.title, source.xs, source.ys))
+            return band_chart(runs, width, height, title="episode return",
+                              threshold=self.data().threshold, show_runs=self.show_seed_lines,
+                              xlabel="seconds" if self.by_time else "env steps")
         if self.view == "compare":
             series = []
             for i, title in enumerate(self.titles()):
@@ -361,7 +397,7 @@ class TrainScreen(TutorScreen):
                           xlabel="seconds" if self.by_time else "env steps")
 
     def _panel_chart(self, width: int, height: int):
-        if self.view == "compare":
+        if self.view in ("compare", "seeds"):
             return self._compare_panel_chart(width, height)
         panels = self.data().panels()
         if not panels:
@@ -424,9 +460,14 @@ class TrainScreen(TutorScreen):
         session.save()
 
     def action_view(self) -> None:
-        views = self.VIEWS if len(self.entries) > 1 else self.VIEWS[:2]
+        views = (self.SEED_VIEWS if self.is_seed_group() else
+                 self.VIEWS if len(self.entries) > 1 else self.VIEWS[:2])
         self.view = views[(views.index(self.view) + 1) % len(views)] if self.view in views else views[0]
         self.apply_view()
+
+    def action_seed_lines(self) -> None:
+        self.show_seed_lines = not self.show_seed_lines
+        self.redraw(force=True)
 
     def action_panel(self) -> None:
         self.panel_index += 1

@@ -54,6 +54,7 @@ class RunData:
     threshold: float | None = None
     label: str = ""
     experiment: str = ""
+    group: str = ""  # the seed group (tutor train --seeds) this run belongs to
     best_eval: dict[str, Any] | None = None
     goal_step: int | None = None  # first update whose deterministic evaluation reached the goal
 
@@ -131,6 +132,7 @@ class RunData:
         self.message = str(summary.get("message", self.message))
         self.label = str(summary.get("label", self.label) or self.label)
         self.experiment = str(summary.get("experiment", self.experiment) or "")
+        self.group = str(summary.get("group", self.group) or "")
         best = summary.get("best_eval")
         self.best_eval = best if isinstance(best, dict) else None
         if self.threshold is None and isinstance(summary.get("env_id"), str):
@@ -152,6 +154,7 @@ class TrainingSession:
             self.data.threshold = reward_threshold(spec.env_id)
             self.data.label = spec.label
             self.data.experiment = spec.experiment
+            self.data.group = spec.group
         self.process: subprocess.Popen | None = None
         self.pid = 0
         self.started_at = time.monotonic()

@@ -44,6 +44,8 @@ class RunSpec:
     label: str = ""
     experiment: str = ""  # the chapter experiment it belongs to, if any
     frame_every: float = 0.5  # seconds between env frames (0 = none)
+    group: str = ""  # the seed group it belongs to (tutor train --seeds), if any
+    eval_episodes: int = 10  # deterministic episodes of the final evaluation
 
     def title(self) -> str:
         """The run's label: the one given, or the one ``rundir.run_label`` derives."""
@@ -56,7 +58,8 @@ class RunSpec:
 
         return json.dumps({"algo": self.algo, "env_id": self.env_id, "out": self.out,
                            "config": config_to_dict(self.config), "label": self.label,
-                           "experiment": self.experiment, "frame_every": self.frame_every})
+                           "experiment": self.experiment, "frame_every": self.frame_every,
+                           "group": self.group, "eval_episodes": self.eval_episodes})
 
     @classmethod
     def from_json(cls, text: str) -> RunSpec:
@@ -65,7 +68,8 @@ class RunSpec:
         data = json.loads(text)
         return cls(data["algo"], data["env_id"], config_from_dict(data["algo"], data["config"]),
                    data["out"], data.get("label", ""), data.get("experiment", ""),
-                   float(data.get("frame_every", 0.5)))
+                   float(data.get("frame_every", 0.5)), data.get("group", ""),
+                   int(data.get("eval_episodes", 10)))
 
 
 def read_control(run_dir: Path) -> dict[str, Any]:
@@ -174,7 +178,8 @@ def train(spec: RunSpec, run_dir: Path) -> Any:
 
     return trainer.train_run(spec.algo, spec.env_id, spec.config, run_dir, on_event=on_event,
                              should_stop=should_stop, label=spec.label,
-                             experiment=spec.experiment, on_start=on_start)
+                             experiment=spec.experiment, on_start=on_start, group=spec.group,
+                             eval_episodes=spec.eval_episodes)
 
 
 class _FrameMaker:

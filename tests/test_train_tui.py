@@ -153,8 +153,10 @@ async def test_leaving_a_run_running_and_reattaching_from_home_starts_no_copy(ru
             await pilot.pause()
             home = again.screen
             options = home.query_one("#chapters")
+            assert await wait_for(pilot, lambda: options.option_count and (
+                options.get_option_at_index(0).id or "").startswith("run:"), timeout=30)
             first = options.get_option_at_index(0)
-            assert first.id.startswith("run:") and "training" in str(first.prompt)
+            assert "training" in str(first.prompt)
             await pilot.press("enter")  # the active run is the first row
             await pilot.pause()
             live = again.screen

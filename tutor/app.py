@@ -136,18 +136,41 @@ class TutorApp(App):
 
     def start_training(self, specs: list, title: str = "") -> list:
         """Start one training process per spec and show them live."""
+        import os
+
         from tutor.screens.train import TrainScreen
         from tutor.training.session import TrainingSession
 
+        # at most one training process per CPU at a time; the rest wait their turn (the Train
+        # screen starts them as others end)
+        parallel = max(1, int(os.environ.get("RL_TUTOR_PARALLEL") or 0) or os.cpu_count() or 1)
+        busy = sum(1 for s in self.sessions.values() if s.running and s.process is not None)
         started = []
         for spec in specs:
             session = TrainingSession(spec)
-            session.start()
+            if busy < parallel:
+                session.start()
+                busy += 1
+            else:
+                session.data.status = "waiting"
             self.sessions[str(session.run_dir)] = session
             started.append(session)
         self._remember_chapter_position()
         self._replace_top(TrainScreen(list(started), title))
         return started
+
+    def start_waiting_runs(self) -> None:
+        """Start runs that wait for a free CPU, as running ones end."""
+        import os
+
+        parallel = max(1, int(os.environ.get("RL_TUTOR_PARALLEL") or 0) or os.cpu_count() or 1)
+        busy = sum(1 for s in self.sessions.values() if s.running and s.pid)
+        for session in self.sessions.values():
+            if busy >= parallel:
+                return
+            if session.spec is not None and session.process is None and session.running:
+                session.start()
+                busy += 1
 
     def session_for(self, run_dir) -> object:
         """The session following ``run_dir``: this app's own, or a new one attached to it."""

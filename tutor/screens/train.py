@@ -77,7 +77,7 @@ class TrainFormScreen(TutorScreen):
                 with Vertical(id="budget"):
                     yield Label("env steps")
                     yield Input(self.default_steps(), id="steps")
-                    yield Label("seed")
+                    yield Label("seed, or seeds 0-4")
                     yield Input("0", id="seed")
             yield Vertical(id="knobs")
             yield Static("", id="form-summary")
@@ -146,15 +146,40 @@ class TrainFormScreen(TutorScreen):
         config = parse_config(self.algo, settings)
         return RunSpec(self.algo, self.env_id, config, out=str(new_run_dir(self.algo)))
 
+    def specs(self) -> list[RunSpec]:
+        """One spec, or one per seed when the seed box holds several (0-4, 0,2,5): a seed
+        group, which the Train screen draws as its spread."""
+        import dataclasses
+
+        from algorithms.rundir import RunDirError, parse_seeds
+
+        text = self.query_one("#seed", Input).value.strip()
+        if "-" not in text and "," not in text:
+            return [self.spec()]
+        try:
+            seeds = parse_seeds(text)
+        except RunDirError as exc:
+            raise ConfigError("seed", exc.problem) from None
+        self.query_one("#seed", Input).value = str(seeds[0])
+        try:
+            first = self.spec()
+        finally:
+            self.query_one("#seed", Input).value = text
+        dirs = [Path(first.out)] + [new_run_dir(self.algo) for _ in seeds[1:]]
+        group = f"{dirs[0].name}-seeds"
+        return [dataclasses.replace(first, config=dataclasses.replace(first.config, seed=seed),
+                                    out=str(d), group=group) for seed, d in zip(seeds, dirs,
+                                                                                 strict=True)]
+
     def action_start(self) -> None:
         try:
-            spec = self.spec()
+            specs = self.specs()
         except ConfigError as exc:
             name = {"total_steps": "env steps"}.get(exc.field, exc.field)
             self.query_one("#form-error", Static).update(
                 Text(f"{name}: {exc.rule}", style="bold red"))
             return
-        self.app.start_training([spec])
+        self.app.start_training(specs)
 
     def action_runs(self) -> None:
         self.app.open_runs()
@@ -256,6 +281,7 @@ class TrainScreen(TutorScreen):
 
     # --- the loop -----------------------------------------------------------------------------
     def tick(self) -> None:
+        self.app.start_waiting_runs()
         for entry in self.entries:
             if isinstance(entry, TrainingSession):
                 before = entry.saved

@@ -212,7 +212,13 @@ class TrainingSession:
 
     def stop(self) -> None:
         """Stop after the current update, as Ctrl-C does headless: the parameters and a final
-        status are written."""
+        status are written. A run still waiting for a CPU is simply never started."""
+        if self.spec is not None and self.process is None and not self._ended:
+            self._ended = True
+            self.data.status = "not started"
+            with contextlib.suppress(OSError):
+                self.run_dir.rmdir()
+            return
         if self.running:
             write_control(self.run_dir, stop=True, pause=False)
             self.data.status = "stopping"
@@ -239,8 +245,8 @@ class TrainingSession:
     # --- following the run directory ----------------------------------------------------------
     def poll(self) -> int:
         """Read what the worker wrote since the last call; returns how many events."""
-        if self._ended:
-            return 0
+        if self._ended or (self.spec is not None and self.process is None):
+            return 0  # ended, or waiting for a free CPU
         events = self._read_events()
         self._read_summary()
         self._read_frame()

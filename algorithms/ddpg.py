@@ -127,10 +127,11 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
     updates, actor_opt = actor_optim.update(descent, state.actor_opt, state.actor)
     actor = optax.apply_updates(state.actor, updates)
 
-    n = config.probe_samples
-    probe = {"reward": reward[:n], "done": batch["done"][:n], "q_next": q_next[:n], "target": y[:n],
-             "q": q[:n], "td_error": (q - y)[:n],
-             **action_gradient_probe(mu, lambda s, a: q_value(critic, s, a), state.actor, obs)}
+    n, probe = config.probe_samples, {}
+    if config.probe_every:
+        probe = {"reward": reward[:n], "done": batch["done"][:n], "q_next": q_next[:n],
+                 "target": y[:n], "q": q[:n], "td_error": (q - y)[:n],
+                 **action_gradient_probe(mu, lambda s, a: q_value(critic, s, a), state.actor, obs)}
     state = State(
         actor,
         critic,

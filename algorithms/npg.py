@@ -137,7 +137,8 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
         "value_loss": v_loss,
         "entropy": pi.entropy(dist, spec).mean(),
     }
-    probe = step_probe(step, g, fvp, surrogate, mean_kl, theta_old, theta_new)
+    probe = step_probe(step, g, fvp, surrogate, mean_kl, theta_old, theta_new) \
+        if config.probe_every else {}
     return ({"policy": new_policy, "value": value_params}, value_opt_state), metrics, probe
 
 

@@ -179,7 +179,8 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
     metrics = {k: v.mean() for k, v in aux.items() if k != "applied"}
     metrics["minibatch_steps"] = aux["applied"].sum()
     metrics["explained_variance"] = explained_variance(flat(values), samples["returns"])
-    return (params, opt_state), metrics, probe(params, samples, config, spec)
+    kept = probe(params, samples, config, spec) if config.probe_every else {}
+    return (params, opt_state), metrics, kept
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:

@@ -118,8 +118,9 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
         "grad_norm": optax.tree.norm(grads),
     }
     new_params = {"policy": new_policy, "value": value_params}
-    return ((new_params, policy_opt_state, value_opt_state), metrics,
-            probe(params["policy"], new_policy, samples, grads, config, spec))
+    kept = probe(params["policy"], new_policy, samples, grads, config, spec) \
+        if config.probe_every else {}
+    return (new_params, policy_opt_state, value_opt_state), metrics, kept
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:

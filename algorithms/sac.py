@@ -153,11 +153,14 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
     else:
         log_alpha, alpha_opt = state.log_alpha, state.alpha_opt
 
-    n = config.probe_samples
-    probe = {"reward": batch["reward"][:n], "done": batch["done"][:n], "q1_next": q1_next[:n],
-             "q2_next": q2_next[:n], "logp_next": logp_next[:n], "alpha": alpha, "target": y[:n],
-             "q1": q1[:n], "q2": q_value(state.critics[1], batch["obs"], batch["action"])[:n],
-             "entropy": -jnp.mean(logp), "target_entropy": jnp.float32(target_entropy(config, box))}
+    n, probe = config.probe_samples, {}
+    if config.probe_every:
+        probe = {"reward": batch["reward"][:n], "done": batch["done"][:n],
+                 "q1_next": q1_next[:n], "q2_next": q2_next[:n], "logp_next": logp_next[:n],
+                 "alpha": alpha, "target": y[:n], "q1": q1[:n],
+                 "q2": q_value(state.critics[1], batch["obs"], batch["action"])[:n],
+                 "entropy": -jnp.mean(logp),
+                 "target_entropy": jnp.float32(target_entropy(config, box))}
     state = State(actor, critics, polyak_update(state.critics_target, critics, config.tau),
                   log_alpha, actor_opt, critic_opt, alpha_opt, key)
     metrics = {

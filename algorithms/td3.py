@@ -108,15 +108,16 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
     critic_optim, actor_optim = optax.adam(config.critic_lr), optax.adam(config.actor_lr)
     (loss_q, q1), grads = jax.value_and_grad(critic_loss, has_aux=True)(state.critics)
     updates, critic_opt = critic_optim.update(grads, state.critic_opt, state.critics)
-    n = config.probe_samples
-    q2 = q_value(state.critics[-1], batch["obs"], batch["action"])
-    probe = {"reward": batch["reward"][:n], "done": batch["done"][:n],
-             **{k: v[:n] for k, v in parts.items()}, "target": y[:n], "q1": q1[:n], "q2": q2[:n],
-             "td_error": (q1 - y)[:n]}
     critics = optax.apply_updates(state.critics, updates)
     mu = partial(policy, box=box)
-    probe.update(action_gradient_probe(mu, lambda s, a: q_value(critics[0], s, a), state.actor,
-                                       batch["obs"]))
+    n, probe = config.probe_samples, {}
+    if config.probe_every:
+        q2 = q_value(state.critics[-1], batch["obs"], batch["action"])
+        probe = {"reward": batch["reward"][:n], "done": batch["done"][:n],
+                 **{k: v[:n] for k, v in parts.items()}, "target": y[:n], "q1": q1[:n],
+                 "q2": q2[:n], "td_error": (q1 - y)[:n],
+                 **action_gradient_probe(mu, lambda s, a: q_value(critics[0], s, a), state.actor,
+                                         batch["obs"])}
 
     def actor_and_targets(_):
         ascent, q_pi = deterministic_policy_gradient(

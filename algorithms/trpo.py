@@ -96,11 +96,13 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
         "value_loss": v_loss,
         "entropy": pi.entropy(dist, spec).mean(),
     }
-    probe = step_probe(step, g, fvp, surrogate, mean_kl, theta_old, theta_new)
-    probe.update({f"search_{k}": v for k, v in line_search_record(
-        acceptable, surrogate, mean_kl, theta_old, step, config).items()})
-    probe["backtracks"] = backtracks.astype(jnp.float32)
-    probe["accepted"] = accepted.astype(jnp.float32)
+    probe = {}
+    if config.probe_every:
+        probe = step_probe(step, g, fvp, surrogate, mean_kl, theta_old, theta_new)
+        probe.update({f"search_{k}": v for k, v in line_search_record(
+            acceptable, surrogate, mean_kl, theta_old, step, config).items()})
+        probe["backtracks"] = backtracks.astype(jnp.float32)
+        probe["accepted"] = accepted.astype(jnp.float32)
     return ({"policy": new_policy, "value": value_params}, value_opt_state), metrics, probe
 
 

@@ -1,10 +1,13 @@
-"""Key-press-to-repaint latency of the Train screen while PPO trains, against the same screen idle.
+"""Key-press-to-repaint latency of the Train screen: idle, while two runs compile, while they train.
 
 Runs the real app headless at 80x24. Each sample sends the key `m` (next metric panel, which
 redraws a chart) into the app's event loop and stops the clock at the first frame the app writes
-out (``App._display``) after the key's action has run, i.e. the repaint that shows it. 50 presses
-idle (a recorded run on screen), then 50 while a PPO run trains in its own process.
-Goal: median under 50 ms and under 2x the idle median.
+out (``App._display``) after the key's action has run, i.e. the repaint that shows it. Three
+phases: idle (a recorded run on screen); compiling: two runs (PPO and SAC) just started with an
+empty JAX compilation cache, so both import JAX and compile their updates on the two cores while
+the keys are pressed, until both have trained an update; training: both runs training.
+Goals: idle and training median under 50 ms; while compiling, median under 100 ms and 95th
+percentile under 250 ms.
 
     python bench/ui_latency.py [--presses 50]
 """
@@ -50,42 +53,72 @@ async def presses(pilot, n: int, gap: float = 0.1) -> list[float]:
     return out
 
 
-async def run(n: int) -> tuple[list[float], list[float], dict]:
+async def presses_until(pilot, done, limit: int) -> list[float]:
+    out: list[float] = []
+    while not done() and len(out) < limit:
+        out += await presses(pilot, 1, gap=0.05)
+    return out
+
+
+async def run(n: int) -> tuple[list[float], list[float], list[float], dict]:
+    from algorithms.config import parse_config
+    from algorithms.rundir import new_run_dir
     from tutor.app import TutorApp
     from tutor.training.worker import RunSpec
 
     with tempfile.TemporaryDirectory() as tmp:
-        os.environ["RL_TUTOR_RUNS"] = str(Path(tmp) / "runs")
+        root = Path(tmp) / "runs"
+        os.environ["RL_TUTOR_RUNS"] = str(root)
+        os.environ["RL_TUTOR_JAX_CACHE"] = str(Path(tmp) / "jax-cache")  # empty: a real compile
         app = TutorApp(progress_path=Path(tmp) / "progress.json")
         async with app.run_test(size=(80, 24)) as pilot:
             app.open_recorded([RECORDED])
             await pilot.pause()
             idle = await presses(pilot, n)
-            (session,) = app.start_training([RunSpec("ppo", "mini_envs/CartPole-v0", steps=2_000_000)])
+            specs = [RunSpec("ppo", "mini_envs/CartPole-v0", parse_config("ppo", steps=2_000_000),
+                             out=str(new_run_dir("ppo", root=root))),
+                     RunSpec("sac", "mini_envs/CartPoleContinuous-v0",
+                             parse_config("sac", steps=200_000), out=str(new_run_dir("sac", root=root)))]
+            sessions = app.start_training(specs)
             await pilot.pause()
+            started = time.monotonic()
+            compiling = await presses_until(
+                pilot, lambda: all(s.data.updates >= 1 for s in sessions), limit=2000)
+            info = {"compile_seconds": time.monotonic() - started}
             start = time.monotonic()
-            while session.data.updates < 3 and time.monotonic() - start < 300:
+            while any(s.data.updates < 3 for s in sessions) and time.monotonic() - start < 300:
                 await pilot.pause(0.2)
             busy = await presses(pilot, n)
-            info = {"updates": session.data.updates, "steps": session.data.steps,
-                    "steps_per_second": session.data.steps_per_second()}
-            session.stop()
-    return idle, busy, info
+            info.update(steps=[s.data.steps for s in sessions],
+                        steps_per_second=[s.data.steps_per_second() for s in sessions])
+            for session in sessions:
+                session.stop()
+            while any(s.running for s in sessions) and time.monotonic() - start < 400:
+                await pilot.pause(0.3)
+    return idle, compiling, busy, info
+
+
+def p95(xs: list[float]) -> float:
+    return sorted(xs)[min(len(xs) - 1, round(0.95 * (len(xs) - 1)))]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--presses", type=int, default=50)
     args = parser.parse_args()
-    idle, busy, info = asyncio.run(run(args.presses))
-    idle_med, busy_med = statistics.median(idle), statistics.median(busy)
-    print(f"presses: {args.presses} each")
-    print(f"idle      median {idle_med * 1000:.1f} ms, worst {max(idle) * 1000:.1f} ms")
-    print(f"training  median {busy_med * 1000:.1f} ms, worst {max(busy) * 1000:.1f} ms "
-          f"(PPO at {info['steps_per_second']:,.0f} steps/s, {info['steps']:,} steps by the end)")
-    ratio = busy_med / idle_med
-    ok = busy_med < 0.05 and ratio < 2
-    print(f"ratio     {ratio:.2f} (goal: median < 50 ms and < 2x idle: {'met' if ok else 'NOT met'})")
+    idle, compiling, busy, info = asyncio.run(run(args.presses))
+    print(f"presses: {args.presses} idle, {len(compiling)} while compiling "
+          f"({info['compile_seconds']:.1f} s until both runs had updated), {args.presses} training")
+    for name, xs in (("idle", idle), ("compiling", compiling), ("training", busy)):
+        print(f"{name:<10} median {statistics.median(xs) * 1000:6.1f} ms   p95 "
+              f"{p95(xs) * 1000:6.1f} ms   worst {max(xs) * 1000:6.1f} ms")
+    rates = ", ".join(f"{r:,.0f}" for r in info["steps_per_second"])
+    print(f"(PPO and SAC at {rates} steps/s while training)")
+    med, tail = statistics.median(compiling), p95(compiling)
+    ok = med < 0.1 and tail < 0.25
+    print(f"goal while compiling: median < 100 ms and p95 < 250 ms: {'met' if ok else 'NOT met'}")
+    ok = statistics.median(idle) < 0.05 and statistics.median(busy) < 0.05
+    print(f"goal idle and training: median < 50 ms: {'met' if ok else 'NOT met'}")
 
 
 if __name__ == "__main__":

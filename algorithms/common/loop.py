@@ -70,7 +70,7 @@ class LoopRecorder:
             self.last_snapshot = self.seconds()
         self.calls += 1
         kept = None
-        if probe is not None and self.probe_every and (
+        if probe and self.probe_every and (
                 self.calls == 1 or self.calls % self.probe_every == 0):
             kept = host_probe(probe)
         return UpdateEvent(step, update, self.seconds(), metrics, params=snapshot, probe=kept)

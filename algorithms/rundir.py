@@ -428,15 +428,17 @@ def read_summary(run_dir: Path) -> dict[str, Any]:
         if not isinstance(value, int | float) or isinstance(value, bool):
             raise RunDirError(f"{run_dir}/{SUMMARY}", f"{key!r} is {value!r}, not a number")
         summary[key] = kind(value)
-    if summary.get("status") == "running" and not _alive(summary.get("pid")):
+    if summary.get("status") == "running" and not process_alive(summary.get("pid")):
         summary["status"] = "interrupted"
         summary["message"] = summary.get("message") or "the training process ended without a final status"
     return summary
 
 
-def _alive(pid: Any) -> bool:
+def process_alive(pid: Any) -> bool:
+    """Whether the process ``pid`` lives (True when the pid is unknown: a run written before runs
+    recorded their process may be running)."""
     if not isinstance(pid, int) or pid <= 0:
-        return True  # written before runs recorded their process: assume it may be running
+        return True
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -468,23 +470,27 @@ def load_run(name: str | Path, root: Path | None = None) -> LoadedRun:
     return LoadedRun(run_dir, algo, env_id, config, read_summary(run_dir))
 
 
-def read_events(run_dir: Path) -> list[dict[str, Any]]:
-    """The events of metrics.jsonl; lines that are not JSON objects (a line torn by a kill, bytes
-    that are not UTF-8) are skipped."""
-    path = Path(run_dir) / METRICS
-    events: list[dict[str, Any]] = []
+def _read_jsonl(path: Path, keep) -> list[dict[str, Any]]:
+    """The JSON objects of a .jsonl file that ``keep`` accepts; a line that is not one (torn by a
+    kill, still being written, bytes that are not UTF-8) is skipped."""
     try:
         text = path.read_text(encoding="utf-8", errors="replace")
     except OSError:
-        return events
+        return []
+    out = []
     for line in text.splitlines():
         try:
-            event = json.loads(line)
+            item = json.loads(line)
         except json.JSONDecodeError:
             continue
-        if isinstance(event, dict) and isinstance(event.get("kind"), str):
-            events.append(event)
-    return events
+        if isinstance(item, dict) and keep(item):
+            out.append(item)
+    return out
+
+
+def read_events(run_dir: Path) -> list[dict[str, Any]]:
+    """The events of metrics.jsonl, oldest first."""
+    return _read_jsonl(Path(run_dir) / METRICS, lambda e: isinstance(e.get("kind"), str))
 
 
 def parse_seeds(text: str, most: int = 16) -> list[int]:
@@ -548,20 +554,8 @@ def write_group_summary(root: Path, group: str, run_dirs: list[Path], threshold:
 
 
 def read_probes(run_dir: Path) -> list[dict[str, Any]]:
-    """The probes of probes.jsonl, oldest first (a line still being written is skipped)."""
-    try:
-        text = (Path(run_dir) / PROBES).read_text(encoding="utf-8", errors="replace")
-    except OSError:
-        return []
-    probes = []
-    for line in text.splitlines():
-        try:
-            probe = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        if isinstance(probe, dict) and isinstance(probe.get("update"), int):
-            probes.append(probe)
-    return probes
+    """The probes of probes.jsonl, oldest first."""
+    return _read_jsonl(Path(run_dir) / PROBES, lambda p: isinstance(p.get("update"), int))
 
 
 def list_runs(root: Path | None = None) -> list[dict[str, Any]]:

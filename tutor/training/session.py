@@ -233,8 +233,10 @@ class TrainingSession:
         """End the process now; nothing more is written (a reader sees "interrupted")."""
         import signal
 
+        from algorithms.rundir import process_alive
+
         pid = self.pid or self._summary_pid()
-        if pid and self._alive(pid):
+        if pid and process_alive(pid):
             with contextlib.suppress(OSError):
                 os.kill(pid, signal.SIGKILL)
         if self.process is not None:
@@ -343,21 +345,13 @@ class TrainingSession:
         self._read_summary(force=True)
         return self.pid
 
-    @staticmethod
-    def _alive(pid: int) -> bool:
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            return False
-        except PermissionError:
-            return True
-        return True
-
     def _process_alive(self) -> bool:
         if self.process is not None:
             return self.process.poll() is None
+        from algorithms.rundir import process_alive
+
         pid = self.pid or self._summary_pid()
-        return bool(pid) and self._alive(pid)
+        return bool(pid) and process_alive(pid)
 
     def elapsed(self) -> float:
         return time.monotonic() - self.started_at

@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING, Any
 
 _WHERE = {
     "action_grad": "critic", "quadratic_q": "critic",
+    "first_order_step": "budget", "race": "budget", "replay_use": "budget", "robot_time": "budget",
+    "alpha_step": "temperature", "squash": "temperature",
     "CalcInputError": "checks",
     "Derivation": "derivation", "Step": "derivation", "Table": "derivation", "fmt": "derivation",
     "categorical_entropy": "information", "categorical_kl": "information",
@@ -20,12 +22,14 @@ _WHERE = {
     "npg": "natural_gradient", "quadratic_kl": "natural_gradient", "solve_spd": "natural_gradient",
     "clip": "policy", "clip_table": "policy", "clip_value": "policy",
     "clipped_objective": "policy", "clipped_objective_grad": "policy", "ratio": "policy",
+    "ppo_loss": "policy", "ratio_batch": "policy",
     "gae": "advantages", "returns": "advantages",
     "sac_target": "targets", "td3_target": "targets",
     "cliff": "scenes", "cliff_return": "scenes", "cliff_slope": "scenes",
     "fisher_ellipse": "scenes", "ellipse_points": "scenes",
     "trust_region_step": "scenes", "surface_return": "scenes", "surface_grad": "scenes",
-    "clip_region": "scenes", "temperature_policy": "scenes",
+    "clip_region": "scenes", "temperature_policy": "scenes", "gae_lambda": "scenes",
+    "line_search": "scenes",
     "quadrant": "scenes", "placement": "scenes", "quadrant_algorithms": "scenes",
 }
 
@@ -47,6 +51,7 @@ def __dir__() -> list[str]:
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and editors
     from calculators.advantages import gae, returns  # noqa: F401
+    from calculators.budget import first_order_step, race, replay_use, robot_time  # noqa: F401
     from calculators.checks import CalcInputError  # noqa: F401
     from calculators.critic import action_grad, quadratic_q  # noqa: F401
     from calculators.derivation import Derivation, Step, Table, fmt  # noqa: F401
@@ -67,6 +72,9 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and editors
         clip_value,
         clipped_objective,
         clipped_objective_grad,
+        ppo_loss,
         ratio,
+        ratio_batch,
     )
     from calculators.targets import sac_target, td3_target  # noqa: F401
+    from calculators.temperature import alpha_step, squash  # noqa: F401

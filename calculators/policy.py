@@ -227,3 +227,89 @@ def clip_table(rs: Sequence[float], adv: float, eps: float = DEFAULT_EPS,
     return Derivation("clip", "PPO clipped objective, swept over r",
                       {"r": tuple(d.inputs["r"] for d in rows), "adv": adv_v, "eps": eps_v},
                       steps, "flat_ratios", meaning, tables=(table,), children=tuple(rows))
+
+
+def ppo_loss(r: float, adv: float, value: float, ret: float, eps: float = DEFAULT_EPS,
+             entropy: float = 0.0, vf_coef: float = 0.5, ent_coef: float = 0.0) -> Derivation:
+    """PPO's whole loss for one sample, the quantity SGD descends:
+
+    L = −L_CLIP + c_v·½(V(s) − R̂)² − c_H·H(π(·|s)).
+    """
+    d = clip(r, adv, eps)
+    value = checks.finite("value", value)
+    ret = checks.finite("ret", ret)
+    entropy = checks.finite("entropy", entropy)
+    vf_coef = checks.finite("vf_coef", vf_coef)
+    ent_coef = checks.finite("ent_coef", ent_coef)
+    for name, x in (("vf_coef", vf_coef), ("ent_coef", ent_coef)):
+        if x < 0:
+            raise checks.CalcInputError(name, f"a loss weight must be ≥ 0 (got {x:g})")
+    sources = {"value": value, "ret": ret, "vf_coef": vf_coef, "ent_coef": ent_coef,
+               "entropy": entropy, "r": r, "adv": adv}
+    l_clip = d.value("loss")
+    error = checks.fits("V − R̂", value - ret, sources)
+    value_loss = checks.fits("½(V − R̂)²", 0.5 * error * error, sources)
+    weighted_value = checks.fits("c_v·½(V − R̂)²", vf_coef * value_loss, sources)
+    bonus = checks.fits("c_H·H", ent_coef * entropy, sources)
+    total = checks.total("L", (-l_clip, weighted_value, -bonus), sources)
+    steps = (
+        Step("l_clip", "clipped objective", "L_CLIP = min(r·A, clip(r)·A)",
+             f"min({fmt(d.value('unclipped'))}, {fmt(d.value('clipped'))})", l_clip),
+        Step("policy_loss", "policy loss (descended)", "−L_CLIP", f"−{fmtp(l_clip)}", -l_clip + 0.0),
+        Step("value_error", "critic's error", "V(s) − R̂", f"{fmt(value)} − {fmtp(ret)}", error),
+        Step("value_loss", "value loss", "½(V(s) − R̂)²", f"½ × {fmtp(error)}²", value_loss),
+        Step("weighted_value", "weighted value loss", "c_v·½(V − R̂)²",
+             f"{fmt(vf_coef)} × {fmtp(value_loss)}", weighted_value),
+        Step("entropy_bonus", "entropy bonus (subtracted)", "c_H·H", f"{fmt(ent_coef)} × {fmtp(entropy)}",
+             bonus),
+        Step("total", "PPO's loss", "L = −L_CLIP + c_v·½(V − R̂)² − c_H·H",
+             f"{fmtp(-l_clip + 0.0)} + {fmtp(weighted_value)} − {fmtp(bonus)}", total),
+    )
+    meaning = (f"SGD descends L = {fmt(total)}: lowering it raises L_CLIP, pulls V(s) = {fmt(value)} "
+               f"toward the return R̂ = {fmt(ret)}"
+               + (f" and pays {fmt(bonus)} for entropy." if ent_coef else "; with c_H = 0 entropy "
+                  "earns nothing."))
+    inputs = {"r": d.inputs["r"], "adv": d.inputs["adv"], "eps": d.inputs["eps"], "value": value,
+              "ret": ret, "entropy": entropy, "vf_coef": vf_coef, "ent_coef": ent_coef}
+    return Derivation("ppo-loss", "PPO's whole loss (one sample)", inputs, steps, "total", meaning)
+
+
+def ratio_batch(rs: Sequence[float], eps: float = DEFAULT_EPS,
+                target_kl: float | None = None) -> Derivation:
+    """A minibatch's ratios as PPO watches them: the clip fraction and the approximate KL.
+
+    clip fraction = mean(|r − 1| > ε); approximate KL(πold‖πnew) = mean((r − 1) − ln r), which is
+    ≥ 0 for every sample (the estimator PPO's early stop compares with ``target_kl``).
+    """
+    rs = [checks.positive("r", x) for x in checks.vector("r", rs)]
+    eps = checks.epsilon("eps", eps)
+    if target_kl is not None:
+        target_kl = checks.positive("target_kl", target_kl)
+    n = len(rs)
+    outside = [abs(x - 1) > eps and not (_at(x, 1 + eps) or _at(x, 1 - eps)) for x in rs]
+    # (r − 1) − ln r loses every digit to cancellation near r = 1: −log1p(x) + x is exact there
+    terms = [(x - 1) - math.log1p(x - 1) if abs(x - 1) < 0.5 else (x - 1) - math.log(x) for x in rs]
+    sources = {"r": rs}
+    kl_est = checks.total("mean((r − 1) − ln r)", terms, sources) / n
+    frac = sum(outside) / n
+    steps = [
+        Step("outside", "ratios outside the band", f"|r − 1| > ε = {fmt(eps)}",
+             ", ".join(fmt(x) for x, o in zip(rs, outside, strict=True) if o) or "none", sum(outside)),
+        Step("clip_fraction", "clip fraction", "mean(|r − 1| > ε)", f"{sum(outside)} / {n}", frac),
+        Step("approx_kl", "approximate KL(πold‖πnew)", "mean((r − 1) − ln r)",
+             f"({' + '.join(fmt(t) for t in terms)}) / {n}" if n > 1 else fmt(terms[0]), kl_est),
+    ]
+    inputs: dict = {"r": tuple(rs), "eps": eps}
+    if target_kl is not None:
+        stop = kl_est > target_kl
+        steps.append(Step("stop", "stop the epochs early?", "approx KL > target_kl",
+                          f"{fmt(kl_est)} > {fmt(target_kl)}", stop))
+        inputs["target_kl"] = target_kl
+        verdict = (" Above target_kl: PPO stops this update's epochs here." if stop else
+                   " Below target_kl: the epochs go on.")
+    else:
+        verdict = ""
+    meaning = (f"{fmt(100 * frac, digits=3)}% of the ratios left the band, although the clip gave "
+               f"them no slope; the batch's estimated KL is {fmt(kl_est)}.{verdict}")
+    return Derivation("ratios", "A minibatch of ratios: clip fraction and KL", inputs, tuple(steps),
+                      "approx_kl", meaning)

@@ -366,6 +366,31 @@ def _sac_target(v: dict[str, Any]) -> Derivation:
     return sac_target(v["r"], v["gamma"], v["q1"], v["q2"], v["alpha"], v["logp"], v["done"])
 
 
+def _ppo_loss(v: dict[str, Any]) -> Derivation:
+    from calculators.policy import ppo_loss
+
+    return ppo_loss(v["r"], v["adv"], v["value"], v["ret"], v["eps"], entropy=v["entropy"],
+                    vf_coef=v["vf_coef"], ent_coef=v["ent_coef"])
+
+
+def _ratios(v: dict[str, Any]) -> Derivation:
+    from calculators.policy import ratio_batch
+
+    return ratio_batch(v["r"], v["eps"], v["target_kl"])
+
+
+def _squash(v: dict[str, Any]) -> Derivation:
+    from calculators.temperature import squash
+
+    return squash(v["u"], v["mu"], v["sigma"])
+
+
+def _sac_alpha(v: dict[str, Any]) -> Derivation:
+    from calculators.temperature import alpha_step
+
+    return alpha_step(v["alpha"], v["logp"], v["dim"], v["target"], v["lr"])
+
+
 def _action_grad(v: dict[str, Any]) -> Derivation:
     from calculators.critic import action_grad
 
@@ -394,6 +419,25 @@ _ALL = (
          Input("adv", FLOAT, "Advantage A.", required=True),
          _EPS),
         _clip, ("clip r=1.5 adv=2", "clip r=0.9,1.0,1.1,1.2,1.5,2.0 adv=2"),
+    ),
+    Calculator(
+        "ppo-loss", "PPO's whole loss for one sample: −L_CLIP + c_v·½(V − R̂)² − c_H·H.",
+        (Input("r", FLOAT, "Ratio r > 0.", required=True),
+         Input("adv", FLOAT, "Advantage A.", required=True),
+         Input("value", FLOAT, "The critic's V(s).", required=True),
+         Input("ret", FLOAT, "The return target R̂ for V(s).", required=True),
+         _EPS,
+         Input("entropy", FLOAT, "Entropy H of π(·|s), in nats.", 0.0),
+         Input("vf_coef", FLOAT, "Weight c_v ≥ 0 of the value loss.", 0.5),
+         Input("ent_coef", FLOAT, "Weight c_H ≥ 0 of the entropy bonus.", 0.0)),
+        _ppo_loss, ("ppo-loss r=1.5 adv=2 value=0.8 ret=1.2 entropy=0.6 ent_coef=0.01",),
+    ),
+    Calculator(
+        "ratios", "A minibatch of ratios as PPO watches it: clip fraction and approximate KL.",
+        (Input("r", FLOATS, "Ratios r > 0 of a minibatch, comma-separated.", required=True),
+         _EPS,
+         Input("target_kl", FLOAT, "PPO's target_kl: stop the epochs when the KL passes it.")),
+        _ratios, ("ratios r=0.7,0.95,1.1,1.35 eps=0.2 target_kl=0.02",),
     ),
     Calculator(
         "kl", "KL(p‖q) term by term, with KL(q‖p) beside it to show the asymmetry.",
@@ -449,7 +493,7 @@ _ALL = (
          Input("grad", FLOATS, "Policy gradient g.", required=True),
          Input("delta", FLOAT, "KL budget δ > 0.", 0.01),
          Input("alpha", FLOAT, "Step size α for the vanilla and natural steps.", 0.1)),
-        _npg, ("npg fisher=2,0;0,0.5 grad=1,1 delta=0.01",),
+        _npg, ("npg fisher=4,0;0,0.5 grad=1,1 delta=0.01",),
     ),
     Calculator(
         "td3-target",
@@ -479,6 +523,23 @@ _ALL = (
          Input("logp", FLOAT, "log π(a′|s′) of the sampled next action.", required=True),
          _DONE),
         _sac_target, ("sac-target r=1 gamma=0.99 q1=10 q2=9 alpha=0.2 logp=-1.2",),
+    ),
+    Calculator(
+        "squash", "SAC's tanh-squashed Gaussian: log π(a) = log N(u; μ, σ²) − ln(1 − tanh²u).",
+        (Input("u", FLOAT, "The Gaussian sample u before the squash.", required=True),
+         Input("mu", FLOAT, "Mean μ of the Gaussian.", 0.0),
+         Input("sigma", FLOAT, "Spread σ > 0 of the Gaussian.", 1.0)),
+        _squash, ("squash u=1.5 mu=0.5 sigma=0.8",),
+    ),
+    Calculator(
+        "sac-alpha", "One step on SAC's temperature: L(α) = −log α·(log π + H̄), H̄ = −dim(A).",
+        (Input("alpha", FLOAT, "The temperature α > 0 before the step.", required=True),
+         Input("logp", FLOAT, "log π(a|s) of a sampled action.", required=True),
+         Input("dim", FLOAT, "Action dimensions: the target entropy is −dim.", 1.0),
+         Input("target", FLOAT, "A target entropy H̄ instead of −dim."),
+         Input("lr", FLOAT, "Step size η on log α.", 0.01)),
+        _sac_alpha, ("sac-alpha alpha=0.2 logp=0.4 dim=1 lr=0.1",),
+        rules=(Excludes("target", ("dim",), "the target entropy is −dim unless given"),),
     ),
     Calculator(
         "action-grad",

@@ -11,7 +11,7 @@ import math
 from collections.abc import Sequence
 
 from calculators import checks
-from calculators.derivation import Derivation, Step, fmt, fmtp
+from calculators.derivation import Derivation, Step, Table, fmt, fmtp
 
 # --- chapter 0: the cliff -----------------------------------------------------------------------
 
@@ -204,13 +204,51 @@ def _best_inside(theta: Sequence[float], radius: float) -> tuple[tuple[float, fl
     return best
 
 
-def trust_region_step(theta: Sequence[float], delta: float) -> Derivation:
-    """TRPO's step from θ: maximise the linear surrogate gᵀΔ subject to ½ΔᵀFΔ ≤ δ (F fixed = I).
+#: TRPO's backtracking line search: each candidate is the last one times this fraction ...
+LINE_SEARCH_COEF = 0.5
+#: ... and after this many backtracks without an acceptable candidate the policy stays put.
+MAX_BACKTRACKS = 6
 
-    The step is β·F⁻¹g with β = √(2δ / gᵀF⁻¹g) (from ``calculators.npg``). The readout compares
-    the surrogate's prediction J(θ) + gᵀΔ with the true J(θ + Δ). Verdict: "overshot" when the
-    true return falls; "fell short" when it rises by less than ``SURROGATE_KEPT`` (half) of the
-    prediction; "as predicted" otherwise; "at the peak" when the gradient vanishes.
+
+def line_search(theta: Sequence[float], full_step: Sequence[float], delta: float,
+                coef: float = LINE_SEARCH_COEF, max_backtracks: int = MAX_BACKTRACKS) -> list[dict]:
+    """TRPO's backtracking line search on this scene: the candidates cʲ·Δθ for j = 0, 1, ...
+
+    Each candidate's KL is measured (here the policy is N(θ, I), whose KL is exactly ½‖Δθ‖²)
+    and its improvement is the change of the objective, J(θ + cʲΔθ) − J(θ). A candidate is
+    accepted when its KL ≤ δ and the objective rises, as in ``algorithms/trpo.py``; the search
+    stops at the first accepted one. Returns one dict per candidate tried, in order.
+    """
+    from calculators.natural_gradient import quadratic_kl
+
+    j_now = surface_return(*theta)
+    fisher = [list(row) for row in SURFACE_FISHER]
+    out = []
+    for j in range(max_backtracks + 1):
+        frac = coef ** j
+        step = (frac * full_step[0], frac * full_step[1])
+        kl = quadratic_kl(fisher, step)
+        gain = surface_return(theta[0] + step[0], theta[1] + step[1]) - j_now
+        kl_ok = kl <= delta * (1 + 1e-9)
+        accepted = kl_ok and gain > 0
+        out.append({"j": j, "fraction": frac, "step": step, "kl": kl, "improvement": gain,
+                    "kl_ok": kl_ok, "accepted": accepted})
+        if accepted:
+            break
+    return out
+
+
+def trust_region_step(theta: Sequence[float], delta: float) -> Derivation:
+    """TRPO's step from θ: the linear surrogate's best point on the KL ≤ δ boundary, then the
+    backtracking line search.
+
+    The full step is β·F⁻¹g with β = √(2δ / gᵀF⁻¹g) (from ``calculators.npg``): it maximises the
+    linear surrogate gᵀΔ subject to ½ΔᵀFΔ ≤ δ (F = I here). The line search then tries cʲ times
+    it (``line_search``) and takes the first candidate whose KL ≤ δ and whose objective rises; if
+    none does, θ stays put. A rejected candidate is never taken. Verdict of the step taken: "as
+    predicted" when the true gain is at least ``SURROGATE_KEPT`` (half) of the linear
+    prediction, "fell short" when it is less, "rejected" when every candidate was, "at the peak"
+    when the gradient vanishes.
     """
     from calculators.natural_gradient import npg
 
@@ -221,7 +259,6 @@ def trust_region_step(theta: Sequence[float], delta: float) -> Derivation:
     j_now = surface_return(*theta)
     grad = surface_grad(*theta)
     radius = math.sqrt(2 * delta)
-    best_point, best_value = _best_inside(theta, radius)
     steps = [
         Step("theta", "where we stand", "θ", "", tuple(theta)),
         Step("j_now", "return here", "J(θ)", "", j_now),
@@ -229,29 +266,52 @@ def trust_region_step(theta: Sequence[float], delta: float) -> Derivation:
         Step("radius", "radius of the circle KL ≤ δ", "√(2δ) (F = I)", f"√(2 × {fmtp(delta)})",
              radius),
     ]
+    inputs = {"theta": tuple(theta), "delta": delta}
     if math.hypot(*grad) < 1e-12:
         steps += [Step("new_theta", "θ after the step", "θ", "", tuple(theta)),
+                  Step("backtracks", "backtracks", "j", "", 0),
                   Step("predicted", "surrogate's prediction", "J(θ)", "", j_now),
                   Step("true", "true return there", "J(θ)", "", j_now),
                   Step("verdict", "verdict", "g = 0", "", "at the peak")]
-        return Derivation("trust-region", "One TRPO step", {"theta": tuple(theta), "delta": delta},
-                          tuple(steps), "verdict", "The gradient is zero: nowhere to go.")
+        return Derivation("trust-region", "One TRPO step", inputs, tuple(steps), "verdict",
+                          "The gradient is zero: nowhere to go.")
     d = npg([list(row) for row in SURFACE_FISHER], grad, delta=delta)
-    delta_theta = d.value("trpo_step")
+    full = d.value("trpo_step")
+    full_true = surface_return(theta[0] + full[0], theta[1] + full[1])
+    tried = line_search(theta, full, delta)
+    taken = tried[-1] if tried[-1]["accepted"] else None
+    delta_theta = taken["step"] if taken else (0.0, 0.0)
     new = (theta[0] + delta_theta[0], theta[1] + delta_theta[1])
     predicted = j_now + math.fsum(g * s for g, s in zip(grad, delta_theta, strict=True))
     true = surface_return(*new)
     gain_pred, gain_true = predicted - j_now, true - j_now
-    if true < j_now:
-        verdict = "overshot"
+    if taken is None:
+        verdict = "rejected"
     elif gain_true < SURROGATE_KEPT * gain_pred:
         verdict = "fell short"
     else:
         verdict = "as predicted"
+    best_point, best_value = _best_inside(theta, radius)
+    rows = []
+    for c in tried:
+        mark = "accepted" if c["accepted"] else ("rejected: KL > δ" if not c["kl_ok"]
+                                                   else "rejected: J falls")
+        rows.append((str(c["j"]), fmt(c["fraction"]), fmt(c["kl"]), fmt(c["improvement"]), mark))
+    table = Table("Backtracking line search", ("j", "cʲ", "KL", "J gain", "verdict"),
+                  tuple(rows), tuple((c["j"], c["fraction"], c["kl"], c["improvement"],
+                                      c["accepted"]) for c in tried),
+                  highlight=(len(tried) - 1,) if taken else ())
     steps += [
         Step("beta", "step size", "β = √(2δ / gᵀF⁻¹g)", "", d.value("max_step")),
-        Step("step", "the step", "Δθ = β F⁻¹g", "", tuple(delta_theta)),
-        Step("kl", "its KL", "½ ΔθᵀFΔθ", "= δ by construction", d.value("trpo_kl")),
+        Step("full_step", "the full step", "Δθ = β F⁻¹g", "", tuple(full)),
+        Step("full_kl", "its KL", "½ ΔθᵀFΔθ", "= δ by construction", d.value("trpo_kl")),
+        Step("full_true", "true return after the full step", "J(θ + Δθ)", "", full_true),
+        Step("backtracks", "backtracks before acceptance", "j", f"of at most {MAX_BACKTRACKS}",
+             len(tried) - 1 if taken else len(tried)),
+        Step("fraction", "share of the full step taken", "cʲ", f"c = {fmt(LINE_SEARCH_COEF)}",
+             taken["fraction"] if taken else 0.0),
+        Step("step", "the step taken", "cʲ β F⁻¹g", "", tuple(delta_theta)),
+        Step("kl", "its KL", "½ ΔθᵀFΔθ", "", taken["kl"] if taken else 0.0),
         Step("new_theta", "θ after the step", "θ + Δθ", "", new),
         Step("predicted", "surrogate's prediction", "J(θ) + gᵀΔθ",
              f"{fmt(j_now)} + {fmtp(gain_pred)}", predicted),
@@ -259,19 +319,25 @@ def trust_region_step(theta: Sequence[float], delta: float) -> Derivation:
         Step("best_inside", "best true return inside the circle", "max J over KL ≤ δ",
              f"at {fmt(best_point)}", best_value),
         Step("verdict", "verdict",
-             f"J falls: overshot; gain < {fmt(SURROGATE_KEPT)}×predicted: fell short", "", verdict),
+             f"every candidate rejected: rejected; gain < {fmt(SURROGATE_KEPT)}×predicted: fell "
+             "short", "", verdict),
     ]
-    if verdict == "overshot":
-        meaning = (f"Overshot: the surrogate promised {fmt(predicted)} but the true return falls "
-                   f"from {fmt(j_now)} to {fmt(true)}; δ = {fmt(delta)} is too large here.")
+    backtracked = len(tried) - 1
+    if taken is None:
+        meaning = (f"Rejected: {len(tried)} candidates, none raised J within KL ≤ δ, so θ stays "
+                   f"at J = {fmt(j_now)}.")
+    elif backtracked:
+        meaning = (f"The full step would reach J = {fmt(full_true)} from {fmt(j_now)}; after "
+                   f"{backtracked} backtrack{'s' if backtracked > 1 else ''} the step "
+                   f"{fmt(taken['fraction'])}× as long lands at {fmt(true)}.")
     elif verdict == "fell short":
-        meaning = (f"Still up, to {fmt(true)}, but well short of the predicted {fmt(predicted)}: "
-                   "the linear surrogate is losing its grip.")
+        meaning = (f"Accepted at once, up to {fmt(true)}, but well short of the predicted "
+                   f"{fmt(predicted)}: the linear surrogate is losing its grip.")
     else:
-        meaning = (f"The step lands at {fmt(true)} against the predicted {fmt(predicted)}: "
-                   "inside this circle the surrogate can be trusted.")
-    return Derivation("trust-region", "One TRPO step", {"theta": tuple(theta), "delta": delta},
-                      tuple(steps), "verdict", meaning)
+        meaning = (f"Accepted at once: the step lands at {fmt(true)} against the predicted "
+                   f"{fmt(predicted)}; inside this circle the surrogate can be trusted.")
+    return Derivation("trust-region", "One TRPO step", inputs, tuple(steps), "verdict", meaning,
+                      tables=(table,))
 
 
 # --- chapter 4: the clip curve ------------------------------------------------------------------
@@ -306,6 +372,52 @@ def clip_region(r: float, adv: float, eps: float = 0.2) -> Derivation:
     meaning = f"Flat where {where}: {why}. At r = {fmt(d.inputs['r'])}: {d.meaning}"
     return Derivation("clip-region", "Where the clipped objective goes flat",
                       dict(d.inputs), steps, "flat_region", meaning)
+
+
+# --- chapter 4: GAE's λ, from TD to Monte Carlo -----------------------------------------------
+
+#: One short episode: a reward only at the end, and a critic that is roughly right but not quite.
+GAE_REWARDS = (0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+GAE_VALUES = (0.3, 0.35, 0.5, 0.6, 0.7, 0.9)
+GAE_GAMMA = 0.9
+
+
+def gae_lambda(lam: float, rewards: Sequence[float] = GAE_REWARDS,
+               values: Sequence[float] = GAE_VALUES, gamma: float = GAE_GAMMA) -> Derivation:
+    """GAE(γ, λ) on one episode, beside its two ends: λ = 0 (one-step TD) and λ = 1 (Monte Carlo).
+
+    Â_t = Σ_k (γλ)^k δ_{t+k}: the weights (γλ)^k on the TD errors after t, and the horizon
+    1/(1 − γλ) over which they fade, say how far ahead Â_0 looks. All three rows come from
+    ``calculators.returns`` (the episode ends after the last reward, so V(s_T) = 0).
+    """
+    from calculators.advantages import returns
+
+    lam = checks.unit_interval("lam", lam)
+    now = returns(rewards, values, gamma, lam)
+    td = returns(rewards, values, gamma, 0.0)
+    mc = returns(rewards, values, gamma, 1.0)
+    n = len(rewards)
+    gl = gamma * lam
+    weights = tuple(gl ** k for k in range(n))
+    horizon = math.inf if gl >= 1 else 1 / (1 - gl)
+    mc_check = tuple(g - v for g, v in zip(mc.value("returns"), values, strict=True))
+    steps = (
+        Step("advantages", f"GAE advantages at λ = {fmt(lam)}", "Â_t = Σ_k (γλ)^k δ_{t+k}", "",
+             tuple(now.value("advantages"))),
+        Step("td", "λ = 0: one-step TD errors", "Â_t = δ_t = r_t + γV(s_t+1) − V(s_t)", "",
+             tuple(td.value("advantages"))),
+        Step("mc", "λ = 1: Monte Carlo", "Â_t = G_t − V(s_t)", "", tuple(mc.value("advantages"))),
+        Step("mc_check", "G_t − V(s_t) from the returns", "G_t − V(s_t)", "", mc_check),
+        Step("adv_0", "Â_0 at this λ", "Â_0", "", now.value("adv_0")),
+        Step("weights", "weights of δ_0, δ_1, ... in Â_0", "(γλ)^k", f"γλ = {fmt(gl)}", weights),
+        Step("horizon", "how far ahead Â_0 looks", "1 / (1 − γλ)", f"1 / (1 − {fmtp(gl)})", horizon,
+             display="the whole episode" if math.isinf(horizon) else fmt(horizon)),
+    )
+    meaning = (f"λ = {fmt(lam)}: Â_0 = {fmt(now.value('adv_0'))}, between the TD error "
+               f"{fmt(td.value('adv_0'))} (λ = 0, leans on V) and the Monte Carlo "
+               f"{fmt(mc.value('adv_0'))} (λ = 1, leans on the rewards).")
+    return Derivation("gae-lambda", "GAE from TD to Monte Carlo", {"lam": lam, "gamma": gamma},
+                      steps, "adv_0", meaning)
 
 
 # --- chapter 7: the temperature dial ------------------------------------------------------------
@@ -373,7 +485,8 @@ _CELLS: dict[tuple[str, str], tuple[tuple[str, ...], str]] = {
 
 _ALGORITHMS: dict[str, tuple[str, str, str]] = {
     "REINFORCE": ("on", "stochastic", "plain gradient of log πθ from fresh rollouts"),
-    "A2C": ("on", "stochastic", "REINFORCE with a learned baseline, still on fresh rollouts"),
+    "A2C": ("on", "stochastic", "an actor-critic: the gradient weighted by a critic's "
+            "bootstrapped advantage, from fresh rollouts"),
     "NPG": ("on", "stochastic", "the same gradient bent by F⁻¹, the Fisher of a distribution"),
     "TRPO": ("on", "stochastic", "surrogate on fresh data, KL(πold‖πnew) ≤ δ between distributions"),
     "PPO": ("on", "stochastic", "clipped ratio πnew/πold on fresh data, a few epochs, then thrown away"),

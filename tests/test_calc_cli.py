@@ -18,13 +18,13 @@ COMMANDS = {
     "kl": ["--p", "0.5,0.5", "--q", "0.9,0.1"],
     "entropy": ["--p", "0.9,0.05,0.05", "--alpha", "0.2"],
     "returns": ["--rewards", "1,0,1", "--values", "0.5,0.4,0.3", "--gamma", "0.99", "--lam", "0.95"],
-    "npg": ["--fisher", "2,0;0,0.5", "--grad", "1,1", "--delta", "0.01"],
+    "npg": ["--fisher", "4,0;0,0.5", "--grad", "1,1", "--delta", "0.01"],
     "td3-target": ["--r", "1", "--gamma", "0.99", "--q1", "10", "--q2", "9"],
     "sac-target": ["--r", "1", "--gamma", "0.99", "--q1", "10", "--q2", "9", "--alpha", "0.2",
                    "--logp", "-1.2"],
     "action-grad": ["--action", "0.2,-0.1", "--target", "0.5,0.3", "--curvature", "1,2"],
 }
-RESULTS = {"ratio": 19.8, "clip": 2.4, "kl": 0.5108, "entropy": 0.3944, "npg": [0.5, 2.0],
+RESULTS = {"ratio": 19.8, "clip": 2.4, "kl": 0.5108, "entropy": 0.3944, "npg": [0.25, 2.0],
            "td3-target": 9.91, "sac-target": 10.1476, "action-grad": [0.3, 0.8]}
 
 

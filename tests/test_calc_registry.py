@@ -79,6 +79,22 @@ CASES = [
     ("sac-target r=1 q1=12 q2=10 alpha=0.2 logp=-1.5 done",
      ["sac-target", "--r", "1", "--q1", "12", "--q2", "10", "--alpha", "0.2", "--logp", "-1.5",
       "--done"], 1.0),
+    # −min(0.9·(−1), 0.9·(−1)) + 0.4·½(0.5 − 1)² − 0.1·1.2, with ε = 0.3 the ratio is inside
+    ("ppo-loss r=0.9 adv=-1 value=0.5 ret=1 eps=0.3 entropy=1.2 vf_coef=0.4 ent_coef=0.1",
+     ["ppo-loss", "--r", "0.9", "--adv", "-1", "--value", "0.5", "--ret", "1", "--eps", "0.3",
+      "--entropy", "1.2", "--vf-coef", "0.4", "--ent-coef", "0.1"], 0.9 + 0.4 * 0.125 - 0.12),
+    ("ratios r=0.5,1,2 eps=0.1 target_kl=0.01",
+     ["ratios", "--r", "0.5,1,2", "--eps", "0.1", "--target-kl", "0.01"],
+     ((0.5 - 1 - math.log(0.5)) + (2 - 1 - math.log(2))) / 3),
+    # log N(1; 0.2, 2²) − ln(1 − tanh² 1)
+    ("squash u=1 mu=0.2 sigma=2", ["squash", "--u", "1", "--mu", "0.2", "--sigma", "2"],
+     -0.08 - math.log(2) - 0.5 * math.log(2 * math.pi) - math.log(1 - math.tanh(1) ** 2)),
+    # log α ← ln 0.5 − 0.2·(−(−2 + 3)) with H̄ = −3 given; and with dim = 2: ln 0.5 − 0.2·(−(−1 − 2))
+    ("sac-alpha alpha=0.5 logp=-2 target=3 lr=0.2",
+     ["sac-alpha", "--alpha", "0.5", "--logp", "-2", "--target", "3", "--lr", "0.2"],
+     0.5 * math.exp(0.2)),
+    ("sac-alpha alpha=0.5 logp=-1 dim=2", ["sac-alpha", "--alpha", "0.5", "--logp", "-1", "--dim", "2"],
+     0.5 * math.exp(-0.01 * 3)),
     ("action-grad action=0.2,-0.1 target=0.5,0.3 curvature=1,2 c=1 lr=0.5",
      ["action-grad", "--action", "0.2,-0.1", "--target", "0.5,0.3", "--curvature", "1,2", "--c",
       "1", "--lr", "0.5"], [0.3, 0.8]),

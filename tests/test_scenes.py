@@ -110,12 +110,47 @@ def test_trust_region_step_is_the_linear_surrogates_best_point_on_the_circle():
     assert d.value("best_inside") >= d.value("true") - 1e-12
 
 
-def test_a_large_delta_near_the_peak_overshoots():
+def test_a_large_delta_near_the_peak_backtracks_instead_of_overshooting():
     near = (SURFACE_PEAK[0] - 0.3, SURFACE_PEAK[1])
+    j_now = calc.surface_return(*near)
     d = calc.trust_region_step(near, 0.8)
-    assert d.value("true") < calc.surface_return(*near)
-    assert d.value("verdict") == "overshot"
-    assert "Overshot" in d.meaning
+    # the full step, KL = δ, would land lower: the line search rejects it and halves it
+    assert d.value("full_true") < j_now
+    assert d.value("backtracks") == 2 and d.value("fraction") == 0.25
+    assert d.value("step") == pytest.approx([0.25 * x for x in d.value("full_step")])
+    assert d.value("kl") == pytest.approx(0.25 ** 2 * 0.8)  # KL is quadratic in the step
+    assert d.value("true") > j_now
+    (table,) = d.tables
+    assert [row[-1] for row in table.rows] == ["rejected: J falls", "rejected: J falls", "accepted"]
+    assert "after 2 backtracks" in d.meaning
+
+
+@pytest.mark.parametrize("delta", [0.01, 0.05, 0.2, 0.5, 0.8, 2.0, 5.0])
+def test_a_rejected_candidate_is_never_taken(delta):
+    """From a grid of starts, every step taken has KL ≤ δ and raises J; each candidate before it
+    was rejected for a reason the table names, and a candidate is cʲ times the full step."""
+    from calculators.scenes import LINE_SEARCH_COEF, line_search
+
+    for x in (-2.5, -1.0, 0.5, 1.3, 1.7, 2.5):
+        for y in (-1.2, 0.0, 0.4, 0.9):
+            theta = (x, y)
+            j_now = calc.surface_return(*theta)
+            d = calc.trust_region_step(theta, delta)
+            tried = line_search(theta, d.value("full_step"), delta)
+            for c in tried[:-1]:
+                assert not c["accepted"] and (c["kl"] > delta or c["improvement"] <= 0)
+            for c in tried:
+                assert c["step"] == pytest.approx([c["fraction"] * v for v in d.value("full_step")])
+                assert c["fraction"] == LINE_SEARCH_COEF ** c["j"]
+            if d.value("verdict") == "rejected":
+                assert d.value("new_theta") == pytest.approx(list(theta))
+                assert not any(c["accepted"] for c in tried)
+            else:
+                assert tried[-1]["accepted"]
+                assert d.value("kl") <= delta * (1 + 1e-9)
+                assert calc.surface_return(*d.value("new_theta")) > j_now
+                assert d.value("new_theta") == pytest.approx(
+                    [t + s for t, s in zip(theta, tried[-1]["step"], strict=True)])
 
 
 def test_trust_region_at_the_peak_stays_put():
@@ -183,3 +218,22 @@ def test_map_inputs_are_checked():
         calc.quadrant("sideways", "stochastic")
     with pytest.raises(CalcInputError):
         calc.placement("DQN")
+
+
+# --- GAE from TD to Monte Carlo -----------------------------------------------------------------
+
+def test_gae_lambda_ends_are_td_and_monte_carlo():
+    from calculators.scenes import GAE_GAMMA, GAE_REWARDS, GAE_VALUES
+
+    gamma, rewards, values = GAE_GAMMA, GAE_REWARDS, GAE_VALUES
+    nxt = list(values[1:]) + [0.0]
+    deltas = [r + gamma * v1 - v0 for r, v0, v1 in zip(rewards, values, nxt, strict=True)]
+    returns = [sum(gamma ** k * r for k, r in enumerate(rewards[t:])) for t in range(len(rewards))]
+    assert calc.gae_lambda(0.0).value("advantages") == pytest.approx(deltas)
+    assert calc.gae_lambda(1.0).value("advantages") == pytest.approx(
+        [g - v for g, v in zip(returns, values, strict=True)])
+    mid = calc.gae_lambda(0.5)
+    assert mid.value("weights") == pytest.approx([(gamma * 0.5) ** k for k in range(6)])
+    assert mid.value("horizon") == pytest.approx(1 / (1 - gamma * 0.5))
+    assert mid.value("adv_0") == pytest.approx(sum(w * d for w, d in zip(mid.value("weights"), deltas,
+                                                                           strict=True)))

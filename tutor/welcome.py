@@ -12,7 +12,7 @@ rl-tutor: advanced model-free RL (NPG, TRPO, PPO, DDPG, TD3, SAC) in the termina
   tutor calc kl      --p 0.5,0.5 --q 0.9,0.1      KL both ways, term by term
   tutor calc entropy --p 0.9,0.05,0.05 --alpha 0.2
   tutor calc returns --rewards 1,0,1 --values 0.5,0.4,0.3
-  tutor calc npg     --fisher "2,0;0,0.5" --grad 1,1
+  tutor calc npg     --fisher "4,0;0,0.5" --grad 1,1
   tutor calc td3-target / sac-target / action-grad
 
 Every command has --help with an example; --plain and --json change the output.

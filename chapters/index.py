@@ -13,7 +13,7 @@ from functools import cache
 from importlib import resources
 
 _DIRECTIVE_LINE = re.compile(r"^::: (sim|lab) ", re.M)
-_QUESTION_LINE = re.compile(r"^\[\[questions\]\]", re.M)
+_QUESTION_LINE = re.compile(r"^\[\[(questions|fresh)\]\]", re.M)
 _FRONT_LINE = re.compile(r"^(\w+)\s*=\s*(.+?)\s*$", re.M)
 
 
@@ -26,7 +26,7 @@ class ChapterInfo:
     title: str
     summary: str
     parts: int  # simulations plus labs
-    questions: int
+    questions: int  # written and fresh-number questions
 
 
 def chapter_files() -> list[tuple[str, str, str | None]]:

@@ -8,7 +8,10 @@ the text to the calculators, so no computed number is ever typed in:
 * A line ``::: DIRECTIVE NAME args...`` places an interactive or computed block: ``sim``, ``lab``,
   ``table`` (a computed sweep), ``derivation`` (a worked calculation) or ``try`` (an experiment).
 
-Quizzes live in ``quizzes/NN.toml``; their prompts, options and explanations may use ``{{ }}`` too.
+Quizzes live in ``quizzes/NN.toml``: ``[[questions]]`` are written questions (prompts, options and
+explanations may use ``{{ }}`` too; ``transfer = true`` marks one that applies the idea to a case the
+text does not work), ``[[fresh]]`` names a template of ``calculators.questions`` whose numbers are
+drawn anew on every attempt.
 """
 
 from __future__ import annotations
@@ -58,6 +61,24 @@ class Question:
     prompt: str
     options: tuple[Option, ...]
     correct: int
+    transfer: bool = False  # applies the chapter's idea to a case the text does not work
+    fresh: bool = False  # drawn from a template; a retry draws new numbers
+
+
+@dataclass(frozen=True)
+class FreshQuestion:
+    """A question whose numbers are drawn anew on every attempt (``calculators.questions``)."""
+
+    id: str
+    template: str
+
+    def draw(self, seed: int, attempt: int) -> Question:
+        """The question of this attempt: the same seed and attempt always give the same one."""
+        from calculators.questions import draw
+
+        d = draw(self.template, seed, attempt, salt=self.id)
+        return Question(self.id, d.prompt, tuple(Option(c.text, c.why) for c in d.choices),
+                        d.correct, fresh=True)
 
 
 @dataclass(frozen=True)
@@ -67,10 +88,15 @@ class Chapter:
     title: str
     summary: str
     blocks: tuple[Block, ...]
-    quiz: tuple[Question, ...]
+    quiz: tuple[Question, ...]  # the written questions
+    fresh: tuple[FreshQuestion, ...] = ()  # then the questions with fresh numbers
 
     def directives(self, kind: str) -> list[Block]:
         return [b for b in self.blocks if b.kind == kind]
+
+    @property
+    def question_count(self) -> int:
+        return len(self.quiz) + len(self.fresh)
 
 
 # --- computing references ------------------------------------------------------------------------
@@ -177,11 +203,13 @@ def parse_chapter(source: str, quiz_source: str | None = None, name: str = "<cha
             buffer.append(line)
     flush()
     quiz: tuple[Question, ...] = ()
+    fresh: tuple[FreshQuestion, ...] = ()
     if quiz_source is not None:
         quiz = parse_quiz(quiz_source, name)
+        fresh = parse_fresh(quiz_source, name)
     try:
         return Chapter(int(meta["id"]), meta["slug"], meta["title"], meta.get("summary", ""),
-                       tuple(blocks), quiz)
+                       tuple(blocks), quiz, fresh)
     except KeyError as exc:
         raise ChapterError(f"{name}: front matter lacks {exc}") from exc
 
@@ -194,8 +222,22 @@ def parse_quiz(source: str, name: str = "<quiz>") -> tuple[Question, ...]:
         correct = int(q["correct"])
         if not 0 <= correct < len(options):
             raise ChapterError(f"{name}: question {q.get('id')} has no option {correct}")
-        questions.append(Question(q["id"], render_text(q["prompt"]), options, correct))
+        questions.append(Question(q["id"], render_text(q["prompt"]), options, correct,
+                                  transfer=bool(q.get("transfer", False))))
     return tuple(questions)
+
+
+def parse_fresh(source: str, name: str = "<quiz>") -> tuple[FreshQuestion, ...]:
+    """The ``[[fresh]]`` entries of a quiz file; an unknown template fails at load."""
+    from calculators.questions import TEMPLATES
+
+    out = []
+    for entry in tomllib.loads(source).get("fresh", []):
+        if entry.get("template") not in TEMPLATES:
+            raise ChapterError(f"{name}: fresh question {entry.get('id')} names no template "
+                               f"{entry.get('template')!r}; the templates: {', '.join(TEMPLATES)}")
+        out.append(FreshQuestion(entry["id"], entry["template"]))
+    return tuple(out)
 
 
 @cache

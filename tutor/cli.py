@@ -187,7 +187,7 @@ def progress(
         mine = saved.chapters.get(ch.id)
         if mine is None:
             continue
-        right, total = mine.score(len(ch.quiz))
+        right, total = mine.score(ch.question_count)
         print(f"  {ch.id} {ch.title}: {'read' if mine.read else 'opened'}, "
               f"{len(mine.sims)} simulation(s) tried, quiz {right}/{total}")
     if saved.last_chapter is not None:

@@ -1,5 +1,9 @@
 """The learner's progress: chapters read, simulations tried, labs solved, quiz answers, position.
 
+Questions with fresh numbers are drawn from ``quiz_seed`` (made once, at random, and saved) and
+each question's attempt number (``attempts``), so a restart shows the same numbers and a retry
+draws the next ones.
+
 Stored as JSON in the XDG state directory (``$XDG_STATE_HOME/rl-tutor/progress.json``), written
 atomically (a temp file in the same folder, then ``os.replace``), so a crash mid-write never leaves
 a half file. A file that cannot be read or parsed is moved aside to ``progress.json.corrupt-N``
@@ -71,6 +75,7 @@ class ChapterProgress:
     labs: dict[str, list[str]] = field(default_factory=dict)  # lab slug -> solved task ids
     quiz: dict[str, int] = field(default_factory=dict)  # question id -> chosen option
     quiz_correct: dict[str, bool] = field(default_factory=dict)
+    attempts: dict[str, int] = field(default_factory=dict)  # fresh question id -> attempt number
     scroll: float = 0.0
 
     def score(self, total: int) -> tuple[int, int]:
@@ -86,6 +91,8 @@ class Progress:
     last_chapter: int | None = None
     notice: str = ""
     writable: bool = True  # False when the file's place cannot hold it: nothing is saved
+    #: the seed of every question with fresh numbers (with each question's attempt number)
+    quiz_seed: int = field(default_factory=lambda: new_seed())
 
     # --- loading and saving -------------------------------------------------------------------
     @classmethod
@@ -109,10 +116,13 @@ class Progress:
                     labs={str(k): [str(t) for t in v] for k, v in value.get("labs", {}).items()},
                     quiz={str(k): int(v) for k, v in value.get("quiz", {}).items()},
                     quiz_correct={str(k): bool(v) for k, v in value.get("quiz_correct", {}).items()},
+                    attempts={str(k): int(v) for k, v in value.get("attempts", {}).items()},
                     scroll=float(value.get("scroll", 0.0)),
                 )
             last = data.get("last_chapter")
-            return cls(path, chapters, int(last) if last is not None else None)
+            seed = data.get("quiz_seed")
+            return cls(path, chapters, int(last) if last is not None else None,
+                       quiz_seed=new_seed() if seed is None else int(seed))
         except (OSError, ValueError, TypeError, AttributeError) as exc:
             aside = _aside_name(path)
             try:
@@ -127,9 +137,10 @@ class Progress:
         return {
             "version": VERSION,
             "last_chapter": self.last_chapter,
+            "quiz_seed": self.quiz_seed,
             "chapters": {
                 str(k): {"read": c.read, "sims": c.sims, "labs": c.labs, "quiz": c.quiz,
-                         "quiz_correct": c.quiz_correct, "scroll": c.scroll}
+                         "quiz_correct": c.quiz_correct, "attempts": c.attempts, "scroll": c.scroll}
                 for k, c in sorted(self.chapters.items())
             },
         }
@@ -163,6 +174,21 @@ class Progress:
         ch = self.chapter(chapter_id)
         ch.quiz[question_id] = option
         ch.quiz_correct[question_id] = correct
+
+    def clear_answer(self, chapter_id: int, question_id: str, attempt: int | None = None) -> None:
+        """Forget an answer (a retry); a question with fresh numbers moves to ``attempt``."""
+        ch = self.chapter(chapter_id)
+        ch.quiz.pop(question_id, None)
+        ch.quiz_correct.pop(question_id, None)
+        if attempt is not None:
+            ch.attempts[question_id] = attempt
+
+
+def new_seed() -> int:
+    """A fresh seed for the questions with fresh numbers."""
+    import secrets
+
+    return secrets.randbits(32)
 
 
 def _aside_name(path: Path) -> Path:

@@ -59,9 +59,9 @@ class ChapterScreen(TutorScreen):
         with VerticalScroll(id="chapter-body"):
             for block in ch.blocks:
                 yield from self._block_widgets(block)
-            if ch.quiz:
-                answers = self.app.progress.chapter(ch.id).quiz
-                yield Quiz(ch.quiz, answers)
+            if ch.quiz or ch.fresh:
+                mine = self.app.progress.chapter(ch.id)
+                yield Quiz(ch.quiz, mine.quiz, ch.fresh, mine.attempts, self.app.progress.quiz_seed)
             yield Static("End of chapter. n: next chapter · q: home", id="chapter-end")
         yield Footer()
 
@@ -116,10 +116,8 @@ class ChapterScreen(TutorScreen):
 
     def on_quiz_question_answered(self, event: QuizQuestion.Answered) -> None:
         progress = self.app.progress
-        ch = progress.chapter(self.chapter.id)
         if event.option is None:
-            ch.quiz.pop(event.question.id, None)
-            ch.quiz_correct.pop(event.question.id, None)
+            progress.clear_answer(self.chapter.id, event.question.id, event.attempt)
         else:
             progress.answer(self.chapter.id, event.question.id, event.option, event.correct)
         self.app.save_progress()

@@ -1,0 +1,970 @@
+"""Quiz questions with fresh numbers: templates whose numbers are drawn anew on every attempt.
+
+A template draws its inputs from a seeded ``random.Random``, works the right answer with a
+calculator, and works each wrong option as a typical mistake would (no clip, the wrong KL
+direction, bits instead of nats, ...), so a wrong pick is explained by the mistake it matches:
+the explanation of a wrong option starts with the mistake's name. Options whose shown values
+coincide are dropped (a mistake that happens to give the right number is no mistake), and the
+options are shuffled by the same generator, so no position tells the answer.
+
+    >>> q = draw("clip-loss", seed=7, attempt=0)
+    >>> q.choices[q.correct].mistake
+    ''
+
+The same (template, seed, attempt, salt) always gives the same question: the tutor keeps the
+seed and each question's attempt number in the progress file, so a restart shows the question
+as it was and a retry draws new numbers. Standard library only.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+import re
+from collections.abc import Callable, Sequence
+from typing import Any, NamedTuple
+
+from calculators.derivation import Derivation, fmt, fmtp
+
+
+class Choice(NamedTuple):
+    """One option: its text, the explanation shown after an answer, and the mistake it matches
+    ("" for the right answer)."""
+
+    text: str
+    why: str
+    mistake: str = ""
+    value: Any = None
+
+
+class Drawn(NamedTuple):
+    """One question made from drawn numbers."""
+
+    template: str
+    prompt: str
+    choices: tuple[Choice, ...]
+    correct: int
+    params: dict[str, Any]  # the drawn inputs, by the calculator's names
+    working: Derivation  # the calculator's derivation of the right answer
+
+
+class Template(NamedTuple):
+    name: str
+    chapter: int
+    title: str  # what it asks, in a few words
+    make: Callable[[random.Random], Drawn | None]  # None: these numbers cannot make a fair question
+
+
+#: Redraws before a template gives up (each try keeps drawing from the same generator).
+MAX_TRIES = 200
+
+
+def _line(d: Derivation, key: str) -> str:
+    """One step as a line of working: formula = numbers = value."""
+    s = d.step(key)
+    parts = [s.formula] if s.formula else []
+    if s.working:
+        parts.append(s.working)
+    parts.append(s.display)
+    return " = ".join(parts)
+
+
+_NUMBER = re.compile(r"(?<![\w.−])−?[0-9]+(?:\.[0-9]+)?(?![0-9.e])")
+#: Options show at most this many significant digits ...
+OPTION_DIGITS = 4
+#: ... and are padded to a common number of decimals up to this many, so that the right value,
+#: often the one with the longest working, is not the one with the most digits.
+OPTION_DECIMALS = 5
+
+
+def _decimals(token: str) -> int:
+    return len(token.partition(".")[2])
+
+
+def _aligned(texts: Sequence[str]) -> list[str]:
+    """The options' numbers rounded to ``OPTION_DIGITS`` significant digits and padded with zeros
+    to one number of decimals (never more than ``OPTION_DECIMALS``), so digits tell nothing."""
+    def rounded(m: re.Match) -> str:
+        x = float(m.group(0).replace("−", "-"))
+        return fmt(float(f"{x:.{OPTION_DIGITS}g}"))
+
+    texts = [_NUMBER.sub(rounded, t) for t in texts]
+    places = max((_decimals(m.group(0)) for t in texts for m in _NUMBER.finditer(t)), default=0)
+    if places > OPTION_DECIMALS:
+        return texts
+
+    def padded(m: re.Match) -> str:
+        token = m.group(0)
+        have = _decimals(token)
+        if have == places:
+            return token
+        return token + ("." if have == 0 else "") + "0" * (places - have)
+
+    return [_NUMBER.sub(padded, t) for t in texts]
+
+
+def _question(rng: random.Random, name: str, prompt: str, right: Choice,
+              wrong: Sequence[Choice], params: dict[str, Any], working: Derivation,
+              min_wrong: int = 2) -> Drawn | None:
+    """Shuffle the right option among the wrong ones that show a different value; None when fewer
+    than ``min_wrong`` distinct mistakes remain (the caller draws new numbers)."""
+    candidates = [right, *wrong]
+    shown = _aligned([c.text for c in candidates])
+    seen = {shown[0]}
+    kept = []
+    for choice, text in zip(wrong, shown[1:], strict=True):
+        if text not in seen:
+            seen.add(text)
+            kept.append(choice._replace(text=text))
+    if len(kept) < min_wrong:
+        return None
+    first = right._replace(text=shown[0])
+    choices = [first, *kept[:3]]
+    rng.shuffle(choices)
+    return Drawn(name, prompt, tuple(choices), choices.index(first), params, working)
+
+
+def _mistake(name: str, text: str, explanation: str, value: Any = None) -> Choice:
+    return Choice(text, f"{name}: {explanation}", name, value)
+
+
+def _grid(lo: float, hi: float, step: float) -> list[float]:
+    n = round((hi - lo) / step)
+    return [round(lo + i * step, 10) for i in range(n + 1)]
+
+
+# --- chapter 0: one step along the gradient ------------------------------------------------------
+
+def _step_promise(rng: random.Random) -> Drawn | None:
+    from calculators.budget import first_order_step
+
+    g = (rng.choice([-2, -1.5, -1, -0.5, 0.5, 1, 1.5, 2]), rng.choice([-1.5, -1, -0.5, 0.5, 1, 1.5]))
+    alpha = rng.choice([0.05, 0.1, 0.2, 0.25, 0.5])
+    d = first_order_step(g, alpha, curvature=1.0)
+    promised, g2 = d.value("promised"), d.value("grad_sq")
+    norm = math.sqrt(g2)
+    prompt = (f"A vanilla policy-gradient step θ′ = θ + α∇θJ with ∇θJ = g = {fmt(g)} and "
+              f"α = {fmt(alpha)}. By how much does the linear (first-order) model promise J will "
+              "rise?")
+    right = Choice(fmt(promised), f"Right: the model predicts gᵀΔθ with Δθ = αg, so "
+                   f"{_line(d, 'promised')}. How much of it is real depends on the curvature.",
+                   value=promised)
+    wrong = [
+        _mistake("Length, not squared length", fmt(alpha * norm),
+                 f"α‖g‖ = {fmt(alpha)} × {fmt(norm)} is how far θ moves; the gain is gᵀΔθ = α‖g‖² "
+                 f"= {fmt(promised)}."),
+        _mistake("α left out", fmt(g2), f"‖g‖² = {fmt(g2)} is the slope of J along g squared; "
+                 f"the step is α = {fmt(alpha)} times as long, so the gain is {fmt(promised)}."),
+        _mistake("Components summed", fmt(alpha * (g[0] + g[1])),
+                 f"α(g₁ + g₂) ignores that each component moves θ by αgᵢ and gains gᵢ·αgᵢ: "
+                 f"α(g₁² + g₂²) = {fmt(promised)}."),
+    ]
+    return _question(rng, "step-promise", prompt, right, wrong, {"grad": g, "alpha": alpha}, d)
+
+
+def _safe_step(rng: random.Random) -> Drawn | None:
+    from calculators.budget import first_order_step
+
+    h = rng.choice([0.5, 0.8, 1.25, 2, 2.5, 4, 5, 8])
+    g = (rng.choice([0.5, 1, 2, 3]), rng.choice([-1, -0.5, 0.5, 1, 2]))
+    d = first_order_step(g, 1 / h, h)
+    zero, best, g2 = d.value("zero_alpha"), d.value("best_alpha"), d.value("grad_sq")
+    prompt = (f"Along the gradient g = {fmt(g)} the return bends down with curvature h = {fmt(h)}: "
+              "J(θ + αg) = J(θ) + α‖g‖² − ½h·α²‖g‖². Beyond which step size α does a step leave "
+              "the policy worse than where it started?")
+    right = Choice(f"α = {fmt(zero)}", f"Right: the gain α‖g‖²(1 − ½hα) is positive only while "
+                   f"α < 2/h; {_line(d, 'zero_alpha')}. ‖g‖² scales the gain, not where it ends.",
+                   value=zero)
+    wrong = [
+        _mistake("The best step, not the last safe one", f"α = {fmt(best)}",
+                 f"1/h = {fmt(best)} is where the gain peaks; it falls back to zero only at "
+                 f"2/h = {fmt(zero)}."),
+        _mistake("Divided by ‖g‖²", f"α = {fmt(2 / (h * g2))}",
+                 f"‖g‖² = {fmt(g2)} multiplies every term of the gain, so it cancels: the zero is "
+                 f"at 2/h = {fmt(zero)}."),
+        _mistake("Curvature inverted", f"α = {fmt(h / 2)}",
+                 f"a sharper bend (larger h) must shorten the safe step, so it is 2/h = {fmt(zero)}, "
+                 "not h/2."),
+    ]
+    return _question(rng, "safe-step", prompt, right, wrong, {"grad": g, "curvature": h}, d)
+
+
+# --- chapter 1: samples and seconds --------------------------------------------------------------
+
+def _wall_clock(rng: random.Random) -> Drawn | None:
+    from calculators.budget import race
+
+    n_ppo = rng.choice([1_000_000, 2_000_000, 3_000_000, 5_000_000])
+    r_ppo = rng.choice([2_000, 4_000, 5_000, 10_000, 20_000])
+    n_sac = rng.choice([100_000, 150_000, 200_000, 300_000, 500_000])
+    r_sac = rng.choice([25, 50, 100, 200, 400])
+    d = race(n_ppo, r_ppo, n_sac, r_sac, "PPO", "SAC")
+    faster, speedup = d.value("faster"), d.value("speedup")
+    slower = "SAC" if faster == "PPO" else "PPO"
+    prompt = (f"In a fast simulator PPO needs {n_ppo:,} env steps and its parallel envs collect "
+              f"{r_ppo:,} steps a second; SAC needs only {n_sac:,} steps but, updating its "
+              f"networks after each one, manages {r_sac:,} a second. Which run finishes first, "
+              "and how many times sooner?")
+    t_ppo, t_sac = d.value("time_a"), d.value("time_b")
+    facts = (f"PPO takes {n_ppo:,} / {r_ppo:,} = {fmt(t_ppo)} s, SAC {n_sac:,} / {r_sac:,} = "
+             f"{fmt(t_sac)} s")
+    right = Choice(f"{faster}, {fmt(speedup)}× sooner",
+                   f"Right: time is steps / rate. {facts}.", value=(faster, speedup))
+    fewer = "SAC" if n_sac < n_ppo else "PPO"
+    sample_ratio = max(n_ppo, n_sac) / min(n_ppo, n_sac)
+    by_product = (n_ppo * r_ppo, n_sac * r_sac)
+    prod_winner = "PPO" if by_product[0] < by_product[1] else "SAC"
+    wrong = [
+        _mistake("Samples, not seconds", f"{fewer}, {fmt(sample_ratio)}× sooner",
+                 f"{fewer} needs {fmt(sample_ratio)}× fewer samples, but the clock counts seconds: "
+                 f"{facts}."),
+        _mistake("Multiplied by the rate", f"{prod_winner}, {fmt(max(by_product) / min(by_product))}× sooner",
+                 f"steps × rate has no meaning as a time; divide: {facts}."),
+        _mistake("Winner swapped", f"{slower}, {fmt(speedup)}× sooner",
+                 f"the ratio is right but it belongs to {faster}: {facts}."),
+    ]
+    params = {"steps_a": n_ppo, "rate_a": r_ppo, "steps_b": n_sac, "rate_b": r_sac}
+    return _question(rng, "wall-clock", prompt, right, wrong, params, d)
+
+
+def _replay_reuse(rng: random.Random) -> Drawn | None:
+    from calculators.budget import replay_use
+
+    u = rng.choice([1, 2, 4])
+    b = rng.choice([64, 100, 128, 256, 512])
+    k = rng.choice([4, 5, 10, 20])
+    n = rng.choice([50_000, 100_000, 200_000, 500_000])
+    d = replay_use(u, b, k)
+    uses = d.value("replay_uses")
+    prompt = (f"An off-policy learner makes {u} gradient update{'s' if u > 1 else ''} per env step, "
+              f"each on a minibatch of {b} transitions drawn uniformly from a full replay buffer of "
+              f"{n:,}. On average, how many minibatches is one stored transition drawn into? "
+              f"(PPO, for comparison, uses each sample {k} times.)")
+    right = Choice(fmt(uses), f"Right: it stays {n:,} steps and is drawn with chance "
+                   f"{u * b}/{n:,} each step, so {_line(d, 'replay_uses')}, whatever the "
+                   "buffer's size.", value=uses)
+    wrong = [
+        _mistake("The chance per step, not the total", fmt(u * b / n),
+                 f"{u * b}/{n:,} = {fmt(u * b / n)} is the chance on one step; over the "
+                 f"{n:,} steps it stays, that adds up to U·B = {fmt(uses)}."),
+        _mistake("The buffer's size", fmt(n), f"a transition stays {n:,} steps, but on each it "
+                 f"is drawn only with chance {u * b}/{n:,}: U·B = {fmt(uses)} in all."),
+        _mistake("Batch size left out", fmt(u), f"each update draws {b} transitions, not one: "
+                 f"U·B = {fmt(uses)}."),
+        _mistake("PPO's count", fmt(k), f"{k} is PPO's epochs; with replay it is U·B = {fmt(uses)}."),
+    ]
+    return _question(rng, "replay-reuse", prompt, right, wrong,
+                     {"updates_per_step": u, "batch_size": b, "epochs": k}, d)
+
+
+# --- chapter 2: the natural gradient -------------------------------------------------------------
+
+def _fisher_draw(rng: random.Random) -> tuple[tuple[float, float], tuple[float, float]]:
+    a, b = rng.sample([0.25, 0.5, 1.0, 2.0, 4.0], 2)
+    g = (rng.choice([0.5, 1.0, 1.5, 2.0]), rng.choice([-1.0, -0.5, 0.5, 1.0, 2.0]))
+    return (a, b), g
+
+
+def _npg_step_size(rng: random.Random) -> Drawn | None:
+    from calculators.natural_gradient import npg
+
+    (a, b), g = _fisher_draw(rng)
+    delta = rng.choice([0.005, 0.01, 0.02, 0.05])
+    if (a, b, g, delta) == (4.0, 0.5, (1.0, 1.0), 0.01):  # chapter 2's example
+        return None
+    d = npg([[a, 0.0], [0.0, b]], g, delta)
+    beta, gng = d.value("max_step"), d.value("g_finv_g")
+    gfg = g[0] ** 2 * a + g[1] ** 2 * b
+    prompt = (f"F = diag({fmt(a)}, {fmt(b)}), g = {fmt(g)} and a KL budget δ = {fmt(delta)}. "
+              "What step size β makes TRPO's step βF⁻¹g spend exactly δ?")
+    right = Choice(f"β = {fmt(beta)}", f"Right: ½β²·gᵀF⁻¹g = δ, with gᵀF⁻¹g = {fmt(gng)}; "
+                   f"{_line(d, 'max_step')}.", value=beta)
+    wrong = [
+        _mistake("gᵀFg, not gᵀF⁻¹g", f"β = {fmt(math.sqrt(2 * delta / gfg))}",
+                 f"the step is βF⁻¹g, so its KL is ½β²(F⁻¹g)ᵀF(F⁻¹g) = ½β²·gᵀF⁻¹g = "
+                 f"½β² × {fmt(gng)}, not gᵀFg = {fmt(gfg)}."),
+        _mistake("The 2 dropped", f"β = {fmt(math.sqrt(delta / gng))}",
+                 f"the KL is ½ΔᵀFΔ, so ½β²·{fmt(gng)} = δ gives β = √(2δ / {fmt(gng)}) = {fmt(beta)}."),
+        _mistake("No square root", f"β = {fmt(2 * delta / gng)}",
+                 f"β enters the KL squared: β² = 2δ / gᵀF⁻¹g, so β = {fmt(beta)}."),
+    ]
+    return _question(rng, "npg-step-size", prompt, right, wrong,
+                     {"fisher": ((a, 0.0), (0.0, b)), "grad": g, "delta": delta}, d)
+
+
+def _vanilla_kl(rng: random.Random) -> Drawn | None:
+    from calculators.natural_gradient import npg
+
+    (a, b), g = _fisher_draw(rng)
+    alpha = rng.choice([0.05, 0.1, 0.2, 0.25])
+    d = npg([[a, 0.0], [0.0, b]], g, alpha=alpha)
+    kl = d.value("vanilla_kl")
+    gfg = g[0] ** 2 * a + g[1] ** 2 * b
+    prompt = (f"F = diag({fmt(a)}, {fmt(b)}) and g = {fmt(g)}. A vanilla step Δθ = αg with "
+              f"α = {fmt(alpha)}: what KL does the estimate ½ΔθᵀFΔθ put on it?")
+    right = Choice(f"KL ≈ {fmt(kl)}", f"Right: ½α²·gᵀFg with gᵀFg = {fmt(gfg)}; "
+                   f"{_line(d, 'vanilla_kl')}.", value=kl)
+    wrong = [
+        _mistake("F⁻¹ in place of F", f"KL ≈ {fmt(d.value('natural_kl'))}",
+                 f"½α²·gᵀF⁻¹g is the KL of the natural step αF⁻¹g; the vanilla step αg costs "
+                 f"½α²·gᵀFg = {fmt(kl)}."),
+        _mistake("The ½ dropped", f"KL ≈ {fmt(alpha ** 2 * gfg)}",
+                 f"the quadratic estimate is ½ΔθᵀFΔθ: {fmt(kl)}."),
+        _mistake("α not squared", f"KL ≈ {fmt(0.5 * alpha * gfg)}",
+                 f"Δθ = αg appears twice in ΔθᵀFΔθ, so the KL carries α² = {fmt(alpha ** 2)}: "
+                 f"{fmt(kl)}."),
+    ]
+    return _question(rng, "vanilla-kl", prompt, right, wrong,
+                     {"fisher": ((a, 0.0), (0.0, b)), "grad": g, "alpha": alpha}, d)
+
+
+# --- chapter 3: KL and importance weights --------------------------------------------------------
+
+def _kl_old_new(rng: random.Random) -> Drawn | None:
+    from calculators.information import kl
+
+    p, q = rng.sample(_grid(0.1, 0.9, 0.05), 2)
+    if (p, q) == (0.5, 0.9):  # chapter 3's example
+        return None
+    old, new = (p, round(1 - p, 10)), (q, round(1 - q, 10))
+    d = kl(list(old), list(new))
+    bits = kl(list(old), list(new), bits=True)
+    value = d.value("kl_pq")
+    prompt = (f"A two-action policy moves from πold = {fmt(old)} to πnew = {fmt(new)}. What is "
+              "DKL(πold ‖ πnew), the divergence TRPO caps, in nats?")
+    right = Choice(fmt(value), f"Right: Σ πold·ln(πold/πnew) = {fmt(d.value('pq_term_1'))} + "
+                   f"{fmtp(d.value('pq_term_2'))} = {fmt(value)} nats.", value=value)
+    wrong = [
+        _mistake("Wrong KL direction", fmt(d.value("kl_qp")),
+                 f"that is DKL(πnew ‖ πold), weighted by the new probabilities; TRPO's cap weights "
+                 f"by πold: {fmt(value)}."),
+        _mistake("Bits, not nats", fmt(bits.value("kl_pq")),
+                 f"log₂ gives bits; nats use ln, and {fmt(bits.value('kl_pq'))} bits = {fmt(value)} "
+                 "nats."),
+        _mistake("One action's term only", fmt(d.value("pq_term_1")),
+                 f"the KL sums a term for every action: {fmt(d.value('pq_term_1'))} + "
+                 f"{fmtp(d.value('pq_term_2'))} = {fmt(value)}."),
+    ]
+    return _question(rng, "kl-old-new", prompt, right, wrong, {"p": old, "q": new}, d)
+
+
+def _importance_weight(rng: random.Random) -> Drawn | None:
+    from calculators.policy import ratio
+
+    old, new = rng.sample([0.02, 0.04, 0.05, 0.1, 0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.75, 0.8, 0.9], 2)
+    if (new, old) in ((0.9, 0.5), (0.99, 0.05)):  # chapter 3's examples
+        return None
+    d = ratio(new, old)
+    r = d.value("ratio")
+    prompt = (f"An action had probability {fmt(old)} under πold; the updated policy gives it "
+              f"{fmt(new)}. By what factor does importance sampling reweight that sample?")
+    right = Choice(f"{fmt(r)}×", f"Right: the weight is r = πnew/πold; {_line(d, 'ratio')}.", value=r)
+    wrong = [
+        _mistake("Inverted ratio", f"{fmt(old / new)}×",
+                 f"πold/πnew undoes the correction; the sample was drawn from πold, so it is "
+                 f"reweighted by πnew/πold = {fmt(r)}."),
+        _mistake("Difference, not ratio", f"{fmt(new - old)}×",
+                 f"importance sampling multiplies by the ratio of the densities: {fmt(r)}."),
+        _mistake("Log-ratio", f"{fmt(math.log(r))}×",
+                 f"ln(πnew/πold) = {fmt(math.log(r))} is the log-weight; the weight itself is "
+                 f"{fmt(r)}."),
+    ]
+    return _question(rng, "importance-weight", prompt, right, wrong, {"new": new, "old": old}, d)
+
+
+# --- chapters 4 and 5: the clip, GAE and the whole loss ------------------------------------------
+
+_EPS = [0.1, 0.15, 0.2, 0.25, 0.3]
+_RATIOS = _grid(0.5, 1.6, 0.05)
+
+
+def _clip_mistakes(d: Derivation, prefix: str = "L = ") -> list[Choice]:
+    """The usual slips in L_CLIP, most telling first; those that give the right value drop out."""
+    r, adv, eps = d.inputs["r"], d.inputs["adv"], d.inputs["eps"]
+    unclipped, clipped, loss = d.value("unclipped"), d.value("clipped"), d.value("loss")
+    cr = d.value("clipped_ratio")
+    lo, hi = 1 - eps, 1 + eps
+    band = f"[{fmt(lo)}, {fmt(hi)}]"
+    out = [
+        _mistake("No clip", f"{prefix}{fmt(unclipped)}",
+                 f"r·A = {fmt(r)} × {fmtp(adv)} = {fmt(unclipped)} is the unclipped term; PPO "
+                 f"keeps min(r·A, clip(r, {fmt(lo)}, {fmt(hi)})·A) = {fmt(loss)}."),
+        _mistake("No min: the clipped term alone", f"{prefix}{fmt(clipped)}",
+                 f"clip(r)·A = {fmt(cr)} × {fmtp(adv)} = {fmt(clipped)}, but the min keeps the "
+                 f"smaller of it and r·A = {fmt(unclipped)}: {fmt(loss)}."),
+        _mistake("Max, not min", f"{prefix}{fmt(max(unclipped, clipped))}",
+                 f"PPO takes the pessimistic min of {fmt(unclipped)} and {fmt(clipped)}: {fmt(loss)}."),
+    ]
+    if lo <= r <= hi:
+        edge = hi if r >= 1 else lo
+        out.append(_mistake("Clipped inside the band", f"{prefix}{fmt(edge * adv)}",
+                            f"r = {fmt(r)} lies inside {band}, so clip leaves it alone and both "
+                            f"terms are r·A = {fmt(loss)}."))
+    else:
+        edge = lo if cr == hi else hi
+        out.append(_mistake("Wrong edge", f"{prefix}{fmt(min(unclipped, edge * adv))}",
+                            f"a ratio {'above' if r > hi else 'below'} the band is pinned to the "
+                            f"nearer edge {fmt(cr)}, not {fmt(edge)}: L = {fmt(loss)}."))
+    out += [
+        _mistake("Not multiplied by A", f"{prefix}{fmt(min(r, cr))}",
+                 f"clip(r) = {fmt(cr)} is a ratio; each term is a ratio times A = {fmt(adv)}: "
+                 f"L = {fmt(loss)}."),
+        _mistake("Sign of A dropped", f"{prefix}{fmt(-loss + 0.0)}",
+                 f"A = {fmt(adv)} carries its sign into both terms: L = {fmt(loss)}."),
+    ]
+    return out
+
+
+def _kept(d: Derivation) -> str:
+    picked = d.value("picked")
+    return "where both terms agree" if picked.startswith("both") else f"the {picked} term"
+
+
+def _clip_loss(rng: random.Random) -> Drawn | None:
+    from calculators.policy import clip, kink
+
+    eps = rng.choice(_EPS)
+    adv = rng.choice([-3, -2, -1.5, -1, -0.5, 0.5, 1, 1.5, 2, 3])
+    r = rng.choice(_RATIOS)
+    if kink(r, adv, eps) or (r, abs(adv), eps) in ((1.5, 2, 0.2), (2.0, 2, 0.2), (1.8, 2, 0.2)):
+        return None
+    d = clip(r, adv, eps)
+    prompt = (f"PPO with ε = {fmt(eps)}: a sample has advantage A = {fmt(adv)} and ratio "
+              f"r = {fmt(r)}. What is its LCLIP = min(r·A, clip(r, 1−ε, 1+ε)·A)?")
+    right = Choice(f"L = {fmt(d.value('loss'))}", f"Right: {_line(d, 'loss')}, {_kept(d)}.",
+                   value=d.value("loss"))
+    return _question(rng, "clip-loss", prompt, right, _clip_mistakes(d),
+                     {"r": r, "adv": adv, "eps": eps}, d)
+
+
+def _bad_action_loss(rng: random.Random) -> Drawn | None:
+    from calculators.policy import clip, kink
+
+    eps = rng.choice(_EPS)
+    adv = rng.choice([-3, -2.5, -2, -1.5, -1, -0.5])
+    r = rng.choice(_grid(0.4, 1.8, 0.1))
+    if kink(r, adv, eps) or (r, adv, eps) in ((1.0, -2, 0.2), (0.8, -2, 0.2), (0.5, -2, 0.2),
+                                              (1.5, -2, 0.2)):
+        return None
+    d = clip(r, adv, eps)
+    where = ("above the band" if r > 1 + eps else "below the band" if r < 1 - eps
+             else "inside the band")
+    prompt = (f"A bad action: A = {fmt(adv)}, ε = {fmt(eps)}, and the update left its ratio at "
+              f"r = {fmt(r)}. What does the min keep, L = ?")
+    against = " (a move against A is never clipped away)" if r > 1 + eps else ""
+    right = Choice(f"L = {fmt(d.value('loss'))}", f"Right: r is {where}; {_line(d, 'loss')}, "
+                   f"{_kept(d)}{against}.", value=d.value("loss"))
+    wrong = _clip_mistakes(d)
+    return _question(rng, "bad-action-loss", prompt, right, wrong,
+                     {"r": r, "adv": adv, "eps": eps}, d)
+
+
+def _loss_and_slope(rng: random.Random) -> Drawn | None:
+    from calculators.policy import clip, kink
+
+    eps = rng.choice(_EPS)
+    adv = rng.choice([-2, -1.5, -1, 1, 1.5, 2])
+    r = rng.choice(_grid(0.5, 1.6, 0.1))
+    if kink(r, adv, eps) or 1 - eps <= r <= 1 + eps:  # outside the band, where the terms differ
+        return None
+    d = clip(r, adv, eps)
+    loss, grad = d.value("loss"), d.value("grad")
+
+    def pair(value: float, slope: float) -> str:
+        return f"L = {fmt(value)}, ∂L/∂r = {fmt(slope)}"
+
+    other = adv if grad == 0 else 0.0
+    unclipped, clipped = d.value("unclipped"), d.value("clipped")
+    prompt = (f"ε = {fmt(eps)}, A = {fmt(adv)}, r = {fmt(r)}. Give the sample's L and its "
+              "slope ∂L/∂r (the slope is what pushes r).")
+    right = Choice(pair(loss, grad), f"Right: the min keeps the {d.value('picked')} term, "
+                   f"{fmt(loss)}; its slope in r is {'A' if grad else '0'} = {fmt(grad)}"
+                   f"{', so r is still pushed' if grad else ': flat, r is pushed no further'}.",
+                   value=(loss, grad))
+    wrong = [
+        _mistake("Slope of the other term", pair(loss, other),
+                 f"the value is right, but the term the min keeps is the {d.value('picked')} one, "
+                 f"whose slope in r is {fmt(grad)}."),
+        _mistake("No clip", pair(unclipped, adv),
+                 f"r·A and its slope A describe the unclipped surrogate; the min keeps {fmt(loss)} "
+                 f"with slope {fmt(grad)}."),
+        _mistake("No min: the clipped term alone", pair(clipped, 0.0),
+                 f"clip(r)·A = {fmt(clipped)} is flat in r, but the min keeps {fmt(loss)} with "
+                 f"slope {fmt(grad)}."),
+        _mistake("Sign of A dropped", pair(-loss + 0.0, -grad + 0.0),
+                 f"A = {fmt(adv)} carries its sign into L and its slope: {fmt(loss)}, {fmt(grad)}."),
+    ]
+    return _question(rng, "loss-and-slope", prompt, right, wrong, {"r": r, "adv": adv, "eps": eps}, d)
+
+
+def _gae_advantage(rng: random.Random) -> Drawn | None:
+    from calculators.advantages import returns
+
+    rewards = [rng.choice([0, 0.5, 1, -1]) for _ in range(3)]
+    values = [rng.choice(_grid(0.0, 1.0, 0.1)) for _ in range(3)]
+    gamma = rng.choice([0.5, 0.8, 0.9])
+    lam = rng.choice([0.5, 0.8])
+    d = returns(rewards, values, gamma, lam)
+    td, mc = returns(rewards, values, gamma, 0.0), returns(rewards, values, gamma, 1.0)
+    deltas = d.value("deltas")
+    adv = d.value("adv_0")
+    no_gamma = deltas[0] + lam * deltas[1] + lam ** 2 * deltas[2]
+    prompt = (f"One episode of three steps: rewards {fmt(tuple(rewards))}, critic values "
+              f"V(s₀..s₂) = {fmt(tuple(values))}, and it ends after the last reward (V(s₃) = 0). "
+              f"With γ = {fmt(gamma)} and λ = {fmt(lam)}, what is GAE's Â₀?")
+    right = Choice(f"Â₀ = {fmt(adv)}", f"Right: the TD errors are δ = {fmt(tuple(deltas))}, and "
+                   f"Â₀ = δ₀ + γλδ₁ + (γλ)²δ₂ = {fmt(adv)}.", value=adv)
+    wrong = [
+        _mistake("λ = 0: the TD error alone", f"Â₀ = {fmt(td.value('adv_0'))}",
+                 f"δ₀ = {fmt(deltas[0])} is GAE at λ = 0; at λ = {fmt(lam)} the later errors count "
+                 f"too, with weights (γλ)ᵏ: {fmt(adv)}."),
+        _mistake("λ = 1: the Monte Carlo return", f"Â₀ = {fmt(mc.value('adv_0'))}",
+                 f"G₀ − V(s₀) = {fmt(mc.value('adv_0'))} is GAE at λ = 1; λ = {fmt(lam)} fades the "
+                 f"later errors faster: {fmt(adv)}."),
+        _mistake("γ left out of the weights", f"Â₀ = {fmt(no_gamma)}",
+                 f"each later TD error is discounted by γλ per step, not λ alone: {fmt(adv)}."),
+    ]
+    return _question(rng, "gae-advantage", prompt, right, wrong,
+                     {"rewards": tuple(rewards), "values": tuple(values), "gamma": gamma,
+                      "lam": lam}, d)
+
+
+def _ppo_total(rng: random.Random) -> Drawn | None:
+    from calculators.policy import ppo_loss
+
+    eps = rng.choice(_EPS)
+    adv = rng.choice([-1, -0.5, 0.5, 1, 2])
+    r = rng.choice(_grid(0.7, 1.4, 0.1))
+    value, ret = rng.sample(_grid(0.0, 2.0, 0.2), 2)
+    entropy = rng.choice([0.3, 0.5, 0.7, 1.0])
+    vf_coef = rng.choice([0.5, 1.0])
+    ent_coef = rng.choice([0.01, 0.05, 0.1])
+    d = ppo_loss(r, adv, value, ret, eps, entropy, vf_coef, ent_coef)
+    total, l_clip = d.value("total"), d.value("l_clip")
+    wv, bonus, vl = d.value("weighted_value"), d.value("entropy_bonus"), d.value("value_loss")
+    prompt = (f"One sample: r = {fmt(r)}, A = {fmt(adv)}, ε = {fmt(eps)}; the critic says "
+              f"V(s) = {fmt(value)} against the return R̂ = {fmt(ret)}; the policy's entropy is "
+              f"H = {fmt(entropy)}. With c_v = {fmt(vf_coef)} and c_H = {fmt(ent_coef)}, what is "
+              "PPO's loss L = −LCLIP + c_v·½(V − R̂)² − c_H·H?")
+    right = Choice(f"L = {fmt(total)}", f"Right: LCLIP = {fmt(l_clip)}, the value loss "
+                   f"½({fmt(value)} − {fmtp(ret)})² = {fmt(vl)}; L = {fmtp(-l_clip)} + "
+                   f"{fmtp(wv)} − {fmtp(bonus)} = {fmt(total)}.", value=total)
+    wrong = [
+        _mistake("Entropy added, not subtracted", f"L = {fmt(-l_clip + wv + bonus)}",
+                 f"the bonus rewards entropy, so a loss that is descended subtracts it: {fmt(total)}."),
+        _mistake("The ½ dropped", f"L = {fmt(-l_clip + vf_coef * 2 * vl - bonus)}",
+                 f"the value loss is ½(V − R̂)² = {fmt(vl)}: {fmt(total)}."),
+        _mistake("LCLIP with a plus sign", f"L = {fmt(l_clip + wv - bonus)}",
+                 f"SGD descends L and PPO wants LCLIP up, so L carries −LCLIP: {fmt(total)}."),
+    ]
+    params = {"r": r, "adv": adv, "value": value, "ret": ret, "eps": eps, "entropy": entropy,
+              "vf_coef": vf_coef, "ent_coef": ent_coef}
+    return _question(rng, "ppo-total", prompt, right, wrong, params, d)
+
+
+# --- chapter 6: DDPG and TD3 ---------------------------------------------------------------------
+
+def _td3_target(rng: random.Random) -> Drawn | None:
+    from calculators.targets import td3_target
+
+    r = rng.choice([-1, -0.5, 0, 0.5, 1, 2])
+    gamma = rng.choice([0.9, 0.95, 0.99])
+    q1, q2 = rng.sample([4, 5, 6, 7.5, 8, 9, 10, 11, 12], 2)
+    done = rng.random() < 0.4
+    if (r, gamma, q1, q2, done) == (1, 0.99, 12, 10, False):  # chapter 6's example
+        return None
+    d = td3_target(r, gamma, q1, q2, done)
+    y, low, high = d.value("target"), min(q1, q2), max(q1, q2)
+    prompt = (f"A transition with reward r = {fmt(r)}, γ = {fmt(gamma)}, "
+              f"{'and the episode ended at s′ (done = 1)' if done else 'and the episode goes on'}; "
+              f"the target critics rate the next state Q1′ = {fmt(q1)}, Q2′ = {fmt(q2)}. "
+              "What is TD3's target y?")
+    right = Choice(f"y = {fmt(y)}", "Right: " + (f"done = 1, nothing is bootstrapped: y = r = {fmt(y)}."
+                   if done else f"{_line(d, 'target')}."), value=y)
+    mean = (q1 + q2) / 2
+    if done:
+        wrong = [
+            _mistake("Bootstrapped through the end", f"y = {fmt(r + gamma * low)}",
+                     f"done = 1 means s′ has no future, so nothing is added: y = r = {fmt(y)}."),
+            _mistake("Bootstrapped with the max", f"y = {fmt(r + gamma * high)}",
+                     f"no critic counts once the episode ended, least of all the larger: y = {fmt(y)}."),
+            _mistake("Bootstrapped without γ", f"y = {fmt(r + low)}",
+                     f"the episode ended: y = r = {fmt(y)}."),
+        ]
+    else:
+        wrong = [
+            _mistake("Max, not min", f"y = {fmt(r + gamma * high)}",
+                     "the twin critics' min is the cautious estimate that stops overestimation; "
+                     f"y = {fmt(y)}."),
+            _mistake("γ left out", f"y = {fmt(r + low)}",
+                     f"the next state's value is discounted by γ = {fmt(gamma)}: y = {fmt(y)}."),
+            _mistake("Average of the critics", f"y = {fmt(r + gamma * mean)}",
+                     f"averaging keeps half of the optimistic critic's error; TD3 takes the smaller, "
+                     f"{fmt(low)}: y = {fmt(y)}."),
+            _mistake("Treated as done", f"y = {fmt(r)}",
+                     f"the episode goes on, so the target bootstraps γ·min Q′: y = {fmt(y)}."),
+        ]
+    return _question(rng, "td3-target", prompt, right, wrong,
+                     {"r": r, "gamma": gamma, "q1": q1, "q2": q2, "done": done}, d)
+
+
+def _critic_gradient(rng: random.Random) -> Drawn | None:
+    from calculators.critic import action_grad
+
+    target = (rng.choice(_grid(-0.5, 0.5, 0.1)), rng.choice(_grid(-0.5, 0.5, 0.1)))
+    action = (rng.choice(_grid(-0.5, 0.5, 0.1)), rng.choice(_grid(-0.5, 0.5, 0.1)))
+    k = (rng.choice([0.5, 1, 2, 3, 4]), rng.choice([0.5, 1, 2, 3, 4]))
+    if any(abs(a - t) < 1e-9 for a, t in zip(action, target, strict=True)):
+        return None
+    d = action_grad(action, target, k)
+    g = tuple(d.value("analytic"))
+
+    def vec(xs: Sequence[float]) -> str:
+        return "∇aQ = " + fmt(tuple(x + 0.0 for x in xs))
+
+    prompt = (f"A critic Q(s, a) = c − ½Σᵢ kᵢ(aᵢ − a*ᵢ)² with best action a* = {fmt(target)} and "
+              f"curvatures k = {fmt(k)}; the actor outputs a = {fmt(action)}. Which way does the "
+              "critic tell the actor to move, ∇aQ?")
+    right = Choice(vec(g), f"Right: ∂Q/∂aᵢ = kᵢ(a*ᵢ − aᵢ), so ∇aQ = {fmt(g)}; it points from a "
+                   "towards a*, steeper along the stiffer axis.", value=g)
+    wrong = [
+        _mistake("Sign flipped", vec([-x for x in g]),
+                 f"kᵢ(aᵢ − a*ᵢ) is the gradient of the shortfall ½Σkᵢ(aᵢ − a*ᵢ)²; Q is c minus it, "
+                 f"so ∇aQ = {fmt(g)} points towards a*."),
+        _mistake("Curvature left out", vec([t - a for a, t in zip(action, target, strict=True)]),
+                 f"a* − a is the direction to the peak, but each axis is scaled by its kᵢ: {fmt(g)}."),
+        _mistake("The ½ kept", vec([0.5 * x for x in g]),
+                 f"the derivative of ½kᵢ(aᵢ − a*ᵢ)² is kᵢ(aᵢ − a*ᵢ): the ½ cancels the square's 2, "
+                 f"so ∇aQ = {fmt(g)}."),
+    ]
+    return _question(rng, "critic-gradient", prompt, right, wrong,
+                     {"action": action, "target": target, "curvature": k}, d)
+
+
+def _smoothed_action(rng: random.Random) -> Drawn | None:
+    from calculators.targets import td3_target
+
+    mu = rng.choice(_grid(-0.9, 0.9, 0.1))
+    sigma = rng.choice([0.1, 0.2, 0.3])
+    c = rng.choice([0.2, 0.3, 0.5])
+    z = rng.choice([-2.5, -2, -1.5, -1, -0.5, 0.5, 1, 1.5, 2, 2.5])
+    d = td3_target(0.0, 0.99, 1.0, 1.0, mu_next=mu, noise=sigma, noise_clip=c, z=z)
+    # sums like −0.3 + 0.3 leave float dust (5.6e−17); the shown values are rounded to 12 places
+    a, raw, clipped = (round(d.value(k), 12) + 0.0 for k in ("target_action", "noise",
+                                                              "clipped_noise"))
+    prompt = (f"TD3's target policy smoothing with σ = {fmt(sigma)}, noise clip c = {fmt(c)} and "
+              f"actions in [−1, 1]: the target actor says μ′(s′) = {fmt(mu)} and the normal draw is "
+              f"z = {fmt(z)}. Which action ã goes into the target critics?")
+    right = Choice(f"ã = {fmt(a)}", f"Right: ε = σz = {fmt(raw)}, clipped to {fmt(clipped)}; "
+                   f"{_line(d, 'target_action')}.", value=a)
+    wrong = [
+        _mistake("Noise not clipped", f"ã = {fmt(round(min(max(mu + raw, -1.0), 1.0), 12))}",
+                 f"the noise is clipped to ±c = ±{fmt(c)} first, so the target stays near μ′: "
+                 f"ã = {fmt(a)}."),
+        _mistake("Action not clipped", f"ã = {fmt(round(mu + clipped, 12) + 0.0)}",
+                 f"ã must stay a valid action in [−1, 1]: ã = {fmt(a)}."),
+        _mistake("Noise left out", f"ã = {fmt(mu)}",
+                 f"μ′(s′) alone is DDPG's target action; TD3 adds clipped noise: ã = {fmt(a)}."),
+        _mistake("z taken as the noise",
+                 f"ã = {fmt(round(min(max(mu + min(max(z, -c), c), -1.0), 1.0), 12) + 0.0)}",
+                 f"z is a standard normal draw; the noise is σz = {fmt(raw)}: ã = {fmt(a)}."),
+    ]
+    return _question(rng, "smoothed-action", prompt, right, wrong,
+                     {"mu_next": mu, "noise": sigma, "noise_clip": c, "z": z}, d)
+
+
+# --- chapter 7: SAC ------------------------------------------------------------------------------
+
+def _entropy_bonus(rng: random.Random) -> Drawn | None:
+    from calculators.information import entropy
+
+    first = rng.choice(_grid(0.2, 0.8, 0.05))
+    second = rng.choice([x for x in _grid(0.05, 0.75, 0.05) if x < 1 - first - 1e-9])
+    p = (first, second, round(1 - first - second, 10))
+    alpha = rng.choice([0.05, 0.1, 0.2, 0.5, 1.0])
+    if sorted(p) in ([0.05, 0.05, 0.9], [0.33, 0.33, 0.34]):
+        return None
+    d = entropy(list(p), alpha=alpha)
+    bits = entropy(list(p), alpha=alpha, bits=True)
+    h, bonus = d.value("entropy"), d.value("bonus")
+    unweighted = -alpha * math.fsum(math.log(x) for x in p)
+    prompt = (f"A policy over three actions p = {fmt(p)} and SAC's temperature α = {fmt(alpha)}. "
+              "What entropy bonus α·H does it earn per step (H in nats)?")
+    right = Choice(f"αH = {fmt(bonus)}", f"Right: H = −Σ pᵢ ln pᵢ = {fmt(h)} nats, so "
+                   f"{_line(d, 'bonus')}.", value=bonus)
+    wrong = [
+        _mistake("Bits, not nats", f"αH = {fmt(bits.value('bonus'))}",
+                 f"log₂ gives H = {fmt(bits.value('entropy'))} bits; SAC's H uses ln: "
+                 f"{fmt(h)} nats, αH = {fmt(bonus)}."),
+        _mistake("α left out", f"αH = {fmt(h)}", f"{fmt(h)} is H itself; the bonus is α·H = {fmt(bonus)}."),
+        _mistake("Logs not weighted by p", f"αH = {fmt(unweighted)}",
+                 f"−Σ ln pᵢ counts every action equally; entropy weights each −ln pᵢ by pᵢ: "
+                 f"αH = {fmt(bonus)}."),
+    ]
+    return _question(rng, "entropy-bonus", prompt, right, wrong, {"p": p, "alpha": alpha}, d)
+
+
+def _sac_target(rng: random.Random) -> Drawn | None:
+    from calculators.targets import sac_target
+
+    r = rng.choice([-1, 0, 0.5, 1, 2])
+    gamma = rng.choice([0.9, 0.95, 0.99])
+    q1, q2 = rng.sample([4, 5, 6, 8, 9, 10, 12], 2)
+    alpha = rng.choice([0.05, 0.1, 0.2, 0.5])
+    logp = rng.choice([-2.5, -2, -1.5, -1, -0.5, 0.5, 1])
+    if (r, gamma, q1, q2, alpha, logp) == (1, 0.99, 12, 10, 0.2, -1.5):  # chapter 7's example
+        return None
+    d = sac_target(r, gamma, q1, q2, alpha, logp)
+    y, low, high = d.value("target"), min(q1, q2), max(q1, q2)
+    prompt = (f"SAC's soft target for r = {fmt(r)}, γ = {fmt(gamma)}, target critics Q1′ = {fmt(q1)} "
+              f"and Q2′ = {fmt(q2)} at a fresh a′ ~ π(·|s′) with log π(a′|s′) = {fmt(logp)}, and "
+              f"α = {fmt(alpha)}. What is y?")
+    right = Choice(f"y = {fmt(y)}", f"Right: the soft value is min Q′ − α log π = {fmt(low)} − "
+                   f"{fmt(alpha)} × {fmtp(logp)} = {fmt(d.value('soft_value'))}; "
+                   f"{_line(d, 'target')}.", value=y)
+    wrong = [
+        _mistake("Entropy term's sign", f"y = {fmt(r + gamma * (low + alpha * logp))}",
+                 f"the bonus is −α log π: an unlikely a′ (low log π) raises the target; y = {fmt(y)}."),
+        _mistake("No entropy term", f"y = {fmt(r + gamma * low)}",
+                 f"that is TD3's target; SAC's soft value adds −α log π(a′|s′): y = {fmt(y)}."),
+        _mistake("Max, not min", f"y = {fmt(r + gamma * (high - alpha * logp))}",
+                 f"SAC, like TD3, takes the smaller critic: y = {fmt(y)}."),
+    ]
+    return _question(rng, "sac-target", prompt, right, wrong,
+                     {"r": r, "gamma": gamma, "q1": q1, "q2": q2, "alpha": alpha, "logp": logp}, d)
+
+
+def _alpha_step(rng: random.Random) -> Drawn | None:
+    from calculators.temperature import alpha_step
+
+    alpha = rng.choice([0.05, 0.1, 0.2, 0.5, 1.0])
+    dim = rng.choice([1, 2, 3, 6])
+    logp = rng.choice([-4, -3, -2, -1, 0, 0.5, 1, 2])
+    lr = rng.choice([0.05, 0.1, 0.2])
+    d = alpha_step(alpha, logp, dim, lr=lr)
+    new, grad = d.value("new_alpha"), d.value("grad")
+    if new == alpha:
+        return None
+
+    def moved(x: float) -> str:
+        return f"α {'rises' if x > alpha else 'falls'} to {fmt(x)}"
+
+    flipped = alpha * math.exp(lr * grad)
+    plus_dim = alpha * math.exp(-lr * -(logp + dim))
+    on_alpha = alpha - lr * grad
+    prompt = (f"SAC learns α by descending L = −log α·(log π(a|s) + H̄) in log α, with the target "
+              f"entropy H̄ = −dim(A). The action has {dim} dimension{'s' if dim > 1 else ''}, a "
+              f"sampled action has log π = {fmt(logp)}, α = {fmt(alpha)} and the step size on log α "
+              f"is η = {fmt(lr)}. Where is α after one step?")
+    right = Choice(moved(new), f"Right: H ≈ −log π = {fmt(-logp + 0.0)} against H̄ = {fmt(-dim)}; "
+                   f"∂L/∂log α = −(log π + H̄) = {fmt(grad)}, log α ← ln {fmt(alpha)} − "
+                   f"{fmt(lr)} × {fmtp(grad)}, so α = {fmt(new)}.", value=new)
+    wrong = [
+        _mistake("Gradient ascended", moved(flipped),
+                 f"descending L moves log α against its gradient {fmt(grad)}: α = {fmt(new)}."),
+        _mistake("Target entropy +dim", moved(plus_dim),
+                 f"the usual target is H̄ = −dim(A) = {fmt(-dim)}, not +{dim}: α = {fmt(new)}."),
+        _mistake("Step on α, not log α", moved(on_alpha) if on_alpha > 0 else f"α = {fmt(on_alpha)}",
+                 f"SAC steps log α, so α = exp(log α) stays positive: α = {fmt(new)}."),
+    ]
+    return _question(rng, "alpha-step", prompt, right, wrong,
+                     {"alpha": alpha, "logp": logp, "dim": dim, "lr": lr}, d)
+
+
+def _squash_logp(rng: random.Random) -> Drawn | None:
+    from calculators.temperature import squash
+
+    mu = rng.choice([-1, -0.5, 0, 0.5, 1])
+    sigma = rng.choice([0.5, 0.8, 1, 1.5])
+    u = rng.choice([x for x in _grid(-2.5, 2.5, 0.5) if x != 0])
+    d = squash(u, mu, sigma)
+    log_pi, log_n, corr = d.value("log_pi"), d.value("log_gaussian"), d.value("log_jacobian")
+    prompt = (f"SAC samples u ~ N(μ = {fmt(mu)}, σ = {fmt(sigma)}) and acts a = tanh(u). For "
+              f"u = {fmt(u)}, log N(u; μ, σ²) = {fmt(log_n)}. What is log π(a), the log-probability "
+              "SAC's losses use?")
+    right = Choice(f"log π(a) = {fmt(log_pi)}", f"Right: ln(1 − tanh²u) = {fmt(corr)}, and "
+                   f"{_line(d, 'log_pi')}.", value=log_pi)
+    wrong = [
+        _mistake("Correction forgotten", f"log π(a) = {fmt(log_n)}",
+                 f"log N(u) is the density of u; tanh squeezes it, so log π(a) subtracts "
+                 f"ln(1 − tanh²u) = {fmt(corr)}: {fmt(log_pi)}."),
+        _mistake("Correction's sign", f"log π(a) = {fmt(log_n + corr)}",
+                 f"1 − tanh²u < 1, so the density of a is higher than that of u: log π(a) = "
+                 f"{fmt(log_pi)}."),
+        _mistake("Squashed the log-density", f"log π(a) = {fmt(math.tanh(log_n))}",
+                 f"tanh acts on the sample, not on its log-density: {fmt(log_pi)}."),
+    ]
+    return _question(rng, "squash-logp", prompt, right, wrong, {"u": u, "mu": mu, "sigma": sigma}, d)
+
+
+# --- chapter 8: the map and the robot ------------------------------------------------------------
+
+_CELLS = [("on", "stochastic"), ("on", "deterministic"), ("off", "stochastic"),
+          ("off", "deterministic")]
+
+
+def _map_cell(rng: random.Random) -> Drawn | None:
+    from calculators.scenes import placement
+
+    # a filled cell first, then one of its algorithms: each cell is as likely to be the answer
+    cell_of = {"on": ["REINFORCE", "A2C", "NPG", "TRPO", "PPO"], "off-s": ["SAC"],
+               "off-d": ["DDPG", "TD3"]}
+    name = rng.choice(cell_of[rng.choice(sorted(cell_of))])
+    d = placement(name)
+    data, policy = d.value("data").removesuffix("-policy"), d.value("policy")
+
+    def cell(x: str, y: str) -> str:
+        return f"{x}-policy and {y}"
+
+    flip_data = "off" if data == "on" else "on"
+    flip_policy = "deterministic" if policy == "stochastic" else "stochastic"
+    prompt = f"Where does {name} sit on the 2x2 map?"
+    right = Choice(cell(data, policy), f"Right: {d.meaning}", value=(data, policy))
+    wrong = [
+        _mistake("Data axis swapped", cell(flip_data, policy),
+                 f"{name} is {data}-policy: {d.value('why')}."),
+        _mistake("Policy axis swapped", cell(data, flip_policy),
+                 f"{name}'s policy is {policy}: {d.value('why')}."),
+        _mistake("Both axes swapped", cell(flip_data, flip_policy),
+                 f"{name} is {data}-policy and {policy}: {d.value('why')}."),
+    ]
+    return _question(rng, "map-cell", prompt, right, wrong, {"algorithm": name}, d)
+
+
+def _robot_hours(rng: random.Random) -> Drawn | None:
+    from calculators.budget import robot_time
+
+    n_ppo = rng.choice([500_000, 1_000_000, 2_000_000])
+    n_sac = rng.choice([50_000, 100_000, 200_000])
+    seconds = rng.choice([0.02, 0.05, 0.1, 0.2])
+    ppo, sac = robot_time(n_ppo, seconds), robot_time(n_sac, seconds)
+    saved = ppo.value("hours") - sac.value("hours")
+    prompt = (f"On a real robot every env step takes {fmt(seconds)} s. PPO would need "
+              f"{n_ppo:,} steps, SAC {n_sac:,}. How many hours of robot time does choosing SAC save?")
+    right = Choice(f"{fmt(saved)} h", f"Right: PPO {_line(ppo, 'hours')} h, SAC "
+                   f"{fmt(sac.value('hours'))} h; the difference is {fmt(saved)} h.", value=saved)
+    wrong = [
+        _mistake("Minutes, not hours", f"{fmt(saved * 60)} h",
+                 f"seconds / 60 gives minutes; / 3600 gives hours: {fmt(saved)} h."),
+        _mistake("SAC's time alone", f"{fmt(sac.value('hours'))} h",
+                 f"that is what SAC costs; the saving is PPO's {fmt(ppo.value('hours'))} h minus "
+                 f"it: {fmt(saved)} h."),
+        _mistake("Seconds per step left out", f"{fmt((n_ppo - n_sac) / 3600)} h",
+                 f"{n_ppo - n_sac:,} steps at {fmt(seconds)} s each: {fmt(saved)} h."),
+    ]
+    return _question(rng, "robot-hours", prompt, right, wrong,
+                     {"steps_ppo": n_ppo, "steps_sac": n_sac, "seconds_per_step": seconds}, ppo)
+
+
+# --- chapter 9: the two misconceptions, in numbers -----------------------------------------------
+
+def _batch(rng: random.Random) -> list[float]:
+    return [rng.choice(_grid(0.5, 1.6, 0.05)) for _ in range(rng.choice([4, 5]))]
+
+
+def _clip_fraction(rng: random.Random) -> Drawn | None:
+    from calculators.policy import ratio_batch
+
+    eps = rng.choice(_EPS)
+    rs = _batch(rng)
+    d = ratio_batch(rs, eps)
+    frac, n = d.value("clip_fraction"), len(rs)
+    above = sum(r > 1 + eps + 1e-9 for r in rs) / n
+    below = sum(r < 1 - eps - 1e-9 for r in rs) / n
+    inside = 1 - frac
+    prompt = (f"After an update's epochs, PPO (ε = {fmt(eps)}) measures a minibatch's ratios: "
+              f"r = {fmt(tuple(rs))}. What share of them lies outside the band [1−ε, 1+ε], the "
+              "clip fraction it logs?")
+    outside = [fmt(r) for r in rs if abs(r - 1) > eps + 1e-9]
+    right = Choice(f"{fmt(frac)}", f"Right: outside [{fmt(1 - eps)}, {fmt(1 + eps)}] are "
+                   f"{', '.join(outside) or 'none'}: {len(outside)} of {n}. The clip gave them no "
+                   "slope, yet there they are: it is no hard limit.", value=frac)
+    wrong = [
+        _mistake("Only above the band", fmt(above), f"ratios below 1−ε = {fmt(1 - eps)} are "
+                 f"outside too: {fmt(frac)}."),
+        _mistake("Only below the band", fmt(below), f"ratios above 1+ε = {fmt(1 + eps)} are "
+                 f"outside too: {fmt(frac)}."),
+        _mistake("Counted the inside", fmt(inside), f"that is the share inside the band; outside "
+                 f"is {fmt(frac)}."),
+    ]
+    if frac == 0:
+        return None
+    return _question(rng, "clip-fraction", prompt, right, wrong, {"r": tuple(rs), "eps": eps}, d)
+
+
+def _approx_kl(rng: random.Random) -> Drawn | None:
+    from calculators.policy import ratio_batch
+
+    rs = _batch(rng)
+    if all(abs(r - 1) < 1e-9 for r in rs):
+        return None
+    target = rng.choice([0.01, 0.02, 0.03])
+    d = ratio_batch(rs, 0.2, target)
+    kl, n = d.value("approx_kl"), len(rs)
+    stop = d.value("stop")
+    mean_r1 = math.fsum(r - 1 for r in rs) / n
+    plus = math.fsum((r - 1) + math.log(r) for r in rs) / n
+    prompt = (f"PPO's early stop watches the estimate KL ≈ mean((r − 1) − ln r) over a minibatch. "
+              f"The ratios are r = {fmt(tuple(rs))} and target_kl = {fmt(target)}. What is the "
+              "estimate, and do the epochs stop?")
+
+    def said(x: float) -> str:
+        return f"KL ≈ {fmt(x)}; stop? {'yes' if x > target else 'no'}"
+
+    right = Choice(said(kl), f"Right: {_line(d, 'approx_kl')}; "
+                   f"{'above' if stop else 'not above'} target_kl = {fmt(target)}.", value=kl)
+    wrong = [
+        _mistake("ln r left out", said(mean_r1),
+                 f"mean(r − 1) alone can be near 0 even when the policy moved; each term "
+                 f"(r − 1) − ln r is ≥ 0: {fmt(kl)}."),
+        _mistake("Sum, not mean", said(kl * n), f"the estimate averages the {n} samples: {fmt(kl)}."),
+        _mistake("Sign of ln r flipped", said(plus),
+                 f"(r − 1) + ln r is no divergence (it goes negative); the estimate subtracts "
+                 f"ln r: {fmt(kl)}."),
+    ]
+    return _question(rng, "approx-kl", prompt, right, wrong,
+                     {"r": tuple(rs), "eps": 0.2, "target_kl": target}, d)
+
+
+TEMPLATES: dict[str, Template] = {t.name: t for t in (
+    Template("step-promise", 0, "what a gradient step promises", _step_promise),
+    Template("safe-step", 0, "the largest step that still gains", _safe_step),
+    Template("wall-clock", 1, "samples against seconds", _wall_clock),
+    Template("replay-reuse", 1, "how often replay uses a sample", _replay_reuse),
+    Template("npg-step-size", 2, "TRPO's step size β", _npg_step_size),
+    Template("vanilla-kl", 2, "the KL of a vanilla step", _vanilla_kl),
+    Template("kl-old-new", 3, "the KL TRPO caps", _kl_old_new),
+    Template("importance-weight", 3, "an importance weight", _importance_weight),
+    Template("clip-loss", 4, "LCLIP for one sample", _clip_loss),
+    Template("gae-advantage", 4, "GAE's advantage", _gae_advantage),
+    Template("ppo-total", 4, "PPO's whole loss", _ppo_total),
+    Template("bad-action-loss", 5, "the clip for a bad action", _bad_action_loss),
+    Template("loss-and-slope", 5, "L and its slope", _loss_and_slope),
+    Template("td3-target", 6, "TD3's target", _td3_target),
+    Template("critic-gradient", 6, "the critic's action gradient", _critic_gradient),
+    Template("smoothed-action", 6, "target policy smoothing", _smoothed_action),
+    Template("entropy-bonus", 7, "the entropy bonus", _entropy_bonus),
+    Template("sac-target", 7, "SAC's soft target", _sac_target),
+    Template("alpha-step", 7, "α's own step", _alpha_step),
+    Template("squash-logp", 7, "the tanh correction", _squash_logp),
+    Template("map-cell", 8, "an algorithm's cell", _map_cell),
+    Template("robot-hours", 8, "robot hours saved", _robot_hours),
+    Template("clip-fraction", 9, "the clip fraction", _clip_fraction),
+    Template("approx-kl", 9, "the KL early stop", _approx_kl),
+)}
+
+
+def generator(template: str, seed: int, attempt: int, salt: str = "") -> random.Random:
+    """The generator of one attempt: seeded by text, so it is the same in every process."""
+    return random.Random(f"rl-tutor/{template}/{salt}/{seed}/{attempt}")
+
+
+def draw(template: str, seed: int, attempt: int = 0, salt: str = "") -> Drawn:
+    """The question ``template`` makes on this attempt (KeyError for an unknown template)."""
+    t = TEMPLATES[template]
+    rng = generator(template, seed, attempt, salt)
+    for _ in range(MAX_TRIES):
+        drawn = t.make(rng)
+        if drawn is not None:
+            return drawn
+    raise RuntimeError(f"template {template!r} found no fair question in {MAX_TRIES} draws")

@@ -2,6 +2,7 @@
 
 import math
 import re
+from collections import Counter
 
 import pytest
 
@@ -99,16 +100,20 @@ def test_a_reference_with_an_unknown_input_or_a_table_without_a_sweep_fails_at_l
         parse_chapter('+++\nid = 0\nslug = "x"\ntitle = "x"\n+++\n::: table clip r=1.5 adv=2\n')
 
 
-# Values the lecture computes; if one appears typed into a chapter's raw text, it was not computed.
-COMPUTED = ["19.8", "1.8", "2.4", "2.40", "0.394", "1.098", "0.079", "0.22", "1.60", "3.00"]
+# Values the lecture and the chapters compute; if one appears typed into a chapter's or a quiz's
+# raw text, it was not computed.
+COMPUTED = ["19.8", "1.8", "2.4", "2.40", "0.394", "1.098", "0.079", "0.22", "1.60", "3.00",
+            "0.0225", "0.01125", "0.1333", "0.2121", "0.0024", "1.418", "0.55535", "2.366",
+            "0.02814", "0.2338", "1.711", "0.1884", "0.7258", "0.4262", "2.6", "1.3"]
 
 
 def test_computed_numbers_are_never_typed_into_the_text():
     from importlib import resources
 
     root = resources.files("chapters")
-    for entry in root.iterdir():
-        if not entry.name.endswith(".md"):
+    entries = list(root.iterdir()) + list((root / "quizzes").iterdir())
+    for entry in entries:
+        if not entry.name.endswith((".md", ".toml")):
             continue
         raw = re.sub(r"\{\{.*?\}\}", "", entry.read_text(encoding="utf-8"), flags=re.S)
         raw = "\n".join(line for line in raw.splitlines() if not line.startswith("::: "))
@@ -122,7 +127,7 @@ def test_fast_index_agrees_with_the_full_load():
 
     index = chapter_index()
     assert [(i.id, i.slug, i.title) for i in index] == [(c.id, c.slug, c.title) for c in CHAPTERS]
-    assert [i.questions for i in index] == [len(c.quiz) for c in CHAPTERS]
+    assert [i.questions for i in index] == [c.question_count for c in CHAPTERS]
     assert [i.parts for i in index] == [len(c.directives("sim")) + len(c.directives("lab"))
                                         for c in CHAPTERS]
 
@@ -140,3 +145,143 @@ def test_every_experiment_builds_a_valid_config_and_shows_its_command():
             steps = int(words[words.index("--steps") + 1]) if "--steps" in words else None
             assert words[2] == run.algo and words[words.index("--env") + 1] == run.env, name
             assert parse_config(run.algo, settings, steps=steps) == run.config(), name
+
+
+# --- fair written questions -----------------------------------------------------------------------
+
+def test_no_length_or_position_tells_a_written_answer():
+    """Per chapter the right option is the longest (ties count) in at most 30% of the written
+    questions, and the shortest in at most 30%; no slot holds the answer in more than a third of a
+    chapter's questions (rounded up); over the course each slot holds it about as often as a fair
+    draw would."""
+    at, fair = Counter(), Counter()
+    for ch in CHAPTERS:
+        longest = shortest = 0
+        slots = Counter(q.correct for q in ch.quiz)
+        for q in ch.quiz:
+            lengths = [len(o.text) for o in q.options]
+            mine, others = lengths[q.correct], lengths[:q.correct] + lengths[q.correct + 1:]
+            longest += mine >= max(others)
+            shortest += mine <= min(others)
+            at[q.correct] += 1
+            for slot in range(len(q.options)):
+                fair[slot] += 1 / len(q.options)
+        n = len(ch.quiz)
+        assert longest <= 0.3 * n and shortest <= 0.3 * n, (ch.slug, longest, shortest, n)
+        assert max(slots.values()) <= math.ceil(n / 3), (ch.slug, slots)
+    for slot, expected in fair.items():
+        assert 0.75 * expected <= at[slot] <= 1.25 * expected, (slot, at, fair)
+
+
+def test_every_chapter_has_a_transfer_question():
+    for ch in CHAPTERS:
+        assert any(q.transfer for q in ch.quiz), ch.slug
+
+
+# --- what the issue-16 fixes say, in numbers -----------------------------------------------------
+
+def test_chapter_two_example_shows_two_different_kls():
+    (block,) = [b for b in CHAPTERS[2].directives("derivation") if b.text == "npg"]
+    d = block.derivation()
+    vanilla, natural = d.value("vanilla_kl"), d.value("natural_kl")
+    # F = diag(4, 0.5), g = (1, 1), α = 0.1: ½α²·gᵀFg = 0.005 × 4.5, ½α²·gᵀF⁻¹g = 0.005 × 2.25
+    assert vanilla == pytest.approx(0.0225) and natural == pytest.approx(0.01125)
+    text = " ".join(b.text for b in CHAPTERS[2].blocks if b.kind == "text")
+    assert calc.fmt(vanilla) in text and calc.fmt(natural) in text
+    assert "α = ε / ‖∇θJ‖" in text and "ε playing the part of α" not in text
+
+
+def test_chapter_three_says_an_average_kl_bounds_no_single_ratio():
+    text = " ".join(b.text for b in CHAPTERS[3].blocks if b.kind == "text")
+    assert "keeps such weights near 1" not in text and "highest point **within that circle**" not in text
+    kl = calc.kl([0.999, 0.001], [0.995, 0.005]).value("kl_pq")
+    weight = calc.ratio(0.005, 0.001).value("ratio")
+    assert kl < 0.01 and weight == pytest.approx(5)  # inside δ, and a single ratio of 5
+    assert f"{kl:.4f}" in text and "bounds no single ratio" in text
+    assert "backtracking line search" in text and "never taken" in text
+
+
+def test_chapter_four_teaches_gae_and_every_ppo_knob():
+    import dataclasses
+
+    from algorithms.config.ppo import Config
+
+    ch = CHAPTERS[4]
+    text = " ".join(b.text for b in ch.blocks if b.kind == "text")
+    generic = {"total_steps", "seed", "eval_every", "eval_episodes"}
+    for f in dataclasses.fields(Config):
+        if f.name not in generic:
+            assert f"`{f.name}`" in text, f.name
+    assert "tutor train ppo --knobs" in text and "RLHF" in text
+    (gae,) = [b for b in ch.directives("derivation") if b.text == "returns"]
+    d = gae.derivation()
+    for key in ("delta_2", "delta_1", "adv_1", "adv_0"):
+        assert d.step(key).display in text
+    assert ("sim", "gae-lambda") in {(b.kind, b.text) for b in ch.blocks}
+    loss = [b for b in ch.directives("derivation") if b.text == "ppo-loss"][0].derivation()
+    assert loss.value("total") == pytest.approx(-loss.value("l_clip") + loss.value("weighted_value")
+                                                - loss.value("entropy_bonus"))
+
+
+def test_chapter_six_writes_its_critic_and_defines_target_networks():
+    text = " ".join(b.text for b in CHAPTERS[6].blocks if b.kind == "text")
+    assert "Q(s, a) = c − ½ Σᵢ kᵢ (aᵢ − a*ᵢ)²" in text and "∇aQ = k ⊙ (a* − a)" in text
+    assert "**target networks**" in text and "(1 − done)" in text
+    from tutor.widgets.sims import action_gradient as ag
+
+    d = calc.action_grad([0.2, -0.1], [0.5, 0.3], [2, 1])
+    assert d.value("analytic") == pytest.approx([2 * 0.3, 1 * 0.4])  # k ⊙ (a* − a)
+    assert len(ag.TARGET) == len(ag.CURVATURE) == 2
+
+
+def test_chapter_seven_teaches_squashing_target_entropy_and_alphas_loss():
+    ch = CHAPTERS[7]
+    text = " ".join(b.text for b in ch.blocks if b.kind == "text")
+    assert "## Soft actor-critic" in "\n".join(b.text for b in ch.blocks if b.kind == "text")
+    assert "H̄ = −dim(A)" in text and "ln(1 − tanh² u)" in text
+    kinds = {b.text: b for b in ch.directives("derivation")}
+    squash = kinds["squash"].derivation()
+    u, mu, sigma = 1.5, 0.5, 0.8
+    log_n = -0.5 * ((u - mu) / sigma) ** 2 - math.log(sigma) - 0.5 * math.log(2 * math.pi)
+    assert squash.value("log_pi") == pytest.approx(log_n - math.log(1 - math.tanh(u) ** 2))
+    step = kinds["sac-alpha"].derivation()
+    # H = −0.4 > H̄ = −1: α falls, log α ← ln 0.2 − 0.1·(H − H̄)
+    assert step.value("new_alpha") == pytest.approx(0.2 * math.exp(-0.1 * 0.6))
+    assert step.value("direction") == "falls"
+    gaussian = kinds["entropy"].derivation()
+    assert gaussian.value("entropy") == pytest.approx(0.5 * math.log(2 * math.pi * math.e * 0.25))
+    assert gaussian.value("squashed_entropy") < gaussian.value("entropy")
+
+
+def test_the_loose_claims_are_gone():
+    from calculators.scenes import placement
+
+    sheet = " ".join(b.text for b in CHAPTERS[9].blocks if b.kind == "text")
+    assert "all aimed at overestimation" not in sheet
+    assert "A hard constraint with an improvement guarantee" not in sheet
+    assert "## Where to go next" in "\n".join(b.text for b in CHAPTERS[9].blocks)
+    assert "baseline" not in placement("A2C").value("why")
+    assert "a fixed α holds it" not in EXPERIMENTS["sac-alpha"].question
+    assert "A2C" in " ".join(b.text for b in CHAPTERS[8].blocks if b.kind == "text")
+
+
+def test_terms_are_defined_where_first_used():
+    """nats, the KL divergence, the advantage, target networks and RLHF: each is explained in the
+    first chapter whose text uses it."""
+    texts = [" ".join(b.text for b in ch.blocks if b.kind == "text") for ch in CHAPTERS]
+    definitions = {"nats": "unit is the **nat**", "RLHF": "reinforcement learning from human feedback",
+                   "target networks": "**target networks**", "advantage": "The **advantage**"}
+    for term, definition in definitions.items():
+        first = next(i for i, t in enumerate(texts) if term in t or term.rstrip("s") + " " in t)
+        assert definition in texts[first], (term, first)
+
+
+def test_npg_command_shows_its_multiplier():
+    from typer.testing import CliRunner
+
+    from tutor.cli import app
+
+    out = CliRunner().invoke(app, ["calc", "npg", "--fisher", "4,0;0,0.5", "--grad", "1,1",
+                                   "--plain"]).stdout
+    # gᵀFg = 4.5 and gᵀg = 2: the vanilla gain at KL = δ is √(2δ/4.5)·2
+    assert "√(2 × 0.01 / 4.5) × 2 = 0.1333" in out

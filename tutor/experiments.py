@@ -85,7 +85,8 @@ EXPERIMENTS: dict[str, Experiment] = {
     ),
     "sac-alpha": Experiment(
         "SAC with a fixed α against automatic α",
-        "The tuned temperature lets entropy fall as the task is learned; a fixed α holds it.",
+        "The tuned α steers entropy to its target −dim(A); a fixed α only fixes entropy's price, "
+        "so the entropy drifts wherever the rewards pull it.",
         (Run("sac", CARTPOLE_CONT, None, {"autotune_alpha": "false", "alpha": "0.2"},
              "SAC, α = 0.2 fixed"),
          Run("sac", CARTPOLE_CONT, label="SAC, automatic α")),

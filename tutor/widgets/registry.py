@@ -10,6 +10,7 @@ SIMULATIONS: dict[str, str] = {
     "trust-region": "tutor.widgets.sims.trust_region:TrustRegionSim",
     "ratio": "tutor.widgets.sims.ratio:RatioSim",
     "clip-curve": "tutor.widgets.sims.clip_curve:ClipCurveSim",
+    "gae-lambda": "tutor.widgets.sims.gae:GaeLambdaSim",
     "action-gradient": "tutor.widgets.sims.action_gradient:ActionGradientSim",
     "temperature": "tutor.widgets.sims.temperature:TemperatureSim",
     "map": "tutor.widgets.sims.quadrant_map:QuadrantMapSim",

@@ -7,6 +7,7 @@ from snapshot_apps.sim_app import SimHost
 from textual.widgets import Input
 
 import calculators as calc
+from calculators.derivation import fmt
 from tutor.widgets.derivation_view import DerivationView
 from tutor.widgets.labs import clip_by_hand, entropy_lab, finite_difference
 
@@ -29,27 +30,52 @@ async def type_into(pilot, box: Input, text: str) -> None:
 
 # --- the clip by hand: the pure checks over every row --------------------------------------------
 
-def test_lab_rows_are_the_chapters_tables():
+def test_lab_rows_are_the_chapters_tables_by_default():
     rows = clip_by_hand.rows()
     assert [(d.inputs["adv"], d.inputs["r"]) for _, d in rows] == [
         (2.0, 0.9), (2.0, 1.0), (2.0, 1.1), (2.0, 1.2), (2.0, 1.5), (2.0, 2.0),
         (-2.0, 1.0), (-2.0, 0.8), (-2.0, 0.5), (-2.0, 1.5)]
 
 
-@pytest.mark.parametrize("index", range(10))
-def test_every_right_cell_is_accepted(index):
-    _, d = clip_by_hand.rows()[index]
-    r, adv = d.inputs["r"], d.inputs["adv"]
-    clipped_r = min(max(r, 0.8), 1.2)
-    # Independent of the calculator: the lecture's recipe worked in plain Python.
-    answers = {"unclipped": r * adv, "clipped_ratio": clipped_r,
-               "loss": min(r * adv, clipped_r * adv)}
-    for cell, value in answers.items():
-        ok, message = clip_by_hand.check_cell(d, cell, ascii_number(value))
-        assert ok, (cell, message)
-    table = calc.clip_table([r], adv, 0.2).tables[0].rows[0][-1]
-    grad_answer = {"yes": "y", "yes — punished!": "y", "no — flat": "n", "edge": "edge"}[table]
-    assert clip_by_hand.check_cell(d, "gradient", grad_answer)[0]
+@pytest.mark.parametrize("seed", range(40))
+def test_the_lab_draws_rows_the_chapter_does_not_print(seed):
+    """Each draw: an ε other than the chapter's 0.2, advantages other than ±2, and in each table
+    a row inside the band, one on its edge (a kink) and rows beyond it on both sides."""
+    import random
+
+    from calculators.policy import kink
+
+    eps, tables = clip_by_hand.draw_tables(random.Random(seed))
+    assert eps != clip_by_hand.TEXT_EPS
+    (good_adv, good), (bad_adv, bad) = tables
+    assert good_adv > 0 > bad_adv and 2.0 not in (good_adv, -bad_adv)
+    assert len(good) == 6 and len(bad) == 4
+    for adv, rs in tables:
+        assert any(kink(r, adv, eps) for r in rs)
+        assert any(1 - eps < r < 1 + eps for r in rs)
+        assert any(r > 1 + eps + 1e-9 for r in rs) and any(r < 1 - eps - 1e-9 for r in rs)
+        assert len(set(rs)) == len(rs) and all(r > 0 for r in rs)
+    printed = {(a, r) for a, rs in clip_by_hand.TEXT_TABLES for r in rs}
+    assert not printed & {(a, r) for a, rs in tables for r in rs}
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_every_right_cell_is_accepted(seed):
+    import random
+
+    eps, tables = clip_by_hand.draw_tables(random.Random(seed))
+    for _, d in clip_by_hand.rows(tables, eps):
+        r, adv = d.inputs["r"], d.inputs["adv"]
+        clipped_r = min(max(r, 1 - eps), 1 + eps)
+        # Independent of the calculator: the lecture's recipe worked in plain Python.
+        answers = {"unclipped": r * adv, "clipped_ratio": clipped_r,
+                   "loss": min(r * adv, clipped_r * adv)}
+        for cell, value in answers.items():
+            ok, message = clip_by_hand.check_cell(d, cell, ascii_number(value))
+            assert ok, (cell, message)
+        table = calc.clip_table([r], adv, eps).tables[0].rows[0][-1]
+        grad_answer = {"yes": "y", "yes — punished!": "y", "no — flat": "n", "edge": "edge"}[table]
+        assert clip_by_hand.check_cell(d, "gradient", grad_answer)[0]
 
 
 def test_wrong_cells_name_the_step_that_slipped():
@@ -78,15 +104,18 @@ def test_wrong_cells_name_the_step_that_slipped():
 # --- the clip by hand, driven with keys ----------------------------------------------------------
 
 async def test_clip_lab_accepts_a_row_and_shows_the_working():
-    app = SimHost("lab", "clip-by-hand")
+    app = SimHost("lab", "clip-by-hand", seed=5)
     async with app.run_test(size=(80, 24)) as pilot:
         lab = app.widget
-        for _ in range(4):
+        eps, (good_adv, good) = lab.eps, lab.tables[0]
+        index = len(good) - 1  # the last good row lies above the band: flat
+        for _ in range(index):
             await pilot.press("ctrl+n")
-        assert lab.state()["row"] == "A=+2 r=1.5"
-        d = calc.clip(1.5, 2.0, 0.2)
+        r = good[index]
+        assert lab.state()["row"] == f"A=+{fmt(good_adv)} r={fmt(r)}"
+        d = calc.clip(r, good_adv, eps)
         await type_into(pilot, lab.query_one("#cell-loss", Input), ascii_number(d.value("unclipped")))
-        assert "clip r to [0.8, 1.2] first" in lab.readout()
+        assert f"clip r to [{fmt(1 - eps)}, {fmt(1 + eps)}] first" in lab.readout()
         assert not solved(app)
         answers = {"unclipped": d.value("unclipped"), "clipped_ratio": d.value("clipped_ratio"),
                    "loss": d.value("loss")}
@@ -96,10 +125,10 @@ async def test_clip_lab_accepts_a_row_and_shows_the_working():
         assert lab.query_one(DerivationView).derivation is None
         await type_into(pilot, lab.query_one("#cell-gradient", Input), "n")
         assert "Row solved" in lab.readout()
-        assert [m.task for m in solved(app)] == ["A=+2 r=1.5"]
+        assert [m.task for m in solved(app)] == [f"A=+{fmt(good_adv)} r={fmt(r)}"]
         working = lab.query_one(DerivationView)
         assert working.derivation.to_dict() == d.to_dict()
-        assert "min(3, 2.4)" in working.plain()
+        assert f"min({fmt(d.value('unclipped'))}, {fmt(d.value('clipped'))})" in working.plain()
         await pilot.press("ctrl+o")
         assert lab.query_one(DerivationView).derivation is None
         await pilot.press("ctrl+o")
@@ -113,7 +142,7 @@ async def test_clip_lab_working_on_request_before_solving():
         lab.query_one("#cell-unclipped", Input).focus()
         await pilot.press("f2")
         shown = lab.query_one(DerivationView).derivation
-        assert shown is not None and shown.inputs["r"] == 0.9
+        assert shown is not None and shown.inputs["r"] == lab.tables[0][1][0]
         assert not solved(app)
 
 
@@ -187,7 +216,8 @@ async def test_entropy_lab_value_and_temperature_tasks():
     app = SimHost("lab", "entropy")
     async with app.run_test(size=(80, 24)) as pilot:
         lab = app.widget
-        p = entropy_lab.DISTRIBUTION
+        p = lab.p
+        assert p not in entropy_lab.TEXT_DISTRIBUTIONS and sum(p) == pytest.approx(1)
         h = -sum(x * math.log(x) for x in p)  # closed form, independent of the calculator
         assert calc.entropy(list(p)).value("entropy") == pytest.approx(h)
         box = lab.query_one(Input)
@@ -198,8 +228,8 @@ async def test_entropy_lab_value_and_temperature_tasks():
         await type_into(pilot, box, ascii_number(h))
         assert lab.readout().startswith("Right")
         await pilot.press("ctrl+n")
-        hs = [calc.entropy(logits=list(entropy_lab.LOGITS), temperature=t).value("entropy")
-              for t in entropy_lab.TEMPERATURES]
+        hs = [calc.entropy(logits=list(lab.logits), temperature=t).value("entropy")
+              for t in lab.temperatures]
         hotter = str(hs.index(max(hs)) + 1)
         colder = "1" if hotter == "2" else "2"
         await type_into(pilot, lab.query_one(Input), colder)
@@ -216,8 +246,22 @@ async def test_lab_keys_move_between_rows_both_ways_and_wrap():
         lab = app.widget
         assert isinstance(app.focused, Input)  # focusing the lab puts the cursor in a box
         await pilot.press("ctrl+y")
-        assert lab.state()["row"] == "A=−2 r=1.5"
+        assert lab.state()["row"] == lab.task_name(len(lab.rows) - 1)
         await pilot.press("f4", "f4")
-        assert lab.state()["row"] == "A=+2 r=1"
+        assert lab.state()["row"] == lab.task_name(1)
         keys = ",".join(b.key for b in type(lab).BINDINGS).split(",")
         assert "ctrl+b" not in keys and "ctrl+p" not in keys
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_the_entropy_lab_draws_a_case_the_chapter_does_not_work(seed):
+    import random
+
+    p, logits, temps = entropy_lab.draw_case(random.Random(seed))
+    assert p not in entropy_lab.TEXT_DISTRIBUTIONS and sum(p) == pytest.approx(1)
+    assert all(x > 0 for x in p) and len(set(logits)) == 3 and temps[0] != temps[1]
+    assert (logits, temps) != (entropy_lab.TEXT_LOGITS, entropy_lab.TEXT_TEMPERATURES)
+    lab = entropy_lab.EntropyLab(seed=seed)
+    assert fmt(p) in lab.tasks[0].prompt and fmt(logits) in lab.tasks[1].prompt
+    h = -sum(x * math.log(x) for x in p)
+    assert lab.tasks[0].check(ascii_number(h))[0]

@@ -62,7 +62,7 @@ async def test_fisher_anisotropy_changes_both_steps_and_their_kl():
         assert sim.state()["vanilla_step"] == pytest.approx(same.value("natural_step"))
 
 
-async def test_trust_region_steps_draw_a_path_and_a_big_delta_overshoots():
+async def test_trust_region_steps_draw_a_path_and_a_big_delta_backtracks():
     app = SimHost("sim", "trust-region")
     async with app.run_test(size=(80, 24)) as pilot:
         sim = app.widget
@@ -79,16 +79,48 @@ async def test_trust_region_steps_draw_a_path_and_a_big_delta_overshoots():
         for _ in range(10):
             await pilot.press("right")
         big = sim.state()["delta"]
-        theta, verdicts = SURFACE_START, []
+        theta, backtracked = SURFACE_START, 0
         for _ in range(6):
+            j_before = calc.surface_return(*theta)
             await pilot.press("s")
             step = calc.trust_region_step(theta, big)
             theta = tuple(step.value("new_theta"))
-            verdicts.append(step.value("verdict"))
-            assert sim.state()["verdict"] == step.value("verdict")
-            if step.value("verdict") == "overshot":
-                assert "overshot" in sim.readout() and "too big" in sim.readout()
-        assert "overshot" in verdicts
+            state = sim.state()
+            assert state["verdict"] == step.value("verdict") != "overshot"
+            # a rejected candidate is never taken: J never falls along the path
+            assert state["j"] >= j_before
+            backtracked += step.value("backtracks")
+        assert backtracked > 0  # at δ = 0.8 some full steps were rejected and halved
+        await pilot.press("b")  # each candidate's KL and gain
+        assert sim.state()["show_backtracks"]
+        text = sim.readout()
+        candidates = sim.state()["candidates"]
+        assert "line search" in text and len(candidates) >= 1
+        for _j, _frac, kl, gain, _accepted in candidates:
+            assert fmt(kl, digits=3) in text and fmt(gain, digits=3) in text
+        assert candidates[-1][-1] and not any(c[-1] for c in candidates[:-1])
+        await pilot.press("b")
+        assert "last step" in sim.readout()
+
+
+async def test_gae_slider_moves_the_advantages_from_td_to_monte_carlo():
+    app = SimHost("sim", "gae-lambda")
+    async with app.run_test(size=(80, 24)) as pilot:
+        sim = app.widget
+        for _ in range(10):
+            await pilot.press("left")
+        s = sim.state()
+        assert s["lam"] == 0 and s["advantages"] == pytest.approx(s["td"])
+        for _ in range(10):
+            await pilot.press("right")
+        s = sim.state()
+        assert s["lam"] == 1 and s["advantages"] == pytest.approx(s["mc"])
+        await pilot.press("left", "left")
+        s = sim.state()
+        d = calc.gae_lambda(s["lam"])
+        assert fmt(d.value("adv_0")) in sim.readout()
+        td0, mc0 = d.value("td")[0], d.value("mc")[0]
+        assert min(td0, mc0) < s["adv_0"] < max(td0, mc0)
 
 
 async def test_ratio_sliders_and_the_chapter_examples():

@@ -9,7 +9,8 @@ from tutor.widgets.registry import SIMULATIONS
 PRESSES = {
     "cliff": ["right", "right"],
     "fisher-ellipse": ["right"],
-    "trust-region": ["s", "s", "s"],
+    "trust-region": ["s", "s", "s", "b"],
+    "gae-lambda": ["right"],
     "ratio": ["x"],
     "clip-curve": ["a"],
     "action-gradient": ["s"],

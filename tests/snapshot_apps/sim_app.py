@@ -19,15 +19,16 @@ class SimHost(App):
 
     CSS = "Screen { padding: 0 1; }"
 
-    def __init__(self, kind: str = "", slug: str = "") -> None:
+    def __init__(self, kind: str = "", slug: str = "", **widget_kwargs) -> None:
         super().__init__()
         if not slug:
             kind, _, slug = os.environ.get("TUTOR_SNAPSHOT_SIM", "sim:cliff").partition(":")
         self.kind, self.slug = kind, slug
+        self.widget_kwargs = widget_kwargs  # e.g. a lab's seed
         self.messages: list = []
 
     def compose(self) -> ComposeResult:
-        yield widget_class(self.kind, self.slug)()
+        yield widget_class(self.kind, self.slug)(**self.widget_kwargs)
         yield Footer()
 
     def on_mount(self) -> None:

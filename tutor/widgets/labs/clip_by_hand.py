@@ -1,6 +1,12 @@
-"""Chapter 5 lab: the clip by hand. Fill r·A, clip(r), the min and "gradient?" for each table row."""
+"""Chapter 5 lab: the clip by hand. Fill r·A, clip(r), the min and "gradient?" for each table row.
+
+The rows are drawn each time the lab is made (``draw_tables``): an ε and two advantages the
+chapter's tables do not use, with ratios inside the band, on its edge and beyond it.
+"""
 
 from __future__ import annotations
+
+import random
 
 from rich.text import Text
 from textual.app import ComposeResult
@@ -14,9 +20,11 @@ from calculators.policy import kink
 from tutor.widgets.derivation_view import DerivationView
 from tutor.widgets.labs._common import LAB_CSS, LabBase, close, parse_number
 
-EPS = 0.2
-#: The chapter's two tables: (advantage, ratios).
-TABLES = ((2.0, (0.9, 1.0, 1.1, 1.2, 1.5, 2.0)), (-2.0, (1.0, 0.8, 0.5, 1.5)))
+#: The chapter's two tables, (advantage, ratios) at ε = 0.2: the lab draws other ones.
+TEXT_EPS = 0.2
+TEXT_TABLES = ((2.0, (0.9, 1.0, 1.1, 1.2, 1.5, 2.0)), (-2.0, (1.0, 0.8, 0.5, 1.5)))
+EPSILONS = (0.1, 0.15, 0.25, 0.3)
+ADVANTAGES = (0.5, 1.0, 1.5, 2.5, 3.0)
 #: Numbers within this distance of the calculator's value count as right (the tables use 2 places).
 TOLERANCE = 0.005
 CELLS = ("unclipped", "clipped_ratio", "loss", "gradient")
@@ -24,11 +32,29 @@ CELL_LABELS = {"unclipped": "r·A", "clipped_ratio": "clip(r)", "loss": "min", "
 YES, NO, EDGE = ("y", "yes", "1", "true"), ("n", "no", "0", "false"), ("e", "edge")
 
 
-def rows() -> list[tuple[int, Derivation]]:
+def draw_tables(rng: random.Random) -> tuple[float, tuple[tuple[float, tuple[float, ...]], ...]]:
+    """ε and two tables like the chapter's: a good action with six ratios (below, inside, on the
+    upper edge and above the band) and a bad one with four (inside, on the lower edge, below and
+    above), none of them the chapter's numbers."""
+    eps = rng.choice(EPSILONS)
+    lo, hi = round(1 - eps, 10), round(1 + eps, 10)
+
+    def pick(a: float, b: float, k: int) -> list[float]:
+        grid = [round(a + 0.05 * i, 10) for i in range(round((b - a) / 0.05) + 1)]
+        return sorted(rng.sample([x for x in grid if abs(x - lo) > 1e-9 and abs(x - hi) > 1e-9], k))
+
+    good = (*pick(lo - 0.2, lo - 0.05, 1), *pick(lo + 0.05, hi - 0.05, 2), hi,
+            *pick(hi + 0.05, hi + 0.8, 2))
+    bad = (1.0, lo, *pick(max(0.05, lo - 0.5), lo - 0.05, 1), *pick(hi + 0.05, hi + 0.6, 1))
+    adv_good, adv_bad = rng.sample(ADVANTAGES, 2)
+    return eps, ((adv_good, good), (-adv_bad, bad))
+
+
+def rows(tables: tuple = TEXT_TABLES, eps: float = TEXT_EPS) -> list[tuple[int, Derivation]]:
     """(table number, the row's clip Derivation), from ``calculators.clip_table``."""
     out = []
-    for t, (adv, rs) in enumerate(TABLES):
-        out += [(t, child) for child in calc.clip_table(list(rs), adv, EPS).children]
+    for t, (adv, rs) in enumerate(tables):
+        out += [(t, child) for child in calc.clip_table(list(rs), adv, eps).children]
     return out
 
 
@@ -114,7 +140,7 @@ def check_cell(d: Derivation, cell: str, text: str) -> tuple[bool, str]:
 
 
 class ClipByHandLab(LabBase):
-    """The learner works the chapter's A = +2 and A = −2 tables one row at a time."""
+    """The learner works two drawn tables, a good and a bad action, one row at a time."""
 
     slug = "clip-by-hand"
     title = "the clip by hand"
@@ -131,9 +157,10 @@ class ClipByHandLab(LabBase):
     """
 
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, seed: int | None = None, **kwargs) -> None:
         super().__init__(**kwargs)
-        self.rows = rows()
+        self.eps, self.tables = draw_tables(random.Random(seed))
+        self.rows = rows(self.tables, self.eps)
         self.index = 0
         self.right: set[tuple[int, str]] = set()
         self._feedback = ""
@@ -176,8 +203,8 @@ class ClipByHandLab(LabBase):
     # --- drawing ------------------------------------------------------------------------------
     def _table_text(self) -> Text:
         table_no = self.rows[self.index][0]
-        adv = TABLES[table_no][0]
-        title = calc.clip_table(list(TABLES[table_no][1]), adv, EPS).tables[0]
+        adv = self.tables[table_no][0]
+        title = calc.clip_table(list(self.tables[table_no][1]), adv, self.eps).tables[0]
         text = Text(title.title, style="bold")
         text.append(f"\n  {'r':>5} {'r·A':>7} {'clip(r)':>8} {'min → L':>8}  gradient?")
         for i, (t, d) in enumerate(self.rows):
@@ -213,7 +240,7 @@ class ClipByHandLab(LabBase):
         count = sum(self.row_solved(i) for i in range(len(self.rows)))
         self.query_one("#prompt", Static).update(Text(
             f"Row {self.index + 1} of {len(self.rows)}{done} · A = {sign}{fmt(d.inputs['adv'])}, "
-            f"ε = {fmt(EPS)}, r = {fmt(d.inputs['r'])} · solved {count}/{len(self.rows)} · Enter checks"))
+            f"ε = {fmt(self.eps)}, r = {fmt(d.inputs['r'])} · solved {count}/{len(self.rows)} · Enter checks"))
 
     def set_feedback(self, text: str) -> None:
         self._feedback = text
@@ -237,7 +264,8 @@ class ClipByHandLab(LabBase):
                 self.mark_solved(self.task_name())
                 count = sum(self.row_solved(i) for i in range(len(self.rows)))
                 left = (f"{len(self.rows) - count} rows to go; ctrl+n for the next."
-                        if count < len(self.rows) else "All ten rows solved: both tables by hand.")
+                        if count < len(self.rows) else
+                        f"All {len(self.rows)} rows solved: both tables by hand.")
                 self.set_feedback(f"Row solved. {label}: {message} {left}")
                 self.show_row_header()
                 self.show_working(True)

@@ -1,4 +1,5 @@
-"""Chapter 3: TRPO's steps on a shaded return surface, each the surrogate's best inside KL ≤ δ."""
+"""Chapter 3: TRPO's steps on a shaded return surface: the surrogate's best point on KL = δ, then
+the backtracking line search."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ from textual.binding import Binding
 
 import calculators as calc
 from calculators.derivation import fmt
-from calculators.scenes import SURFACE_PEAK, SURFACE_START
+from calculators.scenes import MAX_BACKTRACKS, SURFACE_PEAK, SURFACE_START
 from tutor.plot import Frame, field_plot
 from tutor.widgets.sims._common import SimBase, glyph
 from tutor.widgets.slider import Slider
@@ -20,7 +21,7 @@ FIELD_W, FIELD_H = 40, 10
 
 
 class TrustRegionSim(SimBase):
-    """s takes TRPO's step inside the circle KL ≤ δ; the path stays drawn; r starts again."""
+    """s takes TRPO's step (proposal, then line search); b shows each backtrack; r starts again."""
 
     slug = "trust-region"
     title = "trust region on a return surface"
@@ -28,6 +29,8 @@ class TrustRegionSim(SimBase):
 
     BINDINGS = [
         Binding("s", "step", "Step", id="trust.step"),
+        Binding("b", "backtracks", "Backtracks", id="trust.backtracks",
+                tooltip="show each line-search candidate's KL and gain"),
         Binding("r", "reset", "Reset", id="trust.reset"),
     ]
 
@@ -35,6 +38,7 @@ class TrustRegionSim(SimBase):
         super().__init__(**kwargs)
         self.path: list[tuple[float, float]] = [SURFACE_START]
         self.last = None  # the Derivation of the last step taken
+        self.show_backtracks = False
 
     def sliders(self) -> list[Slider]:
         return [Slider("δ", 0.05, values=DELTAS, id="delta")]
@@ -52,17 +56,29 @@ class TrustRegionSim(SimBase):
         self.path.append(tuple(self.last.value("new_theta")))
         self.changed()
 
+    def action_backtracks(self) -> None:
+        self.show_backtracks = not self.show_backtracks
+        self.changed()
+
     def action_reset(self) -> None:
         self.path = [SURFACE_START]
         self.last = None
         self.changed()
 
+    def backtracks(self) -> list[tuple]:
+        """The last step's line-search candidates: (j, cʲ, KL, J gain, accepted)."""
+        if self.last is None or not self.last.tables:
+            return []
+        return list(self.last.tables[0].values)
+
     def state(self) -> dict:
         out = {"delta": self.delta, "theta": self.theta, "steps": len(self.path) - 1,
-               "j": calc.surface_return(*self.theta)}
+               "j": calc.surface_return(*self.theta), "show_backtracks": self.show_backtracks}
         if self.last is not None:
             out |= {"predicted": self.last.value("predicted"), "true": self.last.value("true"),
-                    "verdict": self.last.value("verdict")}
+                    "verdict": self.last.value("verdict"),
+                    "backtracks": self.last.value("backtracks"),
+                    "candidates": self.backtracks()}
         return out
 
     def _field(self) -> Frame:
@@ -84,6 +100,18 @@ class TrustRegionSim(SimBase):
         put(cx, cy, glyph("●", "O"), "mark")
         return frame
 
+    def _backtrack_lines(self) -> list[str]:
+        rows = self.backtracks()
+        lines = [f"line search, δ = {fmt(self.delta)}:", " j  cʲ     KL      J gain"]
+        for j, frac, kl, gain, accepted in rows:
+            mark = glyph("✓", "ok") if accepted else ("✗ KL" if kl > self.delta * (1 + 1e-9)
+                                                      else glyph("✗ J↓", "no J-"))
+            lines.append(f" {j}  {fmt(frac, digits=3):<6} {fmt(kl, digits=3):<7} "
+                         f"{fmt(gain, digits=3):<7} {mark}")
+        if rows and not rows[-1][-1]:
+            lines.append(f"none of {MAX_BACKTRACKS + 1} accepted: θ stays")
+        return lines
+
     def redraw(self) -> None:
         legend_text = glyph("brighter = higher J · ○ KL ≤ δ · • path · ● θ · ▲ peak",
                             "denser = higher J | o KL<=delta | x path | O theta | ^ peak")
@@ -92,14 +120,17 @@ class TrustRegionSim(SimBase):
                  f"θ = {fmt(self.theta)}",
                  f"J(θ) = {fmt(j)} · steps: {len(self.path) - 1}"]
         if self.last is None:
-            lines += ["", "s: TRPO's step, the surrogate's", "best point inside the circle"]
+            lines += ["", "s: propose the surrogate's best", "point on KL = δ, then line-search",
+                      "it; b: show the backtracks"]
+        elif self.show_backtracks:
+            lines = lines[:1] + self._backtrack_lines()
         else:
             d = self.last
+            n = d.value("backtracks")
             lines += ["last step:",
+                      f"  full step's J = {fmt(d.value('full_true'))}",
+                      f"  backtracks: {n}, took {fmt(d.value('fraction'))}×",
                       f"  predicted J = {fmt(d.value('predicted'))}",
                       f"  true J      = {fmt(d.value('true'))}",
-                      f"  best in circle = {fmt(d.value('best_inside'))}",
-                      f"→ {d.value('verdict')}"]
-            if d.value("verdict") == "overshot":
-                lines.append(f"  J fell: δ = {fmt(self.delta)} is too big here")
+                      f"→ {d.value('verdict')} (b: backtracks)"]
         self.show(self._field(), "\n".join(lines), legend_text)

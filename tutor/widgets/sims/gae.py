@@ -40,14 +40,15 @@ class GaeLambdaSim(SimBase):
         everything = now + td + mc
         plot = Plot(xlim=(0.0, ts[-1]), ylim=nice_limits(min(0.0, *everything), max(everything)),
                     width=PLOT_WIDTH, height=9, xlabel="step t", ylabel="Â")
-        plot.hlines.append((0.0, "axis"))
+        if min(everything) < 0:
+            plot.hlines.append((0.0, "axis"))
         plot.add(ts, td, style="curve2", dashed=(1, 3), char=".")
         plot.add(ts, mc, style="dashed", dashed=True, char="-")
         plot.add(ts, now, style="curve", char="*")
         plot.marks += [Mark(t, a, "●", "O", "mark") for t, a in zip(ts, now, strict=True)]
         legend = glyph("solid ●: Â at this λ · dotted: λ = 0, TD δ · dashed: λ = 1, G − V",
                        "* O: A at this lambda | . lambda=0, TD | - lambda=1, G - V")
-        weights = ", ".join(fmt(w, digits=2) for w in d.value("weights"))
+        weights = ", ".join(f"{w:.2f}" for w in d.value("weights"))
         readout = (f"λ = {fmt(self.lam)}, γ = {fmt(GAE_GAMMA)}: Â₀ = {fmt(d.value('adv_0'))} "
                    f"(TD {fmt(td[0])}, Monte Carlo {fmt(mc[0])}); reward only at the last step. "
                    f"Weights (γλ)ᵏ of δ₀…δ₅ in Â₀: {weights}; it looks about "

@@ -104,8 +104,12 @@ class TrustRegionSim(SimBase):
         rows = self.backtracks()
         lines = [f"line search, δ = {fmt(self.delta)}:", " j  cʲ     KL      J gain"]
         for j, frac, kl, gain, accepted in rows:
-            mark = glyph("✓", "ok") if accepted else ("✗ KL" if kl > self.delta * (1 + 1e-9)
-                                                      else glyph("✗ J↓", "no J-"))
+            if accepted:
+                mark = glyph("✓", "ok")
+            elif kl > self.delta * (1 + 1e-9):
+                mark = glyph("✗ KL", "no KL")
+            else:
+                mark = glyph("✗ J↓", "no J-")
             lines.append(f" {j}  {fmt(frac, digits=3):<6} {fmt(kl, digits=3):<7} "
                          f"{fmt(gain, digits=3):<7} {mark}")
         if rows and not rows[-1][-1]:
@@ -120,8 +124,8 @@ class TrustRegionSim(SimBase):
                  f"θ = {fmt(self.theta)}",
                  f"J(θ) = {fmt(j)} · steps: {len(self.path) - 1}"]
         if self.last is None:
-            lines += ["", "s: propose the surrogate's best", "point on KL = δ, then line-search",
-                      "it; b: show the backtracks"]
+            lines += ["", "s: step to the surrogate's best", "point on KL = δ, line-searched;",
+                      "b: each candidate's KL and gain"]
         elif self.show_backtracks:
             lines = lines[:1] + self._backtrack_lines()
         else:

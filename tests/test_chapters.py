@@ -113,7 +113,7 @@ def test_computed_numbers_are_never_typed_into_the_text():
     root = resources.files("chapters")
     entries = list(root.iterdir()) + list((root / "quizzes").iterdir())
     for entry in entries:
-        if not entry.name.endswith((".md", ".toml")):
+        if not (entry.name.endswith((".md", ".toml")) and entry.name[:2].isdigit()):
             continue
         raw = re.sub(r"\{\{.*?\}\}", "", entry.read_text(encoding="utf-8"), flags=re.S)
         raw = "\n".join(line for line in raw.splitlines() if not line.startswith("::: "))
@@ -285,3 +285,21 @@ def test_npg_command_shows_its_multiplier():
                                    "--plain"]).stdout
     # gᵀFg = 4.5 and gᵀg = 2: the vanilla gain at KL = δ is √(2δ/4.5)·2
     assert "√(2 × 0.01 / 4.5) × 2 = 0.1333" in out
+
+
+def test_the_coverage_table_counts_the_quizzes_and_places_every_part():
+    from pathlib import Path
+
+    table = (Path(__file__).parents[1] / "chapters" / "README.md").read_text(encoding="utf-8")
+    rows = {int(line.split("|")[1]): line.split("|") for line in table.splitlines()
+            if re.match(r"^\| \d \|", line)}
+    assert sorted(rows) == [c.id for c in CHAPTERS]
+    for ch in CHAPTERS:
+        cells = rows[ch.id]
+        written, transfer = len(ch.quiz), sum(q.transfer for q in ch.quiz)
+        assert cells[6].strip() == f"{written} ({transfer}) + {len(ch.fresh)}", ch.slug
+        for b in ch.blocks:
+            if b.kind == "sim":
+                assert f"`{b.text}`" in cells[4], (ch.slug, b.text)
+            elif b.kind == "lab":
+                assert f"`{b.text}`" in cells[5], (ch.slug, b.text)

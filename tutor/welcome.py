@@ -13,7 +13,7 @@ rl-tutor: advanced model-free RL (NPG, TRPO, PPO, DDPG, TD3, SAC) in the termina
   tutor calc entropy --p 0.9,0.05,0.05 --alpha 0.2
   tutor calc returns --rewards 1,0,1 --values 0.5,0.4,0.3
   tutor calc npg     --fisher "4,0;0,0.5" --grad 1,1
-  tutor calc td3-target / sac-target / action-grad
+  tutor calc td3-target / sac-target / action-grad / ppo-loss / ratios / squash / sac-alpha
 
 Every command has --help with an example; --plain and --json change the output.
 """

@@ -153,6 +153,7 @@ async def test_calculator_screen_shows_a_derivation(progress_path):
 
 async def test_walk_every_chapter_first_to_last_line(progress_path):
     app = TutorApp(start_chapter=0, progress_path=progress_path)
+    app.animation_level = "none"  # each pagedown scrolls at once: the test is about reaching the end
     async with app.run_test(size=(80, 24)) as pilot:
         for chapter in load_chapters():
             await pilot.pause()

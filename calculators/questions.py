@@ -841,7 +841,8 @@ def _robot_hours(rng: random.Random) -> Drawn | None:
     saved = ppo.value("hours") - sac.value("hours")
     prompt = (f"On a real robot every env step takes {fmt(seconds)} s. PPO would need "
               f"{n_ppo:,} steps, SAC {n_sac:,}. How many hours of robot time does choosing SAC save?")
-    right = Choice(f"{fmt(saved)} h", f"Right: PPO {_line(ppo, 'hours')} h, SAC "
+    right = Choice(f"{fmt(saved)} h", f"Right: PPO takes {fmt(ppo.value('seconds'))} s = "
+                   f"{fmt(ppo.value('hours'))} h, SAC {fmt(sac.value('seconds'))} s = "
                    f"{fmt(sac.value('hours'))} h; the difference is {fmt(saved)} h.", value=saved)
     wrong = [
         _mistake("Minutes, not hours", f"{fmt(saved * 60)} h",

@@ -15,12 +15,13 @@ _WHERE = {
     "CalcInputError": "checks",
     "Derivation": "derivation", "Step": "derivation", "Table": "derivation", "fmt": "derivation",
     "categorical_entropy": "information", "categorical_kl": "information",
+    "categorical_kl_logp": "information", "squashed_gaussian_log_prob": "information",
     "entropy": "information", "entropy_gaussian": "information", "gaussian_kl_1d": "information",
     "kl": "information", "kl_gaussian": "information", "softmax": "information",
     "npg": "natural_gradient", "quadratic_kl": "natural_gradient", "solve_spd": "natural_gradient",
     "clip": "policy", "clip_table": "policy", "clip_value": "policy",
     "clipped_objective": "policy", "clipped_objective_grad": "policy", "ratio": "policy",
-    "gae": "advantages", "returns": "advantages",
+    "gae": "advantages", "gae_episodes": "advantages", "returns": "advantages",
     "sac_target": "targets", "td3_target": "targets",
     "cliff": "scenes", "cliff_return": "scenes", "cliff_slope": "scenes",
     "fisher_ellipse": "scenes", "ellipse_points": "scenes",
@@ -46,19 +47,21 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and editors
-    from calculators.advantages import gae, returns  # noqa: F401
+    from calculators.advantages import gae, gae_episodes, returns  # noqa: F401
     from calculators.checks import CalcInputError  # noqa: F401
     from calculators.critic import action_grad, quadratic_q  # noqa: F401
     from calculators.derivation import Derivation, Step, Table, fmt  # noqa: F401
     from calculators.information import (  # noqa: F401
         categorical_entropy,
         categorical_kl,
+        categorical_kl_logp,
         entropy,
         entropy_gaussian,
         gaussian_kl_1d,
         kl,
         kl_gaussian,
         softmax,
+        squashed_gaussian_log_prob,
     )
     from calculators.natural_gradient import npg, quadratic_kl, solve_spd  # noqa: F401
     from calculators.policy import (  # noqa: F401

@@ -22,6 +22,28 @@ def gae(rewards: Sequence[float], values: Sequence[float], gamma: float, lam: fl
     return deltas, advantages
 
 
+def gae_episodes(rewards: Sequence[float], values: Sequence[float], next_values: Sequence[float],
+                 terminated: Sequence[float], truncated: Sequence[float], gamma: float,
+                 lam: float) -> tuple[list[float], list[float]]:
+    """(δ, Â) for a stretch of steps that may cross episode ends, backward in time.
+
+    ``next_values[t]`` is V(s_{t+1}) of the state step t reached (at a time-limit cut, the last
+    state of the episode, not the next episode's first). A termination ends the return, so
+    nothing is bootstrapped; a truncation only ends the stretch of the recursion:
+
+        δt = rt + γ(1 − termt)·V(st+1) − V(st),   Ât = δt + γλ(1 − termt)(1 − trunct)·Ât+1
+    """
+    n = len(rewards)
+    deltas = [rewards[t] + gamma * (1.0 - terminated[t]) * next_values[t] - values[t]
+              for t in range(n)]
+    advantages = [0.0] * n
+    running = 0.0
+    for t in reversed(range(n)):
+        running = deltas[t] + gamma * lam * (1.0 - terminated[t]) * (1.0 - truncated[t]) * running
+        advantages[t] = running
+    return deltas, advantages
+
+
 def returns(rewards: Sequence[float], values: Sequence[float] | None = None, gamma: float = 0.99,
             lam: float = 0.95, last_value: float = 0.0) -> Derivation:
     """Rewards-to-go, TD errors and GAE(γ, λ) advantages, one step back in time per line.

@@ -55,6 +55,22 @@ def categorical_kl(p: Sequence[float], q: Sequence[float]) -> float:
     return max(math.fsum(terms), 0.0)
 
 
+def categorical_kl_logp(logp: Sequence[float], logq: Sequence[float]) -> float:
+    """KL(p‖q) = Σ pᵢ (ln pᵢ − ln qᵢ) from log-probabilities, pᵢ = exp(ln pᵢ), in nats.
+
+    Nothing is exponentiated and logged back, so a probability of e^−800 keeps its term; a
+    ln pᵢ of −∞ (an action p never takes) adds 0, and a ln qᵢ of −∞ where p can act gives ∞.
+    """
+    terms = []
+    for lp, lq in zip(logp, logq, strict=True):
+        if lp == -math.inf:
+            continue
+        if lq == -math.inf:
+            return math.inf
+        terms.append(math.exp(lp) * (lp - lq))
+    return max(math.fsum(terms), 0.0)
+
+
 def categorical_entropy(p: Sequence[float]) -> float:
     """H(p) = −Σ pᵢ ln pᵢ in nats."""
     return -math.fsum(pi * math.log(pi) for pi in p if pi > 0)
@@ -336,6 +352,26 @@ def _softplus_part(mu: float, sigma: float, intervals: int = _SIMPSON_INTERVALS)
         coarse = _simpson(values[::2], 2 * h)
         total += fine + (fine - coarse) / 15  # Richardson: Simpson's h⁴ error cancels
     return total / math.sqrt(2 * math.pi)
+
+
+def log1m_tanh_squared(u: float) -> float:
+    """ln(1 − tanh²u) = 2(ln 2 − |u| − ln(1 + e^{−2|u|})): finite where tanh u rounds to ±1."""
+    a = abs(u)
+    return 2 * (LN2 - a - math.log1p(math.exp(-2 * a)))
+
+
+def squashed_gaussian_log_prob(u: Sequence[float], mu: Sequence[float],
+                               log_std: Sequence[float]) -> float:
+    """log π(a) of a = tanh(u), u ~ N(μ, σ²) per dimension, σ = e^{log σ} (SAC's policy, ch. 7).
+
+    The change of variables a = tanh(u) divides the density by |da/du| = 1 − tanh²u, so
+    log π(a) = Σᵢ [log N(uᵢ; μᵢ, σᵢ²) − ln(1 − tanh²uᵢ)].
+    """
+    total = []
+    for ui, mi, ls in zip(u, mu, log_std, strict=True):
+        z = (ui - mi) * math.exp(-ls)
+        total.append(-0.5 * z * z - ls - 0.5 * math.log(2 * math.pi) - log1m_tanh_squared(ui))
+    return math.fsum(total)
 
 
 def squashed_entropy_1d(mu: float, sigma: float) -> float:

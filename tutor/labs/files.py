@@ -1,0 +1,76 @@
+"""The learner's lab files: in the user data directory, written atomically, reset with a backup.
+
+``<user data dir>/rl-tutor/labs/NAME.py`` (``RL_TUTOR_LABS`` moves the folder, for tests). The
+files are the learner's work: an upgrade of the tutor never rewrites them, ``tutor progress
+--reset`` leaves them alone, and ``reset`` keeps the old file beside the new one.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from tutor.labs.catalog import Lab
+from tutor.progress import atomic_write_text
+
+ENV = "RL_TUTOR_LABS"
+
+
+def labs_dir() -> Path:
+    if os.environ.get(ENV):
+        return Path(os.environ[ENV]).expanduser()
+    from platformdirs import user_data_dir
+
+    return Path(user_data_dir("rl-tutor", appauthor=False)) / "labs"
+
+
+def path_of(lab: Lab) -> Path:
+    return labs_dir() / lab.file_name
+
+
+def ensure(lab: Lab) -> Path:
+    """The learner's file, first made from the lab's template if there is none."""
+    path = path_of(lab)
+    if not path.exists():
+        atomic_write_text(path, lab.template())
+    return path
+
+
+def read(lab: Lab) -> str:
+    return ensure(lab).read_text(encoding="utf-8")
+
+
+def write(lab: Lab, text: str) -> Path:
+    """Replace the learner's file with ``text`` (atomically: the old file or the new, never half)."""
+    path = path_of(lab)
+    atomic_write_text(path, text)
+    return path
+
+
+def started(lab: Lab) -> bool:
+    """True once the learner's file differs from the template."""
+    path = path_of(lab)
+    return path.exists() and path.read_text(encoding="utf-8") != lab.template()
+
+
+def backup_path(path: Path) -> Path:
+    n = 1
+    while True:
+        candidate = path.with_name(f"{path.stem}.backup-{n}{path.suffix}")
+        if not candidate.exists():
+            return candidate
+        n += 1
+
+
+def reset(lab: Lab) -> Path | None:
+    """Start the lab over from its template; the old file is kept as ``NAME.backup-N.py``
+    (returned), unless it was the untouched template (None)."""
+    path = path_of(lab)
+    backup = None
+    if path.exists():
+        old = path.read_text(encoding="utf-8")
+        if old != lab.template():
+            backup = backup_path(path)
+            atomic_write_text(backup, old)
+    atomic_write_text(path, lab.template())
+    return backup

@@ -1,0 +1,87 @@
+"""A check's Report as lines, the same for ``tutor lab check`` and the TUI's lab screen.
+
+Each line is (style, text); the styles are ``pass``, ``fail``, ``hint``, ``detail``, ``head``
+and ``note``. One line per case; a failing case adds what was expected and what came back, and
+the hint for the mistake it looks like (each hint once).
+"""
+
+from __future__ import annotations
+
+from tutor.labs.runner import Report, inputs_text
+
+MARK = {"pass": "✓", "fail": "✗", "todo": "·", "error": "✗", "timeout": "✗", "skipped": "-"}
+
+
+def report_lines(report: Report, details: bool = True) -> list[tuple[str, str]]:
+    out: list[tuple[str, str]] = []
+    if report.syntax:
+        out.append(("fail", f"✗ {report.path.name}: {report.syntax.splitlines()[0]}"))
+        out += [("detail", line) for line in report.syntax.splitlines()[1:]]
+        out.append(("note", "Nothing ran: fix the line above and check again (your file is "
+                    "unchanged)."))
+        return out
+    if report.load_error:
+        out.append(("fail", f"✗ {report.path.name}: {report.load_error}"))
+        out.append(("note", "Nothing ran: fix the file and check again (it is unchanged)."))
+        return out
+    shown_hints: set[str] = set()
+    for result in report.results:
+        case = result.case
+        head = f"{MARK[result.status]} {case.function} · {case.label}"
+        if result.passed:
+            out.append(("pass", head))
+            continue
+        if result.status in ("todo", "skipped"):
+            out.append(("note", f"{head}: {result.problem}"))
+            continue
+        out.append(("fail", head))
+        if not details:
+            continue
+        if result.status == "fail":
+            out.append(("detail", f"    with {inputs_text(case, report.lab)}"))
+        out.append(("detail", f"    {result.problem}"))
+        if result.printed:
+            printed = " ".join(result.printed.split())
+            out.append(("detail", f"    it printed: {printed[:120]}"))
+        if result.hint:
+            key = result.mistake or result.hint
+            if key in shown_hints:
+                out.append(("hint", "    hint: the same mistake as above"))
+            else:
+                shown_hints.add(key)
+                out.append(("hint", f"    hint: {result.hint}"))
+    out += summary_lines(report)
+    return out
+
+
+def summary_lines(report: Report) -> list[tuple[str, str]]:
+    lab = report.lab
+    passed, total = report.passed, report.total
+    todo = sum(r.status == "todo" for r in report.results)
+    out: list[tuple[str, str]] = []
+    if report.all_pass:
+        if report.jax.status == "pass":
+            out.append(("pass", f"All {total} checks pass, and the code runs under jax.numpy "
+                        "too. Lab solved."))
+            if lab.trains:
+                out.append(("note", f"Next: `tutor lab train {lab.name}` trains the cart-pole "
+                            f"with your code beside the library's ({lab.trains}, same seed)."))
+        elif report.jax.status == "fail":
+            out.append(("fail", f"All {total} checks pass under numpy, but not under "
+                        f"jax.numpy: {report.jax.message}"))
+        else:
+            note = f" ({report.jax.message})" if report.jax.message else ""
+            out.append(("pass", f"All {total} checks pass under numpy; the jax.numpy check was "
+                        f"skipped{note}."))
+        return out
+    if todo == total:
+        out.append(("note", f"Nothing written yet: open {report.path} and fill in "
+                    + ", ".join(f.name for f in lab.functions) + "."))
+        return out
+    out.append(("head", f"{passed} of {total} checks pass."))
+    mistake = report.main_mistake()
+    if mistake:
+        first = lab.mistakes.get(mistake, mistake).split(". ")[0].rstrip(".")
+        out.append(("hint", f"Most failures look like one mistake: {first}."))
+    out.append(("note", f"`tutor lab hint {lab.name}` gives the next hint."))
+    return out

@@ -1,0 +1,462 @@
+"""Run a lab's checks: the learner's file in the sandbox process, each result judged against the
+calculators' value, and a failure matched to the typical mistake it looks like.
+
+    report = run(lab)            # numpy cases, then (if they all pass) a jax.numpy run
+    report.solved, report.lines()
+
+Standard library only (the sandbox imports numpy and jax, in its own process). Nothing here
+blocks longer than the time limit: the sandbox stops a call after ``limit`` seconds itself, and
+this side kills it if it does not answer a few seconds after that.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import selectors
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tutor.labs import files
+from tutor.labs.catalog import SYMBOLS, Lab
+from tutor.labs.checks import Case, cases_for
+
+#: Seconds one call of the learner's function may take (``RL_TUTOR_LAB_LIMIT`` changes it).
+LIMIT = 3.0
+#: Seconds for the sandbox to start (Python and numpy) and to import jax.
+START_LIMIT, JAX_START_LIMIT = 30.0, 90.0
+#: How close a value must be to the expected one.
+REL_TOL, ABS_TOL = 1e-6, 1e-9
+#: How close jax.numpy (float32) must come to the same function under numpy (float64).
+JAX_REL_TOL, JAX_ABS_TOL = 2e-4, 1e-5
+
+
+def time_limit() -> float:
+    try:
+        return float(os.environ.get("RL_TUTOR_LAB_LIMIT", LIMIT))
+    except ValueError:
+        return LIMIT
+
+
+# --- the results ----------------------------------------------------------------------------------
+
+
+@dataclass
+class CaseResult:
+    case: Case
+    status: str  # pass, fail, todo, error, timeout, skipped
+    received: list | None = None
+    problem: str = ""  # what is wrong, in one line
+    mistake: str = ""  # the typical mistake it matches, if any
+    hint: str = ""
+    frames: list = field(default_factory=list)  # the learner's frames of an exception
+    printed: str = ""
+
+    @property
+    def passed(self) -> bool:
+        return self.status == "pass"
+
+
+@dataclass
+class JaxResult:
+    status: str  # pass, fail, skipped, missing
+    message: str = ""
+    line: int | None = None
+
+
+@dataclass
+class Report:
+    lab: Lab
+    path: Path
+    results: list[CaseResult] = field(default_factory=list)
+    syntax: str = ""  # a syntax error, with its line and column
+    load_error: str = ""  # the file's top level raised, or a function is missing
+    jax: JaxResult = field(default_factory=lambda: JaxResult("skipped"))
+    seconds: float = 0.0
+
+    @property
+    def passed(self) -> int:
+        return sum(r.passed for r in self.results)
+
+    @property
+    def total(self) -> int:
+        return len(self.results)
+
+    @property
+    def all_pass(self) -> bool:
+        return bool(self.results) and self.passed == self.total and not (self.syntax or
+                                                                         self.load_error)
+
+    @property
+    def solved(self) -> bool:
+        """Every case passes, and the same code runs under jax.numpy."""
+        return self.all_pass and self.jax.status == "pass"
+
+    @property
+    def crashed(self) -> bool:
+        """The code could not be run at all, or some case raised or ran out of time."""
+        return bool(self.syntax or self.load_error) or any(
+            r.status in ("error", "timeout") for r in self.results)
+
+    def main_mistake(self) -> str:
+        """The typical mistake most failing cases match ("" if none does)."""
+        counts = Counter(r.mistake for r in self.results if r.mistake)
+        return counts.most_common(1)[0][0] if counts else ""
+
+    def lines(self) -> list[tuple[str, str]]:
+        from tutor.labs.report import report_lines
+
+        return report_lines(self)
+
+
+# --- comparing values -----------------------------------------------------------------------------
+
+
+def shape_of(x: Any) -> tuple[int, ...]:
+    if isinstance(x, list | tuple):
+        return (len(x), *(shape_of(x[0]) if x else ()))
+    return ()
+
+
+def flat(x: Any) -> list:
+    if isinstance(x, list | tuple):
+        return [v for item in x for v in flat(item)]
+    return [x]
+
+
+def _number(v: Any) -> float:
+    return float(v) if not isinstance(v, bool) else (1.0 if v else 0.0)
+
+
+def close(expected: Any, got: Any, rel: float = REL_TOL, abs_: float = ABS_TOL,
+          nan_equal: bool = False) -> bool:
+    """Equal shapes and every value within tolerance (bools exactly; ∞ only equals ∞)."""
+    if shape_of(expected) != shape_of(got):
+        return False
+    for e, g in zip(flat(expected), flat(got), strict=True):
+        if isinstance(e, bool):
+            if _number(g) != _number(e):
+                return False
+            continue
+        e, g = _number(e), _number(g)
+        if math.isnan(e) or math.isnan(g):
+            if not (nan_equal and math.isnan(e) and math.isnan(g)):
+                return False
+        elif not math.isclose(e, g, rel_tol=rel, abs_tol=abs_):
+            return False
+    return True
+
+
+def finite(x: Any) -> bool:
+    return all(math.isfinite(_number(v)) for v in flat(x))
+
+
+def judge(lab: Lab, case: Case, event: dict[str, Any]) -> CaseResult:
+    """One case's result from the sandbox's answer."""
+    printed = event.get("printed", "")
+    if event.get("skipped"):
+        return CaseResult(case, "skipped", problem="not run: the function ran out of time on an "
+                          "earlier case", printed=printed)
+    error = event.get("error")
+    if error is not None:
+        kind = error["kind"]
+        if kind == "todo":
+            return CaseResult(case, "todo", problem="not written yet (the body still raises "
+                              "NotImplementedError)")
+        if kind == "timeout":
+            where = _at_line(error["frames"])
+            return CaseResult(case, "timeout", problem=f"stopped after {time_limit():g} s{where}: "
+                              "an endless loop?", frames=error["frames"], printed=printed)
+        return CaseResult(case, "error", problem=error_line(error), frames=error["frames"],
+                          printed=printed)
+    received = event["value"]
+    function = lab.function(case.function)
+    problems, shape_wrong = [], False
+    for name, expected, got in zip(function.returns, case.expected, received, strict=True):
+        label = f"{SYMBOLS.get(name, name)}: " if len(function.returns) > 1 else ""
+        if shape_of(expected) != shape_of(got):
+            shape_wrong = True
+            problems.append(f"{label}expected shape {_shape_text(expected)}, got "
+                            f"{_shape_text(got)}")
+        elif not close(expected, got):
+            problems.append(f"{label}expected {show(expected)}, got {show(got)}")
+    if not problems:
+        return CaseResult(case, "pass", received, printed=printed)
+    mistake = next((key for key, wrong in case.mistakes.items()
+                    if close(wrong, received, nan_equal=True)
+                    and not close(wrong, case.expected, nan_equal=True)), "")
+    if mistake:
+        hint = lab.mistakes.get(mistake, "")
+    elif shape_wrong:
+        hint = lab.mistakes.get("shape", "")
+    elif not finite(received) and finite(case.expected):
+        hint = lab.mistakes.get("non_finite", "")
+    else:
+        hint = ""
+    return CaseResult(case, "fail", received, "; ".join(problems), mistake, hint, printed=printed)
+
+
+def _shape_text(x: Any) -> str:
+    s = shape_of(x)
+    return "() (one number)" if not s else "(" + ", ".join(map(str, s)) + ")"
+
+
+def _at_line(frames: list) -> str:
+    if not frames:
+        return ""
+    line, _, source = frames[-1]
+    return f" at line {line} ({source})" if source else f" at line {line}"
+
+
+def error_line(error: dict[str, Any]) -> str:
+    """An exception as one line: its type and message, and the learner's line it came from."""
+    where = _at_line(error.get("frames", []))
+    what = f"{error['type']}: {error['message']}" if error.get("type") else error["message"]
+    return f"{what}{where}" if where else what
+
+
+def show(value: Any, items: int = 8) -> str:
+    """A value as the checks print it: numbers as the calculators format them."""
+    from calculators.derivation import fmt
+
+    if isinstance(value, list | tuple):
+        parts = [show(v, items) for v in value[:items]]
+        if len(value) > items:
+            parts.append(f"… {len(value)} in all")
+        return "(" + ", ".join(parts) + ")"
+    if isinstance(value, bool):
+        return "True" if value else "False"
+    if isinstance(value, dict):
+        if "matrix" in value:
+            return f"v ↦ F·v, F = {show(value['matrix'])}"
+        critic = value.get("critic", {})
+        return (f"Q(a) = {fmt(critic.get('c', 0.0))} − ½Σk(a − a*)², "
+                f"a* = {show(critic.get('target'))}, k = {show(critic.get('curvature'))}")
+    if isinstance(value, float) and math.isnan(value):
+        return "nan"
+    return fmt(value)
+
+
+def inputs_text(case: Case, lab: Lab) -> str:
+    """The case's inputs in the order of the function's parameters, named as the chapters do."""
+    order = [name for name, _ in lab.function(case.function).params]
+    return ", ".join(f"{SYMBOLS.get(k, k)} = {show(case.args[k])}" for k in order)
+
+
+# --- the syntax, before anything runs -------------------------------------------------------------
+
+
+def syntax_error(source: str, path: Path) -> str:
+    """'' if ``source`` compiles; else the error with its line, column and a caret under it."""
+    try:
+        compile(source, str(path), "exec")
+    except SyntaxError as exc:
+        line = exc.lineno or 0
+        column = exc.offset or 0
+        text = (exc.text or "").rstrip("\n")
+        caret = f"\n    {text.strip()}\n    {' ' * max(column - 1 - (len(text) - len(text.lstrip())), 0)}^" \
+            if text.strip() else ""
+        return f"SyntaxError at line {line}, column {column}: {exc.msg}{caret}"
+    except ValueError as exc:  # a null byte in the file
+        return f"SyntaxError: {exc}"
+    return ""
+
+
+# --- the sandbox process --------------------------------------------------------------------------
+
+
+class SandboxProcess:
+    """The sandbox as a child process in its own session, read line by line with deadlines."""
+
+    def __init__(self) -> None:
+        env = dict(os.environ)
+        repo = str(Path(__file__).resolve().parents[2])
+        env["PYTHONPATH"] = repo + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+        env.setdefault("JAX_PLATFORMS", "cpu")
+        self.workdir = tempfile.TemporaryDirectory(prefix="rl-tutor-lab-")
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "tutor.labs.sandbox"], stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, cwd=self.workdir.name, env=env,
+            start_new_session=True)
+        self._buffer = b""
+        self._selector = selectors.DefaultSelector()
+        self._selector.register(self.process.stdout, selectors.EVENT_READ)
+
+    def send(self, message: dict[str, Any]) -> None:
+        try:
+            self.process.stdin.write((json.dumps(message) + "\n").encode("utf-8"))
+            self.process.stdin.flush()
+        except (BrokenPipeError, OSError):
+            pass
+
+    def receive(self, timeout: float) -> dict[str, Any] | None:
+        """The next event, or None if none came within ``timeout`` seconds (or the process
+        ended)."""
+        deadline = time.monotonic() + timeout
+        while b"\n" not in self._buffer:
+            left = deadline - time.monotonic()
+            if left <= 0 or not self._selector.select(left):
+                return None
+            chunk = os.read(self.process.stdout.fileno(), 65536)
+            if not chunk:
+                return None
+            self._buffer += chunk
+        line, _, self._buffer = self._buffer.partition(b"\n")
+        try:
+            return json.loads(line.decode("utf-8", errors="replace"))
+        except ValueError:
+            return {"event": "garbled"}
+
+    def close(self) -> None:
+        if self.process.poll() is None:
+            try:
+                os.killpg(self.process.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                self.process.kill()
+        self.process.wait()
+        self._selector.close()
+        for stream in (self.process.stdin, self.process.stdout):
+            with contextlib.suppress(OSError):
+                stream.close()
+        self.workdir.cleanup()
+
+    def __enter__(self) -> SandboxProcess:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
+def _request(lab: Lab, path: Path, cases: list[Case], limit: float) -> dict[str, Any]:
+    return {"path": str(path), "limit": limit,
+            "functions": {f.name: {"params": [list(p) for p in f.params],
+                                   "returns": list(f.returns)} for f in lab.functions},
+            "calls": [{"id": i, "function": c.function, "args": c.args}
+                      for i, c in enumerate(cases)]}
+
+
+def run(lab: Lab, path: Path | None = None, *, jax: str = "auto",
+        limit: float | None = None) -> Report:
+    """Check the learner's file for ``lab`` (their file in the labs folder unless ``path``).
+
+    ``jax``: ``auto`` runs the jax.numpy check when every case passes, ``always`` runs it
+    regardless (before training), ``never`` skips it.
+    """
+    started = time.monotonic()
+    path = Path(path) if path is not None else files.ensure(lab)
+    limit = time_limit() if limit is None else limit
+    report = Report(lab, path)
+    try:
+        source = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        report.load_error = f"cannot read {path}: {exc}"
+        return report
+    report.syntax = syntax_error(source, path)
+    if report.syntax:
+        return report
+    cases = cases_for(lab.name)
+    with SandboxProcess() as box:
+        box.send(_request(lab, path, cases, limit))
+        first = box.receive(START_LIMIT + limit)
+        if first is None or first.get("event") != "loaded":
+            if first is None:
+                report.load_error = (f"the file's top level did not finish within {limit:g} s "
+                                     "(an endless loop outside the functions?)")
+            elif first.get("event") == "load_error" and first["error"]["kind"] == "timeout":
+                report.load_error = (f"the file's top level ran for more than {limit:g} s"
+                                     f"{_at_line(first['error']['frames'])}: an endless loop "
+                                     "outside the functions?")
+            elif first.get("event") == "load_error":
+                report.load_error = error_line(first["error"])
+            else:
+                report.load_error = "the sandbox process failed to start"
+            return report
+        results: dict[int, CaseResult] = {}
+        numpy_values: dict[int, list] = {}
+        while len(results) < len(cases):
+            event = box.receive(limit + 3.0)
+            if event is None or event.get("event") != "result":
+                # the process is stuck past its own alarm (or gone): the next case is the culprit
+                pending = min(i for i in range(len(cases)) if i not in results)
+                results[pending] = CaseResult(cases[pending], "timeout", problem=(
+                    f"stopped after {limit:g} s: an endless loop inside a library call?"))
+                for i in range(len(cases)):
+                    results.setdefault(i, CaseResult(cases[i], "skipped",
+                                                     problem="not run: the sandbox was stopped"))
+                break
+            i = int(event["id"])
+            results[i] = judge(lab, cases[i], event)
+            if "value" in event:
+                numpy_values[i] = event["value"]
+        report.results = [results[i] for i in range(len(cases))]
+        want = jax == "always" or (jax == "auto" and report.all_pass)
+        finished = event is not None and box.receive(limit + 3.0) is not None  # "numpy_done"
+        if finished and want:
+            report.jax = _run_jax(box, lab, cases, numpy_values, limit)
+        else:
+            box.send({})
+    report.seconds = time.monotonic() - started
+    return report
+
+
+def _run_jax(box: SandboxProcess, lab: Lab, cases: list[Case], numpy_values: dict[int, list],
+             limit: float) -> JaxResult:
+    ids = [i for i, c in enumerate(cases) if c.jax and i in numpy_values]
+    if not ids:
+        return JaxResult("skipped", "no case ran under numpy, so there is nothing to compare")
+    box.send({"jax": ids})
+    ready = box.receive(JAX_START_LIMIT)
+    if ready is None or ready.get("event") == "jax_missing":
+        return JaxResult("missing", "jax is not installed here, so the jax.numpy check was skipped")
+    for _ in ids:
+        event = box.receive(max(limit, 20.0) + 5.0)
+        if event is None:
+            return JaxResult("fail", f"under jax.numpy a call did not finish within "
+                             f"{max(limit, 20.0):g} s")
+        i = int(event["id"])
+        case = cases[i]
+        if "error" in event:
+            return jax_failure(case, event["error"])
+        if not close(numpy_values[i], event["value"], JAX_REL_TOL, JAX_ABS_TOL):
+            return JaxResult("fail", (
+                f"{case.function} gives {show(event['value'])} under jax.numpy (float32) but "
+                f"{show(numpy_values[i])} under numpy on “{case.label}”: does it call numpy "
+                "directly instead of xp?"))
+    return JaxResult("pass")
+
+
+#: What each kind of jax.numpy failure means, and what to write instead.
+JAX_ADVICE = {
+    "branch": ("a Python `if` (or bool(), float(), int(), `and`/`or`) on an array: under jax.jit "
+               "the values are not known while the code is traced. Write the condition as an "
+               "array and choose with xp.where(condition, a, b)."),
+    "in_place": ("an assignment into an array (x[i] = …): jax arrays cannot be changed in place. "
+                 "Collect the values in a Python list and return xp.stack(values), or build "
+                 "the array from whole-array operations."),
+    "numpy_call": ("numpy called on a jax array: use xp (here jax.numpy) for every array "
+                   "operation, not np."),
+}
+
+
+def jax_failure(case: Case, error: dict[str, Any]) -> JaxResult:
+    frames = error.get("frames") or []
+    line = frames[-1][0] if frames else None
+    where = ""
+    if frames:
+        number, _, source = frames[-1]
+        where = f"line {number}" + (f" ({source})" if source else "")
+    advice = JAX_ADVICE.get(error["kind"])
+    if advice:
+        message = f"{where}: {advice}" if where else advice
+    else:
+        message = f"{case.function} fails under jax.numpy: {error_line(error)}"
+    return JaxResult("fail", message, line)

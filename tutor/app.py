@@ -60,11 +60,14 @@ class TutorApp(App):
     ]
 
     def __init__(self, start_chapter: int | None = None, progress_path: Path | None = None,
-                 start_runs: list | None = None) -> None:
+                 start_runs: list | None = None, start_title: str = "",
+                 start_lab: str | None = None) -> None:
         super().__init__()
         self.progress = Progress.load(progress_path)
         self.start_chapter = start_chapter
         self.start_runs = start_runs or []  # RunSpecs to start training at once
+        self.start_title = start_title
+        self.start_lab = start_lab  # a code lab to open at once
         self._too_small = False
         self.sessions: dict[str, object] = {}  # run dir -> TrainingSession, started or attached
         self._home_shown = False  # screens go on the stack only after the home screen is there
@@ -80,7 +83,9 @@ class TutorApp(App):
         if self.start_chapter is not None:
             self.open_chapter(self.start_chapter)
         elif self.start_runs:
-            self.start_training(self.start_runs)
+            self.start_training(self.start_runs, self.start_title)
+        elif self.start_lab:
+            self.open_lab(self.start_lab)
         self._home_shown = True
         self.call_after_refresh(self.check_size)
 
@@ -241,6 +246,13 @@ class TutorApp(App):
                 widget.focus()
                 return
 
+    def open_lab(self, name: str) -> None:
+        """The code lab's editor screen: your file beside its checks."""
+        from tutor.screens.lab import LabScreen
+
+        self._remember_chapter_position()
+        self._replace_top(LabScreen(name))
+
     def open_calculator(self, start: str = "clip") -> None:
         from tutor.screens.calculator import CalculatorScreen
 
@@ -282,7 +294,7 @@ def run_app(chapter: int | None = None) -> None:
     TutorApp(start_chapter=chapter).run()
 
 
-def run_training_app(specs: list) -> None:
+def run_training_app(specs: list, title: str = "") -> None:
     """Open the tutor straight on the Train screen with these runs started (`tutor train` without
     --headless)."""
-    TutorApp(start_runs=specs).run()
+    TutorApp(start_runs=specs, start_title=title).run()

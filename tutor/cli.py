@@ -42,6 +42,7 @@ def _one_line_error(message: str, args: list[str], option: str = "") -> None:
 LAZY_SUBAPPS: dict[str, tuple[str, str]] = {
     "calc": ("tutor.calc_cli", "Work RL quantities line by line: ratio, clip, KL, entropy, GAE, NPG, targets."),
     "envs": ("tutor.envs_cli", "The mini physics envs (pymunk, Gymnasium API): list them or watch one play."),
+    "lab": ("tutor.lab_cli", "Code labs: write the function, check it, train the agent with it."),
 }
 
 
@@ -174,8 +175,12 @@ def progress(
     except store.ProgressPathError as exc:
         raise InputError("progress", str(exc)) from None
     if reset:
+        from tutor.labs.files import labs_dir
+
         existed = store.reset(path)
         print(f"Progress cleared ({path})." if existed else f"No saved progress at {path}.")
+        print(f"Your code lab files in {labs_dir()} are kept; `tutor lab reset NAME` starts "
+              "one over.")
         return
     from chapters.loader import load_chapters
 
@@ -190,6 +195,12 @@ def progress(
         right, total = mine.score(len(ch.quiz))
         print(f"  {ch.id} {ch.title}: {'read' if mine.read else 'opened'}, "
               f"{len(mine.sims)} simulation(s) tried, quiz {right}/{total}")
+    solved = [name for name, lab in sorted(saved.code_labs.items()) if lab.solved]
+    if saved.code_labs:
+        from tutor.labs.catalog import ORDER
+
+        print(f"  code labs solved: {', '.join(solved) or 'none yet'} "
+              f"({len(solved)} of {len(ORDER)})")
     if saved.last_chapter is not None:
         print(f"Continue at chapter {saved.last_chapter}.")
 

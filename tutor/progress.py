@@ -78,14 +78,28 @@ class ChapterProgress:
 
 
 @dataclass
+class CodeLabProgress:
+    """A code lab: solved (every check passes, under jax.numpy too), hints seen, solution asks."""
+
+    solved: bool = False
+    hints: int = 0
+    solution_asks: int = 0
+
+
+@dataclass
 class Progress:
-    """Everything saved between sessions; ``notice`` says if a bad file was moved aside."""
+    """Everything saved between sessions; ``notice`` says if a bad file was moved aside.
+
+    The code labs' files themselves are not progress: they live in the user data directory
+    (``tutor.labs.files``) and a reset leaves them alone.
+    """
 
     path: Path
     chapters: dict[int, ChapterProgress] = field(default_factory=dict)
     last_chapter: int | None = None
     notice: str = ""
     writable: bool = True  # False when the file's place cannot hold it: nothing is saved
+    code_labs: dict[str, CodeLabProgress] = field(default_factory=dict)
 
     # --- loading and saving -------------------------------------------------------------------
     @classmethod
@@ -111,8 +125,12 @@ class Progress:
                     quiz_correct={str(k): bool(v) for k, v in value.get("quiz_correct", {}).items()},
                     scroll=float(value.get("scroll", 0.0)),
                 )
+            code_labs = {str(k): CodeLabProgress(bool(v.get("solved", False)), int(v.get("hints", 0)),
+                                                 int(v.get("solution_asks", 0)))
+                         for k, v in data.get("code_labs", {}).items()}
             last = data.get("last_chapter")
-            return cls(path, chapters, int(last) if last is not None else None)
+            return cls(path, chapters, int(last) if last is not None else None,
+                       code_labs=code_labs)
         except (OSError, ValueError, TypeError, AttributeError) as exc:
             aside = _aside_name(path)
             try:
@@ -132,6 +150,9 @@ class Progress:
                          "quiz_correct": c.quiz_correct, "scroll": c.scroll}
                 for k, c in sorted(self.chapters.items())
             },
+            "code_labs": {k: {"solved": c.solved, "hints": c.hints,
+                              "solution_asks": c.solution_asks}
+                          for k, c in sorted(self.code_labs.items())},
         }
 
     def save(self) -> None:
@@ -158,6 +179,12 @@ class Progress:
         tasks = self.chapter(chapter_id).labs.setdefault(slug, [])
         if task not in tasks:
             tasks.append(task)
+
+    def code_lab(self, name: str) -> CodeLabProgress:
+        return self.code_labs.setdefault(name, CodeLabProgress())
+
+    def solve_code_lab(self, name: str) -> None:
+        self.code_lab(name).solved = True
 
     def answer(self, chapter_id: int, question_id: str, option: int, correct: bool) -> None:
         ch = self.chapter(chapter_id)

@@ -44,6 +44,8 @@ class RunSpec:
     label: str = ""
     experiment: str = ""  # the chapter experiment it belongs to, if any
     frame_every: float = 0.5  # seconds between env frames (0 = none)
+    lab: str = ""  # a code lab whose functions replace the library's (tutor.labs.training)
+    lab_file: str = ""  # the learner's file for that lab
 
     def title(self) -> str:
         """The run's label: the one given, or the one ``rundir.run_label`` derives."""
@@ -56,7 +58,8 @@ class RunSpec:
 
         return json.dumps({"algo": self.algo, "env_id": self.env_id, "out": self.out,
                            "config": config_to_dict(self.config), "label": self.label,
-                           "experiment": self.experiment, "frame_every": self.frame_every})
+                           "experiment": self.experiment, "frame_every": self.frame_every,
+                           "lab": self.lab, "lab_file": self.lab_file})
 
     @classmethod
     def from_json(cls, text: str) -> RunSpec:
@@ -65,7 +68,8 @@ class RunSpec:
         data = json.loads(text)
         return cls(data["algo"], data["env_id"], config_from_dict(data["algo"], data["config"]),
                    data["out"], data.get("label", ""), data.get("experiment", ""),
-                   float(data.get("frame_every", 0.5)))
+                   float(data.get("frame_every", 0.5)), data.get("lab", ""),
+                   data.get("lab_file", ""))
 
 
 def read_control(run_dir: Path) -> dict[str, Any]:
@@ -121,6 +125,8 @@ def train(spec: RunSpec, run_dir: Path) -> Any:
     """Train ``spec`` into ``run_dir`` with the UI's controls; returns the final RunState."""
     from algorithms import rundir, trainer
 
+    if spec.lab:
+        _install_lab(spec, run_dir)
     viewer = _FrameMaker(spec) if spec.frame_every > 0 else None
     state = {"control_mtime": 0.0, "control": {}, "saved": 0, "last_frame": 0.0, "params": None}
 
@@ -175,6 +181,22 @@ def train(spec: RunSpec, run_dir: Path) -> Any:
     return trainer.train_run(spec.algo, spec.env_id, spec.config, run_dir, on_event=on_event,
                              should_stop=should_stop, label=spec.label,
                              experiment=spec.experiment, on_start=on_start)
+
+
+def _install_lab(spec: RunSpec, run_dir: Path) -> None:
+    """Put the learner's functions in place (``tutor.labs.training``); if that fails, the run
+    ends at once with status "error" and the reason, as any failed run does."""
+    from algorithms import rundir, trainer
+    from tutor.labs.training import install
+
+    try:
+        install(spec.lab, spec.lab_file)
+    except Exception as exc:  # the learner's file: anything can happen at its top level
+        writer = rundir.RunWriter(run_dir, spec.algo, spec.env_id, spec.config, spec.label,
+                                  spec.experiment)
+        message = f"your {spec.lab} lab file could not be put in place: {type(exc).__name__}: {exc}"
+        writer.close("error", message)
+        raise trainer.TrainingFailed(message) from exc
 
 
 class _FrameMaker:

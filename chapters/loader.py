@@ -5,8 +5,9 @@ the text to the calculators, so no computed number is ever typed in:
 
 * ``{{ KIND arg=value ... [@step] [:format] }}`` inside text is replaced by that calculation's
   result (or the named step), e.g. ``{{ clip r=1.5 adv=2 @unclipped }}`` → ``3``.
-* A line ``::: DIRECTIVE NAME args...`` places an interactive or computed block: ``sim``, ``lab``,
-  ``table`` (a computed sweep), ``derivation`` (a worked calculation) or ``try`` (an experiment).
+* A line ``::: DIRECTIVE NAME args...`` places an interactive or computed block: ``sim``, ``lab``
+  (a fill-in lab), ``code`` (a code lab, ``chapters/labs/NAME``), ``table`` (a computed sweep),
+  ``derivation`` (a worked calculation) or ``try`` (an experiment).
 
 Quizzes live in ``quizzes/NN.toml``; their prompts, options and explanations may use ``{{ }}`` too.
 """
@@ -22,7 +23,7 @@ from typing import Any
 from chapters.index import ChapterInfo, chapter_files, chapter_index  # noqa: F401 (re-exported)
 
 _REF = re.compile(r"\{\{\s*(.+?)\s*\}\}")
-DIRECTIVES = ("sim", "lab", "table", "derivation", "try")
+DIRECTIVES = ("sim", "lab", "code", "table", "derivation", "try")
 
 
 class ChapterError(ValueError):
@@ -172,6 +173,8 @@ def parse_chapter(source: str, quiz_source: str | None = None, name: str = "<cha
             block = Block(kind, rest[0], args)
             if kind in ("table", "derivation"):
                 block.derivation()  # fail at load time, not when the learner scrolls there
+            if kind == "code" and not _code_lab_exists(rest[0]):
+                raise ChapterError(f"{name}: no code lab {rest[0]!r} in chapters/labs")
             blocks.append(block)
         else:
             buffer.append(line)
@@ -184,6 +187,12 @@ def parse_chapter(source: str, quiz_source: str | None = None, name: str = "<cha
                        tuple(blocks), quiz)
     except KeyError as exc:
         raise ChapterError(f"{name}: front matter lacks {exc}") from exc
+
+
+def _code_lab_exists(name: str) -> bool:
+    from importlib import resources
+
+    return (resources.files("chapters") / "labs" / name / "lab.toml").is_file()
 
 
 def parse_quiz(source: str, name: str = "<quiz>") -> tuple[Question, ...]:

@@ -31,6 +31,9 @@ class JumpProvider(Provider):
                     kind = "Simulation" if block.kind == "sim" else "Lab"
                     entries.append((f"{kind}: {block.text} (chapter {ch.id})", ch.title,
                                     partial(app.open_chapter, ch.id, focus=block.text)))
+                elif block.kind == "code":
+                    entries.append((f"Code lab: {block.text} (chapter {ch.id})", ch.title,
+                                    partial(app.open_lab, block.text)))
         for name, example in EXAMPLES.items():
             entries.append((f"Calculator: {name}", example, partial(app.open_calculator, name)))
         return entries
@@ -139,8 +142,9 @@ class TutorApp(App):
         self._remember_chapter_position()
         self._replace_top(TrainFormScreen(algo))
 
-    def start_training(self, specs: list, title: str = "") -> list:
-        """Start one training process per spec and show them live."""
+    def start_training(self, specs: list, title: str = "", verdict=None) -> list:
+        """Start one training process per spec and show them live; ``verdict(runs)``, if given,
+        is the status line's last word once every run has ended."""
         from tutor.screens.train import TrainScreen
         from tutor.training.session import TrainingSession
 
@@ -151,7 +155,7 @@ class TutorApp(App):
             self.sessions[str(session.run_dir)] = session
             started.append(session)
         self._remember_chapter_position()
-        self._replace_top(TrainScreen(list(started), title))
+        self._replace_top(TrainScreen(list(started), title, verdict=verdict))
         return started
 
     def session_for(self, run_dir) -> object:

@@ -253,7 +253,7 @@ def train(
         raise InputError("NAME", f"the {lab.name} lab does not train an agent; these do: "
                          f"{trainable}")
     report = runner.run(lab, jax="always")
-    refusal = refuse_training(report)
+    refusal = training.refuse_training(report)
     if refusal:
         _print_lines([("fail", f"✗ {refusal}")])
         raise typer.Exit(1)
@@ -271,23 +271,6 @@ def train(
         run_training_app(specs, title=f"{lab.name}: the library vs yours")
         return
     raise typer.Exit(train_headless(specs))
-
-
-def refuse_training(report) -> str:
-    """Why the learner's code may not train (``""`` if it may): it does not run, it passes no
-    check, or it does not run under jax.numpy."""
-    name = report.lab.name
-    if report.syntax or report.load_error:
-        return (f"Refused: your file does not run ({(report.syntax or report.load_error).splitlines()[0]}). "
-                f"`tutor lab check {name}` shows more.")
-    if any(r.status in ("error", "timeout") for r in report.results):
-        return f"Refused: some cases raise or run out of time. `tutor lab check {name}` shows them."
-    if report.passed == 0:
-        return (f"Refused: your code passes none of the {report.total} checks, so it cannot "
-                f"train anything yet. `tutor lab check {name}` says why.")
-    if report.jax.status == "fail":
-        return f"Refused: it does not run under jax.numpy, which training needs: {report.jax.message}"
-    return ""
 
 
 def train_headless(specs: list) -> int:

@@ -158,3 +158,25 @@ def compare(library: Any, yours: Any) -> Comparison:
                      "fuses a·b + c into one rounding, so the same math in another order differs "
                      "in the last bit, and training amplifies it.")
     return Comparison(n, first, goals, text)
+
+
+def refuse_training(report) -> str:
+    """Why the learner's code may not train (``""`` if it may): it does not run, a case raises or
+    runs out of time, it passes no check, or it fails under jax.numpy (which training needs)."""
+    name = report.lab.name
+    if report.syntax or report.load_error:
+        first = (report.syntax or report.load_error).splitlines()[0]
+        return f"Refused: your file does not run ({first}). `tutor lab check {name}` shows more."
+    if any(r.status in ("error", "timeout") for r in report.results):
+        return f"Refused: some cases raise or run out of time. `tutor lab check {name}` shows them."
+    if report.passed == 0:
+        return (f"Refused: your code passes none of the {report.total} checks, so it cannot "
+                f"train anything yet. `tutor lab check {name}` says why.")
+    if report.jax.status == "fail":
+        return f"Refused: it does not run under jax.numpy, which training needs: {report.jax.message}"
+    return ""
+
+
+def verdict(runs: list) -> str:
+    """The Train screen's last word on a lab's two runs (the library's first)."""
+    return compare(runs[0], runs[1]).text if len(runs) == 2 else ""

@@ -72,6 +72,10 @@ class ChapterScreen(TutorScreen):
             yield Markdown(block.text, classes="prose")
         elif block.kind in ("sim", "lab"):
             yield widget_class(block.kind, block.text)()
+        elif block.kind == "code":
+            from tutor.widgets.code_lab import CodeLabCard
+
+            yield CodeLabCard(block.text)
         elif block.kind == "table":
             yield Static(table_renderable(block), classes="computed-table")
         elif block.kind == "derivation":

@@ -193,10 +193,12 @@ class TrainScreen(TutorScreen):
 
     VIEWS = ("charts", "env", "compare")
 
-    def __init__(self, entries: list[TrainingSession | RunData], title: str = "") -> None:
+    def __init__(self, entries: list[TrainingSession | RunData], title: str = "",
+                 verdict=None) -> None:
         super().__init__()
         self.entries = entries
         self.heading = title
+        self.verdict = verdict  # (runs' RunData) -> the status line once every run has ended
         self.selected = 0
         self.view = "compare" if len(entries) > 1 else "charts"
         self.panel_index = 0
@@ -281,6 +283,11 @@ class TrainScreen(TutorScreen):
         """The selected run's status line: what is happening now, in words."""
         d = self.data()
         session = self.session()
+        if self.verdict is not None and not any(
+                isinstance(e, TrainingSession) and e.running for e in self.entries):
+            said = self.verdict([self.data(i) for i in range(len(self.entries))])
+            if said:
+                return Text(said, style="bold")
         if d.status in ("starting", "compiling") and session is not None and not d.updates:
             return Text(f"starting: loading JAX and compiling the update ({session.elapsed():.0f} s"
                         "; a run with knobs compiled before loads them from the cache)")

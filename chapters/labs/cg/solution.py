@@ -9,12 +9,12 @@ def conjugate_gradient(xp, fvp, g, iters):
     rr = xp.sum(r * r)
     for _ in range(iters):
         Fp = fvp(p)
-        # α = rᵀr / pᵀFp; the 1e-20 keeps a zero residual from giving 0/0
+        # α = rᵀr / pᵀFp; the 1e-20 keeps a zero residual off 0/0
         alpha = rr / (xp.sum(p * Fp) + 1e-20)
         x = x + alpha * p
         r = r - alpha * Fp
         rr_new = xp.sum(r * r)
-        # p ← r + (r_newᵀr_new / rᵀr)·p keeps the directions F-conjugate
+        # p ← r + (r_newᵀr_new / rᵀr)·p keeps the directions conjugate
         p = r + (rr_new / (rr + 1e-20)) * p
         rr = rr_new
     return x

@@ -9,7 +9,8 @@ def clipped_surrogate(xp, r, A, eps):
 
 def zero_gradient(xp, r, A, eps):
     """Which samples have ∂L/∂r = 0."""
-    # past the band on the side A wants, the min keeps the clipped term, which is constant in r
+    # past the band on the side A wants, the min keeps the clipped
+    # term, which does not change with r
     pushed_up = (A > 0) & (r > 1.0 + eps)
     pushed_down = (A < 0) & (r < 1.0 - eps)
     return pushed_up | pushed_down | (A == 0)

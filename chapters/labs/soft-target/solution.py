@@ -3,7 +3,8 @@
 
 def entropy(xp, p):
     """H = −Σᵢ pᵢ ln pᵢ over the last axis."""
-    safe = xp.where(p > 0, p, 1.0)  # ln 1 = 0 stands in where p = 0, so 0·ln 0 counts as 0
+    # ln 1 = 0 stands in where p = 0, so 0·ln 0 counts as 0
+    safe = xp.where(p > 0, p, 1.0)
     return -xp.sum(p * xp.log(safe), axis=-1)
 
 

@@ -25,6 +25,7 @@ def report_lines(report: Report, details: bool = True) -> list[tuple[str, str]]:
         out.append(("note", "Nothing ran: fix the file and check again (it is unchanged)."))
         return out
     shown_hints: set[str] = set()
+    last_problem = ("", "")
     for result in report.results:
         case = result.case
         head = f"{MARK[result.status]} {case.function} · {case.label}"
@@ -39,7 +40,11 @@ def report_lines(report: Report, details: bool = True) -> list[tuple[str, str]]:
             continue
         if result.status == "fail":
             out.append(("detail", f"    with {inputs_text(case, report.lab)}"))
-        out.append(("detail", f"    {result.problem}"))
+        if result.status != "fail" and last_problem == (case.function, result.problem):
+            out.append(("detail", "    the same error as above"))
+        else:
+            out.append(("detail", f"    {result.problem}"))
+        last_problem = (case.function, result.problem)
         if result.printed:
             printed = " ".join(result.printed.split())
             out.append(("detail", f"    it printed: {printed[:120]}"))

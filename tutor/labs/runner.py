@@ -60,6 +60,7 @@ class CaseResult:
     hint: str = ""
     frames: list = field(default_factory=list)  # the learner's frames of an exception
     printed: str = ""
+    candidates: list = field(default_factory=list)  # every typical mistake that explains it
 
     @property
     def passed(self) -> bool:
@@ -191,9 +192,10 @@ def judge(lab: Lab, case: Case, event: dict[str, Any]) -> CaseResult:
             problems.append(f"{label}expected {show(expected)}, got {show(got)}")
     if not problems:
         return CaseResult(case, "pass", received, printed=printed)
-    mistake = next((key for key, wrong in case.mistakes.items()
-                    if close(wrong, received, nan_equal=True)
-                    and not close(wrong, case.expected, nan_equal=True)), "")
+    candidates = [key for key, wrong in case.mistakes.items()
+                  if close(wrong, received, nan_equal=True)
+                  and not close(wrong, case.expected, nan_equal=True)]
+    mistake = candidates[0] if candidates else ""
     if mistake:
         hint = lab.mistakes.get(mistake, "")
     elif shape_wrong:
@@ -202,19 +204,39 @@ def judge(lab: Lab, case: Case, event: dict[str, Any]) -> CaseResult:
         hint = lab.mistakes.get("non_finite", "")
     else:
         hint = ""
-    return CaseResult(case, "fail", received, "; ".join(problems), mistake, hint, printed=printed)
+    return CaseResult(case, "fail", received, "; ".join(problems), mistake, hint, printed=printed,
+                      candidates=candidates)
+
+
+def settle_mistakes(lab: Lab, results: list[CaseResult]) -> None:
+    """Name one mistake for the whole file where the cases allow: the one that explains the most
+    failing cases (a case where Q1′ > Q2′ cannot tell "Q1′ alone" from "the max"; the others can),
+    and give each case that mistake's hint when it explains that case too."""
+    counts = Counter(key for r in results for key in r.candidates)
+    if not counts:
+        return
+    order = list(lab.mistakes)
+    best = max(counts, key=lambda k: (counts[k], -order.index(k) if k in order else 0))
+    for r in results:
+        if best in r.candidates and r.mistake != best:
+            r.mistake, r.hint = best, lab.mistakes.get(best, r.hint)
 
 
 def _shape_text(x: Any) -> str:
     s = shape_of(x)
-    return "() (one number)" if not s else "(" + ", ".join(map(str, s)) + ")"
+    if not s:
+        return "() (one number)"
+    return f"({s[0]},)" if len(s) == 1 else "(" + ", ".join(map(str, s)) + ")"
 
 
 def _at_line(frames: list) -> str:
+    """Where in the learner's file: ' at line 6 in f, line 2 in helper (return r.x())'."""
     if not frames:
         return ""
-    line, _, source = frames[-1]
-    return f" at line {line} ({source})" if source else f" at line {line}"
+    *outer, (line, name, source) = frames
+    chain = "".join(f"line {n} in {f}, " for n, f, _ in outer if f != "<module>")
+    last = f"line {line}" + (f" in {name}" if name != "<module>" else "")
+    return f" at {chain}{last}" + (f": {source}" if source else "")
 
 
 def error_line(error: dict[str, Any]) -> str:
@@ -336,6 +358,46 @@ class SandboxProcess:
         self.close()
 
 
+class InProcessSandbox:
+    """The sandbox's code run in this process, for tests: the same protocol and the same time
+    limit (from the main thread), but nothing kills a call stuck inside a library."""
+
+    def __init__(self) -> None:
+        from collections import deque
+
+        self.events: Any = deque()
+        self.box = None
+
+    def write(self, text: str) -> None:  # the sandbox's protocol stream
+        self.events.extend(json.loads(line) for line in text.splitlines() if line.strip())
+
+    def flush(self) -> None:
+        pass
+
+    def send(self, message: dict[str, Any]) -> None:
+        from tutor.labs import sandbox
+
+        previous = signal.signal(signal.SIGALRM, sandbox._alarm)
+        try:
+            if self.box is None:
+                self.box = sandbox.Sandbox(json.loads(json.dumps(message)), self)
+                if self.box.load():
+                    self.box.run_numpy()
+            elif message.get("jax"):
+                self.box.run_jax(list(message["jax"]))
+        finally:
+            signal.signal(signal.SIGALRM, previous)
+
+    def receive(self, timeout: float) -> dict[str, Any] | None:
+        return self.events.popleft() if self.events else None
+
+    def __enter__(self) -> InProcessSandbox:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        pass
+
+
 def _request(lab: Lab, path: Path, cases: list[Case], limit: float) -> dict[str, Any]:
     return {"path": str(path), "limit": limit,
             "functions": {f.name: {"params": [list(p) for p in f.params],
@@ -345,11 +407,12 @@ def _request(lab: Lab, path: Path, cases: list[Case], limit: float) -> dict[str,
 
 
 def run(lab: Lab, path: Path | None = None, *, jax: str = "auto",
-        limit: float | None = None) -> Report:
+        limit: float | None = None, in_process: bool = False) -> Report:
     """Check the learner's file for ``lab`` (their file in the labs folder unless ``path``).
 
     ``jax``: ``auto`` runs the jax.numpy check when every case passes, ``always`` runs it
-    regardless (before training), ``never`` skips it.
+    regardless (before training), ``never`` skips it. ``in_process`` runs the code here instead
+    of in the sandbox process (for tests; the UI and the CLI never do).
     """
     started = time.monotonic()
     path = Path(path) if path is not None else files.ensure(lab)
@@ -364,7 +427,7 @@ def run(lab: Lab, path: Path | None = None, *, jax: str = "auto",
     if report.syntax:
         return report
     cases = cases_for(lab.name)
-    with SandboxProcess() as box:
+    with (InProcessSandbox() if in_process else SandboxProcess()) as box:
         box.send(_request(lab, path, cases, limit))
         first = box.receive(START_LIMIT + limit)
         if first is None or first.get("event") != "loaded":
@@ -398,6 +461,7 @@ def run(lab: Lab, path: Path | None = None, *, jax: str = "auto",
             if "value" in event:
                 numpy_values[i] = event["value"]
         report.results = [results[i] for i in range(len(cases))]
+        settle_mistakes(lab, report.results)
         want = jax == "always" or (jax == "auto" and report.all_pass)
         finished = event is not None and box.receive(limit + 3.0) is not None  # "numpy_done"
         if finished and want:

@@ -144,7 +144,11 @@ class Sandbox:
     def run_numpy(self) -> None:
         import numpy as np
 
-        np.seterr(all="ignore")  # nan and ∞ are judged by the parent, not printed as warnings
+        with np.errstate(all="ignore"):  # nan and ∞ are judged by the parent, not warned about
+            self._run_numpy_calls(np)
+        self.send(event="numpy_done")
+
+    def _run_numpy_calls(self, np) -> None:
         for call in self.calls:
             name = call["function"]
             if name in self.timed_out:
@@ -164,7 +168,6 @@ class Sandbox:
             else:
                 self.numpy_values[call["id"]] = value
                 self.send(event="result", id=call["id"], value=value, printed=printed[:500])
-        self.send(event="numpy_done")
 
     def run_jax(self, ids: list[int]) -> None:
         try:

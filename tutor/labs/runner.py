@@ -304,6 +304,9 @@ class SandboxProcess:
         repo = str(Path(__file__).resolve().parents[2])
         env["PYTHONPATH"] = repo + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         env.setdefault("JAX_PLATFORMS", "cpu")
+        # the labs' arrays are tiny: one BLAS thread starts faster and leaves the cores alone
+        env.setdefault("OPENBLAS_NUM_THREADS", "1")
+        env.setdefault("OMP_NUM_THREADS", "1")
         self.workdir = tempfile.TemporaryDirectory(prefix="rl-tutor-lab-")
         self.process = subprocess.Popen(
             [sys.executable, "-m", "tutor.labs.sandbox"], stdin=subprocess.PIPE,
@@ -462,7 +465,8 @@ def run(lab: Lab, path: Path | None = None, *, jax: str = "auto",
                 numpy_values[i] = event["value"]
         report.results = [results[i] for i in range(len(cases))]
         settle_mistakes(lab, report.results)
-        want = jax == "always" or (jax == "auto" and report.all_pass)
+        # "always" still skips code that passes nothing: there is nothing worth training
+        want = (jax == "always" and report.passed > 0) or (jax == "auto" and report.all_pass)
         finished = event is not None and box.receive(limit + 3.0) is not None  # "numpy_done"
         if finished and want:
             report.jax = _run_jax(box, lab, cases, numpy_values, limit)
@@ -508,6 +512,9 @@ JAX_ADVICE = {
                  "the array from whole-array operations."),
     "numpy_call": ("numpy called on a jax array: use xp (here jax.numpy) for every array "
                    "operation, not np."),
+    "mask": ("indexing with a boolean array (x[mask]): under jax.jit the number of selected "
+             "values is not known while the code is traced. Keep every value and choose with "
+             "xp.where(mask, a, b)."),
 }
 
 

@@ -15,7 +15,8 @@ request line on stdin and reads one JSON event per line from stdout:
 E is ``{"kind", "type", "message", "frames": [[line, function, source], ...]}`` with the learner's
 frames only; ``kind`` is ``todo`` (the template's NotImplementedError), ``timeout``, ``branch``
 (a Python if/bool/float on a traced array), ``in_place`` (assigning into a jax array),
-``numpy_call`` (numpy called on a traced array) or ``error``. Each call runs under an alarm of
+``numpy_call`` (numpy called on a traced array), ``mask`` (indexing with a boolean array) or
+``error``. Each call runs under an alarm of
 ``limit`` seconds; after a timeout the function's other calls are skipped. The learner's prints
 are captured and reported with the result, never mixed into the protocol.
 """
@@ -230,6 +231,8 @@ def classify(exc: BaseException) -> str:
         return "branch"
     if "TracerArrayConversionError" in names:
         return "numpy_call"
+    if "NonConcreteBooleanIndexError" in names:
+        return "mask"
     text = str(exc)
     if isinstance(exc, TypeError) and ("does not support item assignment" in text
                                        or "immutable" in text):

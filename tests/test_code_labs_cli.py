@@ -90,7 +90,7 @@ def test_each_failure_mode_is_one_clear_message_and_the_file_is_kept(home):
     cases = {
         "loop": ("clip", "def clipped_surrogate(xp, r, A, eps):\n    while True:\n        pass\n\n"
                  "\ndef zero_gradient(xp, r, A, eps):\n    return A == 0\n",
-                 "stopped after 1 s at line 2 in clipped_surrogate: while True:: an endless loop?"),
+                 "an endless loop? Stopped after 1 s at line 2 in clipped_surrogate: while True:"),
         "syntax": ("clip", "def clipped_surrogate(xp, r, A, eps):\n    return (r\n",
                    "SyntaxError at line 2, column 12: '(' was never closed"),
         "raise": ("clip", "def clipped_surrogate(xp, r, A, eps):\n    return 1 / 0\n\n\n"
@@ -98,8 +98,8 @@ def test_each_failure_mode_is_one_clear_message_and_the_file_is_kept(home):
                   "ZeroDivisionError: division by zero at line 2 in clipped_surrogate: "
                   "return 1 / 0"),
         "top level": ("cg", "import time\nwhile True:\n    time.sleep(0.01)\n",
-                      "the file's top level ran for more than 1 s at line 3: time.sleep(0.01): "
-                      "an endless loop outside the functions?"),
+                      "an endless loop outside the functions? The file's top level ran for more "
+                      "than 1 s at line 3: time.sleep(0.01)"),
     }
     for what, (name, text, message) in cases.items():
         write(name, text)

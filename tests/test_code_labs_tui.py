@@ -122,7 +122,7 @@ async def test_failure_modes_each_one_message_and_the_screen_answers(home):
         await pilot.press(*"# still typing")
         assert screen.editor.text.endswith("# still typing")
         await settle(pilot, screen)
-        assert ("stopped after 1 s at line 2 in clipped_surrogate: while True:: an endless loop?"
+        assert ("an endless loop? Stopped after 1 s at line 2 in clipped_surrogate: while True:"
                 in screen.panel_text())
         # what was typed reaches the file (saved shortly after the last key)
         assert await wait_for(pilot, lambda: files.path_of(lab("clip")).read_text()

@@ -175,8 +175,8 @@ def judge(lab: Lab, case: Case, event: dict[str, Any]) -> CaseResult:
                               "NotImplementedError)")
         if kind == "timeout":
             where = _at_line(error["frames"])
-            return CaseResult(case, "timeout", problem=f"stopped after {time_limit():g} s{where}: "
-                              "an endless loop?", frames=error["frames"], printed=printed)
+            return CaseResult(case, "timeout", problem=f"an endless loop? Stopped after "
+                              f"{time_limit():g} s{where}", frames=error["frames"], printed=printed)
         return CaseResult(case, "error", problem=error_line(error), frames=error["frames"],
                           printed=printed)
     received = event["value"]
@@ -438,9 +438,9 @@ def run(lab: Lab, path: Path | None = None, *, jax: str = "auto",
                 report.load_error = (f"the file's top level did not finish within {limit:g} s "
                                      "(an endless loop outside the functions?)")
             elif first.get("event") == "load_error" and first["error"]["kind"] == "timeout":
-                report.load_error = (f"the file's top level ran for more than {limit:g} s"
-                                     f"{_at_line(first['error']['frames'])}: an endless loop "
-                                     "outside the functions?")
+                report.load_error = ("an endless loop outside the functions? The file's top "
+                                     f"level ran for more than {limit:g} s"
+                                     f"{_at_line(first['error']['frames'])}")
             elif first.get("event") == "load_error":
                 report.load_error = error_line(first["error"])
             else:
@@ -454,7 +454,7 @@ def run(lab: Lab, path: Path | None = None, *, jax: str = "auto",
                 # the process is stuck past its own alarm (or gone): the next case is the culprit
                 pending = min(i for i in range(len(cases)) if i not in results)
                 results[pending] = CaseResult(cases[pending], "timeout", problem=(
-                    f"stopped after {limit:g} s: an endless loop inside a library call?"))
+                    f"an endless loop inside a library call? Stopped after {limit:g} s"))
                 for i in range(len(cases)):
                     results.setdefault(i, CaseResult(cases[i], "skipped",
                                                      problem="not run: the sandbox was stopped"))

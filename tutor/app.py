@@ -64,12 +64,13 @@ class TutorApp(App):
 
     def __init__(self, start_chapter: int | None = None, progress_path: Path | None = None,
                  start_runs: list | None = None, start_title: str = "",
-                 start_lab: str | None = None) -> None:
+                 start_lab: str | None = None, start_verdict=None) -> None:
         super().__init__()
         self.progress = Progress.load(progress_path)
         self.start_chapter = start_chapter
         self.start_runs = start_runs or []  # RunSpecs to start training at once
         self.start_title = start_title
+        self.start_verdict = start_verdict  # the Train screen's last word on the started runs
         self.start_lab = start_lab  # a code lab to open at once
         self._too_small = False
         self.sessions: dict[str, object] = {}  # run dir -> TrainingSession, started or attached
@@ -86,7 +87,7 @@ class TutorApp(App):
         if self.start_chapter is not None:
             self.open_chapter(self.start_chapter)
         elif self.start_runs:
-            self.start_training(self.start_runs, self.start_title)
+            self.start_training(self.start_runs, self.start_title, verdict=self.start_verdict)
         elif self.start_lab:
             self.open_lab(self.start_lab)
         self._home_shown = True
@@ -298,7 +299,7 @@ def run_app(chapter: int | None = None) -> None:
     TutorApp(start_chapter=chapter).run()
 
 
-def run_training_app(specs: list, title: str = "") -> None:
-    """Open the tutor straight on the Train screen with these runs started (`tutor train` without
-    --headless)."""
-    TutorApp(start_runs=specs, start_title=title).run()
+def run_training_app(specs: list, title: str = "", verdict=None) -> None:
+    """Open the tutor straight on the Train screen with these runs started (`tutor train` and
+    `tutor lab train` without --headless)."""
+    TutorApp(start_runs=specs, start_title=title, start_verdict=verdict).run()

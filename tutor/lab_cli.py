@@ -268,7 +268,7 @@ def train(
     if not headless and sys.stdout.isatty() and sys.stdin.isatty():
         from tutor.app import run_training_app
 
-        run_training_app(specs, title=f"{lab.name}: the library vs yours")
+        run_training_app(specs, title=f"{lab.name}: library vs yours", verdict=training.verdict)
         return
     raise typer.Exit(train_headless(specs))
 

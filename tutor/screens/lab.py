@@ -85,6 +85,7 @@ class LabScreen(TutorScreen):
         self._disk_text = self.path.read_text(encoding="utf-8")
         self._disk_stamp = self._stamp()
         self._save_timer = None
+        self._check_again = False
         self.report = None
         self.checking = False
         self.status = ""
@@ -209,7 +210,8 @@ class LabScreen(TutorScreen):
 
     def action_check(self) -> None:
         if self.checking:
-            self.notify("A check is running already.", timeout=2)
+            self._check_again = True  # the file changed under a running check: check it after
+            self.notify("A check is running; the new text is checked when it ends.", timeout=2)
             return
         if not self.save():
             return
@@ -244,6 +246,10 @@ class LabScreen(TutorScreen):
     def show_report(self, report, then_train: bool = False) -> None:
         self.checking = False
         self.report = report
+        if self._check_again and not then_train:
+            self._check_again = False
+            self.action_check()
+            return
         parts = [Text(text, style=STYLES.get(style, "")) for style, text in report.lines()]
         self.set_panel(parts)
         if report.syntax:
@@ -323,27 +329,30 @@ class LabScreen(TutorScreen):
             return
         try:
             with self.app.suspend():
-                self._run_editor(command)
+                problem = self._run_editor(command)
         except SuspendNotSupported:
             # no terminal to hand over (headless, a web driver): run it without one
             self._editor_in_thread(command)
             return
-        self.after_external_edit()
+        self.after_external_edit(problem)
 
-    def _run_editor(self, command: list[str]) -> int | None:
+    def _run_editor(self, command: list[str]) -> str:
+        """Run the editor on the file and wait; "" or why it could not run."""
         try:
-            return subprocess.call([*command, str(self.path)])
+            subprocess.call([*command, str(self.path)])
         except OSError as exc:
-            self.app.call_later(self.notify, f"Cannot run the editor {command[0]!r}: {exc.strerror}",
-                                severity="error", timeout=6)
-            return None
+            return f"Cannot run the editor {command[0]!r}: {exc.strerror}"
+        return ""
 
     @work(thread=True, group="lab-editor")
     def _editor_in_thread(self, command: list[str]) -> None:
-        self._run_editor(command)
-        self.app.call_from_thread(self.after_external_edit)
+        problem = self._run_editor(command)
+        self.app.call_from_thread(self.after_external_edit, problem)
 
-    def after_external_edit(self) -> None:
+    def after_external_edit(self, problem: str = "") -> None:
+        if problem:
+            self.notify(problem, severity="error", timeout=6)
+            return
         self._disk_stamp = None  # look again now, whatever the clock's resolution
         self.poll_file()
         if not self.checking:

@@ -31,6 +31,9 @@ class JumpProvider(Provider):
                     kind = "Simulation" if block.kind == "sim" else "Lab"
                     entries.append((f"{kind}: {block.text} (chapter {ch.id})", ch.title,
                                     partial(app.open_chapter, ch.id, focus=block.text)))
+                elif block.kind == "code":
+                    entries.append((f"Code lab: {block.text} (chapter {ch.id})", ch.title,
+                                    partial(app.open_lab, block.text)))
         for name, example in EXAMPLES.items():
             entries.append((f"Calculator: {name}", example, partial(app.open_calculator, name)))
         return entries
@@ -60,11 +63,15 @@ class TutorApp(App):
     ]
 
     def __init__(self, start_chapter: int | None = None, progress_path: Path | None = None,
-                 start_runs: list | None = None) -> None:
+                 start_runs: list | None = None, start_title: str = "",
+                 start_lab: str | None = None, start_verdict=None) -> None:
         super().__init__()
         self.progress = Progress.load(progress_path)
         self.start_chapter = start_chapter
         self.start_runs = start_runs or []  # RunSpecs to start training at once
+        self.start_title = start_title
+        self.start_verdict = start_verdict  # the Train screen's last word on the started runs
+        self.start_lab = start_lab  # a code lab to open at once
         self._too_small = False
         self.sessions: dict[str, object] = {}  # run dir -> TrainingSession, started or attached
         self._home_shown = False  # screens go on the stack only after the home screen is there
@@ -80,7 +87,9 @@ class TutorApp(App):
         if self.start_chapter is not None:
             self.open_chapter(self.start_chapter)
         elif self.start_runs:
-            self.start_training(self.start_runs)
+            self.start_training(self.start_runs, self.start_title, verdict=self.start_verdict)
+        elif self.start_lab:
+            self.open_lab(self.start_lab)
         self._home_shown = True
         self.call_after_refresh(self.check_size)
 
@@ -134,8 +143,9 @@ class TutorApp(App):
         self._remember_chapter_position()
         self._replace_top(TrainFormScreen(algo))
 
-    def start_training(self, specs: list, title: str = "") -> list:
-        """Start one training process per spec and show them live."""
+    def start_training(self, specs: list, title: str = "", verdict=None) -> list:
+        """Start one training process per spec and show them live; ``verdict(runs)``, if given,
+        is the status line's last word once every run has ended."""
         import os
 
         from tutor.screens.train import TrainScreen
@@ -156,7 +166,7 @@ class TutorApp(App):
             self.sessions[str(session.run_dir)] = session
             started.append(session)
         self._remember_chapter_position()
-        self._replace_top(TrainScreen(list(started), title))
+        self._replace_top(TrainScreen(list(started), title, verdict=verdict))
         return started
 
     def start_waiting_runs(self) -> None:
@@ -264,6 +274,13 @@ class TutorApp(App):
                 widget.focus()
                 return
 
+    def open_lab(self, name: str) -> None:
+        """The code lab's editor screen: your file beside its checks."""
+        from tutor.screens.lab import LabScreen
+
+        self._remember_chapter_position()
+        self._replace_top(LabScreen(name))
+
     def open_calculator(self, start: str = "clip") -> None:
         from tutor.screens.calculator import CalculatorScreen
 
@@ -305,7 +322,7 @@ def run_app(chapter: int | None = None) -> None:
     TutorApp(start_chapter=chapter).run()
 
 
-def run_training_app(specs: list) -> None:
-    """Open the tutor straight on the Train screen with these runs started (`tutor train` without
-    --headless)."""
-    TutorApp(start_runs=specs).run()
+def run_training_app(specs: list, title: str = "", verdict=None) -> None:
+    """Open the tutor straight on the Train screen with these runs started (`tutor train` and
+    `tutor lab train` without --headless)."""
+    TutorApp(start_runs=specs, start_title=title, start_verdict=verdict).run()

@@ -83,8 +83,21 @@ class ChapterProgress:
 
 
 @dataclass
+class CodeLabProgress:
+    """A code lab: solved (every check passes, under jax.numpy too), hints seen, solution asks."""
+
+    solved: bool = False
+    hints: int = 0
+    solution_asks: int = 0
+
+
+@dataclass
 class Progress:
-    """Everything saved between sessions; ``notice`` says if a bad file was moved aside."""
+    """Everything saved between sessions; ``notice`` says if a bad file was moved aside.
+
+    The code labs' files themselves are not progress: they live in the user data directory
+    (``tutor.labs.files``) and a reset leaves them alone.
+    """
 
     path: Path
     chapters: dict[int, ChapterProgress] = field(default_factory=dict)
@@ -93,6 +106,7 @@ class Progress:
     writable: bool = True  # False when the file's place cannot hold it: nothing is saved
     #: the seed of every question with fresh numbers (with each question's attempt number)
     quiz_seed: int = field(default_factory=lambda: new_seed())
+    code_labs: dict[str, CodeLabProgress] = field(default_factory=dict)
 
     # --- loading and saving -------------------------------------------------------------------
     @classmethod
@@ -119,10 +133,13 @@ class Progress:
                     attempts={str(k): int(v) for k, v in value.get("attempts", {}).items()},
                     scroll=float(value.get("scroll", 0.0)),
                 )
+            code_labs = {str(k): CodeLabProgress(bool(v.get("solved", False)), int(v.get("hints", 0)),
+                                                 int(v.get("solution_asks", 0)))
+                         for k, v in data.get("code_labs", {}).items()}
             last = data.get("last_chapter")
             seed = data.get("quiz_seed")
             return cls(path, chapters, int(last) if last is not None else None,
-                       quiz_seed=new_seed() if seed is None else int(seed))
+                       quiz_seed=new_seed() if seed is None else int(seed), code_labs=code_labs)
         except (OSError, ValueError, TypeError, AttributeError) as exc:
             aside = _aside_name(path)
             try:
@@ -143,6 +160,9 @@ class Progress:
                          "quiz_correct": c.quiz_correct, "attempts": c.attempts, "scroll": c.scroll}
                 for k, c in sorted(self.chapters.items())
             },
+            "code_labs": {k: {"solved": c.solved, "hints": c.hints,
+                              "solution_asks": c.solution_asks}
+                          for k, c in sorted(self.code_labs.items())},
         }
 
     def save(self) -> None:
@@ -169,6 +189,12 @@ class Progress:
         tasks = self.chapter(chapter_id).labs.setdefault(slug, [])
         if task not in tasks:
             tasks.append(task)
+
+    def code_lab(self, name: str) -> CodeLabProgress:
+        return self.code_labs.setdefault(name, CodeLabProgress())
+
+    def solve_code_lab(self, name: str) -> None:
+        self.code_lab(name).solved = True
 
     def answer(self, chapter_id: int, question_id: str, option: int, correct: bool) -> None:
         ch = self.chapter(chapter_id)

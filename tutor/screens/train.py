@@ -223,10 +223,12 @@ class TrainScreen(TutorScreen):
     VIEWS = ("charts", "env", "compare")
     SEED_VIEWS = ("seeds", "compare", "charts", "env")  # several seeds of one setting
 
-    def __init__(self, entries: list[TrainingSession | RunData], title: str = "") -> None:
+    def __init__(self, entries: list[TrainingSession | RunData], title: str = "",
+                 verdict=None) -> None:
         super().__init__()
         self.entries = entries
         self.heading = title
+        self.verdict = verdict  # (runs' RunData) -> the status line once every run has ended
         self.selected = 0
         self.show_seed_lines = False
         self.view = ("seeds" if self.is_seed_group() else
@@ -321,6 +323,11 @@ class TrainScreen(TutorScreen):
             return self.seeds_text()
         d = self.data()
         session = self.session()
+        if self.verdict is not None and not any(
+                isinstance(e, TrainingSession) and e.running for e in self.entries):
+            said = self.verdict([self.data(i) for i in range(len(self.entries))])
+            if said:
+                return Text(said, style="bold")
         if d.status in ("starting", "compiling") and session is not None and not d.updates:
             return Text(f"starting: loading JAX and compiling the update ({session.elapsed():.0f} s"
                         "; a run with knobs compiled before loads them from the cache)")

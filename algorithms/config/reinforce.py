@@ -1,7 +1,12 @@
 """REINFORCE's knobs (chapter 0): the hand-set step size α that makes or breaks vanilla PG.
 
-The defaults reach 400+ on the cart-pole within 300k steps; ``learning_rate=3.0`` (×10) shows the
-collapse chapter 0 describes.
+The defaults end at a return of 500 on the cart-pole after 300k steps (seeds 0-9), and
+``learning_rate=3.0`` (×10) shows the collapse chapter 0 describes on each of those seeds: a brief
+rise, then a policy that drops the pole in about 9 steps for the rest of the run. Chosen from a
+sweep (bench/RESULTS.md, section experiments): with 250 steps per env and V_φ's step 1e-3, α = 0.3
+fell off the cliff itself on seed 8 and ×10 collapsed on 3 seeds of 5; 500 steps per env alone
+made ×10 collapse on 5 of 5, but then α = 0.3 itself ended near 9 on 2 of 5; a V_φ learning three
+times faster kept α = 0.3 working.
 """
 
 from __future__ import annotations
@@ -33,10 +38,10 @@ class Config:
     optimizer: str = knob("sgd", "sgd is chapter 0's θ ← θ + αĝ; adam rescales each coordinate",
                           chapter=0, domain=Domain(choices=("sgd", "adam")))
     num_envs: int = knob(8, "parallel envs; batch = N·T", symbol="N", domain=COUNT)
-    num_steps: int = knob(250, "steps per env per update; batch = N·T", symbol="T", domain=COUNT)
+    num_steps: int = knob(500, "steps per env per update; batch = N·T", symbol="T", domain=COUNT)
     gamma: float = knob(0.99, "discount in the reward-to-go Ĝ", symbol="γ", chapter=0, domain=UNIT)
     normalize_advantages: bool = knob(False, "Â ← (Â − mean) / std; off, so α acts on the raw ĝ")
-    value_learning_rate: float = knob(1e-3, "Adam's step size for the baseline V_φ",
+    value_learning_rate: float = knob(3e-3, "Adam's step size for the baseline V_φ",
                                       domain=POSITIVE)
     value_epochs: int = knob(5, "passes over the batch fitting V_φ", domain=COUNT)
     value_minibatches: int = knob(8, "minibatches per value pass", domain=COUNT)

@@ -1,7 +1,9 @@
-"""The chapters' experiments: which runs each `::: try NAME` block starts, as trainer commands.
+"""The chapters' experiments: which runs each `::: try NAME` block starts, and what they showed.
 
 Each run is an algorithm, an env, a step budget and knob settings (``--set key=value``), turned
-into the algorithm's validated ``Config`` by the same parser the CLI uses.
+into the algorithm's validated ``Config`` by the same parser the CLI uses. Each caption states
+what the runs show on every seed ``bench/experiments.py`` checks (0-4; bench/RESULTS.md), and
+``outcome`` writes one line on what a finished set of runs did.
 """
 
 from __future__ import annotations
@@ -58,7 +60,9 @@ def _times(algo: str, name: str, factor: float) -> str:
 EXPERIMENTS: dict[str, Experiment] = {
     "cliff": Experiment(
         "the cliff, for real",
-        "REINFORCE with a ten times larger step rises, then collapses; PPO's clip holds.",
+        "At its default step REINFORCE ends balancing the pole; at ten times that step it climbs "
+        "for a moment, then drops below half its best and stays there; PPO reaches 475 and ends "
+        "there.",
         (Run("reinforce", CARTPOLE, label="REINFORCE, default step"),
          Run("reinforce", CARTPOLE, None, {"learning_rate": _times("reinforce", "learning_rate", 10)},
              "REINFORCE, step ×10"),
@@ -66,34 +70,42 @@ EXPERIMENTS: dict[str, Experiment] = {
     ),
     "trpo-vs-ppo": Experiment(
         "TRPO against PPO on the cart-pole",
-        "Both keep each update's KL small: one with a hard cap, one with a clip. Compare KL per update.",
+        "Compare the KL per update: TRPO's never passes δ; PPO's is usually smaller than TRPO's, "
+        "but the clip is no cap and a few updates go past δ. Both end at 475 or more.",
         (Run("trpo", CARTPOLE, label="TRPO"), Run("ppo", CARTPOLE, label="PPO")),
     ),
     "ppo-eps": Experiment(
         "PPO with ε = 0.1, 0.2 and 0.4",
-        "A wider band lets each update move further: faster, until it is not.",
+        "A wider band lets each update move further: the KL per update, typical and largest, "
+        "grows with ε. On the cart-pole that buys no speed: ε = 0.1 reaches 475 soonest on "
+        "average, and all three end there.",
         tuple(Run("ppo", CARTPOLE, None, {"clip_eps": eps}, f"PPO ε = {eps}")
               for eps in ("0.1", "0.2", "0.4")),
     ),
     "ddpg-vs-td3": Experiment(
         "DDPG against TD3 on the continuous cart-pole",
-        "Watch each critic's estimate against the return actually observed: who overestimates?",
+        "Each critic's estimate against the return actually observed: DDPG's climbs past any "
+        "return the cart-pole can pay, TD3's stays within a few points of what was observed.",
         (Run("ddpg", CARTPOLE_CONT, 50_000, label="DDPG"),
          Run("td3", CARTPOLE_CONT, 50_000, label="TD3")),
     ),
     "sac-alpha": Experiment(
         "SAC with a fixed α against automatic α",
-        "The tuned temperature lets entropy fall as the task is learned; a fixed α holds it.",
+        "Automatic α steers the policy's entropy down to its target (−1 for one action) and "
+        "shrinks α on the way; with α fixed at 0.2 nothing steers it, and the entropy rises as "
+        "the run goes on.",
         (Run("sac", CARTPOLE_CONT, None, {"autotune_alpha": "false", "alpha": "0.2"},
              "SAC, α = 0.2 fixed"),
          Run("sac", CARTPOLE_CONT, label="SAC, automatic α")),
     ),
     "quadrants": Experiment(
         "one algorithm per filled quadrant, same env and budget",
-        "Sample efficiency against wall-clock time: plot both x-axes.",
-        (Run("ppo", CARTPOLE_CONT, 30_000, label="PPO (on-policy, stochastic)"),
-         Run("sac", CARTPOLE_CONT, 30_000, label="SAC (off-policy, stochastic)"),
-         Run("td3", CARTPOLE_CONT, 30_000, label="TD3 (off-policy, deterministic)")),
+        "Plot both x-axes: in env steps none of the three is ahead on every seed; in seconds PPO "
+        "reaches 475 several times sooner than SAC or TD3 (a cheap simulator favours "
+        "on-policy).",
+        (Run("ppo", CARTPOLE_CONT, 40_000, label="PPO (on-policy, stochastic)"),
+         Run("sac", CARTPOLE_CONT, 40_000, label="SAC (off-policy, stochastic)"),
+         Run("td3", CARTPOLE_CONT, 40_000, label="TD3 (off-policy, deterministic)")),
     ),
 }
 

@@ -197,14 +197,27 @@ class TutorApp(App):
         from tutor.training.session import active_runs
 
         experiment = EXPERIMENTS[name]
+        verdict = partial(self._experiment_outcome, name)
         live = [self.session_for(d) for d in active_runs() if self._experiment_of(d) == name]
         live = [s for s in live if s.running]
         if live:
             self.notify(f"“{experiment.title}” is training already: here it is.", timeout=4)
-            self.open_sessions(live, experiment.title)
+            self.open_sessions(live, experiment.title, verdict)
             return
         self.start_training([run.spec(experiment=name) for run in experiment.runs],
-                            experiment.title)
+                            experiment.title, verdict=verdict)
+
+    @staticmethod
+    def _experiment_outcome(name: str, runs: list) -> str:
+        """The one line saying what the experiment's runs showed ("" when they cannot say yet)."""
+        from tutor.experiments import EXPERIMENTS, outcome
+
+        if len(runs) != len(EXPERIMENTS[name].runs):
+            return ""
+        try:
+            return outcome(name, runs)
+        except (ValueError, KeyError, IndexError, TypeError, ZeroDivisionError):
+            return ""
 
     @staticmethod
     def _experiment_of(run_dir) -> str:
@@ -215,11 +228,11 @@ class TutorApp(App):
         except rundir.RunDirError:
             return ""
 
-    def open_sessions(self, sessions: list, title: str = "") -> None:
+    def open_sessions(self, sessions: list, title: str = "", verdict=None) -> None:
         from tutor.screens.train import TrainScreen
 
         self._remember_chapter_position()
-        self._replace_top(TrainScreen(list(sessions), title))
+        self._replace_top(TrainScreen(list(sessions), title, verdict=verdict))
 
     def open_recorded(self, run_dirs: list, title: str = "") -> None:
         """Show runs: a live one re-attached (charts moving, its controls working), a finished

@@ -204,20 +204,23 @@ class TutorApp(App):
             self.notify(f"“{experiment.title}” is training already: here it is.", timeout=4)
             self.open_sessions(live, experiment.title, verdict)
             return
-        self.start_training([run.spec(experiment=name) for run in experiment.runs],
-                            experiment.title, verdict=verdict)
+        self.start_training(experiment.specs(name), experiment.title, verdict=verdict)
 
     @staticmethod
     def _experiment_outcome(name: str, runs: list) -> str:
         """The one line saying what the experiment's runs showed ("" when they cannot say yet)."""
         from tutor.experiments import EXPERIMENTS, outcome
 
-        if len(runs) != len(EXPERIMENTS[name].runs):
+        experiment = EXPERIMENTS[name]
+        seeds = len(experiment.seeds)
+        if len(runs) != len(experiment.runs) * seeds:
             return ""
+        first = runs[::seeds]  # each run's first seed, in the order of experiment.runs
         try:
-            return outcome(name, runs)
+            said = outcome(name, first)
         except (ValueError, KeyError, IndexError, TypeError, ZeroDivisionError):
             return ""
+        return said if seeds == 1 else f"seed {experiment.seeds[0]}: {said} (all {seeds} seeds: v)"
 
     @staticmethod
     def _experiment_of(run_dir) -> str:

@@ -202,3 +202,47 @@ def band_chart(runs: Sequence[ChartSeries], width: int, height: int, *, title: s
     if threshold is not None:
         plot.hlines.append((threshold, "dashed"))
     return stack(legend, plot.render())
+
+
+def groups_chart(groups: Sequence[tuple[str, Sequence[ChartSeries]]], width: int, height: int, *,
+                 title: str = "", xlabel: str = "", threshold: float | None = None,
+                 smooth: int = 10, ascii: bool | None = None) -> Frame:
+    """Several settings, each run on several seeds: per setting its median (its own line
+    pattern, named in the legend) over its middle half, shaded in its colour."""
+    use_ascii = ascii_mode(ascii)
+    legend = Frame.blank(width, 1)
+    col = 0
+    if title:
+        legend.put(0, 0, title, "label")
+        col = len(title) + 2
+    for i, (name, runs) in enumerate(groups):
+        mark = SERIES_MARKS[i % len(SERIES_MARKS)] if use_ascii else SERIES_GLYPHS[i % 4]
+        text = f"{mark} {name} ({len(runs)})"
+        legend.put(col, 0, text, SERIES_STYLES[i % len(SERIES_STYLES)])
+        col += len(text) + 2
+    plot_height = max(4, height - 1)
+    points = max(8, (width - 8) * (1 if use_ascii else 2))
+    spreads = [spread(runs, points, smooth) for _, runs in groups]
+    filled = [b for b in spreads if b["x"]]
+    if not filled:
+        body = Frame.blank(width, plot_height)
+        body.put(2, plot_height // 2, "waiting for data…", "label")
+        return stack(legend, body)
+    values = [v for b in filled for v in b["q25"] + b["q75"] + b["median"]]
+    if threshold is not None:
+        values.append(threshold)
+    x_lo, x_hi = min(b["x"][0] for b in filled), max(b["x"][-1] for b in filled)
+    plot = Plot(xlim=(x_lo, x_hi if x_hi > x_lo else x_lo + 1),
+                ylim=nice_limits(min(values), max(values)), width=width, height=plot_height,
+                ascii=use_ascii, xlabel=xlabel)
+    for i, b in enumerate(spreads):
+        if b["x"]:
+            plot.fills.append((b["x"], b["q25"], b["q75"], SERIES_STYLES[i % len(SERIES_STYLES)]))
+    for i, b in enumerate(spreads):
+        if b["x"]:
+            plot.add(b["x"], b["median"], style=SERIES_STYLES[i % len(SERIES_STYLES)],
+                     char=SERIES_MARKS[i % len(SERIES_MARKS)],
+                     dashed=False if use_ascii else SERIES_DASHES[i % len(SERIES_DASHES)])
+    if threshold is not None:
+        plot.hlines.append((threshold, "dashed"))
+    return stack(legend, plot.render())

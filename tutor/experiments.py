@@ -34,12 +34,13 @@ class Run:
         settings = [f"{k}={v}" for k, v in self.overrides.items()]
         return parse_config(self.algo, settings, steps=self.steps, seed=seed)
 
-    def spec(self, experiment: str = "", **kw):
+    def spec(self, experiment: str = "", seed: int | None = None, group: str = "", **kw):
         from algorithms.rundir import new_run_dir
         from tutor.training.worker import RunSpec
 
-        return RunSpec(self.algo, self.env, self.config(), out=str(new_run_dir(self.algo)),
-                       label=self.label, experiment=experiment, **kw)
+        label = self.label if seed is None else f"{self.label} s{seed}"
+        return RunSpec(self.algo, self.env, self.config(seed), out=str(new_run_dir(self.algo)),
+                       label=label, experiment=experiment, group=group, **kw)
 
 
 @dataclass(frozen=True)
@@ -47,9 +48,24 @@ class Experiment:
     title: str
     question: str
     runs: tuple[Run, ...]
+    #: seeds each run is trained on side by side; with more than one, the Train screen draws each
+    #: run's seeds as their spread, so one lucky seed cannot carry the lesson
+    seeds: tuple[int, ...] = (0,)
 
     def commands(self) -> list[str]:
-        return [run.command() for run in self.runs]
+        if len(self.seeds) == 1:
+            return [run.command() for run in self.runs]
+        seeds = f"{self.seeds[0]}-{self.seeds[-1]}" if self.seeds == tuple(
+            range(self.seeds[0], self.seeds[-1] + 1)) else ",".join(map(str, self.seeds))
+        return [run.command().replace(" --headless", f" --seeds {seeds} --headless")
+                for run in self.runs]
+
+    def specs(self, name: str) -> list:
+        """Every run on every seed; with several seeds each run's seeds form a group."""
+        if len(self.seeds) == 1:
+            return [run.spec(experiment=name, seed=self.seeds[0]) for run in self.runs]
+        return [run.spec(experiment=name, seed=seed, group=f"{name}-{i}")
+                for i, run in enumerate(self.runs) for seed in self.seeds]
 
 
 def _times(algo: str, name: str, factor: float) -> str:
@@ -69,6 +85,7 @@ EXPERIMENTS: dict[str, Experiment] = {
          Run("reinforce", CARTPOLE, None, {"learning_rate": _times("reinforce", "learning_rate", 10)},
              "REINFORCE, step ×10"),
          Run("ppo", CARTPOLE, label="PPO")),
+        seeds=(0, 1, 2),
     ),
     "trpo-vs-ppo": Experiment(
         "TRPO against PPO on the cart-pole",
@@ -83,6 +100,7 @@ EXPERIMENTS: dict[str, Experiment] = {
         "average, and all three end there.",
         tuple(Run("ppo", CARTPOLE, None, {"clip_eps": eps}, f"PPO ε = {eps}")
               for eps in ("0.1", "0.2", "0.4")),
+        seeds=(0, 1, 2),
     ),
     "ddpg-vs-td3": Experiment(
         "DDPG against TD3 on the continuous cart-pole",

@@ -244,9 +244,27 @@ class TrainScreen(TutorScreen):
         return entry.data if isinstance(entry, TrainingSession) else entry
 
     def is_seed_group(self) -> bool:
-        """Several runs of one seed group (tutor train --seeds): drawn as their spread."""
-        groups = {self.data(i).group for i in range(len(self.entries))}
-        return len(self.entries) > 1 and len(groups) == 1 and "" not in groups
+        """Runs in seed groups (tutor train --seeds, an experiment on several seeds), each group
+        of at least two: drawn as their spread."""
+        groups = self.groups()
+        return bool(groups) and all(len(members) > 1 for members in groups.values()) and sum(
+            len(m) for m in groups.values()) == len(self.entries)
+
+    def groups(self) -> dict[str, list[int]]:
+        """Group name -> the indices of its runs (runs outside any group left out)."""
+        out: dict[str, list[int]] = {}
+        for i in range(len(self.entries)):
+            group = self.data(i).group
+            if group:
+                out.setdefault(group, []).append(i)
+        return out
+
+    def group_name(self, indices: list[int]) -> str:
+        """A group's name: its runs' common title without the seed ("PPO ε = 0.1")."""
+        import re
+
+        titles = [re.sub(r"\s*\bs\d+$", "", self.data(i).title) for i in indices]
+        return titles[0] if len(set(titles)) == 1 else self.data(indices[0]).group
 
     def titles(self) -> list[str]:
         """Each run's title, made unique: a title two runs share gets the run's number."""
@@ -353,8 +371,14 @@ class TrainScreen(TutorScreen):
         runs = [self.data(i) for i in range(len(self.entries))]
         live = sum(1 for i, e in enumerate(self.entries)
                    if isinstance(e, TrainingSession) and e.running)
+        if not live and self.verdict is not None:
+            said = self.verdict(runs)
+            if said:
+                return Text(said, style="bold")
         reached = sorted(d.goal_step for d in runs if d.goal_step is not None)
-        parts = [f"{len(runs)} seeds", f"{live} training" if live else "all ended"]
+        groups = len(self.groups())
+        parts = [f"{len(runs)} runs in {groups} groups" if groups > 1 else f"{len(runs)} seeds",
+                 f"{live} training" if live else "all ended"]
         threshold = runs[0].threshold
         if threshold is not None:
             when = f", the median at {reached[len(reached) // 2]:,}" if reached else ""
@@ -402,16 +426,22 @@ class TrainScreen(TutorScreen):
     # --- charts -------------------------------------------------------------------------------
     def _return_chart(self, width: int, height: int):
         if self.view == "seeds":
-            from tutor.charts import band_chart
+            from tutor.charts import band_chart, groups_chart
 
-            runs = []
-            for i in range(len(self.entries)):
+            def series(i: int) -> ChartSeries:
                 d = self.data(i)
                 source = d.returns_by_time if self.by_time else d.returns
-                runs.append(ChartSeries(d.title, source.xs, source.ys))
-            return band_chart(runs, width, height, title="episode return",
-                              threshold=self.data().threshold, show_runs=self.show_seed_lines,
-                              xlabel="seconds" if self.by_time else "env steps")
+                return ChartSeries(d.title, source.xs, source.ys)
+
+            xlabel = "seconds" if self.by_time else "env steps"
+            groups = self.groups()
+            if len(groups) > 1:  # several settings, each on several seeds
+                named = [(self.group_name(idx), [series(i) for i in idx]) for idx in groups.values()]
+                return groups_chart(named, width, height, title="return", xlabel=xlabel,
+                                    threshold=self.data().threshold)
+            return band_chart([series(i) for i in range(len(self.entries))], width, height,
+                              title="episode return", threshold=self.data().threshold,
+                              show_runs=self.show_seed_lines, xlabel=xlabel)
         if self.view == "compare":
             series = []
             for i, title in enumerate(self.titles()):

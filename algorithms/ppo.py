@@ -74,22 +74,18 @@ def ppo_loss(params, batch: dict, config: Config, spec: pi.ActionSpec):
         "approx_kl": jnp.mean((ratio - 1.0) - log_ratio),
         "clip_fraction": jnp.mean((jnp.abs(ratio - 1.0) > config.clip_eps).astype(jnp.float32)),
     }
+    if config.probe_every:  # the per-sample numbers a probe keeps (tutor inspect)
+        aux["samples"] = {"ratio": ratio, "advantage": adv}
     return loss, aux
 
 
-def probe(params, samples: dict, config: Config, spec: pi.ActionSpec) -> dict:
-    """Chapter 5's table on this update's own batch, after its epochs: for the first
-    ``probe_samples`` samples r, Â, L^CLIP and ∂L/∂r (0 where the clip went flat); for the whole
-    batch the ratios' histogram over [1 − 3ε, 1 + 3ε] split by the sign of Â, the fraction past
-    each edge of the band, and the approximate KL. Â is normalised over the batch here (the loss
-    normalises each minibatch)."""
+def probe(ratio, adv, config: Config) -> dict:
+    """Chapter 5's table on this update's own samples, as the clip saw them in the last epoch
+    (``ratio`` and ``adv``: every sample once, Â normalised as the loss used it): for the first
+    ``probe_samples`` samples r, Â, L^CLIP and ∂L/∂r (0 where the clip went flat); for all, the
+    ratios' histogram over [1 − 3ε, 1 + 3ε] split by the sign of Â, the fraction past each edge
+    of the band, and the approximate KL."""
     n, eps = config.probe_samples, config.clip_eps
-    dist = pi.distribution(params["policy"], samples["obs"], spec)
-    log_ratio = pi.log_prob(dist, samples["actions"], spec) - samples["log_probs"]
-    ratio = jnp.exp(log_ratio)
-    adv = samples["advantages"]
-    if config.normalize_advantages:
-        adv = (adv - adv.mean()) / (adv.std() + 1e-8)
     slope = jax.vmap(jax.grad(lambda r, a: clipped_surrogate(r, a, eps)))
     edges = jnp.linspace(1.0 - 3 * eps, 1.0 + 3 * eps, 25)
     inside = jnp.clip(ratio, edges[0], edges[-1])  # the outermost bins also count what lies past
@@ -107,7 +103,7 @@ def probe(params, samples: dict, config: Config, spec: pi.ActionSpec) -> dict:
         "hist_negative": histogram(adv < 0),
         "clip_high": jnp.mean(ratio > 1.0 + eps),
         "clip_low": jnp.mean(ratio < 1.0 - eps),
-        "approx_kl": jnp.mean((ratio - 1.0) - log_ratio),
+        "approx_kl": jnp.mean((ratio - 1.0) - jnp.log(ratio)),
     }
 
 
@@ -168,18 +164,21 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
             new_params = jax.tree.map(keep, new_params, params)
             new_opt_state = jax.tree.map(keep, new_opt_state, opt_state)
         aux["applied"] = 1.0 - stopped.astype(jnp.float32)
-        return (new_params, new_opt_state, stopped), aux
+        seen = aux.pop("samples", {})
+        return (new_params, new_opt_state, stopped), (aux, seen)
 
     def epoch(carry, permutation):
         return jax.lax.scan(minibatch_step, carry,
                             permutation.reshape(config.num_minibatches, -1))
 
-    (params, opt_state, _), aux = jax.lax.scan(
+    (params, opt_state, _), (aux, seen) = jax.lax.scan(
         epoch, (params, opt_state, jnp.asarray(False)), batch["shuffles"])
     metrics = {k: v.mean() for k, v in aux.items() if k != "applied"}
     metrics["minibatch_steps"] = aux["applied"].sum()
     metrics["explained_variance"] = explained_variance(flat(values), samples["returns"])
-    kept = probe(params, samples, config, spec) if config.probe_every else {}
+    kept = {}
+    if config.probe_every:  # the last epoch's ratios and advantages, every sample once
+        kept = probe(seen["ratio"][-1].reshape(-1), seen["advantage"][-1].reshape(-1), config)
     return (params, opt_state), metrics, kept
 
 

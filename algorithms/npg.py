@@ -1,9 +1,10 @@
 """Natural policy gradient: step along F⁻¹g, scaled so the quadratic KL estimate equals δ.
 
-For the surrogate L(θ) = E_t[π_θ(a_t|s_t) / π_θold(a_t|s_t) · Â_t], with g = ∇L(θold) and F the
-Fisher matrix (the Hessian of the mean KL(π_θold ‖ π_θ) at θold), the chapter's update is
+In the chapters' notation, θ is the policy that collected the rollout and θ′ a candidate. For the
+surrogate L(θ′) = E_t[π_θ′(a_t|s_t) / π_θ(a_t|s_t) · Â_t], with g = ∇L at θ′ = θ and F the Fisher
+matrix (the Hessian of the mean KL(π_θ ‖ π_θ′) at θ′ = θ), the chapter's update is
 
-    θ_{k+1} = θ_k + √(2δ / (xᵀF x)) · x,     x = F⁻¹g,
+    θ′ = θ + √(2δ / (xᵀF x)) · x,     x = F⁻¹g,
 
 so that ½ΔᵀFΔ = δ. x comes from conjugate gradient with Fisher-vector products (F is never
 formed); V_φ is fitted by regression on the GAE returns.
@@ -54,7 +55,8 @@ def flat_batch(params, rollout: dict, spec, gamma: float, lam: float, normalize:
 
 
 def surrogate_and_kl(policy_params, batch: dict, spec: pi.ActionSpec):
-    """Per-parameter functions of the flat policy vector θ: L(θ) and KL̄(θ) from π_θold.
+    """Functions of a flat candidate θ′: the surrogate L(θ′) and the mean KL̄(θ′) from the
+    rollout's policy π_θ (``theta_old``, the vector of ``policy_params``).
 
     Returns ``(theta_old, unravel, surrogate, mean_kl)``.
     """
@@ -63,12 +65,12 @@ def surrogate_and_kl(policy_params, batch: dict, spec: pi.ActionSpec):
 
     def surrogate(theta):
         dist = pi.distribution(unravel(theta), batch["obs"], spec)
-        # L(θ) = E[π_θ(a|s) / π_θold(a|s) · Â]
+        # L(θ′) = E[π_θ′(a|s) / π_θ(a|s) · Â]
         ratio = jnp.exp(pi.log_prob(dist, batch["actions"], spec) - batch["log_probs"])
         return jnp.mean(ratio * batch["advantages"])
 
     def mean_kl(theta):
-        # KL̄(θ) = E_s[KL(π_θold(·|s) ‖ π_θ(·|s))]
+        # KL̄(θ′) = E_s[KL(π_θ(·|s) ‖ π_θ′(·|s))]
         return jnp.mean(pi.kl(old_dist, pi.distribution(unravel(theta), batch["obs"], spec), spec))
 
     return theta_old, unravel, surrogate, mean_kl

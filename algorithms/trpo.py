@@ -1,12 +1,12 @@
 """TRPO: NPG's step, then a backtracking line search that enforces the trust region for real.
 
-The chapter's problem is
+The chapter's problem, θ being the policy that collected the rollout (``theta_old`` below):
 
-    maximise_θ L(θ) = E_t[π_θ(a_t|s_t) / π_θold(a_t|s_t) · Â_t]   subject to  KL̄(θold, θ) ≤ δ.
+    maximise_θ′ L(θ′) = E_t[π_θ′(a_t|s_t) / π_θ(a_t|s_t) · Â_t]   subject to  KL̄(θ, θ′) ≤ δ.
 
 NPG's Δ = √(2δ / xᵀFx) x (x ≈ F⁻¹g) satisfies the constraint only to second order, so TRPO tries
-θold + βʲΔ for j = 0, 1, ... and accepts the first candidate whose *measured* mean KL is ≤ δ and
-whose surrogate improves on L(θold); if none does, the policy stays put. ``backtracks`` = j.
+θ′ = θ + βʲΔ for j = 0, 1, ... and accepts the first candidate whose *measured* mean KL is ≤ δ
+and whose surrogate improves on L(θ); if none does, the policy stays put. ``backtracks`` = j.
 
 Pseudo-code:
     for k = 1, 2, ...:
@@ -71,7 +71,7 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
     surrogate_old = surrogate(theta_old)
 
     def acceptable(theta):
-        # accept iff KL̄(θold, θ) ≤ δ and L(θ) > L(θold)
+        # accept θ′ iff KL̄(θ, θ′) ≤ δ and L(θ′) > L(θ)
         return (mean_kl(theta) <= config.delta) & (surrogate(theta) > surrogate_old)
 
     theta_new, backtracks, accepted = backtracking_line_search(

@@ -1,8 +1,9 @@
 """Fisher-vector products F·v without forming F, for NPG and TRPO.
 
-F is the Hessian of the mean KL(π_θold ‖ π_θ) at θ = θold, so
+F is the Hessian of the mean KL(π_θ ‖ π_θ′) in the candidate θ′, at θ′ = θ (the rollout's
+policy), so
 
-    F v = ∇_θ ( ∇_θ KL̄(θ) · v ) |_{θ=θold},
+    F v = ∇_θ′ ( ∇_θ′ KL̄(θ′) · v ) |_{θ′=θ},
 
 one forward-over-reverse derivative (``jax.jvp`` of ``jax.grad``) per product.
 """

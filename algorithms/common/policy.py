@@ -149,7 +149,7 @@ def host_distribution(policy_params, obs: np.ndarray, spec: ActionSpec) -> tuple
     Acting needs one forward pass of a few observations per env step. For networks this small a
     jitted call costs ~10x the arithmetic (dispatch, then waiting for the result), so the rollout
     runs the same ``apply_mlp`` with ``np.tanh`` on parameters copied to the host once per rollout.
-    The update recomputes log π_θold(a|s) in JAX (``rollout_statistics``); the two agree to float32
+    The update recomputes log π_θ(a|s) of the rollout's policy in JAX (``rollout_statistics``); the two agree to float32
     rounding (tested).
     """
     out = apply_mlp(policy_params["net"], obs, activation=np.tanh)

@@ -470,13 +470,9 @@ def load_run(name: str | Path, root: Path | None = None) -> LoadedRun:
     return LoadedRun(run_dir, algo, env_id, config, read_summary(run_dir))
 
 
-def _read_jsonl(path: Path, keep) -> list[dict[str, Any]]:
-    """The JSON objects of a .jsonl file that ``keep`` accepts; a line that is not one (torn by a
-    kill, still being written, bytes that are not UTF-8) is skipped."""
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except OSError:
-        return []
+def _parse_jsonl(text: str, keep) -> list[dict[str, Any]]:
+    """The JSON objects among ``text``'s lines that ``keep`` accepts; a line that is not one (torn
+    by a kill, bytes that were not UTF-8) is skipped."""
     out = []
     for line in text.splitlines():
         try:
@@ -488,9 +484,38 @@ def _read_jsonl(path: Path, keep) -> list[dict[str, Any]]:
     return out
 
 
+def _read_jsonl(path: Path, keep) -> list[dict[str, Any]]:
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return []
+    return _parse_jsonl(text, keep)
+
+
+def _is_event(event: dict[str, Any]) -> bool:
+    return isinstance(event.get("kind"), str)
+
+
 def read_events(run_dir: Path) -> list[dict[str, Any]]:
     """The events of metrics.jsonl, oldest first."""
-    return _read_jsonl(Path(run_dir) / METRICS, lambda e: isinstance(e.get("kind"), str))
+    return _read_jsonl(Path(run_dir) / METRICS, _is_event)
+
+
+def read_new_events(run_dir: Path, offset: int) -> tuple[list[dict[str, Any]], int]:
+    """The events of metrics.jsonl written after byte ``offset``, and the offset to read from
+    next time: a live view's way to follow a run. A line still being written (no newline yet)
+    waits for the next read; the lines are judged as ``read_events`` judges them."""
+    try:
+        with open(Path(run_dir) / METRICS, "rb") as f:
+            f.seek(offset)
+            chunk = f.read()
+    except OSError:
+        return [], offset
+    end = chunk.rfind(b"\n")
+    if end < 0:
+        return [], offset
+    text = chunk[:end].decode("utf-8", errors="replace")
+    return _parse_jsonl(text, _is_event), offset + end + 1
 
 
 def parse_seeds(text: str, most: int = 16) -> list[int]:

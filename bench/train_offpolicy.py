@@ -18,7 +18,6 @@ comparison is skipped and the output says so.
 from __future__ import annotations
 
 import argparse
-import ast
 import json
 import os
 import subprocess
@@ -27,6 +26,8 @@ import time
 from dataclasses import dataclass, field
 
 _T0 = time.perf_counter()  # the worker's clock starts before jax is imported
+
+from mini_envs.catalog import Goal, goal_of  # noqa: E402
 
 CARTPOLE = "mini_envs/CartPoleContinuous-v0"
 REACHER = "mini_envs/Reacher-v0"
@@ -37,31 +38,33 @@ PENDULUM = "Pendulum-v1"
 class Row:
     algo: str
     env_id: str
-    metric: str  # "return" (mean eval return) or "success" (mean eval is_success)
-    goal: float
     budget: int  # env steps
     seeds_needed: int  # of the seeds run
     overrides: dict = field(default_factory=dict)  # Config fields changed from the defaults
     full_budget: bool = False  # run the whole budget even after the goal (speed comparisons)
 
+    @property
+    def goal(self) -> Goal:
+        """The env's goal, as mini_envs/catalog.py states it for every part of the tutor."""
+        return goal_of(self.env_id)
+
 
 ROWS: dict[str, Row] = {
-    "sac-cartpole": Row("sac", CARTPOLE, "return", 475.0, 30_000, 3),
-    "td3-cartpole": Row("td3", CARTPOLE, "return", 475.0, 40_000, 3),
-    "ddpg-cartpole": Row("ddpg", CARTPOLE, "return", 475.0, 50_000, 2),
+    "sac-cartpole": Row("sac", CARTPOLE, 30_000, 3),
+    "td3-cartpole": Row("td3", CARTPOLE, 40_000, 3),
+    "ddpg-cartpole": Row("ddpg", CARTPOLE, 50_000, 2),
     # γ = 0.95 (a 1-second episode without terminal states) and 128x128 networks on the reacher,
     # chosen from seed-0 trials of SAC only; the trials and the 64x64 rows are in bench/RESULTS.md
-    "sac-reacher": Row("sac", REACHER, "success", 0.8, 100_000, 3, {"gamma": 0.95, "hidden_sizes": (128, 128)}),
-    "td3-reacher": Row("td3", REACHER, "success", 0.8, 100_000, 3, {"gamma": 0.95, "hidden_sizes": (128, 128)}),
-    "sac-pendulum": Row("sac", PENDULUM, "return", -200.0, 20_000, 3, full_budget=True),
-    "td3-pendulum": Row("td3", PENDULUM, "return", -200.0, 20_000, 3, full_budget=True),
+    "sac-reacher": Row("sac", REACHER, 100_000, 3, {"gamma": 0.95, "hidden_sizes": (128, 128)}),
+    "td3-reacher": Row("td3", REACHER, 100_000, 3, {"gamma": 0.95, "hidden_sizes": (128, 128)}),
+    "sac-pendulum": Row("sac", PENDULUM, 20_000, 3, full_budget=True),
+    "td3-pendulum": Row("td3", PENDULUM, 20_000, 3, full_budget=True),
     # the same 256x256 networks as SB3's MlpPolicy, for a like-for-like speed comparison
-    "sac-pendulum-256": Row("sac", PENDULUM, "return", -200.0, 20_000, 3,
-                            {"hidden_sizes": (256, 256)}, full_budget=True),
+    "sac-pendulum-256": Row("sac", PENDULUM, 20_000, 3, {"hidden_sizes": (256, 256)}, full_budget=True),
 }
 
 
-def worker(name: str, seed: int, eval_every: int, settings: dict | None = None) -> dict:
+def worker(name: str, seed: int, eval_every: int, settings: list[str] = ()) -> dict:
     """Train one row with one seed in this process; returns the measurements as a dict.
 
     The algorithm's own periodic evaluation (``config.eval_every``, 10 episodes on the trainer's
@@ -70,13 +73,14 @@ def worker(name: str, seed: int, eval_every: int, settings: dict | None = None) 
     import importlib
 
     from algorithms.common.jax_setup import set_xla_flags
+    from algorithms.config import parse_config
 
     set_xla_flags()  # the trainer's XLA options, without the persistent cache (every run is cold)
     row = ROWS[name]
     module = importlib.import_module(f"algorithms.{row.algo}")
-    overrides = {**row.overrides, **(settings or {})}
-    config = dataclasses.replace(module.Config(), total_steps=row.budget, seed=seed,
-                                 eval_every=eval_every, eval_episodes=10, **overrides)
+    base = dataclasses.replace(module.Config(), total_steps=row.budget, seed=seed,
+                               eval_every=eval_every, eval_episodes=10, **row.overrides)
+    config = parse_config(row.algo, settings, base=base)  # --set as `tutor train` reads it
     eval_seconds, evals, goal_step, goal_wall = 0.0, [], None, None
     events = module.train(config, row.env_id)
     for event in events:
@@ -84,9 +88,9 @@ def worker(name: str, seed: int, eval_every: int, settings: dict | None = None) 
             continue
         metrics = event.metrics
         eval_seconds += metrics["eval_seconds"]
-        score = metrics["eval_success"] if row.metric == "success" else metrics["eval_return"]
+        score = metrics["eval_success"] if row.goal.metric == "success" else metrics["eval_return"]
         evals.append((event.step, score))
-        if goal_step is None and score >= row.goal:
+        if goal_step is None and score >= row.goal.value:
             goal_step, goal_wall = event.step, time.perf_counter() - _T0 - eval_seconds
             if not row.full_budget:
                 events.close()
@@ -143,13 +147,14 @@ def main() -> None:
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--eval-every", type=int, default=2_000)
     parser.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
-                        help="Config overrides for every row, e.g. hidden_sizes=(64,64) (Python literals)")
+                        help="Config overrides for every row, as `tutor train --set` takes them, "
+                             "e.g. hidden_sizes=64,64")
     parser.add_argument("--sb3", action="store_true", help="add SB3 SAC on Pendulum-v1 (compare extra)")
     parser.add_argument("--json", metavar="PATH", help="also write every run's measurements (all evals)")
     parser.add_argument("--worker", nargs=2, metavar=("ROW", "SEED"), help=argparse.SUPPRESS)
     parser.add_argument("--sb3-worker", type=int, metavar="SEED", help=argparse.SUPPRESS)
     args = parser.parse_args()
-    settings = {k: ast.literal_eval(v) for k, v in (kv.split("=", 1) for kv in args.set if kv)}
+    settings = [kv for kv in args.set if kv]
     if args.worker:
         print(json.dumps(worker(args.worker[0], int(args.worker[1]), args.eval_every, settings)))
         return
@@ -177,11 +182,10 @@ def main() -> None:
         met = sum(r["steps_to_goal"] is not None for r in results)
         needed = row.seeds_needed if len(args.seeds) == 3 else len(args.seeds)
         verdict = f"{met}/{len(results)} ({'pass' if met >= needed else 'FAIL'}, need {needed})"
-        unit = "success" if row.metric == "success" else "return"
-        goal = f"{unit} ≥ {row.goal:g}"
+        goal = row.goal.describe()
         to_goal = ", ".join("—" if r["wall_to_goal"] is None else f"{r['wall_to_goal']:.0f}" for r in results)
         train = ", ".join(f"{r['wall_train']:.0f}" for r in results)
-        last = ", ".join("—" if r["final_score"] is None else f"{r['final_score']:.2f}" if unit == "success"
+        last = ", ".join("—" if r["final_score"] is None else f"{r['final_score']:.2f}" if row.goal.metric == "success"
                          else f"{r['final_score']:.0f}" for r in results)
         print(f"| {name} | {row.env_id} | {goal} | {row.budget:,} | {_fmt_steps(results)} | {verdict} "
               f"| {to_goal} | {train} | {last} |", flush=True)

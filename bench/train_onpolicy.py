@@ -34,28 +34,34 @@ import sys  # noqa: E402
 import tempfile  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+from mini_envs.catalog import goal_of  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[1]
 CARTPOLE = "mini_envs/CartPole-v0"
 CONTINUOUS = "mini_envs/CartPoleContinuous-v0"
 REACHER = "mini_envs/Reacher-v0"
 EVAL_EPISODES = 10
 EVAL_SEED = 10_000  # evaluation episodes are seeded EVAL_SEED + i, away from the training seeds
+SOLVED = goal_of(CARTPOLE).value  # the cart-poles' goal in mini_envs/catalog.py (return 475)
+# NPG and REINFORCE rows keep the bar issue 5 set for them, below the env's goal: a learning
+# check on their slower methods, not a claim that they solve the env within the budget
+LOWER_BAR = 400
 
 ROWS: dict[str, dict] = {
-    "ppo-cartpole": dict(algo="ppo", env=CARTPOLE, steps=100_000, goal=475, need=3),
-    "trpo-cartpole": dict(algo="trpo", env=CARTPOLE, steps=150_000, goal=475, need=3),
-    "npg-cartpole": dict(algo="npg", env=CARTPOLE, steps=200_000, goal=400, need=3),
-    "reinforce-cartpole": dict(algo="reinforce", env=CARTPOLE, steps=300_000, goal=400, need=2),
+    "ppo-cartpole": dict(algo="ppo", env=CARTPOLE, steps=100_000, goal=SOLVED, need=3),
+    "trpo-cartpole": dict(algo="trpo", env=CARTPOLE, steps=150_000, goal=SOLVED, need=3),
+    "npg-cartpole": dict(algo="npg", env=CARTPOLE, steps=200_000, goal=LOWER_BAR, need=3),
+    "reinforce-cartpole": dict(algo="reinforce", env=CARTPOLE, steps=300_000, goal=LOWER_BAR, need=2),
     "reinforce-x10": dict(
         algo="reinforce", env=CARTPOLE, steps=150_000, goal=None, need=None, step_multiplier=10.0
     ),
-    "ppo-continuous": dict(algo="ppo", env=CONTINUOUS, steps=200_000, goal=475, need=3),
+    "ppo-continuous": dict(algo="ppo", env=CONTINUOUS, steps=200_000, goal=goal_of(CONTINUOUS).value, need=3),
     "ppo-reacher": dict(
         algo="ppo", env=REACHER, steps=500_000, goal=None, need=None, eval_every=50_000,
         overrides=dict(normalize_obs=True, gamma=0.99, gae_lambda=0.95, num_steps=64,
                        num_minibatches=8, learning_rate=3e-4, anneal_lr=False, init_log_std=-0.5),
     ),
-    "sb3-ppo-cartpole": dict(algo="sb3-ppo", env=CARTPOLE, steps=100_000, goal=475, need=None),
+    "sb3-ppo-cartpole": dict(algo="sb3-ppo", env=CARTPOLE, steps=100_000, goal=SOLVED, need=None),
 }
 
 
@@ -283,7 +289,7 @@ def speed(summary: dict, seeds: list[int], caches: dict[int, str], eval_every: i
     for kind, name in kinds.items():
         for seed, result in zip(seeds, summary.get(name, []), strict=False):
             if "evals" in result:
-                walls[kind][seed].append(steps_to_goal(result, 475)[1])
+                walls[kind][seed].append(steps_to_goal(result, SOLVED)[1])
     for round_ in range(repeats):
         for seed in seeds:
             order = list(kinds) if round_ % 2 else list(reversed(kinds))
@@ -293,7 +299,7 @@ def speed(summary: dict, seeds: list[int], caches: dict[int, str], eval_every: i
                          else caches.get(seed, ""))
                 result = run_worker(row, seed, eval_every, cache, stop_at_goal=True)
                 if "evals" in result:
-                    walls[kind][seed].append(steps_to_goal(result, 475)[1])
+                    walls[kind][seed].append(steps_to_goal(result, SOLVED)[1])
     print(f"\n# speed: wall to 475 per run (the first from the table above, then {repeats} more "
           "that stop at the goal), per-seed median after the arrow")
     print(f"{'seed':>4}  " + "  ".join(f"{kind:>28}" for kind in kinds))

@@ -103,11 +103,41 @@ def _aligned(texts: Sequence[str]) -> list[str]:
     return [_NUMBER.sub(padded, t) for t in texts]
 
 
+#: An option's headline value: its first number, scientific notation (2e6, 1.5e−5) included.
+_VALUE = re.compile(r"(?<![\w.−])−?[0-9]+(?:\.[0-9]+)?(?:e−?[0-9]+)?")
+
+
+def headline(text: str) -> float | None:
+    """The first number an option shows (the first component of a pair or a vector), or None."""
+    m = _VALUE.search(text)
+    return None if m is None else float(m.group(0).replace("−", "-"))
+
+
+def _spread(rng: random.Random, right: str, wrong: Sequence[Choice], n: int = 3) -> list[Choice]:
+    """Up to ``n`` of the wrong options, so that the right value's rank among the shown values is
+    drawn at random: k mistakes below it and the rest above it, k uniform over what the mistakes
+    on offer allow. Mistakes that show the right value first (the right L with the wrong slope)
+    are always kept; each side keeps its mistakes in the template's order (the most telling
+    first). Options without numbers are kept in order."""
+    mine = headline(right)
+    values = [headline(c.text) for c in wrong]
+    if mine is None or any(v is None for v in values):
+        return list(wrong[:n])
+    level = [c for c, v in zip(wrong, values, strict=True) if v == mine][:n]
+    below = [c for c, v in zip(wrong, values, strict=True) if v < mine]
+    above = [c for c, v in zip(wrong, values, strict=True) if v > mine]
+    m = min(n - len(level), len(below) + len(above))
+    k = rng.randint(max(0, m - len(above)), min(m, len(below)))
+    return level + below[:k] + above[:m - k]
+
+
 def _question(rng: random.Random, name: str, prompt: str, right: Choice,
               wrong: Sequence[Choice], params: dict[str, Any], working: Derivation,
               min_wrong: int = 2) -> Drawn | None:
-    """Shuffle the right option among the wrong ones that show a different value; None when fewer
-    than ``min_wrong`` distinct mistakes remain (the caller draws new numbers)."""
+    """Shuffle the right option among up to three wrong ones that show a different value; None
+    when fewer than ``min_wrong`` distinct mistakes remain (the caller draws new numbers). Which
+    mistakes are shown is drawn so that the right value is now the smallest, now the largest, now
+    in between: a template should offer mistakes on both sides of the answer."""
     candidates = [right, *wrong]
     shown = _aligned([c.text for c in candidates])
     seen = {shown[0]}
@@ -119,7 +149,7 @@ def _question(rng: random.Random, name: str, prompt: str, right: Choice,
     if len(kept) < min_wrong:
         return None
     first = right._replace(text=shown[0])
-    choices = [first, *kept[:3]]
+    choices = [first, *_spread(rng, shown[0], kept)]
     rng.shuffle(choices)
     return Drawn(name, prompt, tuple(choices), choices.index(first), params, working)
 
@@ -158,6 +188,12 @@ def _step_promise(rng: random.Random) -> Drawn | None:
         _mistake("Components summed", fmt(alpha * (g[0] + g[1])),
                  f"α(g₁ + g₂) ignores that each component moves θ by αgᵢ and gains gᵢ·αgᵢ: "
                  f"α(g₁² + g₂²) = {fmt(promised)}."),
+        _mistake("The step's squared length", fmt(alpha ** 2 * g2),
+                 f"‖Δθ‖² = α²‖g‖² = {fmt(alpha ** 2 * g2)} is how far θ moves, squared; the gain "
+                 f"multiplies the step by the slope g, not by itself: gᵀΔθ = α‖g‖² = {fmt(promised)}."),
+        _mistake("Square of the sum", fmt(alpha * (g[0] + g[1]) ** 2),
+                 f"α(g₁ + g₂)² squares the sum of the components; the gain sums their squares: "
+                 f"α(g₁² + g₂²) = {fmt(promised)}."),
     ]
     return _question(rng, "step-promise", prompt, right, wrong, {"grad": g, "alpha": alpha}, d)
 
@@ -185,6 +221,13 @@ def _safe_step(rng: random.Random) -> Drawn | None:
         _mistake("Curvature inverted", f"α = {fmt(h / 2)}",
                  f"a sharper bend (larger h) must shorten the safe step, so it is 2/h = {fmt(zero)}, "
                  "not h/2."),
+        _mistake("Step length, not step size", f"α = {fmt(2 * math.sqrt(g2) / h)}",
+                 f"2‖g‖/h = {fmt(2 * math.sqrt(g2) / h)} is how far θ has moved at the zero, "
+                 f"‖Δθ‖ = α‖g‖; the step size α itself is 2/h = {fmt(zero)}."),
+        _mistake("Multiplied by ‖g‖²", f"α = {fmt(2 * g2 / h)}",
+                 f"a steeper slope does not buy a longer step: ‖g‖² = {fmt(g2)} multiplies both the "
+                 f"gain and the loss from the bend, so it cancels and the zero stays at 2/h = "
+                 f"{fmt(zero)}."),
     ]
     return _question(rng, "safe-step", prompt, right, wrong, {"grad": g, "curvature": h}, d)
 
@@ -214,6 +257,8 @@ def _wall_clock(rng: random.Random) -> Drawn | None:
     sample_ratio = max(n_ppo, n_sac) / min(n_ppo, n_sac)
     by_product = (n_ppo * r_ppo, n_sac * r_sac)
     prod_winner = "PPO" if by_product[0] < by_product[1] else "SAC"
+    busier = "PPO" if r_ppo > r_sac else "SAC"
+    rate_ratio = max(r_ppo, r_sac) / min(r_ppo, r_sac)
     wrong = [
         _mistake("Samples, not seconds", f"{fewer}, {fmt(sample_ratio)}× sooner",
                  f"{fewer} needs {fmt(sample_ratio)}× fewer samples, but the clock counts seconds: "
@@ -222,6 +267,16 @@ def _wall_clock(rng: random.Random) -> Drawn | None:
                  f"steps × rate has no meaning as a time; divide: {facts}."),
         _mistake("Winner swapped", f"{slower}, {fmt(speedup)}× sooner",
                  f"the ratio is right but it belongs to {faster}: {facts}."),
+        _mistake("Ratio upside down", f"{faster}, {fmt(1 / speedup)}× sooner",
+                 f"the faster time over the slower one, {fmt(1 / speedup)}, is the share of the "
+                 f"time the winner needs; how many times sooner is the slower over the faster: "
+                 f"{facts}."),
+        _mistake("Share of the time saved", f"{faster}, {fmt(1 - 1 / speedup)}× sooner",
+                 f"{faster} saves {fmt(1 - 1 / speedup)} of the slower run's time, a share; how "
+                 f"many times sooner is the slower time over the faster: {facts}."),
+        _mistake("Rates, not times", f"{busier}, {fmt(rate_ratio)}× sooner",
+                 f"{busier} collects steps {fmt(rate_ratio)}× as fast, but the runs need different "
+                 f"numbers of steps; time is steps / rate: {facts}."),
     ]
     params = {"steps_a": n_ppo, "rate_a": r_ppo, "steps_b": n_sac, "rate_b": r_sac}
     return _question(rng, "wall-clock", prompt, right, wrong, params, d)
@@ -252,6 +307,13 @@ def _replay_reuse(rng: random.Random) -> Drawn | None:
         _mistake("Batch size left out", fmt(u), f"each update draws {b} transitions, not one: "
                  f"U·B = {fmt(uses)}."),
         _mistake("PPO's count", fmt(k), f"{k} is PPO's epochs; with replay it is U·B = {fmt(uses)}."),
+        _mistake("Every update counted", fmt(u * n),
+                 f"in the {n:,} steps it stays the learner makes {fmt(u * n)} updates, but each "
+                 f"minibatch holds only {b} of the {n:,} transitions: U·B = {fmt(uses)}."),
+        _mistake("Minibatches per pass over the buffer", fmt(n / b),
+                 f"{n:,} / {b} = {fmt(n / b)} minibatches would cover the buffer once, as an epoch "
+                 f"would; replay draws at random, {u * b} transitions a step, so each is drawn "
+                 f"U·B = {fmt(uses)} times."),
     ]
     return _question(rng, "replay-reuse", prompt, right, wrong,
                      {"updates_per_step": u, "batch_size": b, "epochs": k}, d)
@@ -275,6 +337,7 @@ def _npg_step_size(rng: random.Random) -> Drawn | None:
     d = npg([[a, 0.0], [0.0, b]], g, delta)
     beta, gng = d.value("max_step"), d.value("g_finv_g")
     gfg = g[0] ** 2 * a + g[1] ** 2 * b
+    g2 = g[0] ** 2 + g[1] ** 2
     prompt = (f"F = diag({fmt(a)}, {fmt(b)}), g = {fmt(g)} and a KL budget δ = {fmt(delta)}. "
               "What step size β makes TRPO's step βF⁻¹g spend exactly δ?")
     right = Choice(f"β = {fmt(beta)}", f"Right: ½β²·gᵀF⁻¹g = δ, with gᵀF⁻¹g = {fmt(gng)}; "
@@ -287,6 +350,11 @@ def _npg_step_size(rng: random.Random) -> Drawn | None:
                  f"the KL is ½ΔᵀFΔ, so ½β²·{fmt(gng)} = δ gives β = √(2δ / {fmt(gng)}) = {fmt(beta)}."),
         _mistake("No square root", f"β = {fmt(2 * delta / gng)}",
                  f"β enters the KL squared: β² = 2δ / gᵀF⁻¹g, so β = {fmt(beta)}."),
+        _mistake("F left out", f"β = {fmt(math.sqrt(2 * delta / g2))}",
+                 f"‖g‖² = {fmt(g2)} measures the step as if every direction cost the same; TRPO "
+                 f"measures it with F: β = √(2δ / gᵀF⁻¹g) = √(2δ / {fmt(gng)}) = {fmt(beta)}."),
+        _mistake("The 2 taken out of the root", f"β = {fmt(2 * math.sqrt(delta / gng))}",
+                 f"√(2δ / x) is √2·√(δ / x), not 2·√(δ / x): β = √(2δ / {fmt(gng)}) = {fmt(beta)}."),
     ]
     return _question(rng, "npg-step-size", prompt, right, wrong,
                      {"fisher": ((a, 0.0), (0.0, b)), "grad": g, "delta": delta}, d)
@@ -300,6 +368,7 @@ def _vanilla_kl(rng: random.Random) -> Drawn | None:
     d = npg([[a, 0.0], [0.0, b]], g, alpha=alpha)
     kl = d.value("vanilla_kl")
     gfg = g[0] ** 2 * a + g[1] ** 2 * b
+    g2 = g[0] ** 2 + g[1] ** 2
     prompt = (f"F = diag({fmt(a)}, {fmt(b)}) and g = {fmt(g)}. A vanilla step Δθ = αg with "
               f"α = {fmt(alpha)}: what KL does the estimate ½ΔθᵀFΔθ put on it?")
     right = Choice(f"KL ≈ {fmt(kl)}", f"Right: ½α²·gᵀFg with gᵀFg = {fmt(gfg)}; "
@@ -313,6 +382,9 @@ def _vanilla_kl(rng: random.Random) -> Drawn | None:
         _mistake("α not squared", f"KL ≈ {fmt(0.5 * alpha * gfg)}",
                  f"Δθ = αg appears twice in ΔθᵀFΔθ, so the KL carries α² = {fmt(alpha ** 2)}: "
                  f"{fmt(kl)}."),
+        _mistake("F left out", f"KL ≈ {fmt(0.5 * alpha ** 2 * g2)}",
+                 f"½α²‖g‖² = {fmt(0.5 * alpha ** 2 * g2)} treats every parameter direction alike; "
+                 f"the KL weights them by F: ½α²·gᵀFg = {fmt(kl)}."),
     ]
     return _question(rng, "vanilla-kl", prompt, right, wrong,
                      {"fisher": ((a, 0.0), (0.0, b)), "grad": g, "alpha": alpha}, d)
@@ -330,6 +402,7 @@ def _kl_old_new(rng: random.Random) -> Drawn | None:
     d = kl(list(old), list(new))
     bits = kl(list(old), list(new), bits=True)
     value = d.value("kl_pq")
+    unweighted = math.fsum(math.log(a / b) for a, b in zip(old, new, strict=True))
     prompt = (f"A two-action policy moves from πold = {fmt(old)} to πnew = {fmt(new)}. What is "
               "DKL(πold ‖ πnew), the divergence TRPO caps, in nats?")
     right = Choice(fmt(value), f"Right: Σ πold·ln(πold/πnew) = {fmt(d.value('pq_term_1'))} + "
@@ -344,6 +417,12 @@ def _kl_old_new(rng: random.Random) -> Drawn | None:
         _mistake("One action's term only", fmt(d.value("pq_term_1")),
                  f"the KL sums a term for every action: {fmt(d.value('pq_term_1'))} + "
                  f"{fmtp(d.value('pq_term_2'))} = {fmt(value)}."),
+        _mistake("Log-ratio upside down", fmt(-value + 0.0),
+                 f"Σ πold·ln(πnew/πold) = {fmt(-value + 0.0)} is the KL with its sign flipped (a KL "
+                 f"is never negative); the log-ratio is ln(πold/πnew): {fmt(value)}."),
+        _mistake("Logs not weighted by πold", fmt(unweighted),
+                 f"Σ ln(πold/πnew) = {fmt(unweighted)} counts every action equally; the KL weights "
+                 f"each log-ratio by πold: {fmt(value)}."),
     ]
     return _question(rng, "kl-old-new", prompt, right, wrong, {"p": old, "q": new}, d)
 
@@ -368,6 +447,12 @@ def _importance_weight(rng: random.Random) -> Drawn | None:
         _mistake("Log-ratio", f"{fmt(math.log(r))}×",
                  f"ln(πnew/πold) = {fmt(math.log(r))} is the log-weight; the weight itself is "
                  f"{fmt(r)}."),
+        _mistake("πnew left out", f"{fmt(1 / old)}×",
+                 f"1/πold = {fmt(1 / old)} undoes how often πold picked the action but forgets how "
+                 f"often πnew picks it: the weight is πnew/πold = {fmt(r)}."),
+        _mistake("Probabilities used as log-probabilities", f"{fmt(math.exp(new - old))}×",
+                 f"the weight is exp(log πnew − log πold); exp(πnew − πold) = "
+                 f"{fmt(math.exp(new - old))} subtracts the probabilities themselves: {fmt(r)}."),
     ]
     return _question(rng, "importance-weight", prompt, right, wrong, {"new": new, "old": old}, d)
 
@@ -380,11 +465,14 @@ _RATIOS = _grid(0.5, 1.6, 0.05)
 
 def _clip_mistakes(d: Derivation, prefix: str = "L = ") -> list[Choice]:
     """The usual slips in L_CLIP, most telling first; those that give the right value drop out."""
+    from calculators.policy import clip
+
     r, adv, eps = d.inputs["r"], d.inputs["adv"], d.inputs["eps"]
     unclipped, clipped, loss = d.value("unclipped"), d.value("clipped"), d.value("loss")
     cr = d.value("clipped_ratio")
     lo, hi = 1 - eps, 1 + eps
     band = f"[{fmt(lo)}, {fmt(hi)}]"
+    inverted = clip(1 / r, adv, eps).value("loss")
     out = [
         _mistake("No clip", f"{prefix}{fmt(unclipped)}",
                  f"r·A = {fmt(r)} × {fmtp(adv)} = {fmt(unclipped)} is the unclipped term; PPO "
@@ -411,6 +499,12 @@ def _clip_mistakes(d: Derivation, prefix: str = "L = ") -> list[Choice]:
                  f"L = {fmt(loss)}."),
         _mistake("Sign of A dropped", f"{prefix}{fmt(-loss + 0.0)}",
                  f"A = {fmt(adv)} carries its sign into both terms: L = {fmt(loss)}."),
+        _mistake("Clipped ratio taken as 1", f"{prefix}{fmt(min(unclipped, adv))}",
+                 f"clip(r, {fmt(lo)}, {fmt(hi)}) leaves a ratio inside {band} alone and moves one "
+                 f"outside only to the nearer edge, never to 1: L = {fmt(loss)}."),
+        _mistake("Ratio upside down", f"{prefix}{fmt(inverted)}",
+                 f"πold/πnew = {fmt(1 / r)} gives L = {fmt(inverted)}; the ratio is "
+                 f"r = πnew/πold = {fmt(r)}, and L = {fmt(loss)}."),
     ]
     return out
 
@@ -442,7 +536,11 @@ def _bad_action_loss(rng: random.Random) -> Drawn | None:
 
     eps = rng.choice(_EPS)
     adv = rng.choice([-3, -2.5, -2, -1.5, -1, -0.5])
-    r = rng.choice(_grid(0.4, 1.8, 0.1))
+    # below, inside or above the band: above it the unclipped term is kept, and every usual slip
+    # gives a larger L, so that case is drawn less often lest "the smallest" tell the answer
+    side = rng.choice(["below", "below", "inside", "inside", "inside", "above"])
+    r = rng.choice([x for x in _grid(0.4, 1.8, 0.1)
+                    if side == ("below" if x < 1 - eps else "above" if x > 1 + eps else "inside")])
     if kink(r, adv, eps) or (r, adv, eps) in ((1.0, -2, 0.2), (0.8, -2, 0.2), (0.5, -2, 0.2),
                                               (1.5, -2, 0.2)):
         return None
@@ -475,6 +573,8 @@ def _loss_and_slope(rng: random.Random) -> Drawn | None:
 
     other = adv if grad == 0 else 0.0
     unclipped, clipped = d.value("unclipped"), d.value("clipped")
+    cr = d.value("clipped_ratio")
+    edge = 1 - eps if cr == 1 + eps else 1 + eps
     prompt = (f"ε = {fmt(eps)}, A = {fmt(adv)}, r = {fmt(r)}. Give the sample's L and its "
               "slope ∂L/∂r (the slope is what pushes r).")
     right = Choice(pair(loss, grad), f"Right: the min keeps the {d.value('picked')} term, "
@@ -493,6 +593,12 @@ def _loss_and_slope(rng: random.Random) -> Drawn | None:
                  f"slope {fmt(grad)}."),
         _mistake("Sign of A dropped", pair(-loss + 0.0, -grad + 0.0),
                  f"A = {fmt(adv)} carries its sign into L and its slope: {fmt(loss)}, {fmt(grad)}."),
+        _mistake("Wrong edge", pair(min(unclipped, edge * adv), adv if unclipped < edge * adv else 0.0),
+                 f"a ratio {'above' if r > 1 else 'below'} the band is pinned to the nearer edge "
+                 f"{fmt(cr)}, not {fmt(edge)}: L = {fmt(loss)} with slope {fmt(grad)}."),
+        _mistake("Not multiplied by A", pair(min(r, cr), 1.0 if r < cr else 0.0),
+                 f"min(r, clip(r)) = {fmt(min(r, cr))} compares ratios; each term is a ratio times "
+                 f"A = {fmt(adv)}: L = {fmt(loss)} with slope {fmt(grad)}."),
     ]
     return _question(rng, "loss-and-slope", prompt, right, wrong, {"r": r, "adv": adv, "eps": eps}, d)
 
@@ -523,6 +629,12 @@ def _gae_advantage(rng: random.Random) -> Drawn | None:
                  f"later errors faster: {fmt(adv)}."),
         _mistake("γ left out of the weights", f"Â₀ = {fmt(no_gamma)}",
                  f"each later TD error is discounted by γλ per step, not λ alone: {fmt(adv)}."),
+        _mistake("No discount at all", f"Â₀ = {fmt(math.fsum(deltas))}",
+                 f"δ₀ + δ₁ + δ₂ = {fmt(math.fsum(deltas))} counts every later error in full; GAE "
+                 f"fades them by (γλ)ᵏ: {fmt(adv)}."),
+        _mistake("TD errors the wrong way round", f"Â₀ = {fmt(-adv + 0.0)}",
+                 f"a TD error is what happened minus what the critic expected, "
+                 f"δₜ = rₜ + γV(sₜ₊₁) − V(sₜ), not V(sₜ) − rₜ − γV(sₜ₊₁): {fmt(adv)}."),
     ]
     return _question(rng, "gae-advantage", prompt, right, wrong,
                      {"rewards": tuple(rewards), "values": tuple(values), "gamma": gamma,
@@ -556,6 +668,12 @@ def _ppo_total(rng: random.Random) -> Drawn | None:
                  f"the value loss is ½(V − R̂)² = {fmt(vl)}: {fmt(total)}."),
         _mistake("LCLIP with a plus sign", f"L = {fmt(l_clip + wv - bonus)}",
                  f"SGD descends L and PPO wants LCLIP up, so L carries −LCLIP: {fmt(total)}."),
+        _mistake("Value loss subtracted", f"L = {fmt(-l_clip - wv - bonus)}",
+                 f"the critic's error is a cost that descent should shrink, so it is added: "
+                 f"+c_v·½(V − R̂)² = +{fmt(wv)}: {fmt(total)}."),
+        _mistake("c_H left out", f"L = {fmt(-l_clip + wv - entropy)}",
+                 f"the entropy enters scaled by c_H = {fmt(ent_coef)}: −c_H·H = −{fmt(bonus)}, "
+                 f"not −{fmt(entropy)}: {fmt(total)}."),
     ]
     params = {"r": r, "adv": adv, "value": value, "ret": ret, "eps": eps, "entropy": entropy,
               "vf_coef": vf_coef, "ent_coef": ent_coef}
@@ -569,7 +687,10 @@ def _td3_target(rng: random.Random) -> Drawn | None:
 
     r = rng.choice([-1, -0.5, 0, 0.5, 1, 2])
     gamma = rng.choice([0.9, 0.95, 0.99])
-    q1, q2 = rng.sample([4, 5, 6, 7.5, 8, 9, 10, 11, 12], 2)
+    # returns of either sign (a task with costs has negative values), so that bootstrapping
+    # through the end or leaving γ out does not always raise the target
+    sign = rng.choice([1, -1])
+    q1, q2 = (sign * q for q in rng.sample([4, 5, 6, 7.5, 8, 9, 10, 11, 12], 2))
     done = rng.random() < 0.4
     if (r, gamma, q1, q2, done) == (1, 0.99, 12, 10, False):  # chapter 6's example
         return None
@@ -590,6 +711,9 @@ def _td3_target(rng: random.Random) -> Drawn | None:
                      f"no critic counts once the episode ended, least of all the larger: y = {fmt(y)}."),
             _mistake("Bootstrapped without γ", f"y = {fmt(r + low)}",
                      f"the episode ended: y = r = {fmt(y)}."),
+            _mistake("Target zeroed at the end", "y = 0",
+                     f"a terminal s′ is worth 0, but the reward of this last step still counts: "
+                     f"y = r = {fmt(y)}."),
         ]
     else:
         wrong = [
@@ -603,6 +727,9 @@ def _td3_target(rng: random.Random) -> Drawn | None:
                      f"{fmt(low)}: y = {fmt(y)}."),
             _mistake("Treated as done", f"y = {fmt(r)}",
                      f"the episode goes on, so the target bootstraps γ·min Q′: y = {fmt(y)}."),
+            _mistake("Reward left out", f"y = {fmt(gamma * low)}",
+                     f"γ·min Q′ = {fmt(gamma * low)} is the next state's discounted value; the "
+                     f"target adds the reward earned on the way, r = {fmt(r)}: y = {fmt(y)}."),
         ]
     return _question(rng, "td3-target", prompt, right, wrong,
                      {"r": r, "gamma": gamma, "q1": q1, "q2": q2, "done": done}, d)
@@ -636,6 +763,12 @@ def _critic_gradient(rng: random.Random) -> Drawn | None:
         _mistake("The ½ kept", vec([0.5 * x for x in g]),
                  f"the derivative of ½kᵢ(aᵢ − a*ᵢ)² is kᵢ(aᵢ − a*ᵢ): the ½ cancels the square's 2, "
                  f"so ∇aQ = {fmt(g)}."),
+        _mistake("The square's 2 kept", vec([2 * x for x in g]),
+                 f"2kᵢ(a*ᵢ − aᵢ) differentiates kᵢ(aᵢ − a*ᵢ)² and forgets the ½ in front of it, "
+                 f"which cancels the 2: ∇aQ = {fmt(g)}."),
+        _mistake("Curvatures swapped", vec([k[1] * (target[0] - action[0]), k[0] * (target[1] - action[1])]),
+                 f"each axis is scaled by its own curvature, k₁ = {fmt(k[0])} on the first and "
+                 f"k₂ = {fmt(k[1])} on the second: ∇aQ = {fmt(g)}."),
     ]
     return _question(rng, "critic-gradient", prompt, right, wrong,
                      {"action": action, "target": target, "curvature": k}, d)
@@ -668,6 +801,14 @@ def _smoothed_action(rng: random.Random) -> Drawn | None:
         _mistake("z taken as the noise",
                  f"ã = {fmt(round(min(max(mu + min(max(z, -c), c), -1.0), 1.0), 12) + 0.0)}",
                  f"z is a standard normal draw; the noise is σz = {fmt(raw)}: ã = {fmt(a)}."),
+        _mistake("Clip read in units of σ",
+                 f"ã = {fmt(round(min(max(mu + sigma * min(max(z, -c), c), -1.0), 1.0), 12) + 0.0)}",
+                 f"c = {fmt(c)} bounds the noise σz itself, not the draw z: clip({fmt(raw)}, "
+                 f"−{fmt(c)}, {fmt(c)}) = {fmt(clipped)}, so ã = {fmt(a)}."),
+        _mistake("Variance, not standard deviation",
+                 f"ã = {fmt(round(min(max(mu + min(max(sigma ** 2 * z, -c), c), -1.0), 1.0), 12) + 0.0)}",
+                 f"σ = {fmt(sigma)} is the noise's standard deviation, so the noise is σz = "
+                 f"{fmt(raw)}, not σ²z: ã = {fmt(a)}."),
     ]
     return _question(rng, "smoothed-action", prompt, right, wrong,
                      {"mu_next": mu, "noise": sigma, "noise_clip": c, "z": z}, d)
@@ -688,6 +829,7 @@ def _entropy_bonus(rng: random.Random) -> Drawn | None:
     bits = entropy(list(p), alpha=alpha, bits=True)
     h, bonus = d.value("entropy"), d.value("bonus")
     unweighted = -alpha * math.fsum(math.log(x) for x in p)
+    top = max(p)
     prompt = (f"A policy over three actions p = {fmt(p)} and SAC's temperature α = {fmt(alpha)}. "
               "What entropy bonus α·H does it earn per step (H in nats)?")
     right = Choice(f"αH = {fmt(bonus)}", f"Right: H = −Σ pᵢ ln pᵢ = {fmt(h)} nats, so "
@@ -700,6 +842,18 @@ def _entropy_bonus(rng: random.Random) -> Drawn | None:
         _mistake("Logs not weighted by p", f"αH = {fmt(unweighted)}",
                  f"−Σ ln pᵢ counts every action equally; entropy weights each −ln pᵢ by pᵢ: "
                  f"αH = {fmt(bonus)}."),
+        _mistake("log₁₀, not ln", f"αH = {fmt(bonus / math.log(10))}",
+                 f"a calculator's log key is base 10 and gives H = {fmt(h / math.log(10))}; SAC's "
+                 f"H uses ln: {fmt(h)} nats, αH = {fmt(bonus)}."),
+        _mistake("Averaged over the actions", f"αH = {fmt(bonus / len(p))}",
+                 f"the weights pᵢ already make H an average, E[−ln p]; dividing the sum by "
+                 f"{len(p)} again gives {fmt(h / len(p))}: αH = {fmt(bonus)}."),
+        _mistake("One action's term only", f"αH = {fmt(-alpha * top * math.log(top))}",
+                 f"−p ln p for the likeliest action, p = {fmt(top)}, is one term of H; entropy sums "
+                 f"them over all three actions: H = {fmt(h)}, αH = {fmt(bonus)}."),
+        _mistake("Divided by α", f"αH = {fmt(h / alpha)}",
+                 f"α divides Q inside the soft policy π ∝ exp(Q/α), but the bonus is α times H: "
+                 f"{fmt(alpha)} × {fmt(h)} = {fmt(bonus)}."),
     ]
     return _question(rng, "entropy-bonus", prompt, right, wrong, {"p": p, "alpha": alpha}, d)
 
@@ -711,7 +865,7 @@ def _sac_target(rng: random.Random) -> Drawn | None:
     gamma = rng.choice([0.9, 0.95, 0.99])
     q1, q2 = rng.sample([4, 5, 6, 8, 9, 10, 12], 2)
     alpha = rng.choice([0.05, 0.1, 0.2, 0.5])
-    logp = rng.choice([-2.5, -2, -1.5, -1, -0.5, 0.5, 1])
+    logp = rng.choice([-2.5, -2, -1.5, -1, -0.5, 0.5, 1, 1.5, 2])
     if (r, gamma, q1, q2, alpha, logp) == (1, 0.99, 12, 10, 0.2, -1.5):  # chapter 7's example
         return None
     d = sac_target(r, gamma, q1, q2, alpha, logp)
@@ -729,6 +883,12 @@ def _sac_target(rng: random.Random) -> Drawn | None:
                  f"that is TD3's target; SAC's soft value adds −α log π(a′|s′): y = {fmt(y)}."),
         _mistake("Max, not min", f"y = {fmt(r + gamma * (high - alpha * logp))}",
                  f"SAC, like TD3, takes the smaller critic: y = {fmt(y)}."),
+        _mistake("Reward left out", f"y = {fmt(gamma * d.value('soft_value'))}",
+                 f"γ·V(s′) = {fmt(gamma * d.value('soft_value'))} is the next state's discounted "
+                 f"soft value; the target adds the reward r = {fmt(r)}: y = {fmt(y)}."),
+        _mistake("γ left out", f"y = {fmt(r + d.value('soft_value'))}",
+                 f"the soft value of s′, {fmt(d.value('soft_value'))}, is discounted by "
+                 f"γ = {fmt(gamma)}: y = {fmt(y)}."),
     ]
     return _question(rng, "sac-target", prompt, right, wrong,
                      {"r": r, "gamma": gamma, "q1": q1, "q2": q2, "alpha": alpha, "logp": logp}, d)
@@ -739,7 +899,9 @@ def _alpha_step(rng: random.Random) -> Drawn | None:
 
     alpha = rng.choice([0.05, 0.1, 0.2, 0.5, 1.0])
     dim = rng.choice([1, 2, 3, 6])
-    logp = rng.choice([-4, -3, -2, -1, 0, 0.5, 1, 2])
+    # log π on either side of dim(A) (H below or above its target), so α rises as often as it
+    # falls: otherwise the answer is always the option just above the overshooting slips
+    logp = dim + rng.choice([-4, -3, -2, -1, -0.5, 0.5, 1, 2, 3])
     lr = rng.choice([0.05, 0.1, 0.2])
     d = alpha_step(alpha, logp, dim, lr=lr)
     new, grad = d.value("new_alpha"), d.value("grad")
@@ -752,6 +914,8 @@ def _alpha_step(rng: random.Random) -> Drawn | None:
     flipped = alpha * math.exp(lr * grad)
     plus_dim = alpha * math.exp(-lr * -(logp + dim))
     on_alpha = alpha - lr * grad
+    no_lr = alpha * math.exp(-grad)
+    plus_logp = alpha * math.exp(-lr * (logp + dim))
     prompt = (f"SAC learns α by descending L = −log α·(log π(a|s) + H̄) in log α, with the target "
               f"entropy H̄ = −dim(A). The action has {dim} dimension{'s' if dim > 1 else ''}, a "
               f"sampled action has log π = {fmt(logp)}, α = {fmt(alpha)} and the step size on log α "
@@ -766,6 +930,12 @@ def _alpha_step(rng: random.Random) -> Drawn | None:
                  f"the usual target is H̄ = −dim(A) = {fmt(-dim)}, not +{dim}: α = {fmt(new)}."),
         _mistake("Step on α, not log α", moved(on_alpha) if on_alpha > 0 else f"α = {fmt(on_alpha)}",
                  f"SAC steps log α, so α = exp(log α) stays positive: α = {fmt(new)}."),
+        _mistake("Entropy taken as +log π", moved(plus_logp),
+                 f"the entropy estimate is H ≈ −log π = {fmt(-logp + 0.0)}, not {fmt(logp)}: the "
+                 f"gradient is H − H̄ = {fmt(grad)}, and α = {fmt(new)}."),
+        _mistake("Step size left out", moved(no_lr),
+                 f"log α moves by η = {fmt(lr)} times its gradient {fmt(grad)}, not by the whole "
+                 f"gradient: α = {fmt(new)}."),
     ]
     return _question(rng, "alpha-step", prompt, right, wrong,
                      {"alpha": alpha, "logp": logp, "dim": dim, "lr": lr}, d)
@@ -793,6 +963,15 @@ def _squash_logp(rng: random.Random) -> Drawn | None:
                  f"{fmt(log_pi)}."),
         _mistake("Squashed the log-density", f"log π(a) = {fmt(math.tanh(log_n))}",
                  f"tanh acts on the sample, not on its log-density: {fmt(log_pi)}."),
+        _mistake("tanh not squared", f"log π(a) = {fmt(log_n - math.log(1 - math.tanh(u)))}",
+                 f"the slope of tanh is 1 − tanh²u, not 1 − tanh u: log π(a) = log N(u) − "
+                 f"ln(1 − tanh²u) = {fmt(log_pi)}."),
+        _mistake("The entropy estimate, −log π", f"log π(a) = {fmt(-log_pi + 0.0)}",
+                 f"−log π(a) = {fmt(-log_pi + 0.0)} is the one-sample entropy estimate SAC's bonus "
+                 f"uses; log π(a) itself is {fmt(log_pi)}."),
+        _mistake("Divided in log space", f"log π(a) = {fmt(log_n / (1 - math.tanh(u) ** 2))}",
+                 f"the density is divided by the slope, π(a) = N(u) / (1 − tanh²u); in logs that "
+                 f"division is a subtraction: {fmt(log_n)} − ({fmt(corr)}) = {fmt(log_pi)}."),
     ]
     return _question(rng, "squash-logp", prompt, right, wrong, {"u": u, "mu": mu, "sigma": sigma}, d)
 
@@ -835,7 +1014,7 @@ def _robot_hours(rng: random.Random) -> Drawn | None:
     from calculators.budget import robot_time
 
     n_ppo = rng.choice([500_000, 1_000_000, 2_000_000])
-    n_sac = rng.choice([50_000, 100_000, 200_000])
+    n_sac = rng.choice([50_000, 100_000, 200_000, 300_000, 400_000])
     seconds = rng.choice([0.02, 0.05, 0.1, 0.2])
     ppo, sac = robot_time(n_ppo, seconds), robot_time(n_sac, seconds)
     saved = ppo.value("hours") - sac.value("hours")
@@ -852,6 +1031,11 @@ def _robot_hours(rng: random.Random) -> Drawn | None:
                  f"it: {fmt(saved)} h."),
         _mistake("Seconds per step left out", f"{fmt((n_ppo - n_sac) / 3600)} h",
                  f"{n_ppo - n_sac:,} steps at {fmt(seconds)} s each: {fmt(saved)} h."),
+        _mistake("Days, not hours", f"{fmt(saved / 24)} h",
+                 f"dividing by 24 more turns hours into days; the saving is {fmt(saved)} h."),
+        _mistake("PPO's time alone", f"{fmt(ppo.value('hours'))} h",
+                 f"that is what PPO costs; SAC still needs {fmt(sac.value('hours'))} h of it, so "
+                 f"the saving is {fmt(saved)} h."),
     ]
     return _question(rng, "robot-hours", prompt, right, wrong,
                      {"steps_ppo": n_ppo, "steps_sac": n_sac, "seconds_per_step": seconds}, ppo)
@@ -873,6 +1057,8 @@ def _clip_fraction(rng: random.Random) -> Drawn | None:
     above = sum(r > 1 + eps + 1e-9 for r in rs) / n
     below = sum(r < 1 - eps - 1e-9 for r in rs) / n
     inside = 1 - frac
+    with_edges = sum(abs(r - 1) > eps - 1e-9 for r in rs) / n
+    moved = sum(abs(r - 1) > 1e-9 for r in rs) / n
     prompt = (f"After an update's epochs, PPO (ε = {fmt(eps)}) measures a minibatch's ratios: "
               f"r = {fmt(tuple(rs))}. What share of them lies outside the band [1−ε, 1+ε], the "
               "clip fraction it logs?")
@@ -887,6 +1073,15 @@ def _clip_fraction(rng: random.Random) -> Drawn | None:
                  f"outside too: {fmt(frac)}."),
         _mistake("Counted the inside", fmt(inside), f"that is the share inside the band; outside "
                  f"is {fmt(frac)}."),
+        _mistake("A count, not a share", fmt(len(outside)),
+                 f"{len(outside)} of the {n} ratios lie outside; the clip fraction is their share: "
+                 f"{len(outside)} / {n} = {fmt(frac)}."),
+        _mistake("Edges counted as outside", fmt(with_edges),
+                 f"a ratio exactly at 1 ± ε = {fmt(1 - eps)} or {fmt(1 + eps)} is still in the band "
+                 f"and keeps its slope: {fmt(frac)}."),
+        _mistake("Every ratio that moved", fmt(moved),
+                 f"a ratio ≠ 1 shows the policy changed, but only those beyond ε from 1 are outside "
+                 f"the band: {fmt(frac)}."),
     ]
     if frac == 0:
         return None
@@ -905,6 +1100,7 @@ def _approx_kl(rng: random.Random) -> Drawn | None:
     stop = d.value("stop")
     mean_r1 = math.fsum(r - 1 for r in rs) / n
     plus = math.fsum((r - 1) + math.log(r) for r in rs) / n
+    minus_log = -math.fsum(math.log(r) for r in rs) / n
     prompt = (f"PPO's early stop watches the estimate KL ≈ mean((r − 1) − ln r) over a minibatch. "
               f"The ratios are r = {fmt(tuple(rs))} and target_kl = {fmt(target)}. What is the "
               "estimate, and do the epochs stop?")
@@ -922,6 +1118,9 @@ def _approx_kl(rng: random.Random) -> Drawn | None:
         _mistake("Sign of ln r flipped", said(plus),
                  f"(r − 1) + ln r is no divergence (it goes negative); the estimate subtracts "
                  f"ln r: {fmt(kl)}."),
+        _mistake("(r − 1) left out", said(minus_log),
+                 f"mean(−ln r) alone is unbiased but can go negative on a few samples; adding "
+                 f"(r − 1), whose mean is 0 under πold, makes every term ≥ 0: {fmt(kl)}."),
     ]
     return _question(rng, "approx-kl", prompt, right, wrong,
                      {"r": tuple(rs), "eps": 0.2, "target_kl": target}, d)

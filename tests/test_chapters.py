@@ -150,27 +150,40 @@ def test_every_experiment_builds_a_valid_config_and_shows_its_command():
 # --- fair written questions -----------------------------------------------------------------------
 
 def test_no_length_or_position_tells_a_written_answer():
-    """Per chapter the right option is the longest (ties count) in at most 30% of the written
-    questions, and the shortest in at most 30%; no slot holds the answer in more than a third of a
-    chapter's questions (rounded up); over the course each slot holds it about as often as a fair
-    draw would."""
-    at, fair = Counter(), Counter()
+    """Neither the length nor the slot of the right option gives it away.
+
+    Length: rank the options of a question by length, 0 the shortest; the right option's rank is
+    the number of other options strictly shorter, and a tie counts towards every rank it spans
+    (so ties can only hurt). Per chapter the right option is the longest in at most 30% of the
+    written questions and the shortest in at most 30%, and no rank holds it in more than 35%
+    (rounded up). Over the course each rank holds it within 0.7x-1.3x of a fair draw's share.
+
+    Slot: no slot holds the answer in more than a third of a chapter's questions (rounded up);
+    over the course each slot holds it within 0.75x-1.25x of a fair draw's share."""
+    at, ranked, fair = Counter(), Counter(), Counter()  # fair: a fair draw's share per slot or rank
     for ch in CHAPTERS:
         longest = shortest = 0
         slots = Counter(q.correct for q in ch.quiz)
+        ranks = Counter()
         for q in ch.quiz:
             lengths = [len(o.text) for o in q.options]
             mine, others = lengths[q.correct], lengths[:q.correct] + lengths[q.correct + 1:]
             longest += mine >= max(others)
             shortest += mine <= min(others)
+            below, tied = sum(x < mine for x in others), sum(x == mine for x in others)
+            ranks.update(range(below, below + tied + 1))
             at[q.correct] += 1
             for slot in range(len(q.options)):
                 fair[slot] += 1 / len(q.options)
         n = len(ch.quiz)
         assert longest <= 0.3 * n and shortest <= 0.3 * n, (ch.slug, longest, shortest, n)
+        assert max(ranks.values()) <= math.ceil(0.35 * n), (ch.slug, "length ranks", ranks, n)
         assert max(slots.values()) <= math.ceil(n / 3), (ch.slug, slots)
+        ranked += ranks
     for slot, expected in fair.items():
         assert 0.75 * expected <= at[slot] <= 1.25 * expected, (slot, at, fair)
+    for rank, expected in fair.items():
+        assert 0.7 * expected <= ranked[rank] <= 1.3 * expected, ("length rank", rank, ranked, fair)
 
 
 def test_every_chapter_has_a_transfer_question():

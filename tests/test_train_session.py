@@ -59,3 +59,28 @@ def test_recorded_run_rebuilds_the_same_series(tmp_path):
     assert again.returns.ys == session.data.returns.ys
     assert again.metrics["approx_kl"].ys == session.data.metrics["approx_kl"].ys
     assert again.status == "budget"
+
+
+def test_following_a_run_reads_what_the_whole_file_reads(tmp_path):
+    # the live view follows metrics.jsonl by offsets; the runs browser reads it whole: one rule
+    from algorithms import rundir
+
+    path = tmp_path / rundir.METRICS
+    lines = [b'{"kind": "update", "step": 1}\n', b'{"no kind": 1}\n', b'\xff garbage\n',
+             b'[1, 2]\n', b'{"kind": "episode", "step": 2}\n']
+    seen, offset = [], 0
+    with open(path, "wb") as f:
+        for line in lines:
+            half = len(line) // 2
+            f.write(line[:half])
+            f.flush()
+            events, offset = rundir.read_new_events(tmp_path, offset)
+            seen += events  # half a line waits for the rest
+            f.write(line[half:])
+            f.flush()
+            events, offset = rundir.read_new_events(tmp_path, offset)
+            seen += events
+    assert seen == rundir.read_events(tmp_path)
+    assert [e["step"] for e in seen] == [1, 2]
+    assert rundir.read_new_events(tmp_path, offset) == ([], offset)
+    assert rundir.read_new_events(tmp_path / "missing", 0) == ([], 0)

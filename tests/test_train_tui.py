@@ -280,13 +280,44 @@ async def test_compared_runs_differ_without_colour(tmp_path, monkeypatch):
         assert titles[0] in legend and titles[1] in legend
 
 
+async def test_an_eps_sweep_names_every_run_uncut_in_both_legends(tmp_path):
+    # three runs of a sweep at 80 columns: the metric chart says its metric once, in its title,
+    # so each run's label fits beside the others as it does in the return chart
+    import shutil
+
+    recorded = Path(__file__).parent / "data" / "recorded_ppo"
+    runs = []
+    for eps in ("0.1", "0.3", "0.4"):
+        run = tmp_path / f"ppo-eps-{eps}"
+        shutil.copytree(recorded, run)
+        summary = json.loads((run / "summary.json").read_text())
+        summary["label"] = f"ppo ε={eps} s0"
+        (run / "summary.json").write_text(json.dumps(summary))
+        runs.append(run)
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.open_recorded(runs, title="ε sweep")
+        await pilot.pause()
+        screen = app.screen
+        titles = screen.titles()
+        assert titles == ["ppo ε=0.1 s0", "ppo ε=0.3 s0", "ppo ε=0.4 s0"]
+        for chart in (screen._return_chart(78, 10), screen._panel_chart(78, 8)):
+            legend = chart.to_plain().splitlines()[0]
+            assert all(title in legend for title in titles), legend
+        assert "losses: policy_loss" in screen._panel_chart(78, 8).to_plain().splitlines()[0]
+
+
 async def test_a_chapters_t_shows_its_running_experiment_instead_of_starting_a_copy(
         runs_dir, tmp_path, monkeypatch):
+    # two runs on one CPU: the second waits for the first, and the queue keeps moving while the
+    # learner reads the chapter, away from the Train screen
     from tutor import experiments
 
-    tiny = experiments.Experiment("a tiny cliff", "one PPO run",
-                                  (experiments.Run("ppo", "mini_envs/CartPole-v0", 400_000),))
+    tiny = experiments.Experiment("a tiny cliff", "two PPO runs, one after the other", (
+        experiments.Run("ppo", "mini_envs/CartPole-v0", 8192, label="first"),
+        experiments.Run("ppo", "mini_envs/CartPole-v0", 400_000, label="second")))
     monkeypatch.setitem(experiments.EXPERIMENTS, "cliff", tiny)
+    monkeypatch.setenv("RL_TUTOR_PARALLEL", "1")
     app = TutorApp(progress_path=tmp_path / "p.json")
     async with app.run_test(size=(80, 24)) as pilot:
         app.open_chapter(0)
@@ -295,17 +326,46 @@ async def test_a_chapters_t_shows_its_running_experiment_instead_of_starting_a_c
         await pilot.pause()
         first = app.screen
         assert isinstance(first, TrainScreen)
-        session = first.session()
+        one, two = first.entries
         try:
+            assert two.waiting
             assert await wait_for(pilot, lambda: first.data().updates >= 1)
             await pilot.press("escape")
             await pilot.pause()
             app.open_chapter(0)
             await pilot.pause()
+            assert await wait_for(pilot, lambda: not one.running and not two.waiting)
             await pilot.press("t")
             await pilot.pause()
             again = app.screen
-            assert isinstance(again, TrainScreen) and again.session() is session
-            assert len([p for p in runs_dir.iterdir() if (p / "config.json").exists()]) == 1
+            assert isinstance(again, TrainScreen) and again.entries == [one, two]
+            assert one.data.status == "budget", one.data.message
+            assert await wait_for(pilot, lambda: two.data.updates >= 1)  # live: steps advance
+            runs = [p for p in runs_dir.iterdir() if (p / "config.json").exists()]
+            assert len(runs) == 2  # no copy started
         finally:
-            session.kill()
+            one.kill()
+            two.kill()
+
+
+async def test_quitting_leaves_no_trace_of_runs_that_never_started(runs_dir, tmp_path, monkeypatch):
+    # a run queued for a CPU lives only in the app: leaving drops it, and the dialog says so
+    monkeypatch.setattr(TutorApp, "TEND_RUNS_EVERY", 3600.0)  # keep it queued for the test
+    from algorithms.config import parse_config
+    from tutor.training.session import TrainingSession
+    from tutor.training.worker import RunSpec
+
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        queued = TrainingSession(RunSpec("ppo", "mini_envs/CartPole-v0", parse_config("ppo"),
+                                         out=str(runs_dir / "queued"), label="queued"))
+        app.sessions[str(queued.run_dir)] = queued
+        assert queued.waiting
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+        assert type(app.screen).__name__ == "QuitScreen"
+        text = " ".join(str(w.render()) for w in app.screen.query("Static"))
+        assert "1 run waits for a CPU: queued" in text and "not started" in text
+        await pilot.press("l")
+    assert not queued.running and queued.process is None
+    assert not (runs_dir / "queued").exists()

@@ -74,6 +74,7 @@ class TutorApp(App):
         self.start_lab = start_lab  # a code lab to open at once
         self._too_small = False
         self.sessions: dict[str, object] = {}  # run dir -> TrainingSession, started or attached
+        self._experiments: dict[str, list] = {}  # experiment -> the sessions its last start made
         self._home_shown = False  # screens go on the stack only after the home screen is there
 
     # --- lifecycle ----------------------------------------------------------------------------
@@ -92,6 +93,7 @@ class TutorApp(App):
             self.open_lab(self.start_lab)
         self._home_shown = True
         self.call_after_refresh(self.check_size)
+        self.set_interval(self.TEND_RUNS_EVERY, self.tend_runs)
 
     def on_resize(self) -> None:
         self.check_size()
@@ -173,14 +175,31 @@ class TutorApp(App):
         """Start runs that wait for a free CPU, as running ones end."""
         import os
 
+        from tutor.screens.quit import QuitScreen
+
+        if isinstance(self.screen, QuitScreen):
+            return  # the dialog counts the waiting runs: none starts while it asks
         parallel = max(1, int(os.environ.get("RL_TUTOR_PARALLEL") or 0) or os.cpu_count() or 1)
         busy = sum(1 for s in self.sessions.values() if s.running and s.pid)
         for session in self.sessions.values():
             if busy >= parallel:
                 return
-            if session.spec is not None and session.process is None and session.running:
+            if session.waiting:
                 session.start()
                 busy += 1
+
+    #: Seconds between looks at the runs this app started, wherever the learner is.
+    TEND_RUNS_EVERY = 1.0
+
+    def tend_runs(self) -> None:
+        """Keep an experiment's queue moving while the learner reads elsewhere: notice the runs
+        that ended (the Train screen is not there to poll them) and start the ones waiting."""
+        if not any(s.waiting for s in self.sessions.values()):
+            return
+        for session in self.sessions.values():
+            if session.running and not session.waiting:
+                session.poll()
+        self.start_waiting_runs()
 
     def session_for(self, run_dir) -> object:
         """The session following ``run_dir``: this app's own, or a new one attached to it."""
@@ -198,13 +217,20 @@ class TutorApp(App):
 
         experiment = EXPERIMENTS[name]
         verdict = partial(self._experiment_outcome, name)
-        live = [self.session_for(d) for d in active_runs() if self._experiment_of(d) == name]
-        live = [s for s in live if s.running]
+        ours = self._experiments.get(name, [])
+        if any(s.running for s in ours):
+            # started from this app: all its runs, finished, training and queued, in their order
+            live = ours
+        else:
+            # left running by an earlier tutor
+            live = [self.session_for(d) for d in active_runs() if self._experiment_of(d) == name]
+            live = [s for s in live if s.running]
         if live:
             self.notify(f"“{experiment.title}” is training already: here it is.", timeout=4)
             self.open_sessions(live, experiment.title, verdict)
             return
-        self.start_training(experiment.specs(name), experiment.title, verdict=verdict)
+        self._experiments[name] = self.start_training(experiment.specs(name), experiment.title,
+                                                      verdict=verdict)
 
     @staticmethod
     def _experiment_outcome(name: str, runs: list) -> str:
@@ -255,6 +281,15 @@ class TutorApp(App):
             else:
                 entries.append(RunData.from_run_dir(path))
         self._replace_top(TrainScreen(entries, title))
+
+    def open_active(self, run_dir: Path) -> None:
+        """Show a run found on the home screen: with the rest of its experiment when this app
+        started it as one (so the experiment's queue and its last word stay together)."""
+        for name, sessions in self._experiments.items():
+            if any(s.run_dir == Path(run_dir) for s in sessions) and any(s.running for s in sessions):
+                self.start_experiment(name)
+                return
+        self.open_recorded([run_dir])
 
     def open_runs(self) -> None:
         from tutor.screens.runs import RunsScreen

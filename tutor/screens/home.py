@@ -79,6 +79,12 @@ class HomeScreen(TutorScreen):
             runs = [r for r in rundir.list_runs() if r.get("status") == "running"]
         except rundir.RunDirError:
             runs = []
+        # an experiment's runs queued for a CPU have no run directory yet: the app knows them,
+        # and one line says how many (Enter shows them with the runs they wait for)
+        queued = [s for s in self.app.sessions.values() if s.waiting]
+        if queued:
+            runs.append({"run_dir": str(queued[0].run_dir), "name": queued[0].run_dir.name,
+                         "waiting": len(queued), "label": queued[0].data.title})
         keys = [(r["run_dir"], r.get("steps")) for r in runs]
         if keys != [(r["run_dir"], r.get("steps")) for r in self.active]:
             self.active = runs
@@ -93,9 +99,14 @@ class HomeScreen(TutorScreen):
         rows = []
         for run in getattr(self, "active", []):
             label = str(run.get("label") or run["name"])
-            rows.append(Option(Text.assemble(("● training: ", "bold yellow"), label,
-                                             f" · {int(run.get('steps', 0)):,} steps"),
-                               id=f"run:{run['run_dir']}"))
+            if run.get("waiting"):
+                more = run["waiting"] - 1
+                line = Text.assemble(("◌ waiting for a CPU: ", "bold"), label,
+                                     f" and {more} more" if more else "")
+            else:
+                line = Text.assemble(("● training: ", "bold yellow"), label,
+                                     f" · {int(run.get('steps', 0)):,} steps")
+            rows.append(Option(line, id=f"run:{run['run_dir']}"))
         if last is not None and 0 <= last < len(chapters):
             rows.append(Option(Text.assemble(("▶ Continue: ", "bold"),
                                              f"chapter {last} · {chapters[last].title}"),
@@ -136,7 +147,7 @@ class HomeScreen(TutorScreen):
         if option_id.startswith("run:"):
             from pathlib import Path
 
-            self.app.open_recorded([Path(option_id[4:])])
+            self.app.open_active(Path(option_id[4:]))
         elif option_id == "continue":
             self.app.open_chapter(self.app.progress.last_chapter)
         elif option_id.startswith("chapter-"):

@@ -29,23 +29,33 @@ class QuitScreen(ModalScreen):
         self.stopping_since: float | None = None
 
     def compose(self) -> ComposeResult:
-        one = len(self.sessions) == 1
+        training = [s for s in self.sessions if not s.waiting]
+        queued = len(self.sessions) - len(training)
+        one = len(training) == 1
         them, each = ("it", "it") if one else ("them", "each")
+        # a queue lives in this app: leaving, the runs that never started are dropped
+        dropped = (f" (the {queued} waiting for a CPU {'is' if queued == 1 else 'are'} not "
+                   "started)") if queued else ""
         with Vertical(id="quit-box"):
             yield Static(self._question(), id="quit-question")
             yield Static(Text.assemble(
                 ("s", "bold reverse"), f" stop {them}: {each} finishes the current update and "
                 "saves its parameters and a final status\n",
                 ("l", "bold reverse"), f" leave {them} running: training goes on; find "
-                f"{them} again on the home screen or under Runs\n",
+                f"{them} again on the home screen or under Runs{dropped}\n",
                 ("esc", "bold reverse"), " cancel: back to the tutor"), id="quit-choices")
             yield Static("", id="quit-progress")
 
     def _question(self) -> Text:
-        names = ", ".join(s.data.title for s in self.sessions)
-        count = len(self.sessions)
-        return Text.assemble((f"{count} run{'s are' if count > 1 else ' is'} training", "bold"),
-                             f": {names}.\nQuit how?")
+        training = [s for s in self.sessions if not s.waiting]
+        queued = len(self.sessions) - len(training)
+        count = len(training)
+        said = [f"{count} run{'s are' if count != 1 else ' is'} training"] if count else []
+        if queued:
+            runs = "" if count else (" runs" if queued > 1 else " run")
+            said.append(f"{queued}{runs} wait{'s' if queued == 1 else ''} for a CPU")
+        names = ", ".join(s.data.title for s in (training or self.sessions))
+        return Text.assemble((" and ".join(said), "bold"), f": {names}.\nQuit how?")
 
     def action_stop_all(self) -> None:
         if self.stopping_since is not None:
@@ -70,6 +80,9 @@ class QuitScreen(ModalScreen):
             style="italic"))
 
     def action_leave(self) -> None:
+        for session in self.sessions:
+            if session.waiting:
+                session.stop()  # never started: nothing to keep, and no empty run directory
         self.app.exit()
 
     def action_cancel(self) -> None:

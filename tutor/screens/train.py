@@ -369,8 +369,8 @@ class TrainScreen(TutorScreen):
     def seeds_text(self) -> Text:
         """How the seeds are doing: how many are still training, how many reached the goal."""
         runs = [self.data(i) for i in range(len(self.entries))]
-        live = sum(1 for i, e in enumerate(self.entries)
-                   if isinstance(e, TrainingSession) and e.running)
+        live = sum(1 for e in self.entries if isinstance(e, TrainingSession) and e.running)
+        queued = sum(1 for e in self.entries if isinstance(e, TrainingSession) and e.waiting)
         if not live and self.verdict is not None:
             said = self.verdict(runs)
             if said:
@@ -378,7 +378,8 @@ class TrainScreen(TutorScreen):
         reached = sorted(d.goal_step for d in runs if d.goal_step is not None)
         groups = len(self.groups())
         parts = [f"{len(runs)} runs in {groups} groups" if groups > 1 else f"{len(runs)} seeds",
-                 f"{live} training" if live else "all ended"]
+                 (f"{live - queued} training, {queued} waiting" if queued else
+                  f"{live} training" if live else "all ended")]
         threshold = runs[0].threshold
         if threshold is not None:
             when = f", the median at {reached[len(reached) // 2]:,}" if reached else ""
@@ -482,22 +483,38 @@ class TrainScreen(TutorScreen):
             return line_chart([], width, height, title="metrics")
         title = titles[self.panel_index % len(titles)]
         keys = dict(PANELS)[title]
-        series = []
+        series, keys_used = [], []
         for d, name in zip(runs, names, strict=True):
             if title == CRITIC_PANEL and "q_estimate" in d.metrics and "observed_return" in d.metrics:
                 q, seen = d.metrics["q_estimate"], d.metrics["observed_return"]
-                bias = ChartSeries(f"{name} bias")
+                bias = ChartSeries(name)
                 for x, a, b in zip(q.xs, q.ys, seen.ys, strict=False):
                     bias.add(x, a - b)
                 series.append(d.in_seconds(bias) if self.by_time else bias)
+                keys_used.append("bias")
                 continue
             key = next((k for k in keys if k in d.metrics and d.metrics[k].xs), None)
             if key is not None:
-                one = ChartSeries(f"{name} {key}", d.metrics[key].xs, d.metrics[key].ys)
+                one = ChartSeries(name, d.metrics[key].xs, d.metrics[key].ys)
                 series.append(d.in_seconds(one) if self.by_time else one)
+                keys_used.append(key)
         label = "critic bias Q − observed" if title == CRITIC_PANEL else title
-        return line_chart(series, width, height, title=f"{label} [m: next]",
-                          xlabel="seconds" if self.by_time else "env steps")
+        if len(set(keys_used)) == 1 and keys_used[0] != "bias":
+            label = f"{label}: {keys_used[0]}"  # said once, so the legend has room for the runs
+        elif len(set(keys_used)) > 1:  # e.g. TRPO's kl beside PPO's approx_kl: name each
+            for one, key in zip(series, keys_used, strict=True):
+                one.name = f"{one.name} {key}"
+        xlabel = "seconds" if self.by_time else "env steps"
+        if self.view == "seeds" and len(series) == len(runs):
+            from tutor.charts import band_chart, groups_chart
+
+            groups = self.groups()
+            if len(groups) > 1:  # each setting's seeds as their spread, as the return chart
+                named = [(self.group_name(idx), [series[i] for i in idx]) for idx in groups.values()]
+                return groups_chart(named, width, height, title=f"{label} [m: next]", xlabel=xlabel)
+            return band_chart(series, width, height, title=f"{label} [m: next]", xlabel=xlabel,
+                              show_runs=self.show_seed_lines)
+        return line_chart(series, width, height, title=f"{label} [m: next]", xlabel=xlabel)
 
     # --- actions ------------------------------------------------------------------------------
     def action_pause(self) -> None:

@@ -12,7 +12,6 @@ run is never trained twice and is found again after the tutor quits.
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import subprocess
 import sys
@@ -197,6 +196,11 @@ class TrainingSession:
         return not self._ended
 
     @property
+    def waiting(self) -> bool:
+        """Queued for a free CPU: its process has not started yet."""
+        return self.spec is not None and self.process is None and not self._ended
+
+    @property
     def paused(self) -> bool:
         return bool(read_control(self.run_dir).get("pause")) and self.running
 
@@ -268,25 +272,11 @@ class TrainingSession:
         return events
 
     def _read_events(self) -> int:
-        path = self.run_dir / "metrics.jsonl"
-        try:
-            with open(path, "rb") as f:
-                f.seek(self._offset)
-                chunk = f.read()
-        except OSError:
-            return 0
-        end = chunk.rfind(b"\n")
-        if end < 0:
-            return 0
-        self._offset += end + 1  # a line still being written waits for the next poll
+        from algorithms import rundir
+
+        events, self._offset = rundir.read_new_events(self.run_dir, self._offset)
         count = 0
-        for line in chunk[:end].splitlines():
-            try:
-                event = json.loads(line.decode("utf-8", errors="replace"))
-            except ValueError:
-                continue
-            if not isinstance(event, dict):
-                continue
+        for event in events:
             with contextlib.suppress(KeyError, TypeError, ValueError):
                 if self.data.status in ("starting", "compiling"):
                     self.data.status = "running"
@@ -306,10 +296,10 @@ class TrainingSession:
             return
         self._summary_mtime = mtime
         try:
-            summary = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            return
-        if not isinstance(summary, dict):
+            summary = rundir.read_summary(self.run_dir)
+        except rundir.RunDirError:
+            return  # torn or foreign: the next look, or the final status, tells
+        if not summary:
             return
         self.pid = self.pid or int(summary.get("pid") or 0)
         status = summary.get("status")

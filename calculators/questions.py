@@ -353,6 +353,9 @@ def _npg_step_size(rng: random.Random) -> Drawn | None:
         _mistake("F left out", f"β = {fmt(math.sqrt(2 * delta / g2))}",
                  f"‖g‖² = {fmt(g2)} measures the step as if every direction cost the same; TRPO "
                  f"measures it with F: β = √(2δ / gᵀF⁻¹g) = √(2δ / {fmt(gng)}) = {fmt(beta)}."),
+        _mistake("Root of the top only", f"β = {fmt(math.sqrt(2 * delta) / gng)}",
+                 f"√(2δ) / gᵀF⁻¹g takes the root of 2δ but not of gᵀF⁻¹g = {fmt(gng)}; the root "
+                 f"covers the whole fraction: β = √(2δ / {fmt(gng)}) = {fmt(beta)}."),
         _mistake("The 2 taken out of the root", f"β = {fmt(2 * math.sqrt(delta / gng))}",
                  f"√(2δ / x) is √2·√(δ / x), not 2·√(δ / x): β = √(2δ / {fmt(gng)}) = {fmt(beta)}."),
     ]

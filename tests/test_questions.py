@@ -178,6 +178,45 @@ def test_no_position_or_length_tells_a_drawn_answer(name):
     assert longest <= 0.4 * DRAWS and shortest <= 0.4 * DRAWS, (longest, shortest)
 
 
+# an option's headline value: its first number, scientific notation (2e6, 1.5e−5) included
+_HEADLINE = re.compile(r"(?<![\w.−])−?[0-9]+(?:\.[0-9]+)?(?:e−?[0-9]+)?")
+#: No value rank may hold the right answer in more than this share of the draws.
+RANK_SHARE = 0.5
+
+
+def _headline(text: str) -> float | None:
+    m = _HEADLINE.search(text)
+    return None if m is None else float(m.group(0).replace("−", "-"))
+
+
+@pytest.mark.parametrize("name", sorted(TEMPLATES))
+def test_no_value_rank_tells_a_drawn_answer(name):
+    """Over 200 draws the right value is not kept at one rank among the values on offer: counted
+    from the smallest up (how many options show less) and from the largest down (how many show
+    more), no rank holds the answer in more than half of the draws. An option's value is the first
+    number it shows (a pair's or a vector's first component); options that show the right value
+    again count on neither side; templates whose options show no numbers are skipped.
+
+    The bound: by chance one rank of a four-option question holds the answer in a quarter of the
+    draws (a third with three options), give or take 3% over 200 draws. Half is far beyond that, so
+    a template that passes has mistakes on both sides of its answer, yet it leaves room for the
+    templates whose usual slips mostly err one way; a learner who always bets on "the smallest"
+    (or "the second largest") is right at most every second time."""
+    from_below, from_above = Counter(), Counter()
+    for seed in range(DRAWS):
+        q = draw(name, seed)
+        values = [_headline(c.text) for c in q.choices]
+        if all(v is None for v in values):
+            return
+        assert None not in values, (seed, [c.text for c in q.choices])
+        mine = values[q.correct]
+        from_below[sum(v < mine for v in values)] += 1
+        from_above[sum(v > mine for v in values)] += 1
+    for end, ranks in (("from the smallest", from_below), ("from the largest", from_above)):
+        rank, held = ranks.most_common(1)[0]
+        assert held <= RANK_SHARE * DRAWS, (end, rank, held, dict(ranks))
+
+
 def test_an_attempt_is_reproducible_and_the_next_one_is_new():
     for name in TEMPLATES:
         assert draw(name, 11, 3) == draw(name, 11, 3)

@@ -230,3 +230,39 @@ def test_fuzz_exits_0_or_2_with_one_line_and_no_traceback(args, runs, tmp_path_f
     if result.exit_code == 2:
         lines = result.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("tutor: error: "), (args, result.stderr)
+
+
+def _number_options():
+    import typer
+    from typer._click import Context, types
+
+    def walk(command, path):
+        for param in command.params:
+            if isinstance(param.type, types.IntParamType | types.FloatParamType):
+                yield " ".join(path), param
+        if hasattr(command, "list_commands"):  # a group, maybe loading its commands lazily
+            ctx = Context(command)
+            for name in command.list_commands(ctx):
+                yield from walk(command.get_command(ctx, name), [*path, name])
+
+    return list(walk(typer.main.get_command(app), []))
+
+
+def test_every_number_option_refuses_digits_that_are_not_ascii():
+    # int() and float() read '１' and '𝟙' as 1: each number option of every command refuses them
+    from tutor.cli_types import AsciiFloat, AsciiInt
+
+    options = _number_options()
+    assert {"train", "eval", "inspect", "envs show", "lab train"} <= {path for path, _ in options}
+    for path, param in options:
+        assert isinstance(param.type, AsciiInt | AsciiFloat), (path, param.opts)
+        with pytest.raises(Exception, match="ASCII digits"):
+            param.type.convert("１", param, None)
+        assert param.type.convert(" 5 ", param, None) == 5 or param.type.max is not None
+    for words in (["train", "ppo", "--steps", "１００", "--headless"],
+                  ["envs", "show", "cartpole", "--episodes", "𝟙"],
+                  ["train", "ppo", "--seed", "１", "--knobs"]):
+        result = CliRunner().invoke(app, words)
+        assert result.exit_code == 2, (words, result.output)
+        lines = [line for line in result.output.splitlines() if line.strip()]
+        assert len(lines) == 1 and "ASCII digits" in lines[0] and "Traceback" not in result.output

@@ -93,6 +93,7 @@ def test_defaults_are_valid_and_hashable(algo):
         ("sac", "batch_size=0", "batch_size", "≥ 1"),
         ("npg", "cg_iters=0", "cg_iters", "≥ 1"),
         ("trpo", "delta=-0.01", "delta", "> 0"),
+        ("ppo", "init_log_std=1000", "init_log_std", "in [-20, 2]"),
         ("reinforce", "optimizer=rmsprop", "optimizer", "one of sgd, adam"),
         ("td3", "policy_delay=0", "policy_delay", "≥ 1"),
     ],

@@ -12,6 +12,8 @@ from typing import Any
 
 import typer
 
+from tutor.cli_types import ascii_float, ascii_int
+
 app = typer.Typer(
     help="The mini physics envs (pymunk, Gymnasium API): list them or watch one play.",
     invoke_without_command=True,
@@ -130,9 +132,9 @@ def show(
         help="random: uniform actions. zero: no force (the discrete cart-pole, which has no zero "
         "action, alternates left and right pushes).",
     ),
-    episodes: int = typer.Option(1, "--episodes", help="How many episodes to play."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the first episode (episode k uses seed + k)."),
-    fps: float = typer.Option(None, "--fps", help="Frames per second (default: the env's own, 50)."),
+    episodes: int = typer.Option(1, "--episodes", click_type=ascii_int(), help="How many episodes to play."),
+    seed: int = typer.Option(0, "--seed", click_type=ascii_int(), help="Seed of the first episode (episode k uses seed + k)."),
+    fps: float = typer.Option(None, "--fps", click_type=ascii_float(), help="Frames per second (default: the env's own, 50)."),
     animate: bool = typer.Option(
         True, "--animate/--no-animate", help="Draw the frames (on a terminal), or print only the returns."
     ),

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import typer
 
+from tutor.cli_types import ascii_float, ascii_int
 from tutor.errors import InputError
 
 app = typer.Typer(
@@ -154,8 +155,8 @@ def check(
 def watch(
     name: str = typer.Argument(..., help="The lab, e.g. clip."),
     interval: float = typer.Option(0.3, "--interval", help="Seconds between looks at the file.",
-                                   min=0.05, max=10.0),
-    times: int = typer.Option(0, "--times", hidden=True, help="Stop after this many checks."),
+                                   click_type=ascii_float(0.05, 10.0)),
+    times: int = typer.Option(0, "--times", hidden=True, click_type=ascii_int(), help="Stop after this many checks."),
 ) -> None:
     """Check the lab now and again every time its file changes; Ctrl-C stops."""
     from tutor.labs import files
@@ -236,9 +237,9 @@ def reset(name: str = typer.Argument(..., help="The lab, e.g. clip.")) -> None:
 @app.command("train")
 def train(
     name: str = typer.Argument(..., help="A lab whose code can train: clip, gae or td3-target."),
-    steps: int = typer.Option(None, "--steps", help="Env steps for each run (default: the "
+    steps: int = typer.Option(None, "--steps", click_type=ascii_int(), help="Env steps for each run (default: the "
                               "algorithm's budget).", min=1, max=100_000_000),
-    seed: int = typer.Option(0, "--seed", help="The seed both runs share.", min=0),
+    seed: int = typer.Option(0, "--seed", help="The seed both runs share.", click_type=ascii_int(min=0)),
     headless: bool = typer.Option(False, "--headless", help="Print the comparison instead of "
                                   "opening the Train screen (also when stdout is not a terminal)."),
 ) -> None:

@@ -15,6 +15,7 @@ from typing import Any
 
 import typer
 
+from tutor.cli_types import ascii_float, ascii_int
 from tutor.errors import InputError
 
 
@@ -120,13 +121,13 @@ def _print_knobs(algo: str) -> None:
 def train(
     algo: str = typer.Argument(..., help="reinforce, npg, trpo, ppo, ddpg, td3 or sac."),
     env: str = typer.Option("mini_envs/CartPole-v0", "--env", help="A Gymnasium env id (`tutor envs` lists ours; ddpg, td3 and sac need continuous actions, e.g. mini_envs/CartPoleContinuous-v0)."),
-    steps: int | None = typer.Option(None, "--steps", help="Env steps to train for (default: the config's total_steps)."),
-    seed: int | None = typer.Option(None, "--seed", help="Seed of the networks, sampling and envs (≥ 0)."),
+    steps: int | None = typer.Option(None, "--steps", click_type=ascii_int(), help="Env steps to train for (default: the config's total_steps)."),
+    seed: int | None = typer.Option(None, "--seed", click_type=ascii_int(), help="Seed of the networks, sampling and envs (≥ 0)."),
     seeds: str | None = typer.Option(None, "--seeds", help="Several seeds side by side, e.g. 0-4 or 0,2,5: one run each, in parallel processes (at most one per CPU at a time, or RL_TUTOR_PARALLEL), and a summary of how many reached the goal."),
     settings: list[str] = typer.Option([], "--set", help="A knob, key=value (repeatable); --knobs lists them."),
     out: str | None = typer.Option(None, "--out", help="Run directory, new or empty (default: a new one under the user data dir)."),
     headless: bool = typer.Option(False, "--headless", help="Print a progress bar instead of opening the TUI's live charts (also when stdout is not a terminal)."),
-    eval_episodes: int = typer.Option(10, "--eval-episodes", min=1, max=1000, help="Deterministic episodes evaluated at the end (1 to 1000)."),
+    eval_episodes: int = typer.Option(10, "--eval-episodes", click_type=ascii_int(1, 1000), help="Deterministic episodes evaluated at the end (1 to 1000)."),
     knobs: bool = typer.Option(False, "--knobs", help="List ALGO's knobs (name, default, rule, what it does) and exit."),
 ) -> None:
     """Train ALGO on ENV, writing config.json, metrics.jsonl, summary.json, params.npz and best.npz.
@@ -418,9 +419,9 @@ def _finite_fps(value: float) -> float:
 
 def evaluate(
     run: str = typer.Argument(..., help="A run name (or unique prefix) or directory."),
-    episodes: int = typer.Option(10, "--episodes", min=1, max=1000, help="Deterministic episodes to run (1 to 1000; they run side by side)."),
+    episodes: int = typer.Option(10, "--episodes", click_type=ascii_int(1, 1000), help="Deterministic episodes to run (1 to 1000; they run side by side)."),
     render: bool = typer.Option(False, "--render", help="Draw the first episode's frames in the terminal."),
-    fps: float = typer.Option(30.0, "--fps", callback=_finite_fps, help="Frames per second with --render (0: as fast as possible)."),
+    fps: float = typer.Option(30.0, "--fps", click_type=ascii_float(), callback=_finite_fps, help="Frames per second with --render (0: as fast as possible)."),
     params: str = typer.Option("auto", "--params", help="Which parameters: best (the best periodic evaluation's, best.npz), final (params.npz), or auto: best if the run kept them, else final."),
     root: Path | None = typer.Option(None, "--root", help="Where runs live (default: the user data dir)."),
 ) -> None:
@@ -459,8 +460,8 @@ def evaluate(
 
 def inspect(
     run: str = typer.Argument(..., help="A run name (or unique prefix or label) or directory."),
-    update: int | None = typer.Option(None, "--update", help="The probe of this update (default: the latest; `--update 0` lists them)."),
-    row: int | None = typer.Option(None, "--row", help="Work this row's sample through the calculator, line by line (1 is the first row)."),
+    update: int | None = typer.Option(None, "--update", click_type=ascii_int(), help="The probe of this update (default: the latest; `--update 0` lists them)."),
+    row: int | None = typer.Option(None, "--row", click_type=ascii_int(), help="Work this row's sample through the calculator, line by line (1 is the first row)."),
     as_json: bool = typer.Option(False, "--json", help="The probe, its table and the row derivations as JSON."),
     root: Path | None = typer.Option(None, "--root", help="Where runs live (default: the user data dir)."),
 ) -> None:

@@ -77,6 +77,7 @@ NON_NEGATIVE = Domain(0.0)  # coefficients, noise scales
 COUNT = Domain(1)  # sizes and counts
 NON_NEGATIVE_INT = Domain(0)  # seeds, warm-up steps, cadences where 0 means "never"
 STEPS = Domain(1, MAX_STEPS)
+LOG_STD = Domain(-20.0, 2.0)  # a log σ: σ from 2·10⁻⁹ to e² ≈ 7.4 (beyond, exp over- or underflows)
 
 
 @dataclass(frozen=True)
@@ -130,6 +131,12 @@ def probe_samples() -> Any:
 
 def hidden_sizes(default: tuple[int, ...] = (64, 64)) -> Any:
     return knob(default, "widths of the hidden layers of every network", domain=COUNT)
+
+
+def init_log_std() -> Any:
+    """The on-policy family's starting exploration for Box actions."""
+    return knob(0.0, "initial log σ of a Gaussian policy (Box actions)", symbol="log σ",
+                domain=LOG_STD)
 
 
 def normalize_obs() -> Any:

@@ -19,6 +19,7 @@ from algorithms.config.fields import (
     eval_episodes,
     eval_every,
     hidden_sizes,
+    init_log_std,
     knob,
     normalize_obs,
     probe_every,
@@ -57,8 +58,7 @@ class Config:
     normalize_advantages: bool = knob(True, "Â ← (Â − mean) / std within each minibatch")
     normalize_obs: bool = normalize_obs()
     hidden_sizes: tuple[int, ...] = hidden_sizes()
-    init_log_std: float = knob(0.0, "initial log σ of a Gaussian policy (Box actions)",
-                               symbol="log σ")
+    init_log_std: float = init_log_std()
     eval_every: int = eval_every(5_000)
     eval_episodes: int = eval_episodes()
     probe_every: int = probe_every()

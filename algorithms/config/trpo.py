@@ -17,6 +17,7 @@ from algorithms.config.fields import (
     eval_episodes,
     eval_every,
     hidden_sizes,
+    init_log_std,
     knob,
     normalize_obs,
     probe_every,
@@ -51,8 +52,7 @@ class Config:
     value_minibatches: int = knob(8, "minibatches per value pass", domain=COUNT)
     normalize_obs: bool = normalize_obs()
     hidden_sizes: tuple[int, ...] = hidden_sizes()
-    init_log_std: float = knob(0.0, "initial log σ of a Gaussian policy (Box actions)",
-                               symbol="log σ")
+    init_log_std: float = init_log_std()
     eval_every: int = eval_every(10_000)
     eval_episodes: int = eval_episodes()
     probe_every: int = probe_every()

@@ -5,7 +5,10 @@ calculator, and works each wrong option as a typical mistake would (no clip, the
 direction, bits instead of nats, ...), so a wrong pick is explained by the mistake it matches:
 the explanation of a wrong option starts with the mistake's name. Options whose shown values
 coincide are dropped (a mistake that happens to give the right number is no mistake), and the
-options are shuffled by the same generator, so no position tells the answer.
+options are shuffled by the same generator, so no position tells the answer. Nor does the order
+of the values: a template offers slips that overshoot as well as ones that fall short, and the
+generator picks which to show so that the answer is now the smallest, now the largest, now in
+between.
 
     >>> q = draw("clip-loss", seed=7, attempt=0)
     >>> q.choices[q.correct].mistake
@@ -107,7 +110,7 @@ def _aligned(texts: Sequence[str]) -> list[str]:
 _VALUE = re.compile(r"(?<![\w.−])−?[0-9]+(?:\.[0-9]+)?(?:e−?[0-9]+)?")
 
 
-def headline(text: str) -> float | None:
+def _headline(text: str) -> float | None:
     """The first number an option shows (the first component of a pair or a vector), or None."""
     m = _VALUE.search(text)
     return None if m is None else float(m.group(0).replace("−", "-"))
@@ -119,8 +122,8 @@ def _spread(rng: random.Random, right: str, wrong: Sequence[Choice], n: int = 3)
     on offer allow. Mistakes that show the right value first (the right L with the wrong slope)
     are always kept; each side keeps its mistakes in the template's order (the most telling
     first). Options without numbers are kept in order."""
-    mine = headline(right)
-    values = [headline(c.text) for c in wrong]
+    mine = _headline(right)
+    values = [_headline(c.text) for c in wrong]
     if mine is None or any(v is None for v in values):
         return list(wrong[:n])
     level = [c for c, v in zip(wrong, values, strict=True) if v == mine][:n]
@@ -140,16 +143,19 @@ def _question(rng: random.Random, name: str, prompt: str, right: Choice,
     in between: a template should offer mistakes on both sides of the answer."""
     candidates = [right, *wrong]
     shown = _aligned([c.text for c in candidates])
-    seen = {shown[0]}
+    raw = {}  # an option's shown text -> the option as the template wrote it
     kept = []
     for choice, text in zip(wrong, shown[1:], strict=True):
-        if text not in seen:
-            seen.add(text)
+        if text != shown[0] and text not in raw:
+            raw[text] = choice
             kept.append(choice._replace(text=text))
     if len(kept) < min_wrong:
         return None
-    first = right._replace(text=shown[0])
-    choices = [first, *_spread(rng, shown[0], kept)]
+    picked = [right, *(raw[c.text] for c in _spread(rng, shown[0], kept))]
+    # padded again among the options shown, so that one left out sets no number of decimals
+    choices = [c._replace(text=t) for c, t in zip(picked, _aligned([c.text for c in picked]),
+                                                   strict=True)]
+    first = choices[0]
     rng.shuffle(choices)
     return Drawn(name, prompt, tuple(choices), choices.index(first), params, working)
 
@@ -308,7 +314,7 @@ def _replay_reuse(rng: random.Random) -> Drawn | None:
                  f"U·B = {fmt(uses)}."),
         _mistake("PPO's count", fmt(k), f"{k} is PPO's epochs; with replay it is U·B = {fmt(uses)}."),
         _mistake("Every update counted", fmt(u * n),
-                 f"in the {n:,} steps it stays the learner makes {fmt(u * n)} updates, but each "
+                 f"in the {n:,} steps it stays the learner makes {u * n:,} updates, but each "
                  f"minibatch holds only {b} of the {n:,} transitions: U·B = {fmt(uses)}."),
         _mistake("Minibatches per pass over the buffer", fmt(n / b),
                  f"{n:,} / {b} = {fmt(n / b)} minibatches would cover the buffer once, as an epoch "
@@ -767,8 +773,8 @@ def _critic_gradient(rng: random.Random) -> Drawn | None:
                  f"the derivative of ½kᵢ(aᵢ − a*ᵢ)² is kᵢ(aᵢ − a*ᵢ): the ½ cancels the square's 2, "
                  f"so ∇aQ = {fmt(g)}."),
         _mistake("The square's 2 kept", vec([2 * x for x in g]),
-                 f"2kᵢ(a*ᵢ − aᵢ) differentiates kᵢ(aᵢ − a*ᵢ)² and forgets the ½ in front of it, "
-                 f"which cancels the 2: ∇aQ = {fmt(g)}."),
+                 f"2kᵢ(a*ᵢ − aᵢ) drops the ½ in front of the square; that ½ cancels the square's "
+                 f"2: ∇aQ = {fmt(g)}."),
         _mistake("Curvatures swapped", vec([k[1] * (target[0] - action[0]), k[0] * (target[1] - action[1])]),
                  f"each axis is scaled by its own curvature, k₁ = {fmt(k[0])} on the first and "
                  f"k₂ = {fmt(k[1])} on the second: ∇aQ = {fmt(g)}."),
@@ -912,6 +918,8 @@ def _alpha_step(rng: random.Random) -> Drawn | None:
         return None
 
     def moved(x: float) -> str:
+        if x == alpha:
+            return f"α stays at {fmt(x)}"
         return f"α {'rises' if x > alpha else 'falls'} to {fmt(x)}"
 
     flipped = alpha * math.exp(lr * grad)
@@ -1080,8 +1088,8 @@ def _clip_fraction(rng: random.Random) -> Drawn | None:
                  f"{len(outside)} of the {n} ratios lie outside; the clip fraction is their share: "
                  f"{len(outside)} / {n} = {fmt(frac)}."),
         _mistake("Edges counted as outside", fmt(with_edges),
-                 f"a ratio exactly at 1 ± ε = {fmt(1 - eps)} or {fmt(1 + eps)} is still in the band "
-                 f"and keeps its slope: {fmt(frac)}."),
+                 f"a ratio exactly at 1 − ε = {fmt(1 - eps)} or 1 + ε = {fmt(1 + eps)} is still in "
+                 f"the band and keeps its slope: {fmt(frac)}."),
         _mistake("Every ratio that moved", fmt(moved),
                  f"a ratio ≠ 1 shows the policy changed, but only those beyond ε from 1 are outside "
                  f"the band: {fmt(frac)}."),
@@ -1122,8 +1130,8 @@ def _approx_kl(rng: random.Random) -> Drawn | None:
                  f"(r − 1) + ln r is no divergence (it goes negative); the estimate subtracts "
                  f"ln r: {fmt(kl)}."),
         _mistake("(r − 1) left out", said(minus_log),
-                 f"mean(−ln r) alone is unbiased but can go negative on a few samples; adding "
-                 f"(r − 1), whose mean is 0 under πold, makes every term ≥ 0: {fmt(kl)}."),
+                 f"mean(−ln r) alone is another estimate, but its terms can be negative; adding "
+                 f"(r − 1), whose mean under πold is 0, makes every term ≥ 0: {fmt(kl)}."),
     ]
     return _question(rng, "approx-kl", prompt, right, wrong,
                      {"r": tuple(rs), "eps": 0.2, "target_kl": target}, d)

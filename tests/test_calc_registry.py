@@ -265,3 +265,37 @@ async def test_the_tui_screen_gives_the_same_derivation_for_every_case():
             assert screen.derivation is None
             message = _shown_text(screen)
             assert message.startswith("Can't compute: ") and param in message and "--" not in message
+
+
+async def test_the_calculator_line_keeps_the_focus_yet_f1_helps_and_pages_scroll(tmp_path):
+    # '?' is text on the calculator's line: F1 opens the help, PageDown/PageUp scroll the
+    # derivation while the line keeps the focus; and the runs browser's help lists its Enter
+    from tutor.app import TutorApp
+    from tutor.screens.help import HelpScreen, screen_keys
+
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("c")
+        await pilot.pause()
+        calc = app.screen
+        assert isinstance(calc, CalculatorScreen)
+        await pilot.press("question_mark")
+        assert calc.query_one("#calc-input").value.endswith("?")
+        await pilot.press("f1")
+        await pilot.pause()
+        assert isinstance(app.screen, HelpScreen)
+        await pilot.press("f1")
+        await pilot.pause()
+        assert app.screen is calc
+        output = calc.query_one("#calc-output")
+        assert output.max_scroll_y > 0 and output.scroll_y == 0
+        await pilot.press("pagedown")
+        await pilot.pause()
+        assert output.scroll_y > 0 and calc.query_one("#calc-input").has_focus
+        await pilot.press("pageup")
+        await pilot.pause()
+        assert output.scroll_y == 0
+        await pilot.press("escape")
+        await pilot.press("r")
+        await pilot.pause()
+        assert any("open the run" in does for _, does in screen_keys(app.screen))

@@ -59,6 +59,8 @@ class TutorApp(App):
     ENABLE_COMMAND_PALETTE = True
     BINDINGS = [
         Binding("question_mark", "show_help_screen", "Help", id="app.help", show=False),
+        # F1 too, for where ? is typed as text (the calculator's line, a lab's editor and fields)
+        Binding("f1", "show_help_screen", "Help", id="app.help.f1", show=False, priority=True),
         Binding("ctrl+q", "quit", "Quit", id="app.quit", show=False),
     ]
 
@@ -359,7 +361,9 @@ class TutorApp(App):
     def action_show_help_screen(self) -> None:
         from tutor.screens.help import HelpScreen
 
-        if not isinstance(self.screen, HelpScreen):
+        if isinstance(self.screen, HelpScreen):
+            self.screen.dismiss()  # F1 closes it again, as ? does
+        else:
             self.push_screen(HelpScreen(self.screen))
 
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:

@@ -41,7 +41,15 @@ def inputs_text(calc: Calculator) -> Text:
 class CalculatorScreen(TutorScreen):
 
     HELP_TITLE = "the calculator"
-    BINDINGS = [Binding("escape", "app.go_home", "Home", id="calc.home")]
+    BINDINGS = [
+        Binding("escape", "app.go_home", "Home", id="calc.home"),
+        # the line keeps the focus, so the derivation scrolls from it
+        Binding("pagedown", "scroll_output(1)", "Scroll", id="calc.down",
+                tooltip="scroll the derivation down (pageup: up)"),
+        Binding("pageup", "scroll_output(-1)", "Scroll up", id="calc.up", show=False,
+                tooltip="scroll the derivation up"),
+        Binding("f1", "app.show_help_screen", "Help", id="calc.help"),
+    ]
 
     DEFAULT_CSS = """
     #calc-inputs {
@@ -71,6 +79,13 @@ class CalculatorScreen(TutorScreen):
     def on_mount(self) -> None:
         self.run_calculation(self.start)
         self.query_one("#calc-input", Input).focus()
+
+    def action_scroll_output(self, pages: int) -> None:
+        output = self.query_one("#calc-output", VerticalScroll)
+        if pages > 0:
+            output.scroll_page_down(animate=False)
+        else:
+            output.scroll_page_up(animate=False)
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
         self.run_calculation(event.value)

@@ -15,7 +15,7 @@ ABOUT = """\
 
 | Key | Does |
 |---|---|
-| `?` | this help: the keys of the screen you are on |
+| `?` or `F1` | this help: the keys of the screen you are on (`F1` also where `?` is typed as text) |
 | `ctrl+p` | command palette: jump to a chapter, simulation, lab or calculator |
 | `ctrl+q` | quit (with runs training, you choose: stop them, keep them running, or stay) |
 | `tab` / `shift+tab` | next / previous field, simulation, lab or question |
@@ -30,7 +30,7 @@ Press `esc` or `q` to close this help.
 """
 
 #: Keys every screen has, listed once under "Everywhere".
-_GLOBAL = ("question_mark", "ctrl+q", "ctrl+p", "ctrl+c", "tab", "shift+tab")
+_GLOBAL = ("question_mark", "f1", "ctrl+q", "ctrl+p", "ctrl+c", "tab", "shift+tab")
 
 
 def screen_keys(screen: Screen) -> list[tuple[str, str]]:

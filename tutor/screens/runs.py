@@ -29,7 +29,8 @@ def read_runs(root: Path | None = None) -> list[dict]:
 class RunsScreen(TutorScreen):
     HELP_TITLE = "the runs browser"
     BINDINGS = [
-        Binding("enter", "open", "Open", id="runs.open",
+        # priority: the list's own Enter would hide it from the footer and the help
+        Binding("enter", "open", "Open", id="runs.open", priority=True,
                 tooltip="open the run: live if it is training, else from its files"),
         Binding("space", "mark", "Mark", id="runs.mark", tooltip="mark / unmark for a comparison"),
         Binding("c", "compare", "Compare marked", id="runs.compare",

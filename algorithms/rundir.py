@@ -68,6 +68,11 @@ def runs_root() -> Path:
     return Path(env) if env else Path(platformdirs.user_data_dir("rl-tutor")) / "runs"
 
 
+def runs_root_name() -> str:
+    """What an error about the default runs folder names: the variable that set it, if one did."""
+    return "RL_TUTOR_RUNS" if os.environ.get("RL_TUTOR_RUNS") else "the runs folder"
+
+
 def new_run_dir(algo: str, env_id: str = "", root: Path | None = None) -> Path:
     """A new, empty directory under ``root``, named ``<algo>-<YYMMDD>-<HHMMSS>`` in UTC (-2, -3
     if taken): short enough to type and to show whole at 80 columns; the env and the knobs are in

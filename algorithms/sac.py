@@ -158,7 +158,7 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
         probe = {"reward": batch["reward"][:n], "done": batch["done"][:n],
                  "q1_next": q1_next[:n], "q2_next": q2_next[:n], "logp_next": logp_next[:n],
                  "alpha": alpha, "target": y[:n], "q1": q1[:n],
-                 "q2": q_value(state.critics[1], batch["obs"], batch["action"])[:n],
+                 "q2": q_value(state.critics[1], batch["obs"][:n], batch["action"][:n]),
                  "entropy": -jnp.mean(logp),
                  "target_entropy": jnp.float32(target_entropy(config, box))}
     state = State(actor, critics, polyak_update(state.critics_target, critics, config.tau),

@@ -112,10 +112,10 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
     mu = partial(policy, box=box)
     n, probe = config.probe_samples, {}
     if config.probe_every:
-        q2 = q_value(state.critics[-1], batch["obs"], batch["action"])
+        q2 = q_value(state.critics[-1], batch["obs"][:n], batch["action"][:n])
         probe = {"reward": batch["reward"][:n], "done": batch["done"][:n],
                  **{k: v[:n] for k, v in parts.items()}, "target": y[:n], "q1": q1[:n],
-                 "q2": q2[:n], "td_error": (q1 - y)[:n],
+                 "q2": q2, "td_error": (q1 - y)[:n],
                  **action_gradient_probe(mu, lambda s, a: q_value(critics[0], s, a), state.actor,
                                          batch["obs"])}
 

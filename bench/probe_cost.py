@@ -6,7 +6,7 @@ update, so each setting has its own entry), so the times compare training, not c
 two settings alternate, ``--repeats`` times each, and the ratio compares their medians.
 Goal: at most 5% more wall time with probes (issue 17).
 
-    python bench/probe_cost.py [--rows ppo trpo sac] [--repeats 3]
+    python bench/probe_cost.py [--rows reinforce npg trpo ppo ddpg td3 sac] [--repeats 3]
 """
 
 from __future__ import annotations
@@ -23,10 +23,15 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 ROWS = {
-    "ppo": ("ppo", "mini_envs/CartPole-v0", 50_000),
+    "reinforce": ("reinforce", "mini_envs/CartPole-v0", 50_000),
+    "npg": ("npg", "mini_envs/CartPole-v0", 50_000),
     "trpo": ("trpo", "mini_envs/CartPole-v0", 50_000),
-    "td3": ("td3", "mini_envs/CartPoleContinuous-v0", 10_000),
-    "sac": ("sac", "mini_envs/CartPoleContinuous-v0", 10_000),
+    "ppo": ("ppo", "mini_envs/CartPole-v0", 50_000),
+    # 20k: the smallest budget among bench/train_offpolicy.py's rows (Pendulum's), so the probed
+    # update's one-off start-up (tracing its program, ~0.3 s) weighs as it does there
+    "ddpg": ("ddpg", "mini_envs/CartPoleContinuous-v0", 20_000),
+    "td3": ("td3", "mini_envs/CartPoleContinuous-v0", 20_000),
+    "sac": ("sac", "mini_envs/CartPoleContinuous-v0", 20_000),
 }
 
 
@@ -51,7 +56,7 @@ def run(row: str, probe_every: int, cache: str, scratch: Path) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rows", nargs="+", default=["ppo", "trpo", "sac"], choices=list(ROWS))
+    parser.add_argument("--rows", nargs="+", default=list(ROWS), choices=list(ROWS))
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--worker", nargs=3, help=argparse.SUPPRESS)
     args = parser.parse_args()

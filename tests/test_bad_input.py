@@ -60,6 +60,14 @@ def test_an_absolute_path_that_is_not_a_run(command, runs, tmp_path):
 def test_runs_root_that_is_a_file(runs, tmp_path):
     (tmp_path / "file").write_text("x")
     assert_one_line_error(invoke(["runs", "--root", str(tmp_path / "file")]), "--root")
+    for args in (["runs", "--root", ""], ["eval", "x", "--root", " "], ["inspect", "x", "--root", ""]):
+        assert_one_line_error(invoke(args), "--root", "empty")  # not the working directory
+    # set by the variable, the error names the variable, not an option nobody typed
+    for args in (["runs"], ["train", "ppo", "--steps", "64", "--headless"],
+                 ["train", "ppo", "--steps", "64", "--headless", "--seeds", "0-1"]):
+        line = assert_one_line_error(invoke(args, RL_TUTOR_RUNS=str(tmp_path / "file")),
+                                     "RL_TUTOR_RUNS")
+        assert "--root" not in line and "--out" not in line
 
 
 # --- broken run directories -----------------------------------------------------------------------
@@ -114,9 +122,11 @@ def test_an_unknown_env_in_a_stored_config(runs):
 def test_a_broken_summary_marks_its_run_broken_and_lists_the_rest(summary, runs):
     run = broken_copy(runs, "broken")
     (run / "summary.json").write_text(summary)
-    listed = invoke(["runs"])
+    listed = invoke(["runs"], COLUMNS="120")
     assert listed.exit_code == 0 and "good" in listed.output
-    assert "broken" in listed.output
+    row = next(line for line in listed.output.splitlines() if "broken" in line and "│" in line)
+    cells = [cell.strip() for cell in row.strip("│ ").split("│")]
+    assert cells[2] == "broken" and cells[3] == "-"  # no steps to show, not 0
     assert_one_line_error(invoke(["runs", "show", str(run)]), "summary.json")
 
 

@@ -82,3 +82,26 @@ def test_training_with_the_reference_clip_draws_the_librarys_curve(tmp_path):
     assert "ppo library s0: budget, 2,048 steps" in out.stdout
     assert "ppo your clip s0: budget, 2,048 steps" in out.stdout
     assert "The curves match: all " in out.stdout
+
+
+def test_the_verdict_says_where_two_curves_part():
+    from types import SimpleNamespace
+
+    from tutor.labs.training import compare
+
+    def run(returns, goal_step=None):
+        return SimpleNamespace(returns=SimpleNamespace(ys=returns), goal_step=goal_step,
+                               threshold=475.0)
+
+    same = compare(run([10.0, 20.0, 500.0], 3000), run([10.0, 20.0, 500.0], 3000))
+    assert same.equal and same.text.startswith("The curves match: all 3 episode returns")
+    assert "the library's at step 3,000, yours at step 3,000" in same.text
+    parted = compare(run([10.0, 20.0, 500.0], 3000), run([10.0, 21.0, 30.0]))
+    assert not parted.equal and parted.first_difference == 1
+    assert "part at episode 2 of 3 (the library 20.0, yours 21.0)" in parted.text
+    assert "float32 rounding" in parted.text and "yours not reached" in parted.text
+    first = compare(run([10.0]), run([11.0]))
+    assert first.first_difference == 0 and "float32" not in first.text  # wrong from the start
+    shorter = compare(run([10.0, 20.0]), run([10.0]))
+    assert shorter.first_difference == 1 and not shorter.equal
+    assert not compare(run([]), run([])).equal

@@ -175,3 +175,33 @@ async def test_from_the_chapter_and_back_and_train_refused(home):
         await pilot.press("escape", "escape")
         await pilot.pause()
         assert isinstance(app.screen, ChapterScreen) and app.screen.chapter.id == 5
+
+
+async def test_f8_with_the_reference_trains_both_runs_and_says_the_curves_match(home, monkeypatch):
+    # the reward of a lab: the learner's clip inside a real PPO run beside the library's, same seed
+    from functools import partial
+
+    from tutor.labs import training
+    from tutor.screens.train import TrainScreen
+
+    monkeypatch.setenv("RL_TUTOR_JAX_CACHE", str(home.parent / "jax-cache-shared"))
+    monkeypatch.setattr(training, "specs", partial(training.specs, steps=2048))  # a short budget
+    files.write(lab("clip"), lab("clip").solution())
+    app = make(home)
+    async with app.run_test(size=SIZE) as pilot:
+        screen = app.screen
+        await pilot.press("f8")
+        assert await wait_for(pilot, lambda: isinstance(app.screen, TrainScreen), timeout=60)
+        train = app.screen
+        library, yours = train.entries
+        assert "library" in library.data.title and "your clip" in yours.data.title
+        try:
+            assert await wait_for(pilot, lambda: not library.running and not yours.running,
+                                  timeout=240)
+            assert library.data.status == yours.data.status == "budget", yours.data.message
+            said = train.verdict([library.data, yours.data])
+            assert said.startswith("The curves match: all ") and "equal to the library's" in said
+        finally:
+            library.kill()
+            yours.kill()
+    assert screen.lab.name == "clip"

@@ -109,6 +109,19 @@ def test_same_seed_same_run_and_stop_keeps_params():
     assert set(stopped.params) == set(first[-1].params)
 
 
+@pytest.mark.parametrize("module", [td3, sac], ids=["td3", "sac"])
+def test_probing_changes_nothing_the_run_learns(module):
+    # the fused updates that learn are the same program with probes on or off: bit for bit the
+    # same run, and a probe on every update call
+    probed = _run(module, _tiny(module, probe_every=1), "Pendulum-v1")
+    plain = _run(module, _tiny(module, probe_every=0), "Pendulum-v1")
+    for name, value in plain[-1].params.items():
+        np.testing.assert_array_equal(probed[-1].params[name], value, err_msg=name)
+    calls = [e for e in probed if isinstance(e, UpdateEvent)]
+    assert calls and all(e.probe for e in calls)
+    assert not any(e.probe for e in plain if isinstance(e, UpdateEvent))
+
+
 def _filled_buffer(env_id="Pendulum-v1", n=2_000, seed=0):
     import gymnasium as gym
 

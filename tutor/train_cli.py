@@ -37,6 +37,23 @@ def _run_error(exc) -> InputError:
     return InputError("RUN", str(exc))
 
 
+def _why_not(root: Path, exc: OSError) -> str:
+    """Why a run directory cannot be made under ``root``, in words."""
+    if root.exists() and not root.is_dir():
+        return "it is a file, not a directory"
+    return exc.strerror or str(exc)
+
+
+def _root_option(value: str | None) -> Path | None:
+    """``--root`` as a path; ``--root ''`` (which a Path option reads as the working directory)
+    is refused, as ``--out ''`` is."""
+    if value is None:
+        return None
+    if not value.strip():
+        raise InputError("--root", "is empty; give a directory")
+    return Path(value).expanduser()
+
+
 def _fmt(value: Any, digits: int = 3) -> str:
     if value is None:
         return "-"
@@ -176,7 +193,9 @@ def train(
     except rundir.RunDirError as exc:
         raise InputError("--out", exc.problem if exc.where == "--out" else str(exc)) from None
     except OSError as exc:  # the runs folder cannot be made
-        raise InputError("--out", f"cannot make a run directory: {exc}") from None
+        where = "--out" if out is not None else rundir.runs_root_name()
+        raise InputError(where, f"cannot make a run directory under {rundir.runs_root()}: "
+                         f"{_why_not(rundir.runs_root(), exc)}") from None
     if not headless and sys.stdout.isatty() and sys.stdin.isatty():
         from tutor.app import run_training_app
         from tutor.training.worker import RunSpec
@@ -206,7 +225,8 @@ def _train_seeds(algo: str, env: str, config: Any, seeds: list[int], headless: b
     try:
         run_dirs = [rundir.new_run_dir(algo, root=root) for _ in seeds]
     except OSError as exc:
-        raise InputError("--seeds", f"cannot make the run directories: {exc}") from None
+        raise InputError(rundir.runs_root_name(), f"cannot make the run directories under {root}: "
+                         f"{_why_not(root, exc)}") from None
     group = f"{run_dirs[0].name}-seeds"
     specs = [RunSpec(algo, env, dataclasses.replace(config, seed=s), out=str(d), group=group,
                      frame_every=0.0 if headless or not sys.stdout.isatty() else 0.5,
@@ -351,7 +371,7 @@ runs_app = typer.Typer(help="List and inspect training runs.", invoke_without_co
 @runs_app.callback()
 def runs(
     ctx: typer.Context,
-    root: Path | None = typer.Option(None, "--root", help="Where to look (default: the user data dir)."),
+    root: str | None = typer.Option(None, "--root", callback=_root_option, help="Where to look (default: the user data dir)."),
 ) -> None:
     """List the runs, newest first."""
     ctx.obj = {"root": root}
@@ -365,7 +385,7 @@ def runs(
     try:
         listed = rundir.list_runs(root)
     except rundir.RunDirError as exc:
-        raise InputError("--root", str(exc)) from None
+        raise InputError("--root" if root is not None else rundir.runs_root_name(), str(exc)) from None
     console = Console()
     if not listed:
         console.print(f"no runs under {root or rundir.runs_root()}")
@@ -381,7 +401,8 @@ def runs(
         ev = s.get("eval") or {}
         table.add_row(
             s["name"], str(s.get("label") or s.get("algo", "")), str(s.get("status", "?")),
-            f"{s.get('steps', 0):,}", _fmt(s.get("recent_return"), 4),
+            "-" if s.get("status") == "broken" else f"{s.get('steps', 0):,}",
+            _fmt(s.get("recent_return"), 4),
             _fmt(ev.get("mean_return"), 4) if isinstance(ev, dict) else "-",
         )
     console.print(table)
@@ -423,7 +444,7 @@ def evaluate(
     render: bool = typer.Option(False, "--render", help="Draw the first episode's frames in the terminal."),
     fps: float = typer.Option(30.0, "--fps", click_type=ascii_float(), callback=_finite_fps, help="Frames per second with --render (0: as fast as possible)."),
     params: str = typer.Option("auto", "--params", help="Which parameters: best (the best periodic evaluation's, best.npz), final (params.npz), or auto: best if the run kept them, else final."),
-    root: Path | None = typer.Option(None, "--root", help="Where runs live (default: the user data dir)."),
+    root: str | None = typer.Option(None, "--root", callback=_root_option, help="Where runs live (default: the user data dir)."),
 ) -> None:
     """Run a saved policy deterministically (the same seeds as the trainer's final evaluation)."""
     from rich.console import Console
@@ -463,7 +484,7 @@ def inspect(
     update: int | None = typer.Option(None, "--update", click_type=ascii_int(), help="The probe of this update (default: the latest; `--update 0` lists them)."),
     row: int | None = typer.Option(None, "--row", click_type=ascii_int(), help="Work this row's sample through the calculator, line by line (1 is the first row)."),
     as_json: bool = typer.Option(False, "--json", help="The probe, its table and the row derivations as JSON."),
-    root: Path | None = typer.Option(None, "--root", help="Where runs live (default: the user data dir)."),
+    root: str | None = typer.Option(None, "--root", callback=_root_option, help="Where runs live (default: the user data dir)."),
 ) -> None:
     """The chapter's table filled with one update's own samples (its probe), worked by the
     calculators; works on a finished run and on one still training."""

@@ -68,12 +68,17 @@ class LoopRecorder:
             snapshot = export()
         if snapshot is not None:
             self.last_snapshot = self.seconds()
-        self.calls += 1
         kept = None
-        if probe and self.probe_every and (
-                self.calls == 1 or self.calls % self.probe_every == 0):
+        if probe and self.probe_due():
             kept = host_probe(probe)
+        self.calls += 1
         return UpdateEvent(step, update, self.seconds(), metrics, params=snapshot, probe=kept)
+
+    def probe_due(self) -> bool:
+        """Whether the next update call's probe will be kept (its first, then every
+        ``probe_every``-th), so a loop can skip computing the others."""
+        calls = self.calls + 1
+        return bool(self.probe_every) and (calls == 1 or calls % self.probe_every == 0)
 
     def finished(self, step: int, params: FlatParams, reason: str = "budget",
                  message: str = "") -> Finished:

@@ -12,11 +12,18 @@ The algorithm gives (its module's functions, passed by name):
   the actor's parameters;
 * ``update(state, batches, config, box) -> (state, metrics, probe)``: jitted with ``config`` and
   ``box`` static; ``batches`` have leading axes ``(n_updates, batch_size)``, metrics are means
-  over them, the probe holds the per-sample numbers of the last update's minibatch;
+  over them, the probe holds the per-sample numbers of the last update's minibatch (when
+  ``config.probe_every`` is on);
 * ``act(actor, obs, config, box, rng) -> action``: numpy, on a host copy of ``state.actor``; an
   exploring action, or the deterministic one when ``rng`` is None;
 * ``q_value(state, obs, config, box) -> Q(s, μ(s))``: jitted, for the overestimation probe;
 * ``export(state) -> flat params`` (what ``Finished.params`` carries).
+
+The fused updates run with ``probe_every=0``: a probe is a few dozen small operations, a tenth
+of an update at 64x64, and all but one in ten would be thrown away. On the calls whose probe is
+kept, the loop first runs one update on the call's first minibatch from the same state with
+probes on, keeps its probe and drops its state. So the program that learns is the same with
+probes on or off, and a probe shows exactly what that update computed.
 
 The rest of the contract (events, evaluation, NaN, stopping) is ``common.loop``'s. The loop also
 measures overestimation: the critic's Q(s₀, μ(s₀)) on the start states of the last few episodes,
@@ -29,6 +36,7 @@ so the comparison is sharpest where γᵀ is small.
 
 from __future__ import annotations
 
+import dataclasses
 from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -107,6 +115,7 @@ def run_off_policy(
         state = init_state(config, rng, obs_dim, box)
         buffer = ReplayBuffer(obs_dim, box.dim, config.buffer_size, seed=config.seed)
         updates_per_call = max(1, round(config.update_every * config.updates_per_step))
+        quiet = dataclasses.replace(config, probe_every=0)  # the updates that learn probe nothing
         low, high = np.asarray(box.low, np.float32), np.asarray(box.high, np.float32)
         # s ↦ (s − mean) / std when config.normalize_obs; the buffer keeps the raw observations
         obs_norm = RunningMeanStd((obs_dim,)) if config.normalize_obs else None
@@ -163,7 +172,11 @@ def run_off_policy(
                     continue
                 batches = buffer.sample(config.batch_size, updates_per_call)
                 batches["obs"], batches["next_obs"] = norm(batches["obs"]), norm(batches["next_obs"])
-                new_state, metrics, probe = update(state, jax.device_put(batches), config, box)
+                batches = jax.device_put(batches)
+                probe = None
+                if record.probe_due():  # the first minibatch's update, probed, its state dropped
+                    _, _, probe = update(state, jax.tree.map(lambda x: x[:1], batches), config, box)
+                new_state, metrics, _ = update(state, batches, quiet, box)
                 metrics = host_metrics(metrics)
                 bad = non_finite(metrics)
                 if bad:

@@ -49,10 +49,10 @@ def run_on_policy(
 
     def export(state) -> dict[str, np.ndarray]:
         params = flatten_params(jax.device_get(dict(state[0])))
-        return {**params, **statistics_params(collector.obs_rms)}
+        return {**params, **statistics_params(collector.obs_norm)}
 
     def policy(state):
-        return make_deterministic_policy(state[0]["policy"], spec, collector.obs_rms)
+        return make_deterministic_policy(state[0]["policy"], spec, collector.obs_norm)
 
     try:
         batch_size = config.num_envs * config.num_steps

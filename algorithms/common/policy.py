@@ -123,10 +123,10 @@ def to_env_action(actions: np.ndarray, spec: ActionSpec) -> np.ndarray:
     return np.clip(actions, np.asarray(spec.low), np.asarray(spec.high)).astype(np.float32)
 
 
-def make_deterministic_policy(params, spec: ActionSpec, obs_rms=None):
+def make_deterministic_policy(params, spec: ActionSpec, obs_norm=None):
     """numpy obs ``[N, obs_dim]`` (or one ``[obs_dim]``) -> env actions, argmax or mean.
 
-    ``params`` is the policy pytree; ``obs_rms`` (a RunningMeanStd or None) is applied first with
+    ``params`` is the policy pytree; ``obs_norm`` (a RunningMeanStd or None) is applied first with
     frozen statistics, as during training. Runs on the host (``host_distribution``).
     """
     host_params = jax.device_get(params)
@@ -135,8 +135,8 @@ def make_deterministic_policy(params, spec: ActionSpec, obs_rms=None):
         obs = np.asarray(obs, np.float32)
         single = obs.ndim == 1
         batch = obs.reshape(1 if single else obs.shape[0], -1)
-        if obs_rms is not None:
-            batch = obs_rms.normalize(batch)
+        if obs_norm is not None:
+            batch = obs_norm.normalize(batch)
         actions = to_env_action(mode(host_distribution(host_params, batch, spec), spec), spec)
         return actions[0] if single else actions
 
@@ -168,10 +168,10 @@ def policy_from_flat(flat_params: dict, obs_dim: int, spec: ActionSpec):
     from algorithms.common.normalize import from_params
     from algorithms.common.params_io import unflatten_params
 
-    obs_rms = from_params(flat_params)
-    if obs_rms is not None and np.shape(obs_rms.mean) != (obs_dim,):
+    obs_norm = from_params(flat_params)
+    if obs_norm is not None and np.shape(obs_norm.mean) != (obs_dim,):
         raise UnsupportedSpaceError("saved observation statistics do not match the env")
-    return make_deterministic_policy(unflatten_params(flat_params)["policy"], spec, obs_rms)
+    return make_deterministic_policy(unflatten_params(flat_params)["policy"], spec, obs_norm)
 
 
 def spaces_of_env(env_id: str) -> tuple[int, ActionSpec]:

@@ -61,7 +61,7 @@ class RolloutCollector:
         )
         self.num_envs = num_envs
         self.gamma = gamma
-        self.obs_rms = RunningMeanStd((self.obs_dim,)) if normalize_obs else None
+        self.obs_norm = RunningMeanStd((self.obs_dim,)) if normalize_obs else None
         obs, _ = self.envs.reset(seed=seed)
         self.envs.action_space.seed(seed)
         self.raw_obs = obs.reshape(num_envs, -1).astype(np.float32)
@@ -71,11 +71,11 @@ class RolloutCollector:
 
     def _prepare(self, raw: np.ndarray, update_stats: bool) -> np.ndarray:
         raw = raw.reshape(raw.shape[0], -1).astype(np.float32)
-        if self.obs_rms is None:
+        if self.obs_norm is None:
             return raw
         if update_stats:
-            self.obs_rms.update(raw)
-        return self.obs_rms.normalize(raw)
+            self.obs_norm.update(raw)
+        return self.obs_norm.normalize(raw)
 
     def collect(
         self,

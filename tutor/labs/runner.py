@@ -469,14 +469,14 @@ def run(lab: Lab, path: Path | None = None, *, jax: str = "auto",
         want = (jax == "always" and report.passed > 0) or (jax == "auto" and report.all_pass)
         finished = event is not None and box.receive(limit + 3.0) is not None  # "numpy_done"
         if finished and want:
-            report.jax = _run_jax(box, lab, cases, numpy_values, limit)
+            report.jax = _run_jax(box, cases, numpy_values, limit)
         else:
             box.send({})
     report.seconds = time.monotonic() - started
     return report
 
 
-def _run_jax(box: SandboxProcess, lab: Lab, cases: list[Case], numpy_values: dict[int, list],
+def _run_jax(box: SandboxProcess, cases: list[Case], numpy_values: dict[int, list],
              limit: float) -> JaxResult:
     ids = [i for i, c in enumerate(cases) if c.jax and i in numpy_values]
     if not ids:

@@ -23,10 +23,12 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 ROWS = {
-    "reinforce": ("reinforce", "mini_envs/CartPole-v0", 50_000),
-    "npg": ("npg", "mini_envs/CartPole-v0", 50_000),
-    "trpo": ("trpo", "mini_envs/CartPole-v0", 50_000),
-    "ppo": ("ppo", "mini_envs/CartPole-v0", 50_000),
+    # 100k: the smallest budget among bench/train_onpolicy.py's training rows (PPO's), so the
+    # probed program's one-off start-up (tracing a larger update) weighs as it does there
+    "reinforce": ("reinforce", "mini_envs/CartPole-v0", 100_000),
+    "npg": ("npg", "mini_envs/CartPole-v0", 100_000),
+    "trpo": ("trpo", "mini_envs/CartPole-v0", 100_000),
+    "ppo": ("ppo", "mini_envs/CartPole-v0", 100_000),
     # 20k: the smallest budget among bench/train_offpolicy.py's rows (Pendulum's), so the probed
     # update's one-off start-up (tracing its program, ~0.3 s) weighs as it does there
     "ddpg": ("ddpg", "mini_envs/CartPoleContinuous-v0", 20_000),

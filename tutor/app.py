@@ -60,7 +60,7 @@ class TutorApp(App):
     BINDINGS = [
         Binding("question_mark", "show_help_screen", "Help", id="app.help", show=False),
         # F1 too, for where ? is typed as text (the calculator's line, a lab's editor and fields)
-        Binding("f1", "show_help_screen", "Help", id="app.help.f1", show=False, priority=True),
+        Binding("f1", "show_help_screen", "Help", id="app.help.f1", show=False),
         Binding("ctrl+q", "quit", "Quit", id="app.quit", show=False),
     ]
 

@@ -44,10 +44,11 @@ class CalculatorScreen(TutorScreen):
     BINDINGS = [
         Binding("escape", "app.go_home", "Home", id="calc.home"),
         # the line keeps the focus, so the derivation scrolls from it
-        Binding("pagedown", "scroll_output(1)", "Scroll", id="calc.down",
+        # priority: the line's own page keys would hide these (it has nothing to page through)
+        Binding("pagedown", "scroll_output(1)", "Scroll", id="calc.down", priority=True,
                 tooltip="scroll the derivation down (pageup: up)"),
         Binding("pageup", "scroll_output(-1)", "Scroll up", id="calc.up", show=False,
-                tooltip="scroll the derivation up"),
+                priority=True, tooltip="scroll the derivation up"),
         Binding("f1", "app.show_help_screen", "Help", id="calc.help"),
     ]
 
@@ -68,7 +69,8 @@ class CalculatorScreen(TutorScreen):
     def compose(self) -> ComposeResult:
         yield Static(" Calculator · edit the line and press Enter (same syntax as the chapters)",
                      id="title-bar")
-        yield Input(value=self.start, id="calc-input")
+        # the example stays on the line to be edited, not selected to be typed over
+        yield Input(value=self.start, id="calc-input", select_on_focus=False)
         yield Static("Kinds: " + ", ".join(EXAMPLES) + " · a name alone loads its example",
                      id="calc-kinds")
         with VerticalScroll(id="calc-output"):

@@ -58,7 +58,7 @@ def help_markdown(screen: Screen) -> str:
 
 
 class HelpScreen(ModalScreen):
-    BINDINGS = [Binding("escape,q,question_mark", "dismiss", "Close", id="help.close")]
+    BINDINGS = [Binding("escape,q,question_mark,f1", "dismiss", "Close", id="help.close")]
 
     def __init__(self, screen: Screen | None = None) -> None:
         super().__init__()

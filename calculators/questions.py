@@ -1105,7 +1105,12 @@ def _approx_kl(rng: random.Random) -> Drawn | None:
     rs = _batch(rng)
     if all(abs(r - 1) < 1e-9 for r in rs):
         return None
-    target = rng.choice([0.01, 0.02, 0.03])
+    kl = ratio_batch(rs, 0.2, 0.01).value("approx_kl")  # the estimate does not depend on the target
+    # a target below the estimate as often as above it, so "stop?" is no giveaway
+    targets = (0.005, 0.01, 0.02, 0.03, 0.05, 0.1, 0.2, 0.5)
+    below = [t for t in targets if t < kl * 0.9]
+    above = [t for t in targets if t > kl * 1.1]
+    target = rng.choice(below if below and (not above or rng.random() < 0.5) else above)
     d = ratio_batch(rs, 0.2, target)
     kl, n = d.value("approx_kl"), len(rs)
     stop = d.value("stop")

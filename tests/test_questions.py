@@ -238,3 +238,15 @@ def test_every_chapter_has_two_fresh_questions_and_every_template_is_used():
     assert used == set(TEMPLATES)
     ids = [q.id for ch in chapters for q in (*ch.quiz, *ch.fresh)]
     assert len(ids) == len(set(ids))
+
+
+def test_the_early_stop_verdict_is_no_giveaway():
+    # the approx-kl question asks for the estimate and whether the epochs stop: the right answer
+    # says "yes" about as often as "no", so the verdict alone tells nothing
+    said = Counter()
+    for seed in range(DRAWS):
+        q = draw("approx-kl", seed)
+        right = q.choices[q.correct].text
+        said["yes" if right.endswith("stop? yes") else "no"] += 1
+        assert (q.params["target_kl"] < q.working.value("approx_kl")) == right.endswith("yes")
+    assert 0.35 * DRAWS <= said["yes"] <= 0.65 * DRAWS, said

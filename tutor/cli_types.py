@@ -10,14 +10,14 @@ from __future__ import annotations
 from typer._click import types
 
 
-class AsciiInt(types.IntRange):
-    """An ``int`` option within ``[min, max]`` (either may be None), written in ASCII digits."""
+class _AsciiDigits:
+    """Refuses a value with a character that is not ASCII before click converts it."""
 
-    name = "integer"
+    what = "a number"
 
     def convert(self, value, param, ctx):
         if isinstance(value, str) and not value.strip().isascii():
-            self.fail(f"must be a whole number written with ASCII digits, not {value!r}", param, ctx)
+            self.fail(f"must be {self.what} written with ASCII digits, not {value!r}", param, ctx)
         return super().convert(value, param, ctx)
 
     def _describe_range(self) -> str:
@@ -25,23 +25,22 @@ class AsciiInt(types.IntRange):
         return "" if self.min is None and self.max is None else super()._describe_range()
 
 
-class AsciiFloat(types.FloatRange):
+class AsciiFloat(_AsciiDigits, types.FloatRange):
     """A ``float`` option within ``[min, max]`` (either may be None), written in ASCII digits."""
 
     name = "number"
 
-    def convert(self, value, param, ctx):
-        if isinstance(value, str) and not value.strip().isascii():
-            self.fail(f"must be a number written with ASCII digits, not {value!r}", param, ctx)
-        return super().convert(value, param, ctx)
 
-    def _describe_range(self) -> str:
-        return "" if self.min is None and self.max is None else super()._describe_range()
+class AsciiInt(_AsciiDigits, types.IntRange):
+    """An ``int`` option within ``[min, max]`` (either may be None), written in ASCII digits."""
 
-
-def ascii_float(min: float | None = None, max: float | None = None) -> AsciiFloat:  # noqa: A002
-    return AsciiFloat(min=min, max=max)
+    name = "integer"
+    what = "a whole number"
 
 
 def ascii_int(min: int | None = None, max: int | None = None) -> AsciiInt:  # noqa: A002
     return AsciiInt(min=min, max=max)
+
+
+def ascii_float(min: float | None = None, max: float | None = None) -> AsciiFloat:  # noqa: A002
+    return AsciiFloat(min=min, max=max)

@@ -204,3 +204,21 @@ def test_gaussian_policies_train_without_trouble(algo):
     assert all(math.isfinite(v) for e in updates for v in e.metrics.values())
     action = module.make_policy(events[-1].params, CONTINUOUS, config)(np.zeros(4, np.float32))
     assert action.shape == (1,) and -1.0 <= float(action[0]) <= 1.0
+
+
+@pytest.mark.parametrize("algo", ["ppo", "trpo"])
+def test_probing_changes_nothing_the_run_learns(algo):
+    # the probe reads what the update computed: a run is bit for bit the same with probes on
+    # (here on every update) or off
+    import dataclasses
+
+    module = importlib.import_module(f"algorithms.{algo}")
+    params = []
+    for every in (1, 0):
+        config = dataclasses.replace(module.Config(), total_steps=2048, hidden_sizes=(16, 16),
+                                     probe_every=every)
+        events = list(module.train(config, "mini_envs/CartPole-v0"))
+        assert all(bool(e.probe) == bool(every) for e in events if isinstance(e, UpdateEvent))
+        params.append(events[-1].params)
+    for name, value in params[1].items():
+        np.testing.assert_array_equal(params[0][name], value, err_msg=name)

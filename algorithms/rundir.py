@@ -464,7 +464,7 @@ def load_run(name: str | Path, root: Path | None = None) -> LoadedRun:
     if not isinstance(data, dict):
         raise RunDirError(where, f"is {type(data).__name__}, not an object")
     algo, env_id = data.get("algo"), data.get("env_id")
-    if algo not in ALGORITHMS:
+    if not isinstance(algo, str) or algo not in ALGORITHMS:
         raise RunDirError(where, f"names no known algorithm ({algo!r})")
     if not isinstance(env_id, str) or not env_id:
         raise RunDirError(where, f"names no env ({env_id!r})")

@@ -276,3 +276,75 @@ def test_every_number_option_refuses_digits_that_are_not_ascii():
         assert result.exit_code == 2, (words, result.output)
         lines = [line for line in result.output.splitlines() if line.strip()]
         assert len(lines) == 1 and "ASCII digits" in lines[0] and "Traceback" not in result.output
+
+
+# --- broken run directories, fuzzed ---------------------------------------------------------------
+RUN_FILES = ("config.json", "summary.json", "metrics.jsonl", "probes.jsonl", "params.npz")
+json_values = st.recursive(
+    st.none() | st.booleans() | st.integers() | st.floats(allow_nan=False) | st.text(max_size=8),
+    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(
+        st.sampled_from(["algo", "env_id", "config", "steps", "status", "pid", "kind", "update",
+                         "label", "x"]), inner, max_size=4),
+    max_leaves=8)
+
+
+@st.composite
+def damages(draw):
+    """One way a file of a run directory can be broken: random bytes, a truncation, a JSON value
+    of the wrong shape, a directory in its place, or gone."""
+    kind = draw(st.sampled_from(["bytes", "truncate", "json", "directory", "missing"]))
+    if kind == "bytes":
+        return kind, draw(st.binary(max_size=64))
+    if kind == "truncate":
+        return kind, draw(st.floats(0.0, 0.99))
+    if kind == "json":
+        return kind, draw(json_values)
+    return kind, None
+
+
+def _break(path: Path, damage) -> None:
+    kind, arg = damage
+    original = path.read_bytes() if path.is_file() else b""
+    if path.is_dir():
+        shutil.rmtree(path)
+    elif path.exists():
+        path.unlink()
+    if kind == "bytes":
+        path.write_bytes(arg)
+    elif kind == "truncate":
+        path.write_bytes(original[:int(len(original) * arg)])
+    elif kind == "json":
+        path.write_text(json.dumps(arg))
+    elif kind == "directory":
+        path.mkdir()
+
+
+@settings(max_examples=300, derandomize=True, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@given(broken=st.lists(st.tuples(st.sampled_from(RUN_FILES), damages()), min_size=1, max_size=3,
+                       unique_by=lambda fd: fd[0]),
+       command=st.sampled_from([["runs"], ["runs", "show", "broken"], ["inspect", "broken"],
+                                ["inspect", "broken", "--row", "1"],
+                                ["eval", "broken", "--episodes", "1"]]))
+def test_fuzz_broken_run_directories_never_crash_a_command(broken, command, tmp_path_factory):
+    # every command that reads a run meets it broken in one to three files at once: it answers
+    # with its listing (the run marked broken) or one error line, exit 0 or 2, never a traceback;
+    # and it leaves the files as they were (a reader never writes)
+    import numpy as np
+
+    root = tmp_path_factory.mktemp("runs")
+    run = broken_copy(root, "broken")
+    np.savez(run / "params.npz", x=np.zeros(2))  # a foreign archive unless a damage replaces it
+    (run / "probes.jsonl").write_text('{"update": 1, "step": 10}\n')
+    for name, damage in broken:
+        _break(run / name, damage)
+    before = {p.name: (p.read_bytes() if p.is_file() else None) for p in run.iterdir()}
+    result = CliRunner().invoke(app, command, env={"RL_TUTOR_RUNS": str(root)})
+    assert result.exit_code in (0, 2), (broken, command, result.exit_code, result.output,
+                                        result.stderr)
+    assert "Traceback" not in result.output + result.stderr, (broken, command)
+    if result.exit_code == 2:
+        lines = result.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("tutor: error: "), (broken, result.stderr)
+    after = {p.name: (p.read_bytes() if p.is_file() else None) for p in run.iterdir()}
+    assert after == before, command

@@ -34,10 +34,26 @@ class ProbeView:
         return self.derivations[row] if 0 <= row < len(self.derivations) else None
 
 
+class ProbeError(ValueError):
+    """A probe that is not one the run's algorithm writes (a damaged or foreign probes.jsonl)."""
+
+
 def view(algo: str, config: Any, probe: dict[str, Any], box: tuple[float, float] = (-1.0, 1.0)
          ) -> ProbeView:
     """The chapter's table for ``probe`` of a run of ``algo`` with ``config``; ``box`` is the
-    first action dimension's (low, high) for TD3's smoothed target."""
+    first action dimension's (low, high) for TD3's smoothed target. ProbeError, saying what is
+    wrong, if the probe lacks a number the table needs or holds one the calculators refuse."""
+    try:
+        return _view(algo, config, probe, box)
+    except KeyError as exc:
+        raise ProbeError(f"the probe of update {probe.get('update')} has no {exc.args[0]!r}, "
+                         f"which {algo}'s probes hold") from None
+    except (TypeError, ValueError, IndexError, ZeroDivisionError, OverflowError) as exc:
+        raise ProbeError(f"the probe of update {probe.get('update')} holds numbers its table "
+                         f"cannot be worked from ({type(exc).__name__}: {exc})") from None
+
+
+def _view(algo: str, config: Any, probe: dict[str, Any], box: tuple[float, float]) -> ProbeView:
     head = f"update {probe['update']:,} at step {probe['step']:,}"
     if algo == "ppo":
         return _ppo(config, probe, head)

@@ -493,7 +493,7 @@ def inspect(
     from rich.console import Console
 
     from algorithms import rundir
-    from tutor.inspect import action_box, view
+    from tutor.inspect import ProbeError, action_box, view
 
     try:
         loaded = rundir.load_run(run, root)
@@ -518,7 +518,10 @@ def inspect(
             raise InputError("--update", f"no probe of update {update:,} (the nearest is {near:,}; "
                              "--update 0 lists them)")
         probe = matches[0]
-    shown = view(loaded.algo, loaded.config, probe, action_box(loaded.env_id))
+    try:
+        shown = view(loaded.algo, loaded.config, probe, action_box(loaded.env_id))
+    except ProbeError as exc:
+        raise InputError("RUN", f"{loaded.run_dir / rundir.PROBES}: {exc}") from None
     if row is not None and not 1 <= row <= len(shown.derivations):
         raise InputError("--row", f"must be in [1, {len(shown.derivations)}] (got {row})")
     derivation = shown.row_derivation(row - 1) if row is not None else None

@@ -98,7 +98,16 @@ class InspectScreen(TutorScreen):
             table_box.update(Text("No probe yet: the run keeps one from its first update on.",
                                   style="italic"))
             return
-        shown = self.view()
+        from tutor.inspect import ProbeError
+
+        try:
+            shown = self.view()
+        except ProbeError as exc:
+            title.update(f" Inspect · {label}")
+            table_box.update(Text(f"This probe cannot be shown: {exc}.", style="bold red"))
+            self.query_one("#inspect-extra", Static).update("")
+            self.query_one(DerivationView).show(None)
+            return
         probe = self.probes[self.current]
         follow = " (following the latest)" if self.index < 0 else ""
         title.update(f" Inspect · {label} · update {probe['update']:,} · probe "

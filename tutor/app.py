@@ -150,14 +150,13 @@ class TutorApp(App):
     def start_training(self, specs: list, title: str = "", verdict=None) -> list:
         """Start one training process per spec and show them live; ``verdict(runs)``, if given,
         is the status line's last word once every run has ended."""
-        import os
 
         from tutor.screens.train import TrainScreen
-        from tutor.training.session import TrainingSession
+        from tutor.training.session import TrainingSession, parallel_runs
 
         # at most one training process per CPU at a time; the rest wait their turn (the Train
         # screen starts them as others end)
-        parallel = max(1, int(os.environ.get("RL_TUTOR_PARALLEL") or 0) or os.cpu_count() or 1)
+        parallel = parallel_runs()
         busy = sum(1 for s in self.sessions.values() if s.running and s.process is not None)
         started = []
         for spec in specs:
@@ -175,13 +174,13 @@ class TutorApp(App):
 
     def start_waiting_runs(self) -> None:
         """Start runs that wait for a free CPU, as running ones end."""
-        import os
 
         from tutor.screens.quit import QuitScreen
+        from tutor.training.session import parallel_runs
 
         if isinstance(self.screen, QuitScreen):
             return  # the dialog counts the waiting runs: none starts while it asks
-        parallel = max(1, int(os.environ.get("RL_TUTOR_PARALLEL") or 0) or os.cpu_count() or 1)
+        parallel = parallel_runs()
         busy = sum(1 for s in self.sessions.values() if s.running and s.pid)
         for session in self.sessions.values():
             if busy >= parallel:

@@ -218,7 +218,7 @@ def _train_seeds(algo: str, env: str, config: Any, seeds: list[int], headless: b
     from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn
 
     from algorithms import rundir
-    from tutor.training.session import TrainingSession, reward_threshold
+    from tutor.training.session import TrainingSession, parallel_runs, reward_threshold
     from tutor.training.worker import RunSpec
 
     root = rundir.runs_root()
@@ -239,7 +239,7 @@ def _train_seeds(algo: str, env: str, config: Any, seeds: list[int], headless: b
         return
     console = Console()
     threshold = reward_threshold(env)
-    parallel = max(1, int(os.environ.get("RL_TUTOR_PARALLEL") or 0) or os.cpu_count() or 1)
+    parallel = parallel_runs()
     console.print(f"[bold]{algo}[/] on {env}, seeds {', '.join(map(str, seeds))} → {root} "
                   f"(group {group}); at most {parallel} train at once")
     sessions = [TrainingSession(spec) for spec in specs]

@@ -347,6 +347,11 @@ class TrainingSession:
         return time.monotonic() - self.started_at
 
 
+def parallel_runs() -> int:
+    """How many training processes run at once: ``RL_TUTOR_PARALLEL``, else one per CPU."""
+    return max(1, int(os.environ.get("RL_TUTOR_PARALLEL") or 0) or os.cpu_count() or 1)
+
+
 def active_runs(root: Path | None = None) -> list[Path]:
     """The run directories under ``root`` whose status is "running" and whose process lives."""
     from algorithms import rundir

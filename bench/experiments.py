@@ -17,7 +17,7 @@ moving average, as the Train screen's return chart draws it), the update events'
 ``approx_kl``, ``overestimation``, ``entropy``, ``alpha``, and ``eval_return`` from the
 algorithm's own periodic evaluation) and the final deterministic evaluation in ``summary.json``
 (10 episodes on the trainer's evaluation seeds). Each experiment prints, per seed, its measured
-quantities, PASS or FAIL for each claim and the one line ``tutor.experiments.outcome`` writes for
+quantities, PASS or FAIL for each claim and the one line ``tutor.runs.experiments.outcome`` writes for
 those runs; then how many seeds each claim held on.
 """
 
@@ -43,7 +43,7 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from tutor import experiments as ex  # noqa: E402
+from tutor.runs import experiments as ex  # noqa: E402
 
 
 # --- one run, in its own process ------------------------------------------------------------------
@@ -66,7 +66,7 @@ def run_dir_for(out: Path, run: ex.Run, seed: int) -> Path:
 class Recorded:
     """A finished run as the claims read it."""
 
-    data: Any  # tutor.training.session.RunData, titled with the run's label
+    data: Any  # tutor.runs.session.RunData, titled with the run's label
     final: float | None  # the final deterministic evaluation's mean return
     config: Any
     wall: float  # seconds the worker process took (start-up and compilation included)
@@ -90,7 +90,7 @@ def complete(run_dir: Path) -> bool:
 
 
 def record(name: str, index: int, seed: int, out: Path, cache: str) -> Recorded:
-    from tutor.training.session import RunData
+    from tutor.runs.session import RunData
 
     run = ex.EXPERIMENTS[name].runs[index]
     run_dir = run_dir_for(out, run, seed)

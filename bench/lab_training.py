@@ -29,7 +29,7 @@ def main() -> None:
     os.environ.setdefault("RL_TUTOR_RUNS", str(work / "runs"))
     os.environ.setdefault("RL_TUTOR_JAX_CACHE", str(work / "jax"))
 
-    from tutor.lab_cli import train_headless
+    from tutor.cli.lab import train_headless
     from tutor.labs import training
     from tutor.labs.catalog import lab
 
@@ -45,7 +45,7 @@ def main() -> None:
                   f"{specs[0].config.total_steps:,} steps each", flush=True)
             started = time.monotonic()
             code = train_headless(specs)
-            from tutor.training.session import RunData
+            from tutor.runs.session import RunData
 
             runs = [RunData.from_run_dir(Path(s.out)) for s in specs]
             result = training.compare(*runs)

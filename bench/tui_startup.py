@@ -21,7 +21,7 @@ import time
 TUTOR = """
 import os, sys, time
 from pathlib import Path
-from tutor.app import TutorApp
+from tutor.tui.app import TutorApp
 
 class Probe(TutorApp):
     def on_ready(self) -> None:

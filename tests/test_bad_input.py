@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
-from tutor.cli import app
+from tutor.cli.main import app
 
 RECORDED = Path(__file__).parent / "data" / "recorded_ppo"
 
@@ -260,7 +260,7 @@ def _number_options():
 
 def test_every_number_option_refuses_digits_that_are_not_ascii():
     # int() and float() read '１' and '𝟙' as 1: each number option of every command refuses them
-    from tutor.cli_types import AsciiFloat, AsciiInt
+    from tutor.cli.options import AsciiFloat, AsciiInt
 
     options = _number_options()
     assert {"train", "eval", "inspect", "envs show", "lab train"} <= {path for path, _ in options}

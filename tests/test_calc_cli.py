@@ -8,7 +8,7 @@ import sys
 import pytest
 from typer.testing import CliRunner
 
-from tutor.cli import app
+from tutor.cli.main import app
 
 runner = CliRunner()
 

@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 import calculators as calc
 from calculators.derivation import fmt
 from calculators.registry import CALCULATORS, FLAG, GAUSSIANS
-from tutor.cli import app
+from tutor.cli.main import app
 
 runner = CliRunner()
 
@@ -338,7 +338,7 @@ def _rich_text(renderable, width=160):
 
 def test_every_rendering_shows_the_same_significant_digits():
     from chapters.loader import render_text
-    from tutor.widgets.derivation_view import compact_text
+    from tutor.tui.widgets.derivation_view import compact_text
 
     # πnew/πold = 0.000159/1: fixed four decimals showed 0.0002, 26% off
     d = calc.ratio(0.000159, 1.0)

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from calculators.registry import CALCULATORS, FLAG, FLOAT, FLOATS, GAUSSIANS, MATRIX
-from tutor.cli import app
+from tutor.cli.main import app
 
 runner = CliRunner()
 

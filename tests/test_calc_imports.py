@@ -8,7 +8,7 @@ HEAVY = ("jax", "textual", "pymunk", "numpy", "gymnasium", "optax")
 
 PROBE = """
 import json, sys
-from tutor.cli import app
+from tutor.cli.main import app
 from typer.testing import CliRunner
 result = CliRunner().invoke(app, ["calc", "clip", "--r", "1.5", "--adv", "2", "--plot"])
 assert result.exit_code == 0, result.output

@@ -13,8 +13,8 @@ from typer.testing import CliRunner
 from calculators.checks import CalcInputError
 from calculators.registry import CALCULATORS, FLAG, parse_line
 from chapters.loader import ChapterError, compute, render_text
-from tutor.cli import app as cli_app
-from tutor.screens.calculator import CalculatorScreen
+from tutor.cli.main import app as cli_app
+from tutor.tui.screens.calculator import CalculatorScreen
 
 runner = CliRunner()
 
@@ -270,8 +270,8 @@ async def test_the_tui_screen_gives_the_same_derivation_for_every_case():
 async def test_the_calculator_line_keeps_the_focus_yet_f1_helps_and_pages_scroll(tmp_path):
     # '?' is text on the calculator's line: F1 opens the help, PageDown/PageUp scroll the
     # derivation while the line keeps the focus; and the runs browser's help lists its Enter
-    from tutor.app import TutorApp
-    from tutor.screens.help import HelpScreen, screen_keys
+    from tutor.tui.app import TutorApp
+    from tutor.tui.screens.help import HelpScreen, screen_keys
 
     app = TutorApp(progress_path=tmp_path / "p.json")
     async with app.run_test(size=(80, 24)) as pilot:

@@ -313,7 +313,7 @@ def _working_example():
 
 
 def test_every_rendering_shows_the_working_by_the_same_rule():
-    from tutor.widgets.derivation_view import compact_text
+    from tutor.tui.widgets.derivation_view import compact_text
 
     d = _working_example()
     assert [s.working for s in d.steps] == ["1 + 2", "", ""]
@@ -326,7 +326,7 @@ def test_every_rendering_shows_the_working_by_the_same_rule():
 
 def test_sweep_highlights_the_kink_rows_in_every_rendering():
     from calculators.derivation import HIGHLIGHT_STYLE
-    from tutor.widgets.derivation_view import compact_text
+    from tutor.tui.widgets.derivation_view import compact_text
 
     assert HIGHLIGHT_STYLE == "bold yellow"
     # r = 1+ε with A > 0 (row 3) and r = 1−ε with A < 0 (row 1) are the lecture's "edge" rows
@@ -352,7 +352,7 @@ def test_a_table_highlights_the_rows_it_names_not_rows_that_say_edge():
 
 def test_chapter_tables_render_as_the_calculators_table():
     from chapters.loader import Block
-    from tutor.screens.chapter import table_renderable
+    from tutor.tui.screens.chapter import table_renderable
 
     block = Block("table", "clip", {"adv": "-2", "eps": "0.2", "r": "1.0,0.8,0.5,1.5"})
     shown = table_renderable(block)

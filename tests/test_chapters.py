@@ -8,8 +8,8 @@ import pytest
 
 import calculators as calc
 from chapters.loader import ChapterError, Option, load_chapters, parse_chapter, render_text
-from tutor.experiments import EXPERIMENTS
-from tutor.widgets.registry import LABS, SIMULATIONS
+from tutor.runs.experiments import EXPERIMENTS
+from tutor.tui.widgets.registry import LABS, SIMULATIONS
 
 CHAPTERS = load_chapters()
 
@@ -240,7 +240,7 @@ def test_chapter_six_writes_its_critic_and_defines_target_networks():
     text = " ".join(b.text for b in CHAPTERS[6].blocks if b.kind == "text")
     assert "Q(s, a) = c − ½ Σᵢ kᵢ (aᵢ − a*ᵢ)²" in text and "∇aQ = k ⊙ (a* − a)" in text
     assert "**target networks**" in text and "(1 − done)" in text
-    from tutor.widgets.sims import action_gradient as ag
+    from tutor.tui.widgets.sims import action_gradient as ag
 
     d = calc.action_grad([0.2, -0.1], [0.5, 0.3], [2, 1])
     assert d.value("analytic") == pytest.approx([2 * 0.3, 1 * 0.4])  # k ⊙ (a* − a)
@@ -292,7 +292,7 @@ def test_terms_are_defined_where_first_used():
 def test_npg_command_shows_its_multiplier():
     from typer.testing import CliRunner
 
-    from tutor.cli import app
+    from tutor.cli.main import app
 
     out = CliRunner().invoke(app, ["calc", "npg", "--fisher", "4,0;0,0.5", "--grad", "1,1",
                                    "--plain"]).stdout

@@ -5,7 +5,7 @@ import sys
 import typer
 from typer.testing import CliRunner
 
-from tutor.cli import InputError, TutorGroup
+from tutor.cli.main import InputError, TutorGroup
 
 
 def make_app() -> typer.Typer:

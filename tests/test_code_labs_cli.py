@@ -11,7 +11,7 @@ import pytest
 from lab_mistakes import WRONG
 from typer.testing import CliRunner
 
-from tutor.cli import app
+from tutor.cli.main import app
 from tutor.labs import files
 from tutor.labs.catalog import ORDER, lab
 

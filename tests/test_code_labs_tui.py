@@ -9,11 +9,11 @@ import time
 import pytest
 from lab_mistakes import WRONG
 
-from tutor.app import TutorApp
 from tutor.labs import files
 from tutor.labs.catalog import lab
-from tutor.screens.chapter import ChapterScreen
-from tutor.screens.lab import LabScreen
+from tutor.tui.app import TutorApp
+from tutor.tui.screens.chapter import ChapterScreen
+from tutor.tui.screens.lab import LabScreen
 
 SIZE = (80, 24)
 
@@ -182,7 +182,7 @@ async def test_f8_with_the_reference_trains_both_runs_and_says_the_curves_match(
     from functools import partial
 
     from tutor.labs import training
-    from tutor.screens.train import TrainScreen
+    from tutor.tui.screens.train import TrainScreen
 
     monkeypatch.setenv("RL_TUTOR_JAX_CACHE", str(home.parent / "jax-cache-shared"))
     monkeypatch.setattr(training, "specs", partial(training.specs, steps=2048))  # a short budget

@@ -24,7 +24,7 @@ from algorithms.config import (
 )
 from algorithms.config.fields import Domain
 from algorithms.interface import ALGORITHMS
-from tutor.cli import app
+from tutor.cli.main import app
 
 REPO = Path(__file__).resolve().parents[1]
 

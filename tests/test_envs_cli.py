@@ -9,8 +9,8 @@ import sys
 import pytest
 from typer.testing import CliRunner
 
-import tutor.envs_cli as envs_cli
-from tutor.cli import app
+import tutor.cli.envs as envs_cli
+from tutor.cli.main import app
 
 runner = CliRunner()
 
@@ -105,7 +105,7 @@ def test_ctrl_c_stops_cleanly(monkeypatch):
 
 
 def test_envs_cli_import_stays_light():
-    code = "import sys, tutor.envs_cli; print(sorted({'gymnasium', 'pymunk', 'mini_envs', 'numpy'} & set(sys.modules)))"
+    code = "import sys, tutor.cli.envs; print(sorted({'gymnasium', 'pymunk', 'mini_envs', 'numpy'} & set(sys.modules)))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
 

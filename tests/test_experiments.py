@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from tutor.experiments import (
+from tutor.runs.experiments import (
     EXPERIMENTS,
     collapsed,
     outcome,
@@ -12,7 +12,7 @@ from tutor.experiments import (
     smoothed,
     steps_text,
 )
-from tutor.training.session import RunData
+from tutor.runs.session import RunData
 
 
 def make_run(title: str, returns: list[tuple[int, float]], metrics=None,

@@ -14,8 +14,8 @@ from typer.testing import CliRunner
 from algorithms import rundir, trainer
 from algorithms.config import parse_config
 from algorithms.interface import UpdateEvent
-from tutor.cli import app
-from tutor.inspect import agrees, view
+from tutor.cli.main import app
+from tutor.render.inspect import agrees, view
 
 CARTPOLE = "mini_envs/CartPole-v0"
 CONTINUOUS = "mini_envs/CartPoleContinuous-v0"
@@ -155,9 +155,9 @@ def test_inspect_reads_a_run_that_is_still_writing(runs, tmp_path):
 
 async def test_i_in_a_live_ppo_run_walks_two_updates(tmp_path, monkeypatch):
     from algorithms.rundir import new_run_dir
-    from tutor.app import TutorApp
-    from tutor.screens.inspect import InspectScreen
-    from tutor.training.worker import RunSpec
+    from tutor.runs.worker import RunSpec
+    from tutor.tui.app import TutorApp
+    from tutor.tui.screens.inspect import InspectScreen
 
     monkeypatch.setenv("RL_TUTOR_RUNS", str(tmp_path / "runs"))
     monkeypatch.setenv("RL_TUTOR_JAX_CACHE", str(tmp_path.parent / "jax-cache-shared"))

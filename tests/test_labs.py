@@ -8,8 +8,8 @@ from textual.widgets import Input
 
 import calculators as calc
 from calculators.derivation import fmt
-from tutor.widgets.derivation_view import DerivationView
-from tutor.widgets.labs import clip_by_hand, entropy_lab, finite_difference
+from tutor.tui.widgets.derivation_view import DerivationView
+from tutor.tui.widgets.labs import clip_by_hand, entropy_lab, finite_difference
 
 
 def ascii_number(x: float) -> str:
@@ -163,7 +163,7 @@ async def test_clip_lab_enter_checks_every_filled_cell_of_the_row():
 
 
 async def test_esc_in_a_lab_field_leaves_the_field_not_the_chapter(tmp_path):
-    from tutor.app import TutorApp
+    from tutor.tui.app import TutorApp
 
     app = TutorApp(progress_path=tmp_path / "p.json")
     async with app.run_test(size=(80, 24)) as pilot:

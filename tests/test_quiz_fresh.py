@@ -4,8 +4,8 @@ answer, and the score, the numbers and the answer still there after a restart.""
 import json
 
 from chapters.loader import load_chapters
-from tutor.app import TutorApp
-from tutor.widgets.quiz import Quiz, QuizQuestion
+from tutor.tui.app import TutorApp
+from tutor.tui.widgets.quiz import Quiz, QuizQuestion
 
 CHAPTER = 5
 

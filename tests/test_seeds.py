@@ -71,7 +71,7 @@ def test_ctrl_c_stops_every_seed_cleanly_and_one_summary_says_how_they_did(tmp_p
 async def test_a_seed_group_opens_as_its_spread(tmp_path):
     import shutil
 
-    from tutor.app import TutorApp
+    from tutor.tui.app import TutorApp
 
     recorded = Path(__file__).parent / "data" / "recorded_ppo"
     dirs = []

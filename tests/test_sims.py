@@ -7,9 +7,9 @@ import calculators as calc
 from calculators import action_grad
 from calculators.derivation import fmt
 from calculators.scenes import SURFACE_START
-from tutor.widgets.registry import SIMULATIONS
-from tutor.widgets.sims import action_gradient as ag_module
-from tutor.widgets.slider import Slider
+from tutor.tui.widgets.registry import SIMULATIONS
+from tutor.tui.widgets.sims import action_gradient as ag_module
+from tutor.tui.widgets.slider import Slider
 
 BRAILLE = {chr(c) for c in range(0x2801, 0x2900)}
 

@@ -3,7 +3,7 @@
 import pytest
 from snapshot_apps.sim_app import SimHost
 
-from tutor.widgets.registry import SIMULATIONS
+from tutor.tui.widgets.registry import SIMULATIONS
 
 #: A few keys per simulation so the snapshot shows a moved state, not only the start.
 PRESSES = {

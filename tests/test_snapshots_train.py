@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from tutor.app import TutorApp
+from tutor.tui.app import TutorApp
 
 RECORDED = Path(__file__).parent / "data" / "recorded_ppo"
 SIZE = (80, 24)

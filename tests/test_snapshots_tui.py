@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from tutor.app import TutorApp
+from tutor.tui.app import TutorApp
 
 SIZE = (80, 24)
 

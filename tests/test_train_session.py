@@ -5,8 +5,8 @@ import time
 import pytest
 
 from algorithms.config import parse_config
-from tutor.training.session import RunData, TrainingSession
-from tutor.training.worker import RunSpec
+from tutor.runs.session import RunData, TrainingSession
+from tutor.runs.worker import RunSpec
 
 
 @pytest.fixture(autouse=True)

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from tutor.app import TutorApp
-from tutor.screens.train import TrainFormScreen, TrainScreen
+from tutor.tui.app import TutorApp
+from tutor.tui.screens.train import TrainFormScreen, TrainScreen
 
 RUN_FILES = {"config.json", "metrics.jsonl", "params.npz", "summary.json"}
 
@@ -247,7 +247,7 @@ def _sweep_runs(root):
 def test_an_eps_sweep_lists_uncut_unique_labels_and_ids_at_80_columns(tmp_path, monkeypatch):
     from typer.testing import CliRunner
 
-    from tutor.cli import app as cli
+    from tutor.cli.main import app as cli
 
     _sweep_runs(tmp_path / "runs")
     monkeypatch.setenv("COLUMNS", "80")
@@ -311,7 +311,7 @@ async def test_a_chapters_t_shows_its_running_experiment_instead_of_starting_a_c
         runs_dir, tmp_path, monkeypatch):
     # two runs on one CPU: the second waits for the first, and the queue keeps moving while the
     # learner reads the chapter, away from the Train screen
-    from tutor import experiments
+    from tutor.runs import experiments
 
     tiny = experiments.Experiment("a tiny cliff", "two PPO runs, one after the other", (
         experiments.Run("ppo", "mini_envs/CartPole-v0", 8192, label="first"),
@@ -352,8 +352,8 @@ async def test_quitting_leaves_no_trace_of_runs_that_never_started(runs_dir, tmp
     # a run queued for a CPU lives only in the app: leaving drops it, and the dialog says so
     monkeypatch.setattr(TutorApp, "TEND_RUNS_EVERY", 3600.0)  # keep it queued for the test
     from algorithms.config import parse_config
-    from tutor.training.session import TrainingSession
-    from tutor.training.worker import RunSpec
+    from tutor.runs.session import TrainingSession
+    from tutor.runs.worker import RunSpec
 
     app = TutorApp(progress_path=tmp_path / "p.json")
     async with app.run_test(size=(80, 24)) as pilot:

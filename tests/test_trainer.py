@@ -18,7 +18,7 @@ from typer.testing import CliRunner
 
 from algorithms import rundir, trainer
 from algorithms.config import parse_config
-from tutor.cli import app
+from tutor.cli.main import app
 
 CARTPOLE = "mini_envs/CartPole-v0"
 REPO = Path(__file__).resolve().parents[1]

@@ -7,10 +7,10 @@ import sys
 import pytest
 
 from chapters.loader import load_chapters
-from tutor.app import TutorApp
-from tutor.screens.chapter import ChapterScreen
-from tutor.screens.home import HomeScreen
-from tutor.widgets.quiz import Quiz, QuizQuestion
+from tutor.tui.app import TutorApp
+from tutor.tui.screens.chapter import ChapterScreen
+from tutor.tui.screens.home import HomeScreen
+from tutor.tui.widgets.quiz import Quiz, QuizQuestion
 
 
 @pytest.fixture
@@ -173,7 +173,7 @@ async def test_walk_every_chapter_first_to_last_line(progress_path):
 def test_learn_cli_rejects_unknown_chapter():
     from typer.testing import CliRunner
 
-    from tutor.cli import app
+    from tutor.cli.main import app
 
     result = CliRunner().invoke(app, ["learn", "nosuch"])
     assert result.exit_code == 2
@@ -183,7 +183,7 @@ def test_learn_cli_rejects_unknown_chapter():
 def test_progress_reset_cli(tmp_path, monkeypatch):
     from typer.testing import CliRunner
 
-    from tutor.cli import app
+    from tutor.cli.main import app
 
     monkeypatch.setenv("XDG_STATE_HOME", str(tmp_path))
     target = tmp_path / "rl-tutor" / "progress.json"
@@ -198,7 +198,7 @@ def test_progress_reset_cli(tmp_path, monkeypatch):
 def test_tui_start_does_not_import_jax_or_pymunk(tmp_path):
     code = f"""
 import asyncio, sys, json
-from tutor.app import TutorApp
+from tutor.tui.app import TutorApp
 async def main():
     app = TutorApp(start_chapter=4, progress_path=__import__('pathlib').Path({str(tmp_path / 'p.json')!r}))
     async with app.run_test(size=(80, 24)) as pilot:

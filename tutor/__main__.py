@@ -1,4 +1,4 @@
 """Run the tutor with `python -m tutor`."""
-from tutor.cli import main
+from tutor.cli.main import main
 
 main()

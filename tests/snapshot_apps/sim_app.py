@@ -11,7 +11,7 @@ import os
 from textual.app import App, ComposeResult
 from textual.widgets import Footer
 
-from tutor.widgets.registry import widget_class
+from tutor.tui.widgets.registry import widget_class
 
 
 class SimHost(App):
@@ -36,7 +36,7 @@ class SimHost(App):
 
     @property
     def widget(self):
-        from tutor.widgets.base import Interactive
+        from tutor.tui.widgets.base import Interactive
 
         return self.query_one(Interactive)
 

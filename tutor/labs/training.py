@@ -103,7 +103,7 @@ def specs(lab: Lab, path: Path, steps: int | None = None, seed: int = 0) -> list
     """[the library's run, the learner's run]: the same algorithm, env, Config and seed."""
     from algorithms.config import parse_config
     from algorithms.rundir import new_run_dir
-    from tutor.training.worker import RunSpec
+    from tutor.runs.worker import RunSpec
 
     config = parse_config(lab.trains, [], steps=steps, seed=seed)
     env = env_of(lab)

@@ -1,0 +1,309 @@
+"""`tutor lab`: the code labs on the command line, the rustlings way.
+
+    tutor lab list                 every lab, its chapter and how far you are
+    tutor lab open NAME [--edit]   the path of your file (or open it in $EDITOR)
+    tutor lab check NAME           one line per case; exit 0 when all pass, 1 when some fail
+    tutor lab watch NAME           check again every time the file is saved
+    tutor lab hint NAME            the next hint (--solution, asked twice, shows the solution)
+    tutor lab reset NAME           start over from the template, keeping your file as a backup
+    tutor lab train NAME           train the cart-pole with your function beside the library's
+
+Only typer and the standard library load here: the checks run in a sandbox process
+(``tutor.labs.runner``), and jax only there or in the training processes.
+"""
+
+from __future__ import annotations
+
+import os
+import shlex
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import typer
+
+from tutor.cli.errors import InputError
+from tutor.cli.options import ascii_float, ascii_int
+
+app = typer.Typer(
+    name="lab",
+    help="Code labs: write the function, check it, train the agent with it.",
+    no_args_is_help=True,
+    add_completion=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+STYLES = {"pass": "green", "fail": "bold red", "hint": "yellow", "detail": "", "head": "bold",
+          "note": "dim"}
+
+
+def _lab(name: str):
+    from tutor.labs.catalog import lab
+
+    try:
+        return lab(name.strip().lower())
+    except KeyError as exc:
+        raise InputError("NAME", exc.args[0]) from None
+
+
+def _console():
+    from rich.console import Console
+
+    return Console(soft_wrap=True, highlight=False)
+
+
+def _print_lines(lines: list[tuple[str, str]]) -> None:
+    from rich.text import Text
+
+    console = _console()
+    for style, text in lines:
+        console.print(Text(text, style=STYLES.get(style, "")))
+
+
+def _progress():
+    from tutor import progress as store
+
+    return store.Progress.load()
+
+
+def _save(saved) -> None:
+    try:
+        saved.save()
+    except OSError as exc:
+        sys.stderr.write(f"tutor: could not save progress: {exc}\n")
+
+
+def editor_command() -> list[str] | None:
+    """$VISUAL or $EDITOR as a command line (None if neither is set)."""
+    text = os.environ.get("VISUAL") or os.environ.get("EDITOR")
+    return shlex.split(text) if text and text.strip() else None
+
+
+@app.command("list")
+def list_labs() -> None:
+    """Every code lab in the order the chapters reach them, with your progress."""
+    from tutor.labs import files
+    from tutor.labs.catalog import labs
+
+    saved = _progress()
+    print(f"Code labs (your files are in {files.labs_dir()}):")
+    for lab in labs().values():
+        mine = saved.code_labs.get(lab.name)
+        if mine is not None and mine.solved:
+            status = "solved"
+        elif files.started(lab):
+            status = "started"
+        else:
+            status = "not started"
+        trains = f"  trains {lab.trains}" if lab.trains else ""
+        print(f"  {lab.name:<14} ch {lab.chapter}  {status:<11}  {lab.title}{trains}")
+    print("Start one: tutor lab open NAME --edit, then tutor lab check NAME")
+
+
+@app.command("open")
+def open_lab(
+    name: str = typer.Argument(..., help="The lab, e.g. clip (tutor lab list names them all)."),
+    edit: bool = typer.Option(False, "--edit", "-e", help="Open the file in $VISUAL or $EDITOR."),
+) -> None:
+    """Print the path of your file for the lab (made from its template the first time)."""
+    from tutor.labs import files
+
+    lab = _lab(name)
+    path = files.ensure(lab)
+    if not edit:
+        print(path)
+        return
+    command = editor_command()
+    if command is None:
+        raise InputError("--edit", "set $EDITOR (or $VISUAL) to your editor, e.g. "
+                         "EDITOR=nano; or open the path that `tutor lab open` prints")
+    try:
+        subprocess.call([*command, str(path)])
+    except OSError as exc:
+        raise InputError("--edit", f"cannot run the editor {command[0]!r}: {exc.strerror}") from None
+    print(path)
+
+
+def _check(lab, numpy_only: bool):
+    from tutor.labs import runner
+
+    report = runner.run(lab, jax="never" if numpy_only else "auto")
+    _print_lines(report.lines())
+    if report.solved:
+        saved = _progress()
+        if not saved.code_lab(lab.name).solved:
+            saved.solve_code_lab(lab.name)
+            _save(saved)
+    return report
+
+
+@app.command("check")
+def check(
+    name: str = typer.Argument(..., help="The lab, e.g. clip."),
+    numpy_only: bool = typer.Option(False, "--numpy-only", help="Skip the jax.numpy run (a "
+                                    "second faster); the lab counts as solved only with it."),
+) -> None:
+    """Run the lab's checks on your file: one line per case, the hint for a recognised mistake.
+    Exit code 0 when every check passes, 1 when some fail."""
+    report = _check(_lab(name), numpy_only)
+    if not (report.all_pass and report.jax.status != "fail"):
+        raise typer.Exit(1)
+
+
+@app.command("watch")
+def watch(
+    name: str = typer.Argument(..., help="The lab, e.g. clip."),
+    interval: float = typer.Option(0.3, "--interval", help="Seconds between looks at the file.",
+                                   click_type=ascii_float(0.05, 10.0)),
+    times: int = typer.Option(0, "--times", hidden=True, click_type=ascii_int(), help="Stop after this many checks."),
+) -> None:
+    """Check the lab now and again every time its file changes; Ctrl-C stops."""
+    from tutor.labs import files
+
+    lab = _lab(name)
+    path = files.ensure(lab)
+    checks = 0
+
+    def stamp():
+        try:
+            stat = path.stat()
+            return stat.st_mtime_ns, stat.st_size
+        except OSError:
+            return None
+
+    try:
+        while True:
+            seen = stamp()
+            print(f"── checking {path.name} ({time.strftime('%H:%M:%S')}) ──", flush=True)
+            _check(lab, numpy_only=False)
+            checks += 1
+            if times and checks >= times:
+                return
+            print(f"Watching {path} for changes; Ctrl-C stops.", flush=True)
+            while stamp() == seen:
+                time.sleep(interval)
+    except KeyboardInterrupt:
+        print("\nStopped watching.")
+
+
+@app.command("hint")
+def hint(
+    name: str = typer.Argument(..., help="The lab, e.g. clip."),
+    solution: bool = typer.Option(False, "--solution", help="Show the reference solution (ask "
+                                  "twice: the first time only asks if you are sure)."),
+) -> None:
+    """The next hint of the lab's ladder, one at a time."""
+    lab = _lab(name)
+    saved = _progress()
+    mine = saved.code_lab(lab.name)
+    if solution:
+        mine.solution_asks += 1
+        _save(saved)
+        if mine.solution_asks < 2:
+            print(f"The reference solution gives the lab away. Sure? Ask once more "
+                  f"(tutor lab hint {lab.name} --solution) to see it; your file stays as it is.")
+            return
+        print(f"# the reference solution of `{lab.name}` (your file is unchanged)\n")
+        print(lab.solution(), end="")
+        return
+    total = len(lab.hints)
+    if mine.hints >= total:
+        print(f"That was the last hint ({total} of {total}). Again: "
+              + " ".join(f"{i + 1}. {h}" for i, h in enumerate(lab.hints)))
+        print(f"The reference solution: tutor lab hint {lab.name} --solution (asked twice).")
+        return
+    mine.hints += 1
+    _save(saved)
+    print(f"Hint {mine.hints} of {total}: {lab.hints[mine.hints - 1]}")
+    if mine.hints < total:
+        print(f"(tutor lab hint {lab.name} again for the next one)")
+
+
+@app.command("reset")
+def reset(name: str = typer.Argument(..., help="The lab, e.g. clip.")) -> None:
+    """Start the lab over from its template; your old file is kept beside it as a backup."""
+    from tutor.labs import files
+
+    lab = _lab(name)
+    backup = files.reset(lab)
+    path = files.path_of(lab)
+    if backup is None:
+        print(f"{path} is the template again (there was nothing of yours to keep).")
+    else:
+        print(f"{path} is the template again; your old file is kept as {backup}.")
+
+
+@app.command("train")
+def train(
+    name: str = typer.Argument(..., help="A lab whose code can train: clip, gae or td3-target."),
+    steps: int = typer.Option(None, "--steps", click_type=ascii_int(), help="Env steps for each run (default: the "
+                              "algorithm's budget).", min=1, max=100_000_000),
+    seed: int = typer.Option(0, "--seed", help="The seed both runs share.", click_type=ascii_int(min=0)),
+    headless: bool = typer.Option(False, "--headless", help="Print the comparison instead of "
+                                  "opening the Train screen (also when stdout is not a terminal)."),
+) -> None:
+    """Train the cart-pole with your function in place of the library's, beside a run of the
+    library's own on the same seed. The checks run first; code that passes none is refused."""
+    from tutor.labs import files, runner, training
+    from tutor.labs.catalog import labs
+
+    lab = _lab(name)
+    if not lab.trains:
+        trainable = ", ".join(n for n, lab in labs().items() if lab.trains)
+        raise InputError("NAME", f"the {lab.name} lab does not train an agent; these do: "
+                         f"{trainable}")
+    report = runner.run(lab, jax="always")
+    refusal = training.refuse_training(report)
+    if refusal:
+        _print_lines([("fail", f"✗ {refusal}")])
+        raise typer.Exit(1)
+    if not report.all_pass:
+        print(f"Warning: {report.total - report.passed} of {report.total} checks fail; training "
+              "anyway shows what that does to learning.")
+    path = files.path_of(lab)
+    try:
+        specs = training.specs(lab, path, steps=steps, seed=seed)
+    except Exception as exc:  # a ConfigError naming the budget
+        raise InputError("--steps", str(getattr(exc, "rule", exc))) from None
+    if not headless and sys.stdout.isatty() and sys.stdin.isatty():
+        from tutor.tui.app import run_training_app
+
+        run_training_app(specs, title=f"{lab.name}: library vs yours", verdict=training.verdict)
+        return
+    raise typer.Exit(train_headless(specs))
+
+
+def train_headless(specs: list) -> int:
+    """Run both specs in their own processes, side by side; print the comparison. Returns the exit
+    code: 0 when both runs finish, 1 when one fails."""
+    from tutor.labs.training import compare
+    from tutor.runs.session import TrainingSession
+
+    sessions = [TrainingSession(spec) for spec in specs]
+    for session in sessions:
+        session.start()
+    print("Training " + " and ".join(s.data.title for s in sessions) + " ...", flush=True)
+    try:
+        while any(s.running for s in sessions):
+            time.sleep(0.5)
+            for s in sessions:
+                s.poll()
+    except KeyboardInterrupt:
+        for s in sessions:
+            s.stop()
+        print("\nStopping both runs after their current update.")
+        while any(s.running for s in sessions):
+            time.sleep(0.5)
+            for s in sessions:
+                s.poll()
+    for s in sessions:
+        d = s.data
+        print(f"  {d.title}: {d.status}, {d.steps:,} steps, {d.episodes} episodes"
+              + (f", goal at {d.goal_step:,}" if d.goal_step is not None else "")
+              + (f" ({d.message})" if d.message and d.status not in ("budget",) else "")
+              + f"  [{Path(d.run_dir).name}]")
+    result = compare(sessions[0].data, sessions[1].data)
+    print(result.text)
+    failed = any(s.data.status in ("error", "nan", "interrupted") for s in sessions)
+    return 1 if failed else 0

@@ -1,0 +1,210 @@
+"""The `tutor` command: one Typer app with the learn, calc, envs and train modes.
+
+Heavy libraries (jax, textual, pymunk) are imported inside the commands that need them, never at
+module level here or in the sub-apps, so `tutor calc ...` starts fast.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+import typer
+
+# typer (>= 0.26, as pinned) carries its own copy of click; its exceptions are the ones raised
+from typer._click import exceptions as click_exceptions
+from typer.core import TyperGroup
+
+from tutor.cli.errors import InputError
+
+
+def _named_in_mro(exc: BaseException, name: str) -> bool:
+    """True if exc is a ``name`` of typer's click copy or of click itself (not imported here)."""
+    return any(cls.__name__ == name for cls in type(exc).__mro__)
+
+
+def _wants_json(args: list[str]) -> bool:
+    return "--json" in args
+
+
+def _one_line_error(message: str, args: list[str], option: str = "") -> None:
+    message = " ".join(message.split())
+    if _wants_json(args):
+        import json
+
+        sys.stderr.write(json.dumps({"error": {"option": option, "message": message}}) + "\n")
+    else:
+        sys.stderr.write(f"tutor: error: {message}\n")
+
+
+#: Sub-apps loaded only when their name is on the command line (or for the full --help), so
+#: `tutor calc ...` never builds or imports the train or envs commands: name -> (module, help).
+LAZY_SUBAPPS: dict[str, tuple[str, str]] = {
+    "calc": ("tutor.cli.calc", "Work RL quantities line by line: ratio, clip, KL, entropy, GAE, NPG, targets."),
+    "envs": ("tutor.cli.envs", "The mini physics envs (pymunk, Gymnasium API): list them or watch one play."),
+    "lab": ("tutor.cli.lab", "Code labs: write the function, check it, train the agent with it."),
+}
+
+
+class TutorGroup(TyperGroup):
+    """The root group: loads sub-apps lazily and turns every usage error into one line, exit 2."""
+
+    def list_commands(self, ctx: Any) -> list[str]:
+        return sorted(set(super().list_commands(ctx)) | set(LAZY_SUBAPPS))
+
+    def get_command(self, ctx: Any, cmd_name: str) -> Any:
+        if cmd_name in LAZY_SUBAPPS and cmd_name not in self.commands:
+            import importlib
+
+            from typer.main import get_command
+
+            module, help_text = LAZY_SUBAPPS[cmd_name]
+            sub = get_command(importlib.import_module(module).app)
+            sub.name = cmd_name
+            sub.help = sub.help or help_text
+            self.add_command(sub, cmd_name)
+        return super().get_command(ctx, cmd_name)
+
+    def main(self, args: Any = None, prog_name: str | None = None, **extra: Any) -> Any:  # type: ignore[override]
+        arg_list = list(sys.argv[1:] if args is None else args)
+        standalone = extra.pop("standalone_mode", True)
+        try:
+            # non-standalone: typer returns the code of a typer.Exit (Ctrl-C becomes Exit(130))
+            result = super().main(arg_list, prog_name or "tutor", standalone_mode=False, **extra)
+            code = result if isinstance(result, int) and not isinstance(result, bool) else 0
+        except click_exceptions.NoArgsIsHelpError as exc:
+            sys.stdout.write((exc.ctx.get_help() if exc.ctx else str(exc)) + "\n")
+            code = 2
+        except InputError as exc:
+            _one_line_error(exc.format_message(), arg_list, exc.option)
+            code = 2
+        except typer.Abort:
+            sys.stderr.write("tutor: aborted\n")
+            code = 130
+        except typer.Exit as exc:
+            code = exc.exit_code
+        except KeyboardInterrupt:
+            sys.stderr.write("tutor: interrupted\n")
+            code = 130
+        except Exception as exc:
+            if _named_in_mro(exc, "UsageError"):
+                option = ""
+                param = getattr(exc, "param", None)
+                if param is not None and getattr(param, "opts", None):
+                    option = param.opts[0]
+                _one_line_error(exc.format_message(), arg_list, option)
+                code = getattr(exc, "exit_code", 2)
+            elif _named_in_mro(exc, "ClickException"):
+                _one_line_error(exc.format_message(), arg_list)
+                code = getattr(exc, "exit_code", 1)
+            else:
+                raise
+        if standalone:
+            sys.exit(code)
+        return code
+
+
+app = typer.Typer(
+    cls=TutorGroup,
+    name="tutor",
+    help="An offline tutor for advanced model-free RL: learn, calculate, train.",
+    add_completion=False,
+    no_args_is_help=False,
+    invoke_without_command=True,
+    context_settings={"help_option_names": ["-h", "--help"]},
+    pretty_exceptions_enable=False,
+)
+
+
+@app.callback()
+def root(
+    ctx: typer.Context,
+    ascii_only: bool = typer.Option(
+        False, "--ascii", help="Draw every plot with plain ASCII (also TUTOR_ASCII=1)."
+    ),
+) -> None:
+    """With no command, open the tutor (the Learn mode)."""
+    if ascii_only:
+        import os
+
+        os.environ["TUTOR_ASCII"] = "1"
+    if ctx.invoked_subcommand is None:
+        from tutor.tui.welcome import run_default
+
+        run_default()
+
+
+# --- sub-apps: each module keeps its heavy imports inside its commands ---------------------------
+# `calc` and `envs` are in LAZY_SUBAPPS above; train, runs and eval are top-level commands.
+from tutor.cli.train import register as register_train  # noqa: E402
+
+register_train(app)
+
+__all__ = ["app", "main", "InputError", "TutorGroup"]
+
+
+@app.command()
+def learn(
+    chapter: str = typer.Argument(None, help="Chapter number (0-9) or name, e.g. 4 or ppo."),
+) -> None:
+    """Open the tutor, optionally at a chapter (the same as plain `tutor`)."""
+    start = None
+    if chapter is not None:
+        from chapters.loader import find_chapter, load_chapters
+
+        try:
+            start = find_chapter(chapter).id
+        except KeyError:
+            names = ", ".join(f"{c.id} {c.slug}" for c in load_chapters())
+            raise InputError("CHAPTER", f"no chapter {chapter!r}; choose one of: {names}") from None
+    from tutor.tui.app import run_app
+
+    run_app(start)
+
+
+@app.command()
+def progress(
+    reset: bool = typer.Option(False, "--reset", help="Delete all saved progress."),
+) -> None:
+    """Show where saved progress lives and a summary of it; --reset clears it."""
+    from tutor import progress as store
+
+    path = store.default_path()
+    try:
+        store.check_path(path)
+    except store.ProgressPathError as exc:
+        raise InputError("progress", str(exc)) from None
+    if reset:
+        from tutor.labs.files import labs_dir
+
+        existed = store.reset(path)
+        print(f"Progress cleared ({path})." if existed else f"No saved progress at {path}.")
+        print(f"Your code lab files in {labs_dir()} are kept; `tutor lab reset NAME` starts "
+              "one over.")
+        return
+    from chapters.loader import load_chapters
+
+    saved = store.Progress.load(path)
+    if saved.notice:
+        print(saved.notice)
+    print(f"Progress file: {path}")
+    for ch in load_chapters():
+        mine = saved.chapters.get(ch.id)
+        if mine is None:
+            continue
+        right, total = mine.score(ch.question_count)
+        print(f"  {ch.id} {ch.title}: {'read' if mine.read else 'opened'}, "
+              f"{len(mine.sims)} simulation(s) tried, quiz {right}/{total}")
+    solved = [name for name, lab in sorted(saved.code_labs.items()) if lab.solved]
+    if saved.code_labs:
+        from tutor.labs.catalog import ORDER
+
+        print(f"  code labs solved: {', '.join(solved) or 'none yet'} "
+              f"({len(solved)} of {len(ORDER)})")
+    if saved.last_chapter is not None:
+        print(f"Continue at chapter {saved.last_chapter}.")
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()

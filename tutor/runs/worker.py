@@ -1,0 +1,255 @@
+"""The training process behind the Train screen: one run, written to its run directory.
+
+The UI starts it as its own process (``python -m tutor.runs.worker SPEC``, in a new session, at
+a lower CPU priority), so a run survives the UI: quit and it trains on; open the tutor again and
+the Train screen re-attaches by reading the same run directory. Everything travels through that
+directory (``algorithms.rundir``):
+
+* the worker writes what every run writes (config.json, metrics.jsonl, summary.json, params.npz,
+  best.npz), and besides ``live.txt``: the latest frame of the env acting with the policy being
+  trained, rewritten every ``frame_every`` seconds;
+* the UI steers it with ``control.json`` (``{"pause": bool, "stop": bool, "save": n}``), read
+  between updates: pause waits, stop ends the run after the current update as Ctrl-C does
+  headless, and a new ``save`` number writes the latest parameters to checkpoint.npz (and
+  ``checkpoint`` into summary.json). SIGINT stops it too.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+CONTROL = "control.json"
+LIVE_FRAME = "live.txt"
+LOG = "worker.log"
+#: The worker's CPU priority relative to the UI: compiling XLA must not starve the terminal.
+NICENESS = 10
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """What to train: the algorithm, the env and its validated Config (``algorithms.config``), as
+    ``tutor train`` or the Train form built it, and the run directory it goes to."""
+
+    algo: str
+    env_id: str
+    config: Any
+    out: str
+    label: str = ""
+    experiment: str = ""  # the chapter experiment it belongs to, if any
+    frame_every: float = 0.5  # seconds between env frames (0 = none)
+    group: str = ""  # the seed group it belongs to (tutor train --seeds), if any
+    eval_episodes: int = 10  # deterministic episodes of the final evaluation
+    lab: str = ""  # a code lab whose functions replace the library's (tutor.labs.training)
+    lab_file: str = ""  # the learner's file for that lab
+
+    def title(self) -> str:
+        """The run's label: the one given, or the one ``rundir.run_label`` derives."""
+        from algorithms.rundir import run_label
+
+        return self.label or run_label(self.algo, self.env_id, self.config)
+
+    def to_json(self) -> str:
+        from algorithms.config import config_to_dict
+
+        return json.dumps({"algo": self.algo, "env_id": self.env_id, "out": self.out,
+                           "config": config_to_dict(self.config), "label": self.label,
+                           "experiment": self.experiment, "frame_every": self.frame_every,
+                           "group": self.group, "eval_episodes": self.eval_episodes,
+                           "lab": self.lab, "lab_file": self.lab_file})
+
+    @classmethod
+    def from_json(cls, text: str) -> RunSpec:
+        from algorithms.config import config_from_dict
+
+        data = json.loads(text)
+        return cls(data["algo"], data["env_id"], config_from_dict(data["algo"], data["config"]),
+                   data["out"], data.get("label", ""), data.get("experiment", ""),
+                   float(data.get("frame_every", 0.5)), data.get("group", ""),
+                   int(data.get("eval_episodes", 10)), data.get("lab", ""),
+                   data.get("lab_file", ""))
+
+
+def read_control(run_dir: Path) -> dict[str, Any]:
+    """The UI's requests ({} when there are none or the file is being replaced)."""
+    try:
+        data = json.loads((Path(run_dir) / CONTROL).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def write_control(run_dir: Path, **changes: Any) -> dict[str, Any]:
+    """Update control.json atomically with ``changes``; returns the new requests."""
+    from algorithms.rundir import write_json_atomic
+
+    control = {**read_control(run_dir), **changes}
+    Path(run_dir).mkdir(parents=True, exist_ok=True)
+    write_json_atomic(Path(run_dir) / CONTROL, control)
+    return control
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point: ``python -m tutor.runs.worker SPEC_JSON``."""
+    args = sys.argv[1:] if argv is None else argv
+    spec = RunSpec.from_json(args[0])
+    run_dir = Path(spec.out)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    _quiet(run_dir / LOG)
+    with contextlib.suppress(OSError):
+        os.nice(NICENESS)
+    from algorithms import trainer
+
+    try:
+        train(spec, run_dir)
+    except trainer.TrainingFailed:
+        return 1  # summary.json holds the reason
+    except KeyboardInterrupt:
+        return 130
+    return 0
+
+
+def _quiet(log: Path) -> None:
+    """This process has no terminal: its output (JAX's warnings, a traceback) goes to a log file
+    in the run directory."""
+    fd = os.open(log, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+    for target in (1, 2):
+        os.dup2(fd, target)
+    os.close(fd)
+    sys.stdout = sys.stderr = open(log, "a", buffering=1, encoding="utf-8")  # noqa: SIM115
+
+
+def train(spec: RunSpec, run_dir: Path) -> Any:
+    """Train ``spec`` into ``run_dir`` with the UI's controls; returns the final RunState."""
+    from algorithms import rundir, trainer
+
+    if spec.lab:
+        _install_lab(spec, run_dir)
+    viewer = _FrameMaker(spec) if spec.frame_every > 0 else None
+    state = {"control_mtime": 0.0, "control": {}, "saved": 0, "last_frame": 0.0, "params": None}
+
+    def control() -> dict[str, Any]:
+        try:
+            mtime = (run_dir / CONTROL).stat().st_mtime
+        except OSError:
+            return state["control"]
+        if mtime != state["control_mtime"]:
+            state["control_mtime"], state["control"] = mtime, read_control(run_dir)
+        return state["control"]
+
+    def handle_save(run_state: Any) -> None:
+        wanted = int(control().get("save", 0))
+        if wanted <= state["saved"]:
+            return
+        state["saved"] = wanted
+        if state["params"] is not None:
+            params, step = state["params"]
+            rundir.save_params(run_dir / rundir.CHECKPOINT, params)
+            run_state.checkpoint = {"step": step, "request": wanted}
+        else:
+            run_state.checkpoint = {"step": 0, "request": wanted}
+        writer_summary()
+
+    def on_event(event: Any, run_state: Any) -> None:
+        snapshot = getattr(event, "params", None)
+        if snapshot is not None:
+            state["params"] = (snapshot, event.step)
+            if viewer is not None:
+                viewer.update_params(snapshot)
+        handle_save(run_state)
+        now = time.monotonic()
+        if viewer is not None and now - state["last_frame"] >= spec.frame_every:
+            state["last_frame"] = now
+            text = viewer.frame()
+            if text:
+                rundir.write_atomic(run_dir / LIVE_FRAME, text.encode("utf-8"))
+        while control().get("pause") and not control().get("stop"):
+            time.sleep(0.1)
+            handle_save(run_state)  # a save asked for while paused is written at once
+
+    def should_stop() -> bool:
+        return bool(control().get("stop"))
+
+    writer_summary = lambda: None  # noqa: E731  replaced once the trainer has its writer
+
+    def on_start(writer: Any) -> None:
+        nonlocal writer_summary
+        writer_summary = writer.write_summary
+
+    return trainer.train_run(spec.algo, spec.env_id, spec.config, run_dir, on_event=on_event,
+                             should_stop=should_stop, label=spec.label,
+                             experiment=spec.experiment, on_start=on_start, group=spec.group,
+                             eval_episodes=spec.eval_episodes)
+
+
+def _install_lab(spec: RunSpec, run_dir: Path) -> None:
+    """Put the learner's functions in place (``tutor.labs.training``); if that fails, the run
+    ends at once with status "error" and the reason, as any failed run does."""
+    from algorithms import rundir, trainer
+    from tutor.labs.training import install
+
+    try:
+        install(spec.lab, spec.lab_file)
+    except Exception as exc:  # the learner's file: anything can happen at its top level
+        writer = rundir.RunWriter(run_dir, spec.algo, spec.env_id, spec.config, spec.label,
+                                  spec.experiment)
+        message = f"your {spec.lab} lab file could not be put in place: {type(exc).__name__}: {exc}"
+        writer.close("error", message)
+        raise trainer.TrainingFailed(message) from exc
+
+
+class _FrameMaker:
+    """Steps a render env with the latest policy the trainer shared, one frame per call."""
+
+    def __init__(self, spec: RunSpec) -> None:
+        self.spec = spec
+        self.policy = None
+        self.env = None
+        self.obs = None
+        self.episode_seed = 0
+
+    def update_params(self, params: dict[str, Any]) -> None:
+        from algorithms import interface
+
+        module = interface.load_algorithm(self.spec.algo)
+        self.policy = module.make_policy(params, self.spec.env_id, self.spec.config)
+
+    def frame(self) -> str:
+        import numpy as np
+
+        from algorithms.common.envs import make_env
+
+        if self.env is None:
+            try:
+                self.env = make_env(self.spec.env_id, render_mode="ansi")
+            except Exception:  # an env without ansi rendering simply has no live view
+                self.env = False
+        if not self.env:
+            return ""
+        # advance about as many env steps as real time passed, so the view moves at real speed
+        fps = self.env.metadata.get("render_fps", 50)
+        for _ in range(max(1, min(25, round(self.spec.frame_every * fps)))):
+            if self.obs is None:
+                self.obs, _ = self.env.reset(seed=self.episode_seed)
+                self.episode_seed += 1
+            if self.policy is not None:
+                action = self.policy(np.asarray(self.obs))
+            else:
+                action = self.env.action_space.sample()
+            self.obs, _, terminated, truncated, _ = self.env.step(action)
+            if terminated or truncated:
+                self.obs = None
+                break
+        text = self.env.render()
+        label = "policy being trained" if self.policy is not None else "random actions (no policy yet)"
+        return f"{text}\n  acting: {label}" if isinstance(text, str) else ""
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,1 @@
+"""The Textual UI: the app, its screens, its widgets and its one stylesheet."""

@@ -1,0 +1,163 @@
+"""The home screen: the ten chapters with the learner's progress, "continue" first."""
+
+from __future__ import annotations
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.widgets import Footer, OptionList, Static
+from textual.widgets.option_list import Option
+
+from chapters.index import ChapterInfo, chapter_index
+from tutor.tui.screens.base import TutorScreen
+
+
+def progress_cells(app, chapter: ChapterInfo) -> tuple[str, str, str]:
+    """The read / simulations / quiz columns of one chapter's row."""
+    ch = app.progress.chapters.get(chapter.id)
+    parts = chapter.parts
+    tried = 0
+    if ch:
+        tried = len(ch.sims) + len([lab for lab, tasks in ch.labs.items() if tasks])
+    read = "✓ read" if ch and ch.read else ("… open" if ch else "")
+    sims = f"{tried}/{parts} tried" if parts else ""
+    right = sum(1 for ok in ch.quiz_correct.values() if ok) if ch else 0
+    quiz = f"quiz {right}/{chapter.questions}" if chapter.questions else ""
+    return read, sims, quiz
+
+
+class HomeScreen(TutorScreen):
+    """Pick a chapter. Enter opens it; the first row continues where you left off."""
+
+    HELP_TITLE = "home"
+
+    BINDINGS = [
+        Binding("q", "app.quit", "Quit", id="home.quit",
+                tooltip="quit (with runs training, you choose what happens to them)"),
+        Binding("question_mark", "app.show_help_screen", "Help", id="home.help"),
+        Binding("c", "calculator", "Calculator", id="home.calculator",
+                tooltip="the calculator: any of the lecture's quantities, line by line"),
+        Binding("t", "train", "Train", id="home.train", tooltip="the train form: start a run"),
+        Binding("r", "runs", "Runs", id="home.runs",
+                tooltip="the runs browser: open, re-attach to or compare runs"),
+    ]
+
+    def compose(self) -> ComposeResult:
+        yield Static(" rl-tutor · advanced model-free RL: NPG, TRPO, PPO, DDPG, TD3, SAC",
+                     id="title-bar")
+        yield OptionList(id="chapters")
+        yield Static("", id="home-hint")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        # the list is filled by on_screen_resume, which also runs when home first shows
+        notice = self.app.progress.notice
+        if notice:
+            self.notify(notice, severity="warning", timeout=8)
+            self.app.progress.notice = ""
+
+    #: seconds between looks for runs training in the background
+    ACTIVE_RUNS_EVERY = 3.0
+
+    def on_screen_resume(self) -> None:
+        self.active: list[dict] = getattr(self, "active", [])
+        self.refresh_list()
+        # the runs folder is read after the first frame, so home paints as fast as ever
+        self.call_after_refresh(self.look_for_active_runs)
+        if not getattr(self, "_watching", False):
+            self._watching = True
+            self.set_interval(self.ACTIVE_RUNS_EVERY, self.look_for_active_runs)
+
+    def look_for_active_runs(self) -> None:
+        """Runs still training (started here earlier, or left running when the tutor quit) come
+        first on the list, so a run is never lost from sight."""
+        if self.app.screen is not self:
+            return
+        from algorithms import rundir
+
+        try:
+            runs = [r for r in rundir.list_runs() if r.get("status") == "running"]
+        except rundir.RunDirError:
+            runs = []
+        # an experiment's runs queued for a CPU have no run directory yet: the app knows them,
+        # and one line says how many (Enter shows them with the runs they wait for)
+        queued = [s for s in self.app.sessions.values() if s.waiting]
+        if queued:
+            runs.append({"run_dir": str(queued[0].run_dir), "name": queued[0].run_dir.name,
+                         "waiting": len(queued), "label": queued[0].data.title})
+        keys = [(r["run_dir"], r.get("steps")) for r in runs]
+        if keys != [(r["run_dir"], r.get("steps")) for r in self.active]:
+            self.active = runs
+            self.refresh_list()
+
+    def refresh_list(self) -> None:
+        options = self.query_one("#chapters", OptionList)
+        highlighted = options.highlighted
+        options.clear_options()
+        chapters = chapter_index()
+        last = self.app.progress.last_chapter
+        rows = []
+        for run in getattr(self, "active", []):
+            label = str(run.get("label") or run["name"])
+            if run.get("waiting"):
+                more = run["waiting"] - 1
+                line = Text.assemble(("◌ waiting for a CPU: ", "bold"), label,
+                                     f" and {more} more" if more else "")
+            else:
+                line = Text.assemble(("● training: ", "bold yellow"), label,
+                                     f" · {int(run.get('steps', 0)):,} steps")
+            rows.append(Option(line, id=f"run:{run['run_dir']}"))
+        if last is not None and 0 <= last < len(chapters):
+            rows.append(Option(Text.assemble(("▶ Continue: ", "bold"),
+                                             f"chapter {last} · {chapters[last].title}"),
+                               id="continue"))
+        for ch in chapters:
+            read, sims, quiz = progress_cells(self.app, ch)
+            title = ch.title if len(ch.title) <= 44 else ch.title[:43] + "…"
+            line = Text.assemble((f"{ch.id} ", "bold"), f"{title:<45}", (f"{read:<7}", "green"),
+                                 f"{sims:<9} ", (quiz, "cyan"))
+            rows.append(Option(line, id=f"chapter-{ch.id}"))
+        options.add_options(rows)
+        options.highlighted = highlighted if highlighted is not None else 0
+        options.focus()
+        self._show_summary()
+
+    def _show_summary(self) -> None:
+        options = self.query_one("#chapters", OptionList)
+        hint = self.query_one("#home-hint", Static)
+        index = options.highlighted
+        if index is None:
+            return
+        option_id = options.get_option_at_index(index).id or ""
+        chapters = chapter_index()
+        if option_id.startswith("run:"):
+            hint.update(" Enter: watch this run live (its charts, the env, pause and stop).")
+            return
+        if option_id == "continue":
+            chapter = chapters[self.app.progress.last_chapter]
+        else:
+            chapter = chapters[int(option_id.split("-")[1])]
+        hint.update(f" {chapter.summary}")
+
+    def on_option_list_option_highlighted(self, _event: OptionList.OptionHighlighted) -> None:
+        self._show_summary()
+
+    def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
+        option_id = event.option.id or ""
+        if option_id.startswith("run:"):
+            from pathlib import Path
+
+            self.app.open_active(Path(option_id[4:]))
+        elif option_id == "continue":
+            self.app.open_chapter(self.app.progress.last_chapter)
+        elif option_id.startswith("chapter-"):
+            self.app.open_chapter(int(option_id.split("-")[1]))
+
+    def action_calculator(self) -> None:
+        self.app.open_calculator()
+
+    def action_train(self) -> None:
+        self.app.open_train_form()
+
+    def action_runs(self) -> None:
+        self.app.open_runs()

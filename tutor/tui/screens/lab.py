@@ -1,0 +1,403 @@
+"""A code lab in the TUI: your file in an editor beside its checks.
+
+The editor is Textual's TextArea (Python highlighting when tree-sitter is installed, the
+``textual[syntax]`` extra; plain text otherwise). What you type is saved to your lab file
+(``tutor.labs.files``) shortly after you stop, so the file on disk and the editor agree; a change
+made to the file elsewhere (``e`` opens it in $EDITOR, or any editor in another terminal) is
+loaded and checked at once. Checks run in the sandbox process from a worker thread, so an endless
+loop in your code stops after the time limit with a message and the screen never freezes.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import time
+
+from rich.console import Group
+from rich.syntax import Syntax
+from rich.text import Text
+from textual import work
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, VerticalScroll
+from textual.widgets import Footer, Static, TextArea
+
+from tutor.labs import files
+from tutor.labs.catalog import lab as find_lab
+from tutor.tui.screens.base import TutorScreen
+
+#: Seconds after the last keystroke before the editor's text is written to the file.
+AUTOSAVE_SECONDS = 0.8
+#: Seconds between looks at the file for changes made outside the tutor.
+POLL_SECONDS = 0.5
+#: At least this many columns put the checks beside the editor instead of under it.
+WIDE = 120
+STYLES = {"pass": "green", "fail": "bold red", "hint": "yellow", "detail": "", "head": "bold",
+          "note": "dim"}
+
+
+def make_editor(text: str) -> TextArea:
+    """A Python code editor; plain text when no Python grammar is installed."""
+    from textual.widgets.text_area import LanguageDoesNotExist
+
+    try:
+        return TextArea.code_editor(text, language="python", id="lab-editor", soft_wrap=False)
+    except LanguageDoesNotExist:
+        return TextArea.code_editor(text, language=None, id="lab-editor", soft_wrap=False)
+
+
+class LabScreen(TutorScreen):
+    """Write the lab's functions; F5 checks, F6 hints, F4 opens $EDITOR, F8 trains with them."""
+
+    HELP_TITLE = ("a code lab (type in the editor; what you type is saved to your lab file; "
+                  "esc leaves the editor, and then the letter keys work too)")
+
+    BINDINGS = [
+        Binding("f5", "check", "Check", id="lab.check", priority=True,
+                tooltip="save and run the checks (in a sandbox process, with a time limit)"),
+        Binding("f6", "hint", "Hint", id="lab.hint", priority=True,
+                tooltip="the next hint of the ladder"),
+        Binding("f4", "external_editor", "$EDITOR", id="lab.editor", priority=True,
+                tooltip="open the same file in $VISUAL or $EDITOR; the screen re-checks after"),
+        Binding("f8", "train", "Train", id="lab.train", priority=True,
+                tooltip="train the cart-pole with your code beside the library's"),
+        Binding("f7", "solution", "Solution", id="lab.solution", show=False, priority=True,
+                tooltip="the reference solution (press it twice)"),
+        Binding("ctrl+s", "save", "Save", id="lab.save", show=False, priority=True,
+                tooltip="write the editor's text to your lab file now"),
+        Binding("escape", "leave", "Leave", id="lab.leave",
+                tooltip="leave the editor; from the checks, back to the chapter"),
+        Binding("question_mark", "app.show_help_screen", "Help", id="lab.help"),
+        Binding("c", "check", "Check", id="lab.check.letter", show=False),
+        Binding("h", "hint", "Hint", id="lab.hint.letter", show=False),
+        Binding("e", "external_editor", "$EDITOR", id="lab.editor.letter", show=False),
+        Binding("s", "solution", "Solution", id="lab.solution.letter", show=False),
+        Binding("t", "train", "Train", id="lab.train.letter", show=False),
+        Binding("i,enter", "edit", "Edit", id="lab.edit", show=False,
+                tooltip="back into the editor"),
+        Binding("q", "leave", "Back", id="lab.back", show=False, tooltip="back to the chapter"),
+    ]
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name=f"lab-{name}")
+        self.lab = find_lab(name)
+        self.path = files.ensure(self.lab)
+        self._disk_text = self.path.read_text(encoding="utf-8")
+        self._disk_stamp = self._stamp()
+        self._save_timer = None
+        self._check_again = False
+        self.report = None
+        self.checking = False
+        self.status = ""
+        self.panel: list = []  # what the checks panel shows, as renderables
+
+    # --- layout -------------------------------------------------------------------------------
+    def compose(self) -> ComposeResult:
+        lab = self.lab
+        yield Static(f" Lab · {lab.name}: {lab.title} (chapter {lab.chapter})", id="title-bar")
+        with Horizontal(id="lab-main"):
+            self._editor = make_editor(self._disk_text)
+            yield self._editor
+            with VerticalScroll(id="lab-side"):
+                yield Static("", id="lab-status")
+                yield Static("", id="lab-checks")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.set_class(self.app.size.width >= WIDE, "-wide")
+        self.set_interval(POLL_SECONDS, self.poll_file)
+        saved = self.app.progress.code_labs.get(self.lab.name)
+        solved = " You solved this lab before." if saved is not None and saved.solved else ""
+        names = ", ".join(f.signature() for f in self.lab.functions)
+        self.show_status(f"Write {names}. F5 checks.{solved}")
+        self.set_panel([Text(self.lab.summary), Text(f"Your file: {self.path}", style="dim"),
+                        Text("F5 check · F6 hint · F4 $EDITOR · F8 train · esc leaves the "
+                             "editor · ? every key", style="dim")])
+        self.editor.focus()
+
+    def on_resize(self) -> None:
+        super().on_resize()
+        self.set_class(self.app.size.width >= WIDE, "-wide")
+
+    @property
+    def editor(self) -> TextArea:
+        return self._editor
+
+    @property
+    def highlighted(self) -> bool:
+        """True when the editor highlights Python (tree-sitter and its Python grammar)."""
+        from textual.document._syntax_aware_document import SyntaxAwareDocument
+
+        return isinstance(self.editor.document, SyntaxAwareDocument)
+
+    def show_status(self, text: str, style: str = "bold") -> None:
+        self.status = text
+        self.query_one("#lab-status", Static).update(Text(text, style=style))
+
+    def set_panel(self, parts: list) -> None:
+        self.panel = parts
+        self.query_one("#lab-checks", Static).update(Group(*parts))
+
+    def panel_text(self) -> str:
+        """The checks panel as plain text (for tests and screen readers)."""
+        return "\n".join(p.plain if isinstance(p, Text) else getattr(p, "code", str(p))
+                         for p in self.panel)
+
+    # --- the file -----------------------------------------------------------------------------
+    def _stamp(self):
+        try:
+            stat = self.path.stat()
+            return stat.st_mtime_ns, stat.st_size
+        except OSError:
+            return None
+
+    @property
+    def dirty(self) -> bool:
+        return self.editor.text != self._disk_text
+
+    def on_text_area_changed(self, event: TextArea.Changed) -> None:
+        if self._save_timer is not None:
+            self._save_timer.stop()
+        if self.dirty:
+            self._save_timer = self.set_timer(AUTOSAVE_SECONDS, self.save)
+
+    def save(self) -> bool:
+        """Write the editor's text to the file if it differs; False if writing failed."""
+        if self._save_timer is not None:
+            self._save_timer.stop()
+            self._save_timer = None
+        if not self.dirty:
+            return True
+        text = self.editor.text
+        try:
+            files.write(self.lab, text)
+        except OSError as exc:
+            self.notify(f"Could not save {self.path}: {exc}", severity="error", timeout=8)
+            return False
+        self._disk_text = text
+        self._disk_stamp = self._stamp()
+        return True
+
+    def poll_file(self) -> None:
+        """Load and check a change someone made to the file outside this editor."""
+        stamp = self._stamp()
+        if stamp == self._disk_stamp:
+            return
+        self._disk_stamp = stamp
+        try:
+            text = self.path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError):
+            return
+        if text == self._disk_text:
+            return
+        if self.dirty:
+            self.notify("Your lab file changed on disk while you were typing here; F5 or "
+                        "ctrl+s writes this editor's text over it.", severity="warning", timeout=8)
+            self._disk_text = text
+            return
+        self._disk_text = text
+        row, column = self.editor.cursor_location
+        self.editor.load_text(text)
+        last = max(self.editor.document.line_count - 1, 0)
+        self.editor.cursor_location = (min(row, last), column)
+        self.notify("Your lab file changed on disk: loaded it, checking.", timeout=3)
+        self.action_check()
+
+    # --- checking -----------------------------------------------------------------------------
+    def action_save(self) -> None:
+        if self.save():
+            self.notify(f"Saved {self.path.name}.", timeout=2)
+
+    def action_check(self) -> None:
+        if self.checking:
+            self._check_again = True  # the file changed under a running check: check it after
+            self.notify("A check is running; the new text is checked when it ends.", timeout=2)
+            return
+        if not self.save():
+            return
+        self.checking = True
+        self.show_status(f"checking … (the sandbox stops a call after "
+                         f"{self._limit():g} s; you can keep typing)", style="italic")
+        self.run_check()
+
+    @staticmethod
+    def _limit() -> float:
+        from tutor.labs.runner import time_limit
+
+        return time_limit()
+
+    @work(thread=True, exclusive=True, group="lab-check")
+    def run_check(self, jax: str = "auto", then_train: bool = False) -> None:
+        from tutor.labs import runner
+
+        started = time.monotonic()
+        try:
+            report = runner.run(self.lab, self.path, jax=jax)
+        except Exception as exc:  # the tutor's own failure: say it, never crash the screen
+            self.app.call_from_thread(self._check_failed, exc)
+            return
+        report.seconds = time.monotonic() - started
+        self.app.call_from_thread(self.show_report, report, then_train)
+
+    def _check_failed(self, exc: Exception) -> None:
+        self.checking = False
+        self.show_status(f"The check itself failed: {type(exc).__name__}: {exc}", "bold red")
+
+    def show_report(self, report, then_train: bool = False) -> None:
+        self.checking = False
+        self.report = report
+        if self._check_again and not then_train:
+            self._check_again = False
+            self.action_check()
+            return
+        parts = [Text(text, style=STYLES.get(style, "")) for style, text in report.lines()]
+        self.set_panel(parts)
+        if report.syntax:
+            self.show_status(report.syntax.splitlines()[0], "bold red")
+            self._go_to_line(report.syntax)
+        elif report.load_error:
+            self.show_status(report.load_error, "bold red")
+        elif report.solved:
+            self.show_status(f"✓ all {report.total} checks pass, under jax.numpy too: solved"
+                             + (" · F8 trains with it" if self.lab.trains else ""), "bold green")
+            progress = self.app.progress
+            if not progress.code_lab(self.lab.name).solved:
+                progress.solve_code_lab(self.lab.name)
+                self.app.save_progress()
+                self.notify(f"Lab {self.lab.name} solved.", timeout=4)
+        elif report.all_pass and report.jax.status == "fail":
+            self.show_status(f"✗ numpy passes, jax.numpy fails: {report.jax.message}", "bold red")
+            if report.jax.line:
+                self.editor.cursor_location = (report.jax.line - 1, 0)
+        elif all(r.status == "todo" for r in report.results):
+            self.show_status("Nothing written yet: the functions still raise "
+                             "NotImplementedError.", "bold")
+        else:
+            self.show_status(f"✗ {report.passed} of {report.total} checks pass · F6 hint",
+                             "bold red")
+        if then_train:
+            self._train_after(report)
+
+    def _go_to_line(self, syntax: str) -> None:
+        import re
+
+        match = re.search(r"line (\d+), column (\d+)", syntax)
+        if match:
+            line, column = int(match.group(1)), int(match.group(2))
+            self.editor.cursor_location = (max(line - 1, 0), max(column - 1, 0))
+
+    # --- hints and the solution ---------------------------------------------------------------
+    def action_hint(self) -> None:
+        mine = self.app.progress.code_lab(self.lab.name)
+        hints = self.lab.hints
+        if mine.hints < len(hints):
+            mine.hints += 1
+            self.app.save_progress()
+        shown = [Text(f"Hint {i + 1} of {len(hints)}: {h}", style="yellow")
+                 for i, h in enumerate(hints[:mine.hints])]
+        if mine.hints >= len(hints):
+            shown.append(Text("That is every hint. F7 twice shows the reference solution.",
+                              style="dim"))
+        else:
+            shown.append(Text("F6 again for the next one.", style="dim"))
+        self.set_panel(shown)
+
+    def action_solution(self) -> None:
+        mine = self.app.progress.code_lab(self.lab.name)
+        mine.solution_asks += 1
+        self.app.save_progress()
+        if mine.solution_asks < 2:
+            self.set_panel([Text("The reference solution gives the lab away. Sure? Press F7 once "
+                                 "more to see it (your file stays as it is).", style="yellow")])
+            return
+        self.set_panel([Text("The reference solution (your file is unchanged):", style="bold"),
+                        Syntax(self.lab.solution(), "python", theme="ansi_dark",
+                               background_color="default", word_wrap=True)])
+
+    # --- $EDITOR ------------------------------------------------------------------------------
+    def action_external_editor(self) -> None:
+        from textual.app import SuspendNotSupported
+
+        from tutor.cli.lab import editor_command
+
+        command = editor_command()
+        if command is None:
+            self.notify("Set $EDITOR (or $VISUAL) to your editor first, e.g. EDITOR=vim.",
+                        severity="warning", timeout=6)
+            return
+        if not self.save():
+            return
+        try:
+            with self.app.suspend():
+                problem = self._run_editor(command)
+        except SuspendNotSupported:
+            # no terminal to hand over (headless, a web driver): run it without one
+            self._editor_in_thread(command)
+            return
+        self.after_external_edit(problem)
+
+    def _run_editor(self, command: list[str]) -> str:
+        """Run the editor on the file and wait; "" or why it could not run."""
+        try:
+            subprocess.call([*command, str(self.path)])
+        except OSError as exc:
+            return f"Cannot run the editor {command[0]!r}: {exc.strerror}"
+        return ""
+
+    @work(thread=True, group="lab-editor")
+    def _editor_in_thread(self, command: list[str]) -> None:
+        problem = self._run_editor(command)
+        self.app.call_from_thread(self.after_external_edit, problem)
+
+    def after_external_edit(self, problem: str = "") -> None:
+        if problem:
+            self.notify(problem, severity="error", timeout=6)
+            return
+        self._disk_stamp = None  # look again now, whatever the clock's resolution
+        self.poll_file()
+        if not self.checking:
+            self.action_check()
+
+    # --- training -----------------------------------------------------------------------------
+    def check_action(self, action: str, parameters: tuple) -> bool | None:
+        if action == "train":
+            return bool(self.lab.trains)
+        return True
+
+    def action_train(self) -> None:
+        if not self.lab.trains:
+            return
+        if self.checking:
+            self.notify("A check is running; train again when it ends.", timeout=3)
+            return
+        if not self.save():
+            return
+        self.checking = True
+        self.show_status("checking before training (numpy, then jax.numpy) …", style="italic")
+        self.run_check(jax="always", then_train=True)
+
+    def _train_after(self, report) -> None:
+        from tutor.labs import training
+
+        refusal = training.refuse_training(report)
+        if refusal:
+            self.show_status(refusal, "bold red")
+            self.notify(refusal, severity="error", timeout=8)
+            return
+        specs = training.specs(self.lab, self.path)
+        self.app.start_training(specs, f"{self.lab.name}: library vs yours",
+                                verdict=training.verdict)
+
+    # --- leaving ------------------------------------------------------------------------------
+    def action_edit(self) -> None:
+        self.editor.focus()
+
+    def action_leave(self) -> None:
+        if self.focused is self.editor:
+            self.query_one("#lab-side").focus()
+            return
+        self.save()
+        self.app.open_chapter(self.lab.chapter, focus=f"code:{self.lab.name}")
+
+    def on_unmount(self) -> None:
+        self.save()

@@ -1,0 +1,121 @@
+"""Where runs live, what their files are called, and how a run is named.
+
+Standard library only."""
+
+from __future__ import annotations
+
+import os
+import re
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+CONFIG = "config.json"
+METRICS = "metrics.jsonl"
+SUMMARY = "summary.json"
+PARAMS = "params.npz"
+BEST = "best.npz"
+CHECKPOINT = "checkpoint.npz"
+PROBES = "probes.jsonl"
+MAX_PROBES = 100
+
+#: Statuses a run can end with; "running" while it trains, "interrupted" when a reader finds a
+#: "running" run whose process is gone (killed, or the machine went down).
+FINAL_STATUSES = ("budget", "stopped", "nan", "error")
+RECENT_EPISODES = 10
+
+
+class RunDirError(ValueError):
+    """A run directory, or one of its files, cannot be used; the message names which and why."""
+
+    def __init__(self, where: str, problem: str) -> None:
+        self.where = where
+        self.problem = problem
+        super().__init__(f"{where}: {problem}")
+
+
+def runs_root() -> Path:
+    """Where runs go by default (``RL_TUTOR_RUNS`` overrides)."""
+    import platformdirs
+
+    env = os.environ.get("RL_TUTOR_RUNS")
+    return Path(env) if env else Path(platformdirs.user_data_dir("rl-tutor")) / "runs"
+
+
+def runs_root_name() -> str:
+    """What an error about the default runs folder names: the variable that set it, if one did."""
+    return "RL_TUTOR_RUNS" if os.environ.get("RL_TUTOR_RUNS") else "the runs folder"
+
+
+def new_run_dir(algo: str, env_id: str = "", root: Path | None = None) -> Path:
+    """A new, empty directory under ``root``, named ``<algo>-<YYMMDD>-<HHMMSS>`` in UTC (-2, -3
+    if taken): short enough to type and to show whole at 80 columns; the env and the knobs are in
+    the run's label."""
+    root = runs_root() if root is None else root
+    root.mkdir(parents=True, exist_ok=True)
+    base = f"{algo}-{datetime.now(UTC).strftime('%y%m%d-%H%M%S')}"
+    n = 1
+    while True:
+        path = root / (base if n == 1 else f"{base}-{n}")
+        try:
+            path.mkdir()  # made here, so two runs started in the same second get two names
+            return path
+        except FileExistsError:
+            n += 1
+
+
+#: Knobs a label leaves out: the budget and the evaluation cadence say nothing about the method.
+_UNLABELLED = ("total_steps", "seed", "eval_every", "eval_episodes")
+
+
+def run_label(algo: str, env_id: str, config: Any) -> str:
+    """A short name a person can read, from what differs: the algorithm, the env when it is not
+    the family's usual one, every knob changed from its default (by its symbol where it has one),
+    and the seed. E.g. ``ppo ε=0.1 s0``, ``sac autotune_alpha=off s1``, ``td3 Reacher γ=0.95 s2``."""
+
+    from algorithms.config import describe_fields
+    from algorithms.interface import family_of
+
+    parts = [algo]
+    usual = "mini_envs/CartPole-v0" if family_of(algo) == "on-policy" else \
+        "mini_envs/CartPoleContinuous-v0"
+    if env_id and env_id != usual:
+        parts.append(re.sub(r"-v\d+$", "", env_id.split("/")[-1]))
+    for field in describe_fields(type(config)):
+        value = getattr(config, field.name)
+        if field.name in _UNLABELLED or value == field.default:
+            continue
+        name = field.knob.symbol or field.name
+        if isinstance(value, bool):
+            parts.append(f"{name}={'on' if value else 'off'}")
+        elif isinstance(value, float):
+            parts.append(f"{name}={value:g}")
+        elif isinstance(value, tuple):
+            parts.append(f"{name}={','.join(str(v) for v in value)}")
+        else:
+            parts.append(f"{name}={value}")
+    parts.append(f"s{config.seed}")
+    return " ".join(parts)
+
+
+def check_new_run_dir(path: Path) -> None:
+    """Raise RunDirError unless a run can be written to ``path`` (a new or empty directory whose
+    parents can be made)."""
+    if path.exists() and not path.is_dir():
+        raise RunDirError(str(path), "exists and is not a directory")
+    if (path / CONFIG).exists():
+        raise RunDirError(str(path), "already holds a run; choose another directory")
+    parent = path
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise RunDirError(str(path), f"{parent} is not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise RunDirError(str(path), f"{parent} is not writable")
+
+
+def is_run_dir(path: Path) -> bool:
+    try:
+        return (path / CONFIG).is_file()
+    except OSError:
+        return False

@@ -1,0 +1,145 @@
+"""The one writer of a run directory: the trainer records every event through ``RunWriter``."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import time
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from algorithms.rundir.atomic import save_params, write_atomic, write_json_atomic
+from algorithms.rundir.layout import (
+    BEST,
+    CONFIG,
+    MAX_PROBES,
+    METRICS,
+    PROBES,
+    RECENT_EPISODES,
+    SUMMARY,
+    run_label,
+)
+
+
+@dataclasses.dataclass
+class RunState:
+    """What summary.json says about a run."""
+
+    algo: str
+    env_id: str
+    run_dir: str
+    label: str = ""  # a short human name, e.g. "ppo ε=0.1 s0" (``run_label``)
+    experiment: str = ""  # the chapter experiment the run belongs to, if any
+    group: str = ""  # the seed group (``tutor train --seeds``) the run belongs to, if any
+    status: str = "running"  # running | budget | stopped | nan | error (| interrupted, when read)
+    message: str = ""  # one line: why it stopped, or what failed
+    steps: int = 0
+    updates: int = 0
+    episodes: int = 0
+    wall_time: float = 0.0
+    recent_return: float | None = None  # mean of the last 10 training episodes
+    recent_length: float | None = None  # their mean length
+    best_recent_return: float | None = None
+    last_metrics: dict[str, float] = dataclasses.field(default_factory=dict)
+    best_eval: dict[str, Any] | None = None  # {"step", "mean_return"} of the params in best.npz
+    eval: dict[str, Any] | None = None  # final deterministic evaluation
+    started: str = ""
+    finished: str = ""
+    pid: int = 0  # the training process, so a reader can tell a dead "running" run
+    checkpoint: dict[str, Any] | None = None  # {"step", "request"} of the last checkpoint.npz
+
+
+class RunWriter:
+    """Appends events to metrics.jsonl and keeps summary.json up to date."""
+
+    def __init__(self, run_dir: Path, algo: str, env_id: str, config: Any, label: str = "",
+                 experiment: str = "", group: str = "") -> None:
+        from algorithms.config import config_to_dict
+
+        self.run_dir = Path(run_dir)
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        write_json_atomic(self.run_dir / CONFIG,
+                          {"algo": algo, "env_id": env_id, "config": config_to_dict(config)})
+        self.state = RunState(algo=algo, env_id=env_id, run_dir=str(self.run_dir),
+                              label=label or run_label(algo, env_id, config),
+                              experiment=experiment, group=group,
+                              started=datetime.now(UTC).isoformat(timespec="seconds"),
+                              pid=os.getpid())
+        self.returns: list[float] = []
+        self.lengths: list[int] = []
+        self.metrics_file = open(self.run_dir / METRICS, "a", encoding="utf-8")  # noqa: SIM115
+        self.probes_kept = 0
+        self.probes_seen = 0
+        self.probe_stride = 1  # keep one probe in this many (doubles each time the file fills)
+        self._last_summary = 0.0
+        self.write_summary()
+
+    def record(self, event: Any) -> None:
+        from algorithms import interface
+
+        self.metrics_file.write(json.dumps(interface.event_to_json(event)) + "\n")
+        self.metrics_file.flush()
+        state = self.state
+        state.steps = max(state.steps, event.step)
+        state.wall_time = event.wall_time
+        if event.kind == "episode":
+            state.episodes += 1
+            self.returns.append(event.episode_return)
+            self.lengths.append(event.length)
+            recent = self.returns[-RECENT_EPISODES:]
+            state.recent_return = sum(recent) / len(recent)
+            lengths = self.lengths[-RECENT_EPISODES:]
+            state.recent_length = sum(lengths) / len(lengths)
+            if len(self.returns) >= RECENT_EPISODES and (
+                state.best_recent_return is None or state.recent_return > state.best_recent_return
+            ):
+                state.best_recent_return = state.recent_return
+        elif event.kind == "update":
+            state.updates = event.update
+            state.last_metrics = dict(event.metrics)
+            if "eval_return" in event.metrics and event.params is not None:
+                self.offer_best(event.params, event.step, event.metrics["eval_return"])
+            if getattr(event, "probe", None) is not None:
+                self.record_probe(event)
+            if time.monotonic() - self._last_summary > 1.0:
+                self.write_summary()
+
+    def record_probe(self, event: Any) -> None:
+        """Append the event's probe to probes.jsonl, keeping the file within MAX_PROBES lines."""
+        self.probes_seen += 1
+        if (self.probes_seen - 1) % self.probe_stride:
+            return
+        line = {"update": event.update, "step": event.step, "wall_time": event.wall_time,
+                **event.probe}
+        path = self.run_dir / PROBES
+        with open(path, "a", encoding="utf-8") as f:
+            f.write(json.dumps(line) + "\n")
+        self.probes_kept += 1
+        if self.probes_kept >= MAX_PROBES:
+            kept = path.read_text(encoding="utf-8").splitlines()[::2]
+            write_atomic(path, ("\n".join(kept) + "\n").encode("utf-8"))
+            self.probes_kept = len(kept)
+            self.probe_stride *= 2
+
+    def offer_best(self, params: dict[str, Any], step: int, mean_return: float) -> None:
+        """Keep ``params`` as best.npz if their evaluation beats every earlier one."""
+        best = self.state.best_eval
+        if best is None or mean_return > best["mean_return"]:
+            save_params(self.run_dir / BEST, params)
+            self.state.best_eval = {"step": step, "mean_return": mean_return}
+
+    def write_summary(self) -> None:
+        self._last_summary = time.monotonic()
+        write_json_atomic(self.run_dir / SUMMARY, dataclasses.asdict(self.state))
+
+    def close(self, status: str, message: str = "") -> None:
+        """The final status and its one-line reason; metrics.jsonl is closed whatever happens."""
+        self.state.status = status
+        self.state.message = " ".join(message.split())
+        self.state.finished = datetime.now(UTC).isoformat(timespec="seconds")
+        try:
+            self.write_summary()
+        finally:
+            self.metrics_file.close()

@@ -10,6 +10,7 @@ from lab_mistakes import WRONG
 from chapters.loader import load_chapters
 from tutor.labs import runner
 from tutor.labs.catalog import ORDER, labs
+from tutor.labs.report import report_lines
 from tutor.labs.checks import cases_for
 
 LABS = labs()
@@ -77,7 +78,7 @@ def test_typical_mistake_fails_with_its_hint(name, mistake, text, tmp_path):
     report = check_text(lab, tmp_path, text)
     assert not report.all_pass
     hint = lab.mistakes[mistake]
-    shown = "\n".join(line for _, line in report.lines())
+    shown = "\n".join(line for _, line in report_lines(report))
     assert f"hint: {hint}" in shown
     if mistake != "non_finite":
         assert report.main_mistake() == mistake
@@ -93,7 +94,7 @@ def test_every_lab_has_at_least_three_recognised_mistakes():
 def test_a_failing_case_prints_inputs_expected_received(tmp_path):
     lab = LABS["clip"]
     report = check_text(lab, tmp_path, WRONG["clip"][0][1])
-    lines = [line for _, line in report.lines()]
+    lines = [line for _, line in report_lines(report)]
     i = lines.index("✗ clipped_surrogate · chapter 5, A = −2")
     assert lines[i + 1] == "    with r = (1, 0.8, 0.5, 1.5), A = (−2, −2, −2, −2), ε = 0.2"
     assert lines[i + 2] == "    expected (−2, −1.6, −1.6, −3), got (−2, −1.6, −1, −3)"
@@ -139,7 +140,7 @@ def test_syntax_error_gives_line_and_column(tmp_path):
     lab = LABS["clip"]
     report = check_text(lab, tmp_path, "def clipped_surrogate(xp, r, A, eps):\n    return (r\n")
     assert report.syntax.startswith("SyntaxError at line 2, column 12:")
-    assert not report.results and "Nothing ran" in report.lines()[-1][1]
+    assert not report.results and "Nothing ran" in report_lines(report)[-1][1]
 
 
 def test_an_exception_shows_the_learners_frames_only(tmp_path):
@@ -152,4 +153,4 @@ def test_an_exception_shows_the_learners_frames_only(tmp_path):
     assert first.status == "error"
     assert first.problem == ("AttributeError: 'numpy.ndarray' object has no attribute 'nope' at "
                              "line 6 in clipped_surrogate, line 2 in helper: return r.nope()")
-    assert "site-packages" not in "\n".join(line for _, line in report.lines())
+    assert "site-packages" not in "\n".join(line for _, line in report_lines(report))

@@ -14,8 +14,6 @@ Only typer and the standard library load here: the checks run in a sandbox proce
 
 from __future__ import annotations
 
-import os
-import shlex
 import subprocess
 import sys
 import time
@@ -74,12 +72,6 @@ def _save(saved) -> None:
         sys.stderr.write(f"tutor: could not save progress: {exc}\n")
 
 
-def editor_command() -> list[str] | None:
-    """$VISUAL or $EDITOR as a command line (None if neither is set)."""
-    text = os.environ.get("VISUAL") or os.environ.get("EDITOR")
-    return shlex.split(text) if text and text.strip() else None
-
-
 @app.command("list")
 def list_labs() -> None:
     """Every code lab in the order the chapters reach them, with your progress."""
@@ -114,7 +106,7 @@ def open_lab(
     if not edit:
         print(path)
         return
-    command = editor_command()
+    command = files.editor_command()
     if command is None:
         raise InputError("--edit", "set $EDITOR (or $VISUAL) to your editor, e.g. "
                          "EDITOR=nano; or open the path that `tutor lab open` prints")
@@ -127,9 +119,10 @@ def open_lab(
 
 def _check(lab, numpy_only: bool):
     from tutor.labs import runner
+    from tutor.labs.report import report_lines
 
     report = runner.run(lab, jax="never" if numpy_only else "auto")
-    _print_lines(report.lines())
+    _print_lines(report_lines(report))
     if report.solved:
         saved = _progress()
         if not saved.code_lab(lab.name).solved:

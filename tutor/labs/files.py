@@ -24,6 +24,14 @@ def labs_dir() -> Path:
     return Path(user_data_dir("rl-tutor", appauthor=False)) / "labs"
 
 
+def editor_command() -> list[str] | None:
+    """$VISUAL or $EDITOR as a command line (None if neither is set)."""
+    import shlex
+
+    text = os.environ.get("VISUAL") or os.environ.get("EDITOR")
+    return shlex.split(text) if text and text.strip() else None
+
+
 def path_of(lab: Lab) -> Path:
     return labs_dir() / lab.file_name
 

@@ -2,7 +2,7 @@
 calculators' value, and a failure matched to the typical mistake it looks like.
 
     report = run(lab)            # numpy cases, then (if they all pass) a jax.numpy run
-    report.solved, report.lines()
+    report.solved                # tutor.labs.report turns it into lines
 
 Standard library only (the sandbox imports numpy and jax, in its own process). Nothing here
 blocks longer than the time limit: the sandbox stops a call after ``limit`` seconds itself, and
@@ -112,11 +112,6 @@ class Report:
         """The typical mistake most failing cases match ("" if none does)."""
         counts = Counter(r.mistake for r in self.results if r.mistake)
         return counts.most_common(1)[0][0] if counts else ""
-
-    def lines(self) -> list[tuple[str, str]]:
-        from tutor.labs.report import report_lines
-
-        return report_lines(self)
 
 
 # --- comparing values -----------------------------------------------------------------------------

@@ -2,8 +2,8 @@
 
 ``specs(lab)`` gives two RunSpecs with the same algorithm, env, Config and seed: the library's run
 and the learner's, which names the learner's file (``RunSpec.lab``, ``RunSpec.lab_file``). The
-worker process of the learner's run calls ``install`` before training: it loads the file and
-rebinds the algorithm module's global (``algorithms.ppo.clipped_surrogate``, ``algorithms.ppo.gae``,
+worker process of the learner's run calls ``install`` before training (``RunSpec.setup``, the
+worker's hook): it loads the file and rebinds the algorithm module's global (``algorithms.ppo.clipped_surrogate``, ``algorithms.ppo.gae``,
 ``algorithms.td3.td3_target`` and ``smoothed_target_action``) to an adapter that calls the
 learner's function with ``xp = jax.numpy``. The update looks those names up when it is traced,
 so the jitted update traces the learner's function; nothing in ``algorithms/`` changes.
@@ -95,6 +95,16 @@ def install(lab_name: str, path: Path | str) -> list[str]:
     return replaced
 
 
+def install_for_run(spec: Any) -> None:
+    """The worker's setup hook for a learner's run (``RunSpec.setup``): ``install`` the spec's lab
+    file, or raise with the reason in words."""
+    try:
+        install(spec.lab, spec.lab_file)
+    except Exception as exc:  # the learner's file: anything can happen at its top level
+        raise RuntimeError(f"your {spec.lab} lab file could not be put in place: "
+                           f"{type(exc).__name__}: {exc}") from exc
+
+
 def env_of(lab: Lab) -> str:
     return ENVS[lab.trains]
 
@@ -111,7 +121,7 @@ def specs(lab: Lab, path: Path, steps: int | None = None, seed: int = 0) -> list
                       label=f"{lab.trains} library s{seed}", experiment=f"lab-{lab.name}")
     yours = RunSpec(lab.trains, env, config, out=str(new_run_dir(lab.trains)),
                     label=f"{lab.trains} your {lab.name} s{seed}", experiment=f"lab-{lab.name}",
-                    lab=lab.name, lab_file=str(path))
+                    lab=lab.name, lab_file=str(path), setup="tutor.labs.training:install_for_run")
     return [library, yours]
 
 

@@ -46,8 +46,12 @@ class RunSpec:
     frame_every: float = 0.5  # seconds between env frames (0 = none)
     group: str = ""  # the seed group it belongs to (tutor train --seeds), if any
     eval_episodes: int = 10  # deterministic episodes of the final evaluation
-    lab: str = ""  # a code lab whose functions replace the library's (tutor.labs.training)
+    lab: str = ""  # a code lab whose functions replace the library's
     lab_file: str = ""  # the learner's file for that lab
+    #: "module:function" the worker calls with this spec before training (a code lab's puts the
+    #: learner's functions in place); if it raises, the run ends with status "error" and the
+    #: exception's message
+    setup: str = ""
 
     def title(self) -> str:
         """The run's label: the one given, or the one ``rundir.run_label`` derives."""
@@ -62,7 +66,7 @@ class RunSpec:
                            "config": config_to_dict(self.config), "label": self.label,
                            "experiment": self.experiment, "frame_every": self.frame_every,
                            "group": self.group, "eval_episodes": self.eval_episodes,
-                           "lab": self.lab, "lab_file": self.lab_file})
+                           "lab": self.lab, "lab_file": self.lab_file, "setup": self.setup})
 
     @classmethod
     def from_json(cls, text: str) -> RunSpec:
@@ -73,7 +77,7 @@ class RunSpec:
                    data["out"], data.get("label", ""), data.get("experiment", ""),
                    float(data.get("frame_every", 0.5)), data.get("group", ""),
                    int(data.get("eval_episodes", 10)), data.get("lab", ""),
-                   data.get("lab_file", ""))
+                   data.get("lab_file", ""), data.get("setup", ""))
 
 
 def read_control(run_dir: Path) -> dict[str, Any]:
@@ -129,8 +133,8 @@ def train(spec: RunSpec, run_dir: Path) -> Any:
     """Train ``spec`` into ``run_dir`` with the UI's controls; returns the final RunState."""
     from algorithms import rundir, trainer
 
-    if spec.lab:
-        _install_lab(spec, run_dir)
+    if spec.setup:
+        _set_up(spec, run_dir)
     viewer = _FrameMaker(spec) if spec.frame_every > 0 else None
     state = {"control_mtime": 0.0, "control": {}, "saved": 0, "last_frame": 0.0, "params": None}
 
@@ -188,18 +192,20 @@ def train(spec: RunSpec, run_dir: Path) -> Any:
                              eval_episodes=spec.eval_episodes)
 
 
-def _install_lab(spec: RunSpec, run_dir: Path) -> None:
-    """Put the learner's functions in place (``tutor.labs.training``); if that fails, the run
-    ends at once with status "error" and the reason, as any failed run does."""
-    from algorithms import rundir, trainer
-    from tutor.labs.training import install
+def _set_up(spec: RunSpec, run_dir: Path) -> None:
+    """Call the spec's ``setup`` hook; if it fails, the run ends at once with status "error" and
+    the reason, as any failed run does."""
+    import importlib
 
+    from algorithms import rundir, trainer
+
+    module, _, name = spec.setup.partition(":")
     try:
-        install(spec.lab, spec.lab_file)
-    except Exception as exc:  # the learner's file: anything can happen at its top level
+        getattr(importlib.import_module(module), name)(spec)
+    except Exception as exc:  # a hook may run a learner's file: anything can happen there
         writer = rundir.RunWriter(run_dir, spec.algo, spec.env_id, spec.config, spec.label,
                                   spec.experiment)
-        message = f"your {spec.lab} lab file could not be put in place: {type(exc).__name__}: {exc}"
+        message = " ".join(str(exc).split()) or type(exc).__name__
         writer.close("error", message)
         raise trainer.TrainingFailed(message) from exc
 

@@ -250,7 +250,9 @@ class LabScreen(TutorScreen):
             self._check_again = False
             self.action_check()
             return
-        parts = [Text(text, style=STYLES.get(style, "")) for style, text in report.lines()]
+        from tutor.labs.report import report_lines
+
+        parts = [Text(text, style=STYLES.get(style, "")) for style, text in report_lines(report)]
         self.set_panel(parts)
         if report.syntax:
             self.show_status(report.syntax.splitlines()[0], "bold red")
@@ -318,7 +320,7 @@ class LabScreen(TutorScreen):
     def action_external_editor(self) -> None:
         from textual.app import SuspendNotSupported
 
-        from tutor.cli.lab import editor_command
+        from tutor.labs.files import editor_command
 
         command = editor_command()
         if command is None:

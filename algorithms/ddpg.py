@@ -103,13 +103,20 @@ def init_state(config: Config, rng, obs_dim: int, box: ActionBox) -> State:
                  init_optimizer(optax.adam(config.critic_lr), critic))
 
 
+def critic_target(state: State, batch, config: Config, box: ActionBox):
+    """The TD target y for a minibatch, and Q′(s′, μ′(s′)) it was built from."""
+    mu_next = policy(state.actor_target, batch["next_obs"], box)
+    q_next = q_value(state.critic_target, batch["next_obs"], mu_next)
+    return ddpg_target(batch["reward"], config.gamma, batch["done"], q_next), q_next
+
+
 def update_one(state: State, batch, config: Config, box: ActionBox):
     """One critic step, one actor step and the target networks' Polyak step, on one minibatch."""
-    obs, action, reward = batch["obs"], batch["action"], batch["reward"]
+    obs, action = batch["obs"], batch["action"]
     mu = partial(policy, box=box)
     # critic: regress Qφ(s, a) onto y, with y held fixed
-    q_next = q_value(state.critic_target, batch["next_obs"], mu(state.actor_target, batch["next_obs"]))
-    y = jax.lax.stop_gradient(ddpg_target(reward, config.gamma, batch["done"], q_next))
+    y, _ = critic_target(state, batch, config, box)
+    y = jax.lax.stop_gradient(y)
 
     def critic_loss(phi):
         q = q_value(phi, obs, action)
@@ -127,11 +134,6 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
     updates, actor_opt = actor_optim.update(descent, state.actor_opt, state.actor)
     actor = optax.apply_updates(state.actor, updates)
 
-    n, probe = config.probe_samples, {}
-    if config.probe_every:
-        probe = {"reward": reward[:n], "done": batch["done"][:n], "q_next": q_next[:n],
-                 "target": y[:n], "q": q[:n], "td_error": (q - y)[:n],
-                 **action_gradient_probe(mu, lambda s, a: q_value(critic, s, a), state.actor, obs)}
     state = State(
         actor,
         critic,
@@ -141,7 +143,17 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
         critic_opt,
     )
     metrics = {"critic_loss": loss_q, "actor_objective": q_pi, "q_mean": jnp.mean(q)}
-    return state, metrics, probe
+    return state, metrics
+
+
+@partial(jax.jit, static_argnames=("config", "box"))
+def update(state: State, batches, config: Config, box: ActionBox):
+    """``update_one`` on each minibatch of ``batches`` in turn; the metrics are their means."""
+    return fused_updates(update_one, state, batches, config, box)
+
+
+#: The chapter table `tutor inspect` fills from ``probe``: chapter 6's TD target, sample by sample.
+PROBE_TABLE = "td-target"
 
 
 def action_gradient_probe(mu, q_fn, actor, obs, count: int = 8) -> dict:
@@ -151,11 +163,17 @@ def action_gradient_probe(mu, q_fn, actor, obs, count: int = 8) -> dict:
 
 
 @partial(jax.jit, static_argnames=("config", "box"))
-def update(state: State, batches, config: Config, box: ActionBox):
-    """``update_one`` on each minibatch of ``batches`` in turn; the metrics are their means, the
-    probe the last minibatch's: per sample the target y, Q and the TD error, and ∇aQ at μ(s)."""
-    return fused_updates(update_one, state, batches, config, box)
-
+def probe(before: State, after: State, batch, config: Config, box: ActionBox) -> dict:
+    """The first minibatch of an update call as its first update saw it (from ``before``): per
+    sample the target y and its parts, Q and the TD error; and ∇aQ at μ(s), the actor's slope."""
+    n = config.probe_samples
+    y, q_next = critic_target(before, batch, config, box)
+    q = q_value(before.critic, batch["obs"], batch["action"])
+    return {"reward": batch["reward"][:n], "done": batch["done"][:n], "q_next": q_next[:n],
+            "target": y[:n], "q": q[:n], "td_error": (q - y)[:n],
+            **action_gradient_probe(partial(policy, box=box),
+                                    lambda s, a: q_value(before.critic, s, a), before.actor,
+                                    batch["obs"])}
 
 
 def act(actor, obs: np.ndarray, config: Config, box: ActionBox, rng=None) -> np.ndarray:
@@ -179,8 +197,8 @@ def export(state: State) -> dict[str, np.ndarray]:
 
 def train(config: Config, env_id: str) -> Iterator:
     """Train DDPG on ``env_id`` for ``config.total_steps`` env steps, yielding interface events."""
-    yield from run_off_policy(config, env_id, init_state=init_state, update=update, act=act,
-                              q_value=q_of_policy, export=export)
+    yield from run_off_policy(config, env_id, init_state=init_state, update=update, probe=probe,
+                              act=act, q_value=q_of_policy, export=export)
 
 
 def make_policy(params: dict[str, Any], env_id: str, config: Config):

@@ -12,6 +12,9 @@ Each algorithm module (``algorithms.ppo``, ``algorithms.sac``, ...) defines:
   ``Finished(reason="stopped")`` with the current parameters. The last event is a ``Finished``.
 * ``make_policy(params, env_id, config) -> Callable[[np.ndarray], np.ndarray]``: a deterministic
   action function for evaluation (mean action / argmax), from the ``params`` a ``Finished`` carried.
+* ``probe(before, after, batch, config, spec)`` and ``PROBE_TABLE``: the per-sample numbers of one
+  update that its chapter's table names, and the name of that table (``tutor.render.inspect``);
+  the shared loops call ``probe`` only on the updates that keep one (``common.loop``).
 
 Which spaces an algorithm can train on follows from its family (``family_of``), checked by
 ``common.envs.check_env`` before a run starts.
@@ -82,9 +85,9 @@ class UpdateEvent:
     #: parameters that were evaluated, which the trainer keeps as best.npz if they did best. Never
     #: written to metrics.jsonl; None on most updates.
     params: dict[str, Any] | None = None
-    #: Every ``config.probe_every``-th update: a small probe of its batch, the per-sample numbers
-    #: the chapter's table names (lists of floats by name; see each algorithm's ``probe``), which
-    #: the trainer keeps in probes.jsonl. None on the other updates.
+    #: On the first and every ``config.probe_every``-th update call: a small probe of its batch,
+    #: the per-sample numbers the chapter's table names (lists of floats by name; see each
+    #: algorithm's ``probe``), which the trainer keeps in probes.jsonl. None on the others.
     probe: dict[str, Any] | None = None
 
 

@@ -114,8 +114,7 @@ def init_state(config, rng, obs_dim: int, spec: pi.ActionSpec):
 
 @partial(jax.jit, static_argnames=("config", "spec"))
 def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
-    """One natural-gradient step and a few epochs fitting V_φ: ``(params, opt state), metrics,
-    probe``."""
+    """One natural-gradient step and a few epochs fitting V_φ: ``(params, opt state), metrics``."""
     params, value_opt_state = state
     samples = flat_batch(params, batch, spec, config.gamma, config.gae_lambda,
                          config.normalize_advantages)
@@ -139,14 +138,36 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
         "value_loss": v_loss,
         "entropy": pi.entropy(dist, spec).mean(),
     }
-    probe = step_probe(step, g, fvp, surrogate, mean_kl, theta_old, theta_new) \
-        if config.probe_every else {}
-    return ({"policy": new_policy, "value": value_params}, value_opt_state), metrics, probe
+    return ({"policy": new_policy, "value": value_params}, value_opt_state), metrics
+
+
+#: The chapter table `tutor inspect` fills from ``probe``: the quadratic model against the step.
+PROBE_TABLE = "natural-step"
+
+
+def step_of(before, after, batch: dict, config, spec: pi.ActionSpec):
+    """The natural step an update took, worked again from the state before it: the surrogate,
+    the mean KL, θ, θ′ (after the update), Δ, g and the Fisher-vector product."""
+    samples = flat_batch(before[0], batch, spec, config.gamma, config.gae_lambda,
+                         config.normalize_advantages)
+    theta_old, _, surrogate, mean_kl = surrogate_and_kl(before[0]["policy"], samples, spec)
+    step, g, fvp = natural_step(surrogate, mean_kl, theta_old, config.delta, config.cg_iters,
+                                config.cg_damping)
+    theta_new, _ = ravel_pytree(after[0]["policy"])
+    return surrogate, mean_kl, theta_old, theta_new, step, g, fvp
+
+
+@partial(jax.jit, static_argnames=("config", "spec"))
+def probe(before, after, batch: dict, config: Config, spec: pi.ActionSpec) -> dict:
+    """What the quadratic model predicted for this update's step and what it measured."""
+    surrogate, mean_kl, theta_old, theta_new, step, g, fvp = step_of(before, after, batch,
+                                                                      config, spec)
+    return step_probe(step, g, fvp, surrogate, mean_kl, theta_old, theta_new)
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:
     """Run NPG on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
-    yield from run_on_policy(config, env_id, init_state, update, config.value_epochs)
+    yield from run_on_policy(config, env_id, init_state, update, config.value_epochs, probe)
 
 
 def make_policy(params: dict[str, np.ndarray], env_id: str, config: Config) -> Callable:

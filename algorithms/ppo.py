@@ -37,8 +37,8 @@ from algorithms.common.optim import init_optimizer
 from algorithms.config.ppo import Config
 from algorithms.interface import Event
 
-__all__ = ["Config", "clipped_surrogate", "ppo_loss", "make_optimizer", "update", "probe", "train",
-           "make_policy"]
+__all__ = ["Config", "clipped_surrogate", "ppo_loss", "make_optimizer", "update", "probe",
+           "PROBE_TABLE", "train", "make_policy"]
 
 
 def clipped_surrogate(ratio: jax.Array, advantage: jax.Array, eps: float) -> jax.Array:
@@ -74,17 +74,27 @@ def ppo_loss(params, batch: dict, config: Config, spec: pi.ActionSpec):
         "approx_kl": jnp.mean((ratio - 1.0) - log_ratio),
         "clip_fraction": jnp.mean((jnp.abs(ratio - 1.0) > config.clip_eps).astype(jnp.float32)),
     }
-    if config.probe_every:  # the per-sample numbers a probe keeps (tutor inspect)
-        aux["samples"] = {"ratio": ratio, "advantage": adv}
     return loss, aux
 
 
-def probe(ratio, adv, config: Config) -> dict:
-    """Chapter 5's table on this update's own samples, as the clip saw them in the last epoch
-    (``ratio`` and ``adv``: every sample once, Â normalised as the loss used it): for the first
-    ``probe_samples`` samples r, Â, L^CLIP and ∂L/∂r (0 where the clip went flat); for all, the
-    ratios' histogram over [1 − 3ε, 1 + 3ε] split by the sign of Â, the fraction past each edge
-    of the band, and the approximate KL."""
+#: The chapter table `tutor inspect` fills from ``probe``: chapter 5's clip table.
+PROBE_TABLE = "clip"
+
+
+@partial(jax.jit, static_argnames=("config", "spec"))
+def probe(before, after, batch: dict, config: Config, spec: pi.ActionSpec) -> dict:
+    """Chapter 5's table on this update's own samples, where the update left them: every sample's
+    ratio r = π_θ′(a|s) / π_θ(a|s) of the policy after the epochs (``after``) to the one that
+    collected the rollout (``before``), and its Â (normalised over the batch when the loss
+    normalises). For the first ``probe_samples`` samples r, Â, L^CLIP and ∂L/∂r (0 where the clip
+    went flat); for all, the ratios' histogram over [1 − 3ε, 1 + 3ε] split by the sign of Â, the
+    fraction past each edge of the band, and the approximate KL."""
+    samples, _ = rollout_samples(before[0], batch, config, spec)
+    dist = pi.distribution(after[0]["policy"], samples["obs"], spec)
+    log_ratio = pi.log_prob(dist, samples["actions"], spec) - samples["log_probs"]
+    ratio, adv = jnp.exp(log_ratio), samples["advantages"]
+    if config.normalize_advantages:
+        adv = (adv - adv.mean()) / (adv.std() + 1e-8)
     n, eps = config.probe_samples, config.clip_eps
     slope = jax.vmap(jax.grad(lambda r, a: clipped_surrogate(r, a, eps)))
     edges = jnp.linspace(1.0 - 3 * eps, 1.0 + 3 * eps, 25)
@@ -103,7 +113,7 @@ def probe(ratio, adv, config: Config) -> dict:
         "hist_negative": histogram(adv < 0),
         "clip_high": jnp.mean(ratio > 1.0 + eps),
         "clip_low": jnp.mean(ratio < 1.0 - eps),
-        "approx_kl": jnp.mean((ratio - 1.0) - jnp.log(ratio)),
+        "approx_kl": jnp.mean((ratio - 1.0) - log_ratio),
     }
 
 
@@ -132,11 +142,9 @@ def init_state(config: Config, rng, obs_dim: int, spec: pi.ActionSpec):
     return params, init_optimizer(make_optimizer(config), params)
 
 
-@partial(jax.jit, static_argnames=("config", "spec"))
-def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
-    """Every epoch and minibatch of one rollout: ``(params, opt_state), metrics, probe``."""
-    params, opt_state = state
-    optimizer = make_optimizer(config)
+def rollout_samples(params, batch: dict, config: Config, spec: pi.ActionSpec):
+    """The rollout ``[T, N, ...]`` as ``[T·N, ...]`` samples under the params that collected it:
+    obs, actions, log π_θ(a|s), Â and R̂ by GAE(γ, λ); and V_φ(s) of every sample."""
     values, last_values, log_probs = pi.rollout_statistics(params, batch, spec)
     advantages, returns = gae(batch["rewards"], values, batch["dones"], last_values,
                               config.gamma, config.gae_lambda)
@@ -148,6 +156,15 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
         "advantages": flat(advantages),
         "returns": flat(returns),
     }
+    return samples, flat(values)
+
+
+@partial(jax.jit, static_argnames=("config", "spec"))
+def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
+    """Every epoch and minibatch of one rollout: ``(params, opt_state), metrics``."""
+    params, opt_state = state
+    optimizer = make_optimizer(config)
+    samples, values = rollout_samples(params, batch, config, spec)
     grad_fn = jax.value_and_grad(ppo_loss, has_aux=True)
 
     def minibatch_step(carry, indices):
@@ -164,27 +181,23 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
             new_params = jax.tree.map(keep, new_params, params)
             new_opt_state = jax.tree.map(keep, new_opt_state, opt_state)
         aux["applied"] = 1.0 - stopped.astype(jnp.float32)
-        seen = aux.pop("samples", {})
-        return (new_params, new_opt_state, stopped), (aux, seen)
+        return (new_params, new_opt_state, stopped), aux
 
     def epoch(carry, permutation):
         return jax.lax.scan(minibatch_step, carry,
                             permutation.reshape(config.num_minibatches, -1))
 
-    (params, opt_state, _), (aux, seen) = jax.lax.scan(
+    (params, opt_state, _), aux = jax.lax.scan(
         epoch, (params, opt_state, jnp.asarray(False)), batch["shuffles"])
     metrics = {k: v.mean() for k, v in aux.items() if k != "applied"}
     metrics["minibatch_steps"] = aux["applied"].sum()
-    metrics["explained_variance"] = explained_variance(flat(values), samples["returns"])
-    kept = {}
-    if config.probe_every:  # the last epoch's ratios and advantages, every sample once
-        kept = probe(seen["ratio"][-1].reshape(-1), seen["advantage"][-1].reshape(-1), config)
-    return (params, opt_state), metrics, kept
+    metrics["explained_variance"] = explained_variance(values, samples["returns"])
+    return (params, opt_state), metrics
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:
     """Run PPO on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
-    yield from run_on_policy(config, env_id, init_state, update, config.update_epochs)
+    yield from run_on_policy(config, env_id, init_state, update, config.update_epochs, probe)
 
 
 def make_policy(params: dict[str, np.ndarray], env_id: str, config: Config) -> Callable:

@@ -61,30 +61,9 @@ def init_state(config: Config, rng, obs_dim: int, spec: pi.ActionSpec):
             init_optimizer(value_optimizer(config), params["value"]))
 
 
-def probe(policy_params, new_policy, samples: dict, grads, config: Config,
-          spec: pi.ActionSpec) -> dict:
-    """Chapter 0's estimator on this update's batch: for the first ``probe_samples`` samples
-    log π_θ(a|s), Â and the term log π · Â whose mean's gradient is ĝ; for the step, ‖ĝ‖, the
-    step size α and how far θ moved, ‖Δθ‖ (α‖ĝ‖ for SGD)."""
-    n = config.probe_samples
-    dist = pi.distribution(policy_params, samples["obs"][:n], spec)
-    log_prob = pi.log_prob(dist, samples["actions"][:n], spec)
-    moved = jax.tree.map(lambda new, old: new - old, new_policy, policy_params)
-    return {
-        "log_prob": log_prob,
-        "advantage": samples["advantages"][:n],
-        "weighted": log_prob * samples["advantages"][:n],
-        "grad_norm": optax.tree.norm(grads),
-        "step_size": jnp.float32(config.learning_rate),
-        "step_norm": optax.tree.norm(moved),
-    }
-
-
-@partial(jax.jit, static_argnames=("config", "spec"))
-def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
-    """One policy-gradient step and a few epochs fitting V_φ: ``(params, opt states), metrics,
-    probe``."""
-    params, policy_opt_state, value_opt_state = state
+def rollout_samples(params, batch: dict, config: Config, spec: pi.ActionSpec) -> dict:
+    """The rollout ``[T, N, ...]`` as ``[T·N, ...]`` samples: obs, actions, the reward-to-go Ĝ
+    and the advantage Â = Ĝ − V_φ(s) (normalised if ``normalize_advantages``)."""
     values, last_values, _ = pi.rollout_statistics(params, batch, spec)
     # Ĝ_t = r_t + γ Ĝ_{t+1} within each episode
     returns = reward_to_go(batch["rewards"], batch["dones"], last_values, config.gamma)
@@ -93,12 +72,19 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
     if config.normalize_advantages:
         advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
     flat = lambda x: x.reshape((-1, *x.shape[2:]))  # noqa: E731  [T, N, ...] -> [T·N, ...]
-    samples = {
+    return {
         "obs": flat(batch["obs"]),
         "actions": flat(batch["actions"]),
         "advantages": flat(advantages),
         "returns": flat(returns),
     }
+
+
+@partial(jax.jit, static_argnames=("config", "spec"))
+def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
+    """One policy-gradient step and a few epochs fitting V_φ: ``(params, opt states), metrics``."""
+    params, policy_opt_state, value_opt_state = state
+    samples = rollout_samples(params, batch, config, spec)
     loss, grads = jax.value_and_grad(policy_gradient_loss)(params["policy"], samples, spec)
     # θ ← θ + α ĝ (the optimizer minimises −ĝ's objective)
     updates, policy_opt_state = policy_optimizer(config).update(
@@ -118,14 +104,38 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
         "grad_norm": optax.tree.norm(grads),
     }
     new_params = {"policy": new_policy, "value": value_params}
-    kept = probe(params["policy"], new_policy, samples, grads, config, spec) \
-        if config.probe_every else {}
-    return (new_params, policy_opt_state, value_opt_state), metrics, kept
+    return (new_params, policy_opt_state, value_opt_state), metrics
+
+
+#: The chapter table `tutor inspect` fills from ``probe``: chapter 0's estimator, sample by sample.
+PROBE_TABLE = "policy-gradient"
+
+
+@partial(jax.jit, static_argnames=("config", "spec"))
+def probe(before, after, batch: dict, config: Config, spec: pi.ActionSpec) -> dict:
+    """Chapter 0's estimator on this update's batch: for the first ``probe_samples`` samples
+    log π_θ(a|s), Â and the term log π · Â whose mean's gradient is ĝ; for the step, ‖ĝ‖, the
+    step size α and how far θ moved, ‖Δθ‖ (α‖ĝ‖ for SGD)."""
+    n = config.probe_samples
+    policy_params, new_policy = before[0]["policy"], after[0]["policy"]
+    samples = rollout_samples(before[0], batch, config, spec)
+    grads = jax.grad(policy_gradient_loss)(policy_params, samples, spec)
+    dist = pi.distribution(policy_params, samples["obs"][:n], spec)
+    log_prob = pi.log_prob(dist, samples["actions"][:n], spec)
+    moved = jax.tree.map(lambda new, old: new - old, new_policy, policy_params)
+    return {
+        "log_prob": log_prob,
+        "advantage": samples["advantages"][:n],
+        "weighted": log_prob * samples["advantages"][:n],
+        "grad_norm": optax.tree.norm(grads),
+        "step_size": jnp.float32(config.learning_rate),
+        "step_norm": optax.tree.norm(moved),
+    }
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:
     """Run REINFORCE on ``env_id`` for ``config.total_steps`` env steps (see interface)."""
-    yield from run_on_policy(config, env_id, init_state, update, config.value_epochs)
+    yield from run_on_policy(config, env_id, init_state, update, config.value_epochs, probe)
 
 
 def make_policy(params: dict[str, np.ndarray], env_id: str, config: Config) -> Callable:

@@ -111,17 +111,23 @@ def init_state(config: Config, rng, obs_dim: int, box: ActionBox) -> State:
                  jax.random.PRNGKey(config.seed))
 
 
+def critic_target(state: State, batch, key, config: Config, box: ActionBox):
+    """The soft target y for a minibatch, a′ ~ π(·|s′) drawn with ``key``, and its parts."""
+    alpha = jnp.exp(state.log_alpha)
+    next_action, logp_next = sample_action(state.actor, batch["next_obs"], key, box)
+    q1_next, q2_next = (q_value(phi, batch["next_obs"], next_action) for phi in state.critics_target)
+    y = sac_target(batch["reward"], config.gamma, batch["done"], q1_next, q2_next, alpha, logp_next)
+    return y, {"q1_next": q1_next, "q2_next": q2_next, "logp_next": logp_next}
+
+
 def update_one(state: State, batch, config: Config, box: ActionBox):
     """One step each for the critics, the actor and (if autotuning) α, then the Polyak step."""
     key, k_next, k_pi = jax.random.split(state.key, 3)
     alpha = jnp.exp(state.log_alpha)
 
     # critics: regress both onto the soft target y
-    next_action, logp_next = sample_action(state.actor, batch["next_obs"], k_next, box)
-    q1_next, q2_next = (q_value(phi, batch["next_obs"], next_action) for phi in state.critics_target)
-    y = jax.lax.stop_gradient(
-        sac_target(batch["reward"], config.gamma, batch["done"], q1_next, q2_next, alpha, logp_next)
-    )
+    y, _ = critic_target(state, batch, k_next, config, box)
+    y = jax.lax.stop_gradient(y)
 
     def critic_loss(critics):
         qs = [q_value(phi, batch["obs"], batch["action"]) for phi in critics]
@@ -153,14 +159,6 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
     else:
         log_alpha, alpha_opt = state.log_alpha, state.alpha_opt
 
-    n, probe = config.probe_samples, {}
-    if config.probe_every:
-        probe = {"reward": batch["reward"][:n], "done": batch["done"][:n],
-                 "q1_next": q1_next[:n], "q2_next": q2_next[:n], "logp_next": logp_next[:n],
-                 "alpha": alpha, "target": y[:n], "q1": q1[:n],
-                 "q2": q_value(state.critics[1], batch["obs"][:n], batch["action"][:n]),
-                 "entropy": -jnp.mean(logp),
-                 "target_entropy": jnp.float32(target_entropy(config, box))}
     state = State(actor, critics, polyak_update(state.critics_target, critics, config.tau),
                   log_alpha, actor_opt, critic_opt, alpha_opt, key)
     metrics = {
@@ -171,15 +169,33 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
         "entropy": -jnp.mean(logp),  # H ≈ −mean log π(ã|s), a one-sample estimate per state
         "q_mean": jnp.mean(q1),
     }
-    return state, metrics, probe
+    return state, metrics
 
 
 @partial(jax.jit, static_argnames=("config", "box"))
 def update(state: State, batches, config: Config, box: ActionBox):
-    """``update_one`` on each minibatch of ``batches`` in turn; the metrics are their means, the
-    probe the last minibatch's: per sample the soft target's parts (both target critics,
-    log π(a′|s′), α) and y, Q₁, Q₂; the policy's entropy against its target."""
+    """``update_one`` on each minibatch of ``batches`` in turn; the metrics are their means."""
     return fused_updates(update_one, state, batches, config, box)
+
+
+#: The chapter table `tutor inspect` fills from ``probe``: chapter 7's soft target.
+PROBE_TABLE = "soft-target"
+
+
+@partial(jax.jit, static_argnames=("config", "box"))
+def probe(before: State, after: State, batch, config: Config, box: ActionBox) -> dict:
+    """The first minibatch of an update call as its first update saw it (from ``before``, with
+    the same draws): per sample the soft target's parts (both target critics, log π(a′|s′), α)
+    and y, Q₁, Q₂; the policy's entropy against its target."""
+    n = config.probe_samples
+    _, k_next, k_pi = jax.random.split(before.key, 3)
+    y, parts = critic_target(before, batch, k_next, config, box)
+    _, logp = sample_action(before.actor, batch["obs"], k_pi, box)
+    return {"reward": batch["reward"][:n], "done": batch["done"][:n],
+            **{k: v[:n] for k, v in parts.items()}, "alpha": jnp.exp(before.log_alpha),
+            "target": y[:n], "q1": q_value(before.critics[0], batch["obs"][:n], batch["action"][:n]),
+            "q2": q_value(before.critics[1], batch["obs"][:n], batch["action"][:n]),
+            "entropy": -jnp.mean(logp), "target_entropy": jnp.float32(target_entropy(config, box))}
 
 
 
@@ -207,8 +223,8 @@ def export(state: State) -> dict[str, np.ndarray]:
 
 def train(config: Config, env_id: str) -> Iterator:
     """Train SAC on ``env_id`` for ``config.total_steps`` env steps, yielding interface events."""
-    yield from run_off_policy(config, env_id, init_state=init_state, update=update, act=act,
-                              q_value=q_of_policy, export=export)
+    yield from run_off_policy(config, env_id, init_state=init_state, update=update, probe=probe,
+                              act=act, q_value=q_of_policy, export=export)
 
 
 def make_policy(params: dict[str, Any], env_id: str, config: Config):

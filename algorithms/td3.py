@@ -110,14 +110,6 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
     updates, critic_opt = critic_optim.update(grads, state.critic_opt, state.critics)
     critics = optax.apply_updates(state.critics, updates)
     mu = partial(policy, box=box)
-    n, probe = config.probe_samples, {}
-    if config.probe_every:
-        q2 = q_value(state.critics[-1], batch["obs"][:n], batch["action"][:n])
-        probe = {"reward": batch["reward"][:n], "done": batch["done"][:n],
-                 **{k: v[:n] for k, v in parts.items()}, "target": y[:n], "q1": q1[:n],
-                 "q2": q2, "td_error": (q1 - y)[:n],
-                 **action_gradient_probe(mu, lambda s, a: q_value(critics[0], s, a), state.actor,
-                                         batch["obs"])}
 
     def actor_and_targets(_):
         ascent, q_pi = deterministic_policy_gradient(
@@ -141,15 +133,35 @@ def update_one(state: State, batch, config: Config, box: ActionBox):
     state = State(actor, critics, actor_target, critics_target, actor_opt, critic_opt, key,
                   state.step + 1)
     metrics = {"critic_loss": loss_q, "actor_objective": q_pi, "q_mean": jnp.mean(q1)}
-    return state, metrics, probe
+    return state, metrics
 
 
 @partial(jax.jit, static_argnames=("config", "box"))
 def update(state: State, batches, config: Config, box: ActionBox):
-    """``update_one`` on each minibatch of ``batches`` in turn; the metrics are their means, the
-    probe the last minibatch's: per sample the smoothed target action, both target critics, y,
-    Q₁, Q₂ and the TD error, and ∇aQ₁ at μ(s)."""
+    """``update_one`` on each minibatch of ``batches`` in turn; the metrics are their means."""
     return fused_updates(update_one, state, batches, config, box)
+
+
+#: The chapter table `tutor inspect` fills from ``probe``: chapter 6's TD target with TD3's patches.
+PROBE_TABLE = "td-target"
+
+
+@partial(jax.jit, static_argnames=("config", "box"))
+def probe(before: State, after: State, batch, config: Config, box: ActionBox) -> dict:
+    """The first minibatch of an update call as its first update saw it (from ``before``, with
+    the same noise draw): per sample the smoothed target action, both target critics, y, Q₁, Q₂
+    and the TD error; and ∇aQ₁ at μ(s), the actor's slope."""
+    n = config.probe_samples
+    _, k_target = jax.random.split(before.key)
+    y, parts = critic_target(before, batch, k_target, config, box)
+    q1 = q_value(before.critics[0], batch["obs"], batch["action"])
+    q2 = q_value(before.critics[-1], batch["obs"], batch["action"])
+    return {"reward": batch["reward"][:n], "done": batch["done"][:n],
+            **{k: v[:n] for k, v in parts.items()}, "target": y[:n], "q1": q1[:n],
+            "q2": q2[:n], "td_error": (q1 - y)[:n],
+            **action_gradient_probe(partial(policy, box=box),
+                                    lambda s, a: q_value(before.critics[0], s, a), before.actor,
+                                    batch["obs"])}
 
 
 @partial(jax.jit, static_argnames=("config", "box"))
@@ -165,8 +177,8 @@ def export(state: State) -> dict[str, np.ndarray]:
 def train(config: Config, env_id: str) -> Iterator:
     """Train TD3 on ``env_id`` for ``config.total_steps`` env steps, yielding interface events.
     It acts as DDPG does (``ddpg.act``): μθ(s) plus Gaussian noise."""
-    yield from run_off_policy(config, env_id, init_state=init_state, update=update, act=act,
-                              q_value=q_of_policy, export=export)
+    yield from run_off_policy(config, env_id, init_state=init_state, update=update, probe=probe,
+                              act=act, q_value=q_of_policy, export=export)
 
 
 def make_policy(params: dict[str, Any], env_id: str, config: Config):

@@ -78,7 +78,8 @@ def train_run(
 
     configure_jax()
     module = load_algorithm(algo)
-    writer = rundir.RunWriter(run_dir, algo, env_id, config, label, experiment, group)
+    writer = rundir.RunWriter(run_dir, algo, env_id, config, label, experiment, group,
+                              probe_table=getattr(module, "PROBE_TABLE", ""))
     if on_start is not None:
         on_start(writer)
     final: Finished | None = None

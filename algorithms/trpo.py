@@ -36,6 +36,7 @@ from algorithms.npg import (
     flat_batch,
     init_state,
     natural_step,
+    step_of,
     step_probe,
     surrogate_and_kl,
     value_optimizer,
@@ -58,10 +59,19 @@ def line_search_record(acceptable, surrogate, mean_kl, theta_old, step, config: 
     }
 
 
+def acceptance(surrogate, mean_kl, theta_old, delta: float):
+    """The line search's test of a candidate θ′: KL̄(θ, θ′) ≤ δ and L(θ′) > L(θ)."""
+    surrogate_old = surrogate(theta_old)
+
+    def acceptable(theta):
+        return (mean_kl(theta) <= delta) & (surrogate(theta) > surrogate_old)
+
+    return acceptable
+
+
 @partial(jax.jit, static_argnames=("config", "spec"))
 def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
-    """NPG's step, the line search, and a few epochs fitting V_φ: ``(params, opt state), metrics,
-    probe``."""
+    """NPG's step, the line search, and a few epochs fitting V_φ: ``(params, opt state), metrics``."""
     params, value_opt_state = state
     samples = flat_batch(params, batch, spec, config.gamma, config.gae_lambda,
                          config.normalize_advantages)
@@ -69,11 +79,7 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
     step, g, fvp = natural_step(surrogate, mean_kl, theta_old, config.delta, config.cg_iters,
                                 config.cg_damping)
     surrogate_old = surrogate(theta_old)
-
-    def acceptable(theta):
-        # accept θ′ iff KL̄(θ, θ′) ≤ δ and L(θ′) > L(θ)
-        return (mean_kl(theta) <= config.delta) & (surrogate(theta) > surrogate_old)
-
+    acceptable = acceptance(surrogate, mean_kl, theta_old, config.delta)
     theta_new, backtracks, accepted = backtracking_line_search(
         acceptable, theta_old, step, config.max_backtracks, config.backtrack_coef
     )
@@ -96,19 +102,34 @@ def update(state, batch: dict, config: Config, spec: pi.ActionSpec):
         "value_loss": v_loss,
         "entropy": pi.entropy(dist, spec).mean(),
     }
-    probe = {}
-    if config.probe_every:
-        probe = step_probe(step, g, fvp, surrogate, mean_kl, theta_old, theta_new)
-        probe.update({f"search_{k}": v for k, v in line_search_record(
-            acceptable, surrogate, mean_kl, theta_old, step, config).items()})
-        probe["backtracks"] = backtracks.astype(jnp.float32)
-        probe["accepted"] = accepted.astype(jnp.float32)
-    return ({"policy": new_policy, "value": value_params}, value_opt_state), metrics, probe
+    return ({"policy": new_policy, "value": value_params}, value_opt_state), metrics
+
+
+#: The chapter table `tutor inspect` fills from ``probe``: NPG's, with the line search below it.
+PROBE_TABLE = "natural-step"
+
+
+@partial(jax.jit, static_argnames=("config", "spec"))
+def probe(before, after, batch: dict, config: Config, spec: pi.ActionSpec) -> dict:
+    """NPG's probe of the full step, and every candidate of the line search with its KL, its
+    gain and whether it passed; ``backtracks`` is the first that passed (the one taken), or
+    ``max_backtracks`` and ``accepted`` 0 when none did and θ stayed."""
+    surrogate, mean_kl, theta_old, theta_new, step, g, fvp = step_of(before, after, batch,
+                                                                      config, spec)
+    out = step_probe(step, g, fvp, surrogate, mean_kl, theta_old, theta_new)
+    record = line_search_record(acceptance(surrogate, mean_kl, theta_old, config.delta),
+                                surrogate, mean_kl, theta_old, step, config)
+    out.update({f"search_{k}": v for k, v in record.items()})
+    passed = record["acceptable"] > 0
+    out["accepted"] = passed.any().astype(jnp.float32)
+    out["backtracks"] = jnp.where(passed.any(), jnp.argmax(passed),
+                                  config.max_backtracks).astype(jnp.float32)
+    return out
 
 
 def train(config: Config, env_id: str) -> Iterator[Event]:
     """Run TRPO on ``env_id`` for ``config.total_steps`` env steps, yielding events (see interface)."""
-    yield from run_on_policy(config, env_id, init_state, update, config.value_epochs)
+    yield from run_on_policy(config, env_id, init_state, update, config.value_epochs, probe)
 
 
 def make_policy(params: dict[str, np.ndarray], env_id: str, config: Config) -> Callable:

@@ -140,7 +140,7 @@ def _filled_buffer(env_id="Pendulum-v1", n=2_000, seed=0):
 def _sac_update(config, env, buffer, n_updates):
     box = ActionBox.of(env.action_space)
     state = sac.init_state(config, np.random.default_rng(0), 3, box)
-    state, metrics, _ = sac.update(state, jax.device_put(buffer.sample(64, n_updates)), config, box)
+    state, metrics = sac.update(state, jax.device_put(buffer.sample(64, n_updates)), config, box)
     return state, metrics
 
 
@@ -244,4 +244,4 @@ def ddpg_run_with_q(config, q_value):
     from algorithms.common.offpolicy import run_off_policy
 
     return run_off_policy(config, "Pendulum-v1", init_state=ddpg.init_state, update=ddpg.update,
-                          act=ddpg.act, q_value=q_value, export=ddpg.export)
+                          probe=ddpg.probe, act=ddpg.act, q_value=q_value, export=ddpg.export)

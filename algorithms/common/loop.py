@@ -14,7 +14,11 @@ Both loops:
 * end a run whose update produced a non-finite number with ``Finished(reason="nan")`` and the
   parameters from *before* that update;
 * answer ``StopTraining`` thrown in at a yield with ``Finished(reason="stopped")`` and the current
-  parameters.
+  parameters;
+* ask the algorithm for a probe only on the update calls that keep one (``probe_due``): the
+  algorithm's ``probe(before, after, batch, config, spec)`` is a jitted function of the state
+  before the update, the state after it and the batch it learned from, separate from ``update``,
+  so the program that learns is the same with probes on or off.
 """
 
 from __future__ import annotations
@@ -58,8 +62,8 @@ class LoopRecorder:
                probe: Any = None) -> UpdateEvent:
         """The UpdateEvent after an update: runs the periodic evaluation when it is due (with
         ``policy()``, the deterministic policy of the new parameters) and attaches ``export()``
-        when it did, or when the last snapshot is a second old; attaches the update's probe (a
-        device-side dict, fetched here) on the first and every ``probe_every``-th update call."""
+        when it did, or when the last snapshot is a second old; attaches ``probe`` (a device-side
+        dict the loop computed because ``probe_due()`` said so, fetched here) if there is one."""
         snapshot = None
         if self.evaluation.due(step):
             metrics = {**metrics, **self.evaluation(policy(), step)}
@@ -68,15 +72,13 @@ class LoopRecorder:
             snapshot = export()
         if snapshot is not None:
             self.last_snapshot = self.seconds()
-        kept = None
-        if probe and self.probe_due():
-            kept = host_probe(probe)
         self.calls += 1
+        kept = host_probe(probe) if probe else None
         return UpdateEvent(step, update, self.seconds(), metrics, params=snapshot, probe=kept)
 
     def probe_due(self) -> bool:
-        """Whether the next update call's probe will be kept (its first, then every
-        ``probe_every``-th), so a loop can skip computing the others."""
+        """Whether the next update call gets a probe (its first, then every ``probe_every``-th):
+        both loops call the algorithm's ``probe`` only then."""
         calls = self.calls + 1
         return bool(self.probe_every) and (calls == 1 or calls % self.probe_every == 0)
 

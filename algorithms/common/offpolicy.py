@@ -10,20 +10,19 @@ The algorithm gives (its module's functions, passed by name):
 
 * ``init_state(config, rng, obs_dim, box) -> state``: a NamedTuple whose ``actor`` field holds
   the actor's parameters;
-* ``update(state, batches, config, box) -> (state, metrics, probe)``: jitted with ``config`` and
+* ``update(state, batches, config, box) -> (state, metrics)``: jitted with ``config`` and
   ``box`` static; ``batches`` have leading axes ``(n_updates, batch_size)``, metrics are means
-  over them, the probe holds the per-sample numbers of the last update's minibatch (when
-  ``config.probe_every`` is on);
+  over them;
+* ``probe(before, after, batch, config, box) -> dict``: jitted, the per-sample numbers the
+  chapter's table names for the call's first minibatch ``batch``, worked from the state
+  ``before`` the call exactly as its first update works them (the same random draws);
 * ``act(actor, obs, config, box, rng) -> action``: numpy, on a host copy of ``state.actor``; an
   exploring action, or the deterministic one when ``rng`` is None;
 * ``q_value(state, obs, config, box) -> Q(s, μ(s))``: jitted, for the overestimation probe;
 * ``export(state) -> flat params`` (what ``Finished.params`` carries).
 
-The fused updates run with ``probe_every=0``: a probe is a few dozen small operations, a tenth
-of an update at 64x64, and all but one in ten would be thrown away. On the calls whose probe is
-kept, the loop first runs one update on the call's first minibatch from the same state with
-probes on, keeps its probe and drops its state. So the program that learns is the same with
-probes on or off, and a probe shows exactly what that update computed.
+The loop calls ``probe`` only on the update calls that keep one (``LoopRecorder.probe_due``), as
+the on-policy loop does, so the program that learns is the same with probes on or off.
 
 The rest of the contract (events, evaluation, NaN, stopping) is ``common.loop``'s. The loop also
 measures overestimation: the critic's Q(s₀, μ(s₀)) on the start states of the last few episodes,
@@ -36,7 +35,6 @@ so the comparison is sharpest where γᵀ is small.
 
 from __future__ import annotations
 
-import dataclasses
 from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -81,17 +79,16 @@ class ActionBox:
 
 
 def fused_updates(update_one: Callable, state: Any, batches: Any, config: Any, box: ActionBox):
-    """``update_one(state, batch, config, box) -> (state, metrics, probe)`` on each minibatch of
-    ``batches`` in turn, as one ``lax.scan``: the last state, the metrics' means over the
-    minibatches, and the last minibatch's probe."""
+    """``update_one(state, batch, config, box) -> (state, metrics)`` on each minibatch of
+    ``batches`` in turn, as one ``lax.scan``: the last state and the metrics' means over the
+    minibatches."""
     import jax.numpy as jnp
 
     def step(state, batch):
-        state, metrics, probe = update_one(state, batch, config, box)
-        return state, (metrics, probe)
+        return update_one(state, batch, config, box)
 
-    state, (metrics, probes) = jax.lax.scan(step, state, batches)
-    return state, jax.tree.map(jnp.mean, metrics), jax.tree.map(lambda x: x[-1], probes)
+    state, metrics = jax.lax.scan(step, state, batches)
+    return state, jax.tree.map(jnp.mean, metrics)
 
 
 def run_off_policy(
@@ -100,6 +97,7 @@ def run_off_policy(
     *,
     init_state: Callable,
     update: Callable,
+    probe: Callable,
     act: Callable,
     q_value: Callable,
     export: Callable[[Any], dict[str, np.ndarray]],
@@ -115,7 +113,6 @@ def run_off_policy(
         state = init_state(config, rng, obs_dim, box)
         buffer = ReplayBuffer(obs_dim, box.dim, config.buffer_size, seed=config.seed)
         updates_per_call = max(1, round(config.update_every * config.updates_per_step))
-        quiet = dataclasses.replace(config, probe_every=0)  # the updates that learn probe nothing
         low, high = np.asarray(box.low, np.float32), np.asarray(box.high, np.float32)
         # s ↦ (s − mean) / std when config.normalize_obs; the buffer keeps the raw observations
         obs_norm = RunningMeanStd((obs_dim,)) if config.normalize_obs else None
@@ -130,7 +127,7 @@ def run_off_policy(
             return lambda o: act(actor, norm(o), config, box, None)
 
         # of the last few finished episodes: (s₀, Σₜ γᵗ rₜ, γᵀ if cut by the time limit else 0, s_T)
-        probes: deque[tuple[np.ndarray, float, float, np.ndarray]] = deque(
+        starts: deque[tuple[np.ndarray, float, float, np.ndarray]] = deque(
             maxlen=config.probe_episodes)
         probe_obs = np.zeros((2 * config.probe_episodes, obs_dim), np.float32)
 
@@ -164,7 +161,7 @@ def run_off_policy(
                     extra = {"is_success": float(info["is_success"])} if "is_success" in info else {}
                     yield record.episode(step, ep_return, ep_length, extra)
                     tail = discount if truncated and not terminated else 0.0
-                    probes.append((start_obs, ep_discounted, tail, obs))
+                    starts.append((start_obs, ep_discounted, tail, obs))
                     obs = start_episode()
                     start_obs, ep_return, ep_discounted, discount, ep_length = obs, 0.0, 0.0, 1.0, 0
 
@@ -173,30 +170,29 @@ def run_off_policy(
                 batches = buffer.sample(config.batch_size, updates_per_call)
                 batches["obs"], batches["next_obs"] = norm(batches["obs"]), norm(batches["next_obs"])
                 batches = jax.device_put(batches)
-                probe = None
-                if record.probe_due():  # the first minibatch's update, probed, its state dropped
-                    _, _, probe = update(state, jax.tree.map(lambda x: x[:1], batches), config, box)
-                new_state, metrics, _ = update(state, batches, quiet, box)
+                new_state, metrics = update(state, batches, config, box)
                 metrics = host_metrics(metrics)
                 bad = non_finite(metrics)
                 if bad:
                     yield record.finished(step, exported(state), "nan",
                                           nan_message(bad, n_updates + updates_per_call, step))
                     return
+                probed = probe(state, new_state, jax.tree.map(lambda x: x[0], batches), config,
+                               box) if record.probe_due() else None
                 state, n_updates = new_state, n_updates + updates_per_call
                 actor = jax.device_get(state.actor)
-                if probes:
-                    k, n = len(probes), config.probe_episodes
-                    probe_obs[:k] = np.stack([p[0] for p in probes])
-                    probe_obs[n:n + k] = np.stack([p[3] for p in probes])
+                if starts:
+                    k, n = len(starts), config.probe_episodes
+                    probe_obs[:k] = np.stack([p[0] for p in starts])
+                    probe_obs[n:n + k] = np.stack([p[3] for p in starts])
                     q = np.asarray(q_value(state, norm(probe_obs), config, box))
                     metrics["q_estimate"] = float(q[:k].mean())  # Q(s₀, μ(s₀)), start states
                     # G₀ = Σₜ γᵗ rₜ (+ γᵀ Q(s_T, μ(s_T)) for an episode the time limit cut)
-                    observed = [p[1] + p[2] * q[n + i] for i, p in enumerate(probes)]
+                    observed = [p[1] + p[2] * q[n + i] for i, p in enumerate(starts)]
                     metrics["observed_return"] = float(np.mean(observed))
                     metrics["overestimation"] = metrics["q_estimate"] - metrics["observed_return"]
                 yield record.update(step, n_updates, metrics, lambda s=state: exported(s),
-                                    lambda a=actor: policy(a), probe)
+                                    lambda a=actor: policy(a), probed)
             except StopTraining:
                 yield record.finished(step, exported(state), "stopped",
                                       f"stopped at step {step:,} after {n_updates:,} updates")

@@ -6,11 +6,13 @@
         yield the finished episodes, then an UpdateEvent
 
 The algorithm gives ``init_state(config, rng, obs_dim, spec) -> state`` (the agent's params
-``{"policy", "value"}`` first) and ``update(state, batch, config, spec) -> (state, metrics,
-probe)``, the probe being the per-sample numbers its chapter's table names,
+``{"policy", "value"}`` first) and ``update(state, batch, config, spec) -> (state, metrics)``,
 jitted with ``config`` and ``spec`` static (so runs with equal configs share one compiled update),
 whose ``batch`` is the rollout (arrays ``[T, N, ...]``) plus ``"shuffles"``: ``num_shuffles``
-permutations of the batch indices drawn on the host, for minibatch order. The rest of the contract (events, evaluation, NaN, stopping) is ``common.loop``'s.
+permutations of the batch indices drawn on the host, for minibatch order; and ``probe(before,
+after, batch, config, spec)``, the per-sample numbers its chapter's table names, which the loop
+calls only on the updates that keep one. The rest of the contract (events, evaluation, NaN,
+stopping, probes) is ``common.loop``'s.
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ def run_on_policy(
     init_state: Callable[[Any, np.random.Generator, int, ActionSpec], Any],
     update: Callable[[Any, dict, Any, ActionSpec], tuple[Any, dict]],
     num_shuffles: int,
+    probe: Callable[[Any, Any, dict, Any, ActionSpec], dict] | None = None,
 ) -> Iterator[Event]:
     """Train with the algorithm's ``init_state`` and ``update`` (see the module docstring)."""
     record = LoopRecorder(config, env_id)
@@ -67,7 +70,8 @@ def run_on_policy(
             batch = dict(vars(rollout))
             batch["shuffles"] = np.stack(
                 [rng.permutation(batch_size) for _ in range(num_shuffles)]).astype(np.int32)
-            new_state, metrics, probe = update(state, jax.device_put(batch), config, spec)
+            batch = jax.device_put(batch)
+            new_state, metrics = update(state, batch, config, spec)
             metrics = host_metrics(metrics)
             try:
                 for ep in episodes:
@@ -77,9 +81,11 @@ def run_on_policy(
                     yield record.finished(collector.steps, export(state), "nan",
                                           nan_message(bad, k, collector.steps))
                     return
+                probed = probe(state, new_state, batch, config, spec) \
+                    if probe is not None and record.probe_due() else None
                 state = new_state
                 yield record.update(collector.steps, k, metrics, lambda s=state: export(s),
-                                    lambda s=state: policy(s), probe)
+                                    lambda s=state: policy(s), probed)
             except StopTraining:
                 yield record.finished(collector.steps, export(state), "stopped")
                 return

@@ -55,7 +55,7 @@ class RunWriter:
     """Appends events to metrics.jsonl and keeps summary.json up to date."""
 
     def __init__(self, run_dir: Path, algo: str, env_id: str, config: Any, label: str = "",
-                 experiment: str = "", group: str = "") -> None:
+                 experiment: str = "", group: str = "", probe_table: str = "") -> None:
         from algorithms.config import config_to_dict
 
         self.run_dir = Path(run_dir)
@@ -70,6 +70,7 @@ class RunWriter:
         self.returns: list[float] = []
         self.lengths: list[int] = []
         self.metrics_file = open(self.run_dir / METRICS, "a", encoding="utf-8")  # noqa: SIM115
+        self.probe_table = probe_table  # the chapter table the probes fill (PROBE_TABLE)
         self.probes_kept = 0
         self.probes_seen = 0
         self.probe_stride = 1  # keep one probe in this many (doubles each time the file fills)
@@ -112,7 +113,7 @@ class RunWriter:
         if (self.probes_seen - 1) % self.probe_stride:
             return
         line = {"update": event.update, "step": event.step, "wall_time": event.wall_time,
-                **event.probe}
+                **({"table": self.probe_table} if self.probe_table else {}), **event.probe}
         path = self.run_dir / PROBES
         with open(path, "a", encoding="utf-8") as f:
             f.write(json.dumps(line) + "\n")

@@ -41,10 +41,15 @@ class ProbeError(ValueError):
 def view(algo: str, config: Any, probe: dict[str, Any], box: tuple[float, float] = (-1.0, 1.0)
          ) -> ProbeView:
     """The chapter's table for ``probe`` of a run of ``algo`` with ``config``; ``box`` is the
-    first action dimension's (low, high) for TD3's smoothed target. ProbeError, saying what is
-    wrong, if the probe lacks a number the table needs or holds one the calculators refuse."""
+    first action dimension's (low, high) for TD3's smoothed target. The table is the one the
+    algorithm declares beside its probe function (``PROBE_TABLE``), which the trainer writes into
+    every probe; a probe written before that is looked up in the algorithm's module. ProbeError,
+    saying what is wrong, if the probe lacks a number the table needs or holds one the
+    calculators refuse."""
     try:
-        return _view(algo, config, probe, box)
+        table = probe.get("table") or _declared_table(algo)
+        return TABLES[table](algo.upper(), config, probe,
+                             f"update {probe['update']:,} at step {probe['step']:,}", box)
     except KeyError as exc:
         raise ProbeError(f"the probe of update {probe.get('update')} has no {exc.args[0]!r}, "
                          f"which {algo}'s probes hold") from None
@@ -53,17 +58,11 @@ def view(algo: str, config: Any, probe: dict[str, Any], box: tuple[float, float]
                          f"cannot be worked from ({type(exc).__name__}: {exc})") from None
 
 
-def _view(algo: str, config: Any, probe: dict[str, Any], box: tuple[float, float]) -> ProbeView:
-    head = f"update {probe['update']:,} at step {probe['step']:,}"
-    if algo == "ppo":
-        return _ppo(config, probe, head)
-    if algo in ("ddpg", "td3"):
-        return _td3(algo, config, probe, head, box)
-    if algo == "sac":
-        return _sac(config, probe, head)
-    if algo in ("npg", "trpo"):
-        return _natural(algo, config, probe, head)
-    return _reinforce(config, probe, head)
+def _declared_table(algo: str) -> str:
+    """The table an algorithm declares for its probes (imports its module, so jax)."""
+    from algorithms.interface import load_algorithm
+
+    return load_algorithm(algo).PROBE_TABLE
 
 
 def _table(title: str, columns: tuple[str, ...], rows: list[tuple], highlight=()) -> Table:
@@ -90,7 +89,7 @@ def _first(x: Any) -> float:
 
 
 # --- PPO: chapter 5's table on the real samples ---------------------------------------------------
-def _ppo(config: Any, probe: dict, head: str) -> ProbeView:
+def _ppo(name: str, config: Any, probe: dict, head: str, box) -> ProbeView:
     eps = config.clip_eps
     rows, derivations, flat, checked = [], [], [], []
     short = {"unclipped": "r·Â", "clipped": "clip", "both (equal)": "both"}
@@ -126,14 +125,15 @@ def _ppo(config: Any, probe: dict, head: str) -> ProbeView:
 
 
 # --- DDPG / TD3: the target, both critics, the TD error -------------------------------------------
-def _td3(algo: str, config: Any, probe: dict, head: str, box: tuple[float, float]) -> ProbeView:
+def _td3(name: str, config: Any, probe: dict, head: str, box: tuple[float, float]) -> ProbeView:
     gamma = config.gamma
-    smoothing = algo == "td3" and config.target_policy_smoothing
+    single = "q_next" in probe  # DDPG's one critic; TD3's twins write q1_next and q2_next
+    smoothing = getattr(config, "target_policy_smoothing", False)
     scale = (box[1] - box[0]) / 2
     rows, derivations, checked = [], [], []
     for i in range(len(probe["reward"])):
         done = bool(probe["done"][i])
-        if algo == "ddpg":
+        if single:
             q1n = q2n = probe["q_next"][i]
             q1, q2 = probe["q"][i], None
         else:
@@ -150,8 +150,7 @@ def _td3(algo: str, config: Any, probe: dict, head: str, box: tuple[float, float
         rows.append((probe["reward"][i], "yes" if done else "no", q1n, q2n, d.value("target"),
                      mark(d.value("target"), probe["target"][i]), q1,
                      "-" if q2 is None else q2, probe["td_error"][i]))
-    name = "DDPG" if algo == "ddpg" else "TD3"
-    formula = ("y = r + γ(1 − d)·Q′(s′, μ′(s′))" if algo == "ddpg"
+    formula = ("y = r + γ(1 − d)·Q′(s′, μ′(s′))" if single
                else "y = r + γ(1 − d)·min(Q′₁, Q′₂) at the smoothed ã")
     table = _table(f"{name}, {head}: {formula}, γ = {fmt(gamma)} (chapter 6); ✓ where the "
                    "update's own y matches the calculator's",
@@ -163,7 +162,7 @@ def _td3(algo: str, config: Any, probe: dict, head: str, box: tuple[float, float
                                                            probe["action_gradient"], strict=True)])
     gaps = [abs(r[2] - r[3]) for r in rows if isinstance(r[3], float)]
     notes = ()
-    if algo == "td3" and gaps:
+    if not single and gaps:
         notes = (f"the twin target critics differ by {fmt(sum(gaps) / len(gaps))} on average here; "
                  "the target takes the smaller.",)
     return ProbeView(f"{name}'s target on this update's minibatch", table, tuple(derivations),
@@ -171,7 +170,7 @@ def _td3(algo: str, config: Any, probe: dict, head: str, box: tuple[float, float
 
 
 # --- SAC: the soft target ----------------------------------------------------------------------------
-def _sac(config: Any, probe: dict, head: str) -> ProbeView:
+def _sac(name: str, config: Any, probe: dict, head: str, box) -> ProbeView:
     gamma, alpha = config.gamma, probe["alpha"]
     rows, derivations, checked = [], [], []
     for i in range(len(probe["reward"])):
@@ -196,8 +195,8 @@ def _sac(config: Any, probe: dict, head: str) -> ProbeView:
 
 
 # --- NPG / TRPO: the step, and TRPO's line search ---------------------------------------------------
-def _natural(algo: str, config: Any, probe: dict, head: str) -> ProbeView:
-    table = _table(f"{algo.upper()}, {head}: what the quadratic model promised, and what happened",
+def _natural(name: str, config: Any, probe: dict, head: str, box) -> ProbeView:
+    table = _table(f"{name}, {head}: what the quadratic model promised, and what happened",
                    ("", "predicted", "measured"),
                    [("mean KL", probe["predicted_kl"], probe["measured_kl"]),
                     ("surrogate improvement", probe["predicted_improvement"],
@@ -205,7 +204,7 @@ def _natural(algo: str, config: Any, probe: dict, head: str) -> ProbeView:
     extra: tuple[Table, ...] = ()
     notes = [f"the budget δ = {fmt(config.delta)}: the natural step is scaled so that "
              "½ΔᵀFΔ = δ."]
-    if algo == "trpo":
+    if "search_kl" in probe:  # TRPO's line search
         taken = int(probe["backtracks"]) if probe["accepted"] else None
         rows = []
         for j, (f, kl, gain, ok) in enumerate(zip(probe["search_fraction"], probe["search_kl"],
@@ -220,12 +219,12 @@ def _natural(algo: str, config: Any, probe: dict, head: str) -> ProbeView:
         notes.append("no candidate passed: the policy stayed put" if taken is None else
                      f"backtracked {taken} time{'s' if taken != 1 else ''}: "
                      f"step βʲΔ with βʲ = {fmt(rows[taken][1])}")
-    return ProbeView(f"{algo.upper()}'s step on this update's batch", table, (None, None),
+    return ProbeView(f"{name}'s step on this update's batch", table, (None, None),
                      tuple(notes), extra)
 
 
 # --- REINFORCE: the estimator's terms and the step ----------------------------------------------------
-def _reinforce(config: Any, probe: dict, head: str) -> ProbeView:
+def _reinforce(name: str, config: Any, probe: dict, head: str, box) -> ProbeView:
     rows = [(lp, a, w) for lp, a, w in zip(probe["log_prob"], probe["advantage"],
                                            probe["weighted"], strict=True)]
     table = _table(f"REINFORCE, {head}: the terms log π(a|s)·Â whose mean's gradient is ĝ "
@@ -237,6 +236,11 @@ def _reinforce(config: Any, probe: dict, head: str) -> ProbeView:
              + ".",)
     return ProbeView("REINFORCE's estimator on this update's batch", table,
                      tuple(None for _ in rows), notes)
+
+
+#: The chapters' tables by the name an algorithm declares beside its probe (``PROBE_TABLE``).
+TABLES = {"clip": _ppo, "td-target": _td3, "soft-target": _sac, "natural-step": _natural,
+          "policy-gradient": _reinforce}
 
 
 def action_box(env_id: str) -> tuple[float, float]:

@@ -10,8 +10,8 @@ from lab_mistakes import WRONG
 from chapters.loader import load_chapters
 from tutor.labs import runner
 from tutor.labs.catalog import ORDER, labs
-from tutor.labs.report import report_lines
 from tutor.labs.checks import cases_for
+from tutor.labs.report import report_lines
 
 LABS = labs()
 

@@ -7,11 +7,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from algorithms.config import onpolicy
 from algorithms.config.fields import (
-    COUNT,
-    NON_NEGATIVE,
     POSITIVE,
-    UNIT,
     check_fields,
     eval_episodes,
     eval_every,
@@ -32,19 +30,16 @@ class Config:
     seed: int = seed()
     delta: float = knob(0.02, "the KL budget: each step Δ is scaled so that ½ΔᵀFΔ = δ",
                         symbol="δ", chapter=2, domain=POSITIVE)
-    num_envs: int = knob(8, "parallel envs; batch = N·T", symbol="N", domain=COUNT)
-    num_steps: int = knob(128, "steps per env per update; batch = N·T", symbol="T", domain=COUNT)
-    gamma: float = knob(0.99, "discount of future rewards", symbol="γ", domain=UNIT)
-    gae_lambda: float = knob(0.97, "GAE's λ: 0 is one-step TD, 1 is Monte Carlo", symbol="λ",
-                             chapter=4, domain=UNIT)
-    cg_iters: int = knob(10, "conjugate-gradient iterations solving F x = g", chapter=3,
-                         domain=COUNT)
-    cg_damping: float = knob(0.1, "F + damping·I in the Fisher-vector products keeps CG stable "
-                             "where F is nearly singular", domain=NON_NEGATIVE)
-    normalize_advantages: bool = knob(True, "Â ← (Â − mean) / std over the batch")
-    value_learning_rate: float = knob(1e-3, "Adam's step size for V_φ", domain=POSITIVE)
-    value_epochs: int = knob(5, "passes over the batch fitting V_φ", domain=COUNT)
-    value_minibatches: int = knob(8, "minibatches per value pass", domain=COUNT)
+    num_envs: int = onpolicy.num_envs()
+    num_steps: int = onpolicy.num_steps(128)
+    gamma: float = onpolicy.gamma()
+    gae_lambda: float = onpolicy.gae_lambda(0.97)
+    cg_iters: int = onpolicy.cg_iters()
+    cg_damping: float = onpolicy.cg_damping()
+    normalize_advantages: bool = onpolicy.normalize_advantages()
+    value_learning_rate: float = onpolicy.value_learning_rate()
+    value_epochs: int = onpolicy.value_epochs()
+    value_minibatches: int = onpolicy.value_minibatches()
     normalize_obs: bool = normalize_obs()
     hidden_sizes: tuple[int, ...] = hidden_sizes()
     init_log_std: float = init_log_std()

@@ -8,12 +8,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from algorithms.config import onpolicy
 from algorithms.config.fields import (
     COUNT,
     NON_NEGATIVE,
     OPEN_UNIT,
     POSITIVE,
-    UNIT,
     ConfigError,
     check_fields,
     eval_episodes,
@@ -45,17 +45,15 @@ class Config:
                           symbol="c_v", chapter=4, domain=NON_NEGATIVE)
     max_grad_norm: float = knob(0.5, "the gradient is rescaled when its global norm exceeds "
                                 "this", chapter=4, domain=POSITIVE)
-    num_envs: int = knob(8, "parallel envs in the vector env; batch = N·T", symbol="N",
-                         domain=COUNT)
-    num_steps: int = knob(32, "steps per env per rollout; batch = N·T", symbol="T", domain=COUNT)
-    gamma: float = knob(0.98, "discount of future rewards", symbol="γ", chapter=4, domain=UNIT)
-    gae_lambda: float = knob(0.8, "GAE's λ: 0 is the one-step TD advantage, 1 the Monte Carlo "
-                             "return minus V", symbol="λ", chapter=4, domain=UNIT)
+    num_envs: int = onpolicy.num_envs()
+    num_steps: int = onpolicy.num_steps(32)
+    gamma: float = onpolicy.gamma(0.98)
+    gae_lambda: float = onpolicy.gae_lambda(0.8)
     anneal_lr: bool = knob(True, "decay α linearly to 0 over the run")
     update_epochs: int = knob(10, "passes of minibatch SGD over each rollout", symbol="K",
                               chapter=4, domain=COUNT)
     num_minibatches: int = knob(4, "minibatches per pass; must divide N·T", domain=COUNT)
-    normalize_advantages: bool = knob(True, "Â ← (Â − mean) / std within each minibatch")
+    normalize_advantages: bool = onpolicy.normalize_advantages(over="each minibatch")
     normalize_obs: bool = normalize_obs()
     hidden_sizes: tuple[int, ...] = hidden_sizes()
     init_log_std: float = init_log_std()

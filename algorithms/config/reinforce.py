@@ -13,10 +13,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from algorithms.config import onpolicy
 from algorithms.config.fields import (
-    COUNT,
     POSITIVE,
-    UNIT,
     Domain,
     check_fields,
     eval_episodes,
@@ -40,14 +39,14 @@ class Config:
                                 symbol="α", chapter=0, domain=POSITIVE)
     optimizer: str = knob("sgd", "sgd is chapter 0's θ ← θ + αĝ; adam rescales each coordinate",
                           chapter=0, domain=Domain(choices=("sgd", "adam")))
-    num_envs: int = knob(8, "parallel envs; batch = N·T", symbol="N", domain=COUNT)
-    num_steps: int = knob(500, "steps per env per update; batch = N·T", symbol="T", domain=COUNT)
-    gamma: float = knob(0.99, "discount in the reward-to-go Ĝ", symbol="γ", chapter=0, domain=UNIT)
-    normalize_advantages: bool = knob(False, "Â ← (Â − mean) / std; off, so α acts on the raw ĝ")
-    value_learning_rate: float = knob(3e-3, "Adam's step size for the baseline V_φ",
-                                      domain=POSITIVE)
-    value_epochs: int = knob(5, "passes over the batch fitting V_φ", domain=COUNT)
-    value_minibatches: int = knob(8, "minibatches per value pass", domain=COUNT)
+    num_envs: int = onpolicy.num_envs()
+    num_steps: int = onpolicy.num_steps(500)
+    gamma: float = onpolicy.gamma(chapter=0)
+    # off, so α acts on the raw ĝ (chapter 0's cliff is about that step size)
+    normalize_advantages: bool = onpolicy.normalize_advantages(False)
+    value_learning_rate: float = onpolicy.value_learning_rate(3e-3)
+    value_epochs: int = onpolicy.value_epochs()
+    value_minibatches: int = onpolicy.value_minibatches()
     normalize_obs: bool = normalize_obs()
     hidden_sizes: tuple[int, ...] = hidden_sizes()
     init_log_std: float = init_log_std()

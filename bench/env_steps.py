@@ -31,12 +31,12 @@ import numpy as np
 import pymunk
 
 import mini_envs  # noqa: F401  (the import registers the envs)
+from mini_envs.catalog import CARTPOLE, CARTPOLE_CONTINUOUS, GYM_CARTPOLE, REACHER  # noqa: E402
 
-GYM_CARTPOLE = "CartPole-v1"
 OURS = {
-    "cartpole": "mini_envs/CartPole-v0",
-    "cartpole_continuous": "mini_envs/CartPoleContinuous-v0",
-    "reacher": "mini_envs/Reacher-v0",
+    "cartpole": CARTPOLE,
+    "cartpole_continuous": CARTPOLE_CONTINUOUS,
+    "reacher": REACHER,
 }
 PATHS = {"fast": False, "public": True}  # path name -> the envs' public_physics argument
 

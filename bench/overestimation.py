@@ -24,6 +24,7 @@ import numpy as np
 
 from algorithms import ddpg, td3
 from algorithms.interface import UpdateEvent
+from mini_envs.catalog import CARTPOLE_CONTINUOUS
 
 
 def measure(module, env_id: str, steps: int, seed: int) -> list[tuple[int, float, float]]:
@@ -38,7 +39,7 @@ def measure(module, env_id: str, steps: int, seed: int) -> list[tuple[int, float
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--env", default="mini_envs/CartPoleContinuous-v0")
+    parser.add_argument("--env", default=CARTPOLE_CONTINUOUS)
     parser.add_argument("--steps", type=int, default=20_000)
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--phases", type=int, default=4, help="training split into this many phases")

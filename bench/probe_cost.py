@@ -21,19 +21,21 @@ import tempfile
 import time
 from pathlib import Path
 
+from mini_envs.catalog import CARTPOLE, CARTPOLE_CONTINUOUS
+
 REPO = Path(__file__).resolve().parents[1]
 ROWS = {
     # 100k: the smallest budget among bench/train_onpolicy.py's training rows (PPO's), so the
     # probed program's one-off start-up (tracing a larger update) weighs as it does there
-    "reinforce": ("reinforce", "mini_envs/CartPole-v0", 100_000),
-    "npg": ("npg", "mini_envs/CartPole-v0", 100_000),
-    "trpo": ("trpo", "mini_envs/CartPole-v0", 100_000),
-    "ppo": ("ppo", "mini_envs/CartPole-v0", 100_000),
+    "reinforce": ("reinforce", CARTPOLE, 100_000),
+    "npg": ("npg", CARTPOLE, 100_000),
+    "trpo": ("trpo", CARTPOLE, 100_000),
+    "ppo": ("ppo", CARTPOLE, 100_000),
     # 20k: the smallest budget among bench/train_offpolicy.py's rows (Pendulum's), so the probed
     # update's one-off start-up (tracing its program, ~0.3 s) weighs as it does there
-    "ddpg": ("ddpg", "mini_envs/CartPoleContinuous-v0", 20_000),
-    "td3": ("td3", "mini_envs/CartPoleContinuous-v0", 20_000),
-    "sac": ("sac", "mini_envs/CartPoleContinuous-v0", 20_000),
+    "ddpg": ("ddpg", CARTPOLE_CONTINUOUS, 20_000),
+    "td3": ("td3", CARTPOLE_CONTINUOUS, 20_000),
+    "sac": ("sac", CARTPOLE_CONTINUOUS, 20_000),
 }
 
 

@@ -27,11 +27,8 @@ from dataclasses import dataclass, field
 
 _T0 = time.perf_counter()  # the worker's clock starts before jax is imported
 
-from mini_envs.catalog import Goal, goal_of  # noqa: E402
-
-CARTPOLE = "mini_envs/CartPoleContinuous-v0"
-REACHER = "mini_envs/Reacher-v0"
-PENDULUM = "Pendulum-v1"
+from mini_envs.catalog import CARTPOLE_CONTINUOUS as CARTPOLE  # noqa: E402
+from mini_envs.catalog import PENDULUM, REACHER, Goal, goal_of  # noqa: E402  # noqa: E402
 
 
 @dataclass(frozen=True)

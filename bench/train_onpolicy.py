@@ -37,9 +37,9 @@ from pathlib import Path  # noqa: E402
 from mini_envs.catalog import goal_of  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-CARTPOLE = "mini_envs/CartPole-v0"
-CONTINUOUS = "mini_envs/CartPoleContinuous-v0"
-REACHER = "mini_envs/Reacher-v0"
+from mini_envs.catalog import CARTPOLE, REACHER  # noqa: E402
+from mini_envs.catalog import CARTPOLE_CONTINUOUS as CONTINUOUS  # noqa: E402
+
 EVAL_EPISODES = 10
 EVAL_SEED = 10_000  # evaluation episodes are seeded EVAL_SEED + i, away from the training seeds
 SOLVED = goal_of(CARTPOLE).value  # the cart-poles' goal in mini_envs/catalog.py (return 475)

@@ -22,6 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from mini_envs.catalog import CARTPOLE, CARTPOLE_CONTINUOUS
+
 RECORDED = Path(__file__).resolve().parent.parent / "tests" / "data" / "recorded_ppo"
 
 
@@ -75,9 +77,9 @@ async def run(n: int) -> tuple[list[float], list[float], list[float], dict]:
             app.open_recorded([RECORDED])
             await pilot.pause()
             idle = await presses(pilot, n)
-            specs = [RunSpec("ppo", "mini_envs/CartPole-v0", parse_config("ppo", steps=2_000_000),
+            specs = [RunSpec("ppo", CARTPOLE, parse_config("ppo", steps=2_000_000),
                              out=str(new_run_dir("ppo", root=root))),
-                     RunSpec("sac", "mini_envs/CartPoleContinuous-v0",
+                     RunSpec("sac", CARTPOLE_CONTINUOUS,
                              parse_config("sac", steps=200_000), out=str(new_run_dir("sac", root=root)))]
             sessions = app.start_training(specs)
             await pilot.pause()

@@ -10,14 +10,14 @@ from __future__ import annotations
 
 import gymnasium
 
-from mini_envs.catalog import ENVS, OURS
+from mini_envs.catalog import CARTPOLE, CARTPOLE_CONTINUOUS, ENVS, OURS, REACHER
 
 ENV_IDS = OURS
 
 _ENTRY_POINTS = {
-    "mini_envs/CartPole-v0": "mini_envs.cartpole:CartPoleEnv",
-    "mini_envs/CartPoleContinuous-v0": "mini_envs.cartpole:CartPoleContinuousEnv",
-    "mini_envs/Reacher-v0": "mini_envs.reacher:ReacherEnv",
+    CARTPOLE: "mini_envs.cartpole:CartPoleEnv",
+    CARTPOLE_CONTINUOUS: "mini_envs.cartpole:CartPoleContinuousEnv",
+    REACHER: "mini_envs.reacher:ReacherEnv",
 }
 
 _REGISTRATIONS = tuple(

@@ -39,17 +39,24 @@ class EnvInfo:
         return self.goal.value if self.goal.metric == "return" else None
 
 
+#: The ids, named once: every other module that needs one of them takes it from here.
+CARTPOLE = "mini_envs/CartPole-v0"
+CARTPOLE_CONTINUOUS = "mini_envs/CartPoleContinuous-v0"
+REACHER = "mini_envs/Reacher-v0"
+GYM_CARTPOLE = "CartPole-v1"
+PENDULUM = "Pendulum-v1"
+
 ENVS: dict[str, EnvInfo] = {info.id: info for info in (
-    EnvInfo("mini_envs/CartPole-v0", "cart-pole, push left or right", "discrete", 500,
+    EnvInfo(CARTPOLE, "cart-pole, push left or right", "discrete", 500,
             Goal("return", 475.0), short="cartpole"),
-    EnvInfo("mini_envs/CartPoleContinuous-v0", "cart-pole, a continuous force", "continuous", 500,
+    EnvInfo(CARTPOLE_CONTINUOUS, "cart-pole, a continuous force", "continuous", 500,
             Goal("return", 475.0), short="cartpole-continuous"),
-    EnvInfo("mini_envs/Reacher-v0", "two-link arm reaching a target", "continuous", 50,
+    EnvInfo(REACHER, "two-link arm reaching a target", "continuous", 50,
             Goal("success", 0.8), short="reacher"),
     # Gymnasium's own, for comparisons with other libraries
-    EnvInfo("CartPole-v1", "Gymnasium's cart-pole", "discrete", 500, Goal("return", 475.0),
+    EnvInfo(GYM_CARTPOLE, "Gymnasium's cart-pole", "discrete", 500, Goal("return", 475.0),
             ours=False),
-    EnvInfo("Pendulum-v1", "Gymnasium's pendulum swing-up", "continuous", 200,
+    EnvInfo(PENDULUM, "Gymnasium's pendulum swing-up", "continuous", 200,
             Goal("return", -200.0), ours=False),
 )}
 
@@ -62,6 +69,15 @@ SHORT_NAMES: dict[str, str] = {ENVS[env_id].short: env_id for env_id in OURS}
 def goal_of(env_id: str) -> Goal | None:
     info = ENVS.get(env_id)
     return info.goal if info else None
+
+
+#: The env each algorithm family trains on when none is named: the cart-pole its actions fit.
+DEFAULT_ENVS = {"on-policy": CARTPOLE, "off-policy": CARTPOLE_CONTINUOUS}
+
+
+def default_env(family: str) -> str:
+    """The env ``tutor train`` and the Train form use for ``family`` when none is given."""
+    return DEFAULT_ENVS[family]
 
 
 def envs_for(family: str) -> tuple[str, ...]:

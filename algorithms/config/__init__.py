@@ -138,14 +138,18 @@ def build(config_cls: type, values: Mapping[str, Any]) -> Any:
 
 
 def parse_config(algo: str, settings: Iterable[str] = (), *, steps: int | None = None,
-                 seed: int | None = None, base: Any = None) -> Any:
+                 seed: int | None = None, base: Any = None, env_id: str | None = None) -> Any:
     """The Config of ``algo`` from ``key=value`` settings (as ``--set`` gives them), a budget and a
-    seed, on top of ``base`` (default: the Config's defaults). Raises ConfigError naming the key."""
+    seed, on top of ``base`` (default: the Config's defaults, with the settings tuned for
+    ``env_id`` if it is given, ``config.tuned``). Raises ConfigError naming the key."""
+    from algorithms.config.tuned import tuned_settings
+
     config_cls = config_class(algo)
     hints = typing.get_type_hints(config_cls)
     names = [f.name for f in dataclasses.fields(config_cls)]
     values: dict[str, Any] = {}
-    for pair in settings:
+    tuned = tuned_settings(algo, env_id) if base is None else []
+    for pair in [*tuned, *settings]:
         key, sep, text = str(pair).partition("=")
         key = key.strip()
         if not sep or not key:

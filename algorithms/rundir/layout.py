@@ -75,10 +75,10 @@ def run_label(algo: str, env_id: str, config: Any) -> str:
 
     from algorithms.config import describe_fields
     from algorithms.interface import family_of
+    from mini_envs.catalog import default_env
 
     parts = [algo]
-    usual = "mini_envs/CartPole-v0" if family_of(algo) == "on-policy" else \
-        "mini_envs/CartPoleContinuous-v0"
+    usual = default_env(family_of(algo))
     if env_id and env_id != usual:
         parts.append(re.sub(r"-v\d+$", "", env_id.split("/")[-1]))
     for field in describe_fields(type(config)):

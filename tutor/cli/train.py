@@ -137,7 +137,7 @@ def _print_knobs(algo: str) -> None:
 
 def train(
     algo: str = typer.Argument(..., help="reinforce, npg, trpo, ppo, ddpg, td3 or sac."),
-    env: str = typer.Option("mini_envs/CartPole-v0", "--env", help="A Gymnasium env id (`tutor envs` lists ours; ddpg, td3 and sac need continuous actions, e.g. mini_envs/CartPoleContinuous-v0)."),
+    env: str | None = typer.Option(None, "--env", help="A Gymnasium env id (`tutor envs` lists ours; default: the cart-pole the algorithm's actions fit, discrete for reinforce, npg, trpo and ppo, continuous for ddpg, td3 and sac)."),
     steps: int | None = typer.Option(None, "--steps", click_type=ascii_int(), help="Env steps to train for (default: the config's total_steps)."),
     seed: int | None = typer.Option(None, "--seed", click_type=ascii_int(), help="Seed of the networks, sampling and envs (≥ 0)."),
     seeds: str | None = typer.Option(None, "--seeds", help="Several seeds side by side, e.g. 0-4 or 0,2,5: one run each, in parallel processes (at most one per CPU at a time, or RL_TUTOR_PARALLEL), and a summary of how many reached the goal."),
@@ -155,13 +155,18 @@ def train(
     """
     from algorithms import rundir
     from algorithms.common.envs import EnvError, check_env
-    from algorithms.config import ConfigError, parse_config
+    from algorithms.config import ConfigError, config_class, parse_config
+    from algorithms.interface import family_of
+    from mini_envs.catalog import default_env
 
     try:
         if knobs:
             _print_knobs(algo)
             return
-        config = parse_config(algo, settings, steps=steps, seed=seed)
+        config_class(algo)  # an unknown ALGO is named before anything else
+        if env is None:
+            env = default_env(family_of(algo))
+        config = parse_config(algo, settings, steps=steps, seed=seed, env_id=env)
     except ConfigError as exc:
         raise _config_error(exc, steps, seed) from None
     seed_list = None

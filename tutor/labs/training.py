@@ -22,9 +22,6 @@ from typing import Any
 
 from tutor.labs.catalog import Lab
 
-#: The env each trainable lab's algorithm trains on, and the return its goal asks for.
-ENVS = {"ppo": "mini_envs/CartPole-v0", "td3": "mini_envs/CartPoleContinuous-v0"}
-
 
 def load_module(path: Path | str, name: str = "learner_lab") -> types.ModuleType:
     """The learner's file as a module (its top level runs here: call it after the checks)."""
@@ -106,7 +103,11 @@ def install_for_run(spec: Any) -> None:
 
 
 def env_of(lab: Lab) -> str:
-    return ENVS[lab.trains]
+    """The env a lab's runs train on: its algorithm family's usual cart-pole."""
+    from algorithms.interface import family_of
+    from mini_envs.catalog import default_env
+
+    return default_env(family_of(lab.trains))
 
 
 def specs(lab: Lab, path: Path, steps: int | None = None, seed: int = 0) -> list:

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-CARTPOLE = "mini_envs/CartPole-v0"
-CARTPOLE_CONT = "mini_envs/CartPoleContinuous-v0"
+from mini_envs.catalog import CARTPOLE
+from mini_envs.catalog import CARTPOLE_CONTINUOUS as CARTPOLE_CONT
 
 
 @dataclass(frozen=True)

@@ -3,8 +3,10 @@
 A template draws its inputs from a seeded ``random.Random``, works the right answer with a
 calculator, and works each wrong option as a typical mistake would (no clip, the wrong KL
 direction, bits instead of nats, ...), so a wrong pick is explained by the mistake it matches:
-the explanation of a wrong option starts with the mistake's name. Options whose shown values
-coincide are dropped (a mistake that happens to give the right number is no mistake), and the
+the explanation of a wrong option starts with the mistake's name. Every number is written by
+``fmt``, the display rule of the whole tutor. Options whose shown values coincide are dropped (a
+mistake that happens to give the right number is no mistake), and so is a mistake whose value a
+learner could rule out on sight (a negative KL, a share above 1): it would test nothing. The
 options are shuffled by the same generator, so no position tells the answer. Nor does the order
 of the values: a template offers slips that overshoot as well as ones that fall short, and the
 generator picks which to show so that the answer is now the smallest, now the largest, now in
@@ -72,40 +74,6 @@ def _line(d: Derivation, key: str) -> str:
     return " = ".join(parts)
 
 
-_NUMBER = re.compile(r"(?<![\w.−])−?[0-9]+(?:\.[0-9]+)?(?![0-9.e])")
-#: Options show at most this many significant digits ...
-OPTION_DIGITS = 4
-#: ... and are padded to a common number of decimals up to this many, so that the right value,
-#: often the one with the longest working, is not the one with the most digits.
-OPTION_DECIMALS = 5
-
-
-def _decimals(token: str) -> int:
-    return len(token.partition(".")[2])
-
-
-def _aligned(texts: Sequence[str]) -> list[str]:
-    """The options' numbers rounded to ``OPTION_DIGITS`` significant digits and padded with zeros
-    to one number of decimals (never more than ``OPTION_DECIMALS``), so digits tell nothing."""
-    def rounded(m: re.Match) -> str:
-        x = float(m.group(0).replace("−", "-"))
-        return fmt(float(f"{x:.{OPTION_DIGITS}g}"))
-
-    texts = [_NUMBER.sub(rounded, t) for t in texts]
-    places = max((_decimals(m.group(0)) for t in texts for m in _NUMBER.finditer(t)), default=0)
-    if places > OPTION_DECIMALS:
-        return texts
-
-    def padded(m: re.Match) -> str:
-        token = m.group(0)
-        have = _decimals(token)
-        if have == places:
-            return token
-        return token + ("." if have == 0 else "") + "0" * (places - have)
-
-    return [_NUMBER.sub(padded, t) for t in texts]
-
-
 #: An option's headline value: its first number, scientific notation (2e6, 1.5e−5) included.
 _VALUE = re.compile(r"(?<![\w.−])−?[0-9]+(?:\.[0-9]+)?(?:e−?[0-9]+)?")
 
@@ -116,12 +84,26 @@ def _headline(text: str) -> float | None:
     return None if m is None else float(m.group(0).replace("−", "-"))
 
 
-def _spread(rng: random.Random, right: str, wrong: Sequence[Choice], n: int = 3) -> list[Choice]:
+#: How much likelier the answer is to be shown as the smallest or the largest value than at a
+#: rank in between, where the numbers allow both extremes. An extreme needs every shown mistake on one side of
+#: the answer, which the numbers allow less often than a rank in between; the extra weight keeps
+#: "it is never the smallest" from being a tell.
+EXTREME_WEIGHT = 2
+#: The share of draws redrawn when the numbers leave the answer only one possible rank (every
+#: mistake on one side of it, say, so that it could only be shown as the smallest): such numbers
+#: are common for some templates, and keeping them all would make that rank a good bet.
+FORCED_REDRAW = 0.5
+
+
+def _spread(rng: random.Random, right: str, wrong: Sequence[Choice],
+            n: int = 3) -> list[Choice] | None:
     """Up to ``n`` of the wrong options, so that the right value's rank among the shown values is
-    drawn at random: k mistakes below it and the rest above it, k uniform over what the mistakes
-    on offer allow. Mistakes that show the right value first (the right L with the wrong slope)
-    are always kept; each side keeps its mistakes in the template's order (the most telling
-    first). Options without numbers are kept in order."""
+    drawn at random: k mistakes below it and the rest above it, k drawn over what the mistakes on
+    offer allow (where both extremes, k = 0 and k = all, are possible, each is ``EXTREME_WEIGHT``
+    times as likely as a rank in between). None, in ``FORCED_REDRAW`` of the cases, when only one rank is possible. Mistakes
+    that show the right value first (the right L with the wrong slope) are always kept; each side
+    keeps its mistakes in the template's order (the most telling first). Options without numbers
+    are kept in order."""
     mine = _headline(right)
     values = [_headline(c.text) for c in wrong]
     if mine is None or any(v is None for v in values):
@@ -130,34 +112,44 @@ def _spread(rng: random.Random, right: str, wrong: Sequence[Choice], n: int = 3)
     below = [c for c, v in zip(wrong, values, strict=True) if v < mine]
     above = [c for c, v in zip(wrong, values, strict=True) if v > mine]
     m = min(n - len(level), len(below) + len(above))
-    k = rng.randint(max(0, m - len(above)), min(m, len(below)))
+    ks = range(max(0, m - len(above)), min(m, len(below)) + 1)
+    if m and len(ks) == 1 and rng.random() < FORCED_REDRAW:
+        return None
+    both = ks[0] == 0 and ks[-1] == m  # weighting one extreme alone would favour it
+    weights = [EXTREME_WEIGHT if both and k in (0, m) else 1 for k in ks]
+    k = rng.choices(ks, weights)[0]
     return level + below[:k] + above[:m - k]
 
 
 def _question(rng: random.Random, name: str, prompt: str, right: Choice,
               wrong: Sequence[Choice], params: dict[str, Any], working: Derivation,
-              min_wrong: int = 2) -> Drawn | None:
+              min_wrong: int = 2, sane: Callable[[float], bool] | None = None) -> Drawn | None:
     """Shuffle the right option among up to three wrong ones that show a different value; None
     when fewer than ``min_wrong`` distinct mistakes remain (the caller draws new numbers). Which
     mistakes are shown is drawn so that the right value is now the smallest, now the largest, now
-    in between: a template should offer mistakes on both sides of the answer."""
-    candidates = [right, *wrong]
-    shown = _aligned([c.text for c in candidates])
-    raw = {}  # an option's shown text -> the option as the template wrote it
-    kept = []
-    for choice, text in zip(wrong, shown[1:], strict=True):
-        if text != shown[0] and text not in raw:
-            raw[text] = choice
-            kept.append(choice._replace(text=text))
+    in between: a template should offer mistakes on both sides of the answer.
+
+    Every option is written by the templates with ``fmt``, the display rule of the whole tutor,
+    so an option reads exactly as the chapters and ``tutor calc`` show that value. ``sane`` says
+    which headline values a learner could rule out on sight (a negative KL, a probability above
+    1, ...): a mistake that fails it is never shown, since it would tell nothing about the idea."""
+    assert sane is None or sane(_headline(right.text)), (name, right.text)
+    shown, kept = {right.text}, []
+    for choice in wrong:
+        if choice.text in shown:
+            continue
+        if sane is not None and not sane(_headline(choice.text)):
+            continue
+        shown.add(choice.text)
+        kept.append(choice)
     if len(kept) < min_wrong:
         return None
-    picked = [right, *(raw[c.text] for c in _spread(rng, shown[0], kept))]
-    # padded again among the options shown, so that one left out sets no number of decimals
-    choices = [c._replace(text=t) for c, t in zip(picked, _aligned([c.text for c in picked]),
-                                                   strict=True)]
-    first = choices[0]
+    shown_wrong = _spread(rng, right.text, kept)
+    if shown_wrong is None:
+        return None
+    choices = [right, *shown_wrong]
     rng.shuffle(choices)
-    return Drawn(name, prompt, tuple(choices), choices.index(first), params, working)
+    return Drawn(name, prompt, tuple(choices), choices.index(right), params, working)
 
 
 def _mistake(name: str, text: str, explanation: str, value: Any = None) -> Choice:
@@ -200,8 +192,16 @@ def _step_promise(rng: random.Random) -> Drawn | None:
         _mistake("Square of the sum", fmt(alpha * (g[0] + g[1]) ** 2),
                  f"α(g₁ + g₂)² squares the sum of the components; the gain sums their squares: "
                  f"α(g₁² + g₂²) = {fmt(promised)}."),
+        _mistake("The slope, not the gain", fmt(norm),
+                 f"‖g‖ = {fmt(norm)} is how steeply J rises along g, per unit of distance; the step "
+                 f"covers α‖g‖ of it, so the gain is ‖g‖ × α‖g‖ = {fmt(promised)}."),
+        _mistake("One component only", fmt(alpha * g[0] ** 2),
+                 f"αg₁² = {fmt(alpha * g[0] ** 2)} is the gain along θ₁ alone; θ₂ moves too, by αg₂, "
+                 f"and adds αg₂²: α(g₁² + g₂²) = {fmt(promised)}."),
     ]
-    return _question(rng, "step-promise", prompt, right, wrong, {"grad": g, "alpha": alpha}, d)
+    # a step along the gradient never promises a loss: gᵀ(αg) = α‖g‖² ≥ 0
+    return _question(rng, "step-promise", prompt, right, wrong, {"grad": g, "alpha": alpha}, d,
+                     sane=lambda v: v >= 0)
 
 
 def _safe_step(rng: random.Random) -> Drawn | None:
@@ -224,6 +224,9 @@ def _safe_step(rng: random.Random) -> Drawn | None:
         _mistake("Divided by ‖g‖²", f"α = {fmt(2 / (h * g2))}",
                  f"‖g‖² = {fmt(g2)} multiplies every term of the gain, so it cancels: the zero is "
                  f"at 2/h = {fmt(zero)}."),
+        _mistake("The ½ moved to the other side", f"α = {fmt(1 / (2 * h))}",
+                 f"1 − ½hα = 0 gives α = 1/(½h) = 2/h = {fmt(zero)}; 1/(2h) multiplies by the ½ "
+                 "where the equation divides by it."),
         _mistake("Curvature inverted", f"α = {fmt(h / 2)}",
                  f"a sharper bend (larger h) must shorten the safe step, so it is 2/h = {fmt(zero)}, "
                  "not h/2."),
@@ -235,7 +238,8 @@ def _safe_step(rng: random.Random) -> Drawn | None:
                  f"gain and the loss from the bend, so it cancels and the zero stays at 2/h = "
                  f"{fmt(zero)}."),
     ]
-    return _question(rng, "safe-step", prompt, right, wrong, {"grad": g, "curvature": h}, d)
+    return _question(rng, "safe-step", prompt, right, wrong, {"grad": g, "curvature": h}, d,
+                     sane=lambda v: v > 0)
 
 
 # --- chapter 1: samples and seconds --------------------------------------------------------------
@@ -249,6 +253,8 @@ def _wall_clock(rng: random.Random) -> Drawn | None:
     r_sac = rng.choice([25, 50, 100, 200, 400])
     d = race(n_ppo, r_ppo, n_sac, r_sac, "PPO", "SAC")
     faster, speedup = d.value("faster"), d.value("speedup")
+    if speedup < 2:  # a near tie teaches little, and leaves no slip that falls short of it
+        return None
     slower = "SAC" if faster == "PPO" else "PPO"
     prompt = (f"In a fast simulator PPO needs {n_ppo:,} env steps and its parallel envs collect "
               f"{r_ppo:,} steps a second; SAC needs only {n_sac:,} steps but, updating its "
@@ -273,19 +279,19 @@ def _wall_clock(rng: random.Random) -> Drawn | None:
                  f"steps × rate has no meaning as a time; divide: {facts}."),
         _mistake("Winner swapped", f"{slower}, {fmt(speedup)}× sooner",
                  f"the ratio is right but it belongs to {faster}: {facts}."),
-        _mistake("Ratio upside down", f"{faster}, {fmt(1 / speedup)}× sooner",
-                 f"the faster time over the slower one, {fmt(1 / speedup)}, is the share of the "
-                 f"time the winner needs; how many times sooner is the slower over the faster: "
-                 f"{facts}."),
-        _mistake("Share of the time saved", f"{faster}, {fmt(1 - 1 / speedup)}× sooner",
-                 f"{faster} saves {fmt(1 - 1 / speedup)} of the slower run's time, a share; how "
-                 f"many times sooner is the slower time over the faster: {facts}."),
         _mistake("Rates, not times", f"{busier}, {fmt(rate_ratio)}× sooner",
                  f"{busier} collects steps {fmt(rate_ratio)}× as fast, but the runs need different "
                  f"numbers of steps; time is steps / rate: {facts}."),
+        _mistake("Extra time, not times as long", f"{faster}, {fmt(speedup - 1)}× sooner",
+                 f"the slower run takes {fmt(speedup - 1)}× the faster one's time on top of it, so "
+                 f"{fmt(speedup)}× as long in all: {facts}."),
+        _mistake("Ratios subtracted", f"{faster}, {fmt(abs(sample_ratio - rate_ratio))}× sooner",
+                 f"one run needs {fmt(sample_ratio)}× the steps, the other runs {fmt(rate_ratio)}× "
+                 f"as fast; factors divide, they do not subtract: {facts}."),
     ]
     params = {"steps_a": n_ppo, "rate_a": r_ppo, "steps_b": n_sac, "rate_b": r_sac}
-    return _question(rng, "wall-clock", prompt, right, wrong, params, d)
+    # the run that finishes first is at least 1× sooner: a factor below 1 rules itself out
+    return _question(rng, "wall-clock", prompt, right, wrong, params, d, sane=lambda v: v >= 1)
 
 
 def _replay_reuse(rng: random.Random) -> Drawn | None:
@@ -394,9 +400,16 @@ def _vanilla_kl(rng: random.Random) -> Drawn | None:
         _mistake("F left out", f"KL ≈ {fmt(0.5 * alpha ** 2 * g2)}",
                  f"½α²‖g‖² = {fmt(0.5 * alpha ** 2 * g2)} treats every parameter direction alike; "
                  f"the KL weights them by F: ½α²·gᵀFg = {fmt(kl)}."),
+        _mistake("A step of length α", f"KL ≈ {fmt(0.5 * alpha ** 2 * gfg / g2)}",
+                 f"½α²·gᵀFg/‖g‖² is the KL of a step of length α along g; the step αg is ‖g‖ = "
+                 f"{fmt(math.sqrt(g2))} times as long, so its KL is ½α²·gᵀFg = {fmt(kl)}."),
+        _mistake("One parameter's term only", f"KL ≈ {fmt(0.5 * alpha ** 2 * a * g[0] ** 2)}",
+                 f"½α²·F₁₁g₁² = {fmt(0.5 * alpha ** 2 * a * g[0] ** 2)} counts the move of θ₁ alone; "
+                 f"θ₂ moves too and adds ½α²·F₂₂g₂²: {fmt(kl)}."),
     ]
     return _question(rng, "vanilla-kl", prompt, right, wrong,
-                     {"fisher": ((a, 0.0), (0.0, b)), "grad": g, "alpha": alpha}, d)
+                     {"fisher": ((a, 0.0), (0.0, b)), "grad": g, "alpha": alpha}, d,
+                     sane=lambda v: v >= 0)
 
 
 # --- chapter 3: KL and importance weights --------------------------------------------------------
@@ -412,6 +425,9 @@ def _kl_old_new(rng: random.Random) -> Drawn | None:
     bits = kl(list(old), list(new), bits=True)
     value = d.value("kl_pq")
     unweighted = math.fsum(math.log(a / b) for a, b in zip(old, new, strict=True))
+    terms = (d.value("pq_term_1"), d.value("pq_term_2"))
+    fell, gained = max(terms), min(terms)  # the action whose probability fell has the positive term
+    quadratic = 0.5 * math.fsum((b - a) ** 2 / a for a, b in zip(old, new, strict=True))
     prompt = (f"A two-action policy moves from πold = {fmt(old)} to πnew = {fmt(new)}. What is "
               "DKL(πold ‖ πnew), the divergence TRPO caps, in nats?")
     right = Choice(fmt(value), f"Right: Σ πold·ln(πold/πnew) = {fmt(d.value('pq_term_1'))} + "
@@ -423,17 +439,22 @@ def _kl_old_new(rng: random.Random) -> Drawn | None:
         _mistake("Bits, not nats", fmt(bits.value("kl_pq")),
                  f"log₂ gives bits; nats use ln, and {fmt(bits.value('kl_pq'))} bits = {fmt(value)} "
                  "nats."),
-        _mistake("One action's term only", fmt(d.value("pq_term_1")),
-                 f"the KL sums a term for every action: {fmt(d.value('pq_term_1'))} + "
-                 f"{fmtp(d.value('pq_term_2'))} = {fmt(value)}."),
-        _mistake("Log-ratio upside down", fmt(-value + 0.0),
-                 f"Σ πold·ln(πnew/πold) = {fmt(-value + 0.0)} is the KL with its sign flipped (a KL "
-                 f"is never negative); the log-ratio is ln(πold/πnew): {fmt(value)}."),
+        _mistake("One action's term only", fmt(fell),
+                 f"πold·ln(πold/πnew) = {fmt(fell)} for the action that lost probability is only "
+                 f"one term; the other action's term, {fmt(gained)}, counts too: {fmt(value)}."),
+        _mistake("log₁₀, not ln", fmt(value / math.log(10)),
+                 f"a calculator's log key is base 10; the KL in nats uses ln: {fmt(value)}."),
+        _mistake("The quadratic estimate", fmt(quadratic),
+                 f"½Σ(πnew − πold)²/πold = {fmt(quadratic)} is the KL's second-order estimate, the "
+                 f"½ΔᵀFΔ of Chapter 2, close only for small moves; the KL itself is "
+                 f"{fmt(value)}."),
         _mistake("Logs not weighted by πold", fmt(unweighted),
                  f"Σ ln(πold/πnew) = {fmt(unweighted)} counts every action equally; the KL weights "
                  f"each log-ratio by πold: {fmt(value)}."),
     ]
-    return _question(rng, "kl-old-new", prompt, right, wrong, {"p": old, "q": new}, d)
+    # a KL is never negative: an option below 0 would rule itself out
+    return _question(rng, "kl-old-new", prompt, right, wrong, {"p": old, "q": new}, d,
+                     sane=lambda v: v >= 0)
 
 
 def _importance_weight(rng: random.Random) -> Drawn | None:
@@ -453,9 +474,12 @@ def _importance_weight(rng: random.Random) -> Drawn | None:
                  f"reweighted by πnew/πold = {fmt(r)}."),
         _mistake("Difference, not ratio", f"{fmt(new - old)}×",
                  f"importance sampling multiplies by the ratio of the densities: {fmt(r)}."),
-        _mistake("Log-ratio", f"{fmt(math.log(r))}×",
-                 f"ln(πnew/πold) = {fmt(math.log(r))} is the log-weight; the weight itself is "
-                 f"{fmt(r)}."),
+        _mistake("πold left out", f"{fmt(new)}×",
+                 f"πnew = {fmt(new)} says how often the new policy picks the action, but the sample "
+                 f"was drawn {fmt(old)} of the time: the weight is πnew/πold = {fmt(r)}."),
+        _mistake("Log-probabilities divided", f"{fmt(math.log(new) / math.log(old))}×",
+                 f"ln πnew / ln πold = {fmt(math.log(new) / math.log(old))} divides the logs; in log "
+                 f"space a ratio is a difference, r = exp(ln πnew − ln πold) = {fmt(r)}."),
         _mistake("πnew left out", f"{fmt(1 / old)}×",
                  f"1/πold = {fmt(1 / old)} undoes how often πold picked the action but forgets how "
                  f"often πnew picks it: the weight is πnew/πold = {fmt(r)}."),
@@ -463,7 +487,9 @@ def _importance_weight(rng: random.Random) -> Drawn | None:
                  f"the weight is exp(log πnew − log πold); exp(πnew − πold) = "
                  f"{fmt(math.exp(new - old))} subtracts the probabilities themselves: {fmt(r)}."),
     ]
-    return _question(rng, "importance-weight", prompt, right, wrong, {"new": new, "old": old}, d)
+    # a weight is a ratio of probabilities: never 0 or below
+    return _question(rng, "importance-weight", prompt, right, wrong, {"new": new, "old": old}, d,
+                     sane=lambda v: v > 0)
 
 
 # --- chapters 4 and 5: the clip, GAE and the whole loss ------------------------------------------
@@ -506,8 +532,10 @@ def _clip_mistakes(d: Derivation, prefix: str = "L = ") -> list[Choice]:
         _mistake("Not multiplied by A", f"{prefix}{fmt(min(r, cr))}",
                  f"clip(r) = {fmt(cr)} is a ratio; each term is a ratio times A = {fmt(adv)}: "
                  f"L = {fmt(loss)}."),
-        _mistake("Sign of A dropped", f"{prefix}{fmt(-loss + 0.0)}",
-                 f"A = {fmt(adv)} carries its sign into both terms: L = {fmt(loss)}."),
+        _mistake("The ratio's change, not the ratio",
+                 f"{prefix}{fmt(min((r - 1) * adv, (cr - 1) * adv) + 0.0)}",
+                 f"(r − 1)·A measures how far the ratio moved; L_CLIP multiplies the ratio itself: "
+                 f"min({fmt(r)} × {fmtp(adv)}, {fmt(cr)} × {fmtp(adv)}) = {fmt(loss)}."),
         _mistake("Clipped ratio taken as 1", f"{prefix}{fmt(min(unclipped, adv))}",
                  f"clip(r, {fmt(lo)}, {fmt(hi)}) leaves a ratio inside {band} alone and moves one "
                  f"outside only to the nearer edge, never to 1: L = {fmt(loss)}."),
@@ -516,6 +544,12 @@ def _clip_mistakes(d: Derivation, prefix: str = "L = ") -> list[Choice]:
                  f"r = πnew/πold = {fmt(r)}, and L = {fmt(loss)}."),
     ]
     return out
+
+
+def _same_sign(adv: float) -> Callable[[float], bool]:
+    """Both terms of L_CLIP are a positive ratio times A, so L has the sign of A: an option with
+    the other sign rules itself out."""
+    return lambda value: value * adv > 0
 
 
 def _kept(d: Derivation) -> str:
@@ -537,7 +571,7 @@ def _clip_loss(rng: random.Random) -> Drawn | None:
     right = Choice(f"L = {fmt(d.value('loss'))}", f"Right: {_line(d, 'loss')}, {_kept(d)}.",
                    value=d.value("loss"))
     return _question(rng, "clip-loss", prompt, right, _clip_mistakes(d),
-                     {"r": r, "adv": adv, "eps": eps}, d)
+                     {"r": r, "adv": adv, "eps": eps}, d, sane=_same_sign(adv))
 
 
 def _bad_action_loss(rng: random.Random) -> Drawn | None:
@@ -563,7 +597,7 @@ def _bad_action_loss(rng: random.Random) -> Drawn | None:
                    f"{_kept(d)}{against}.", value=d.value("loss"))
     wrong = _clip_mistakes(d)
     return _question(rng, "bad-action-loss", prompt, right, wrong,
-                     {"r": r, "adv": adv, "eps": eps}, d)
+                     {"r": r, "adv": adv, "eps": eps}, d, sane=_same_sign(adv))
 
 
 def _loss_and_slope(rng: random.Random) -> Drawn | None:
@@ -600,16 +634,25 @@ def _loss_and_slope(rng: random.Random) -> Drawn | None:
         _mistake("No min: the clipped term alone", pair(clipped, 0.0),
                  f"clip(r)·A = {fmt(clipped)} is flat in r, but the min keeps {fmt(loss)} with "
                  f"slope {fmt(grad)}."),
-        _mistake("Sign of A dropped", pair(-loss + 0.0, -grad + 0.0),
-                 f"A = {fmt(adv)} carries its sign into L and its slope: {fmt(loss)}, {fmt(grad)}."),
+        _mistake("The ratio's change, not the ratio",
+                 pair(min((r - 1) * adv, (cr - 1) * adv) + 0.0, grad),
+                 f"(r − 1)·A has the right slope but not the right value: L_CLIP multiplies the "
+                 f"ratio itself, L = {fmt(loss)} with slope {fmt(grad)}."),
         _mistake("Wrong edge", pair(min(unclipped, edge * adv), adv if unclipped < edge * adv else 0.0),
                  f"a ratio {'above' if r > 1 else 'below'} the band is pinned to the nearer edge "
                  f"{fmt(cr)}, not {fmt(edge)}: L = {fmt(loss)} with slope {fmt(grad)}."),
+        _mistake("Max, not min", pair(max(unclipped, clipped), adv if unclipped > clipped else 0.0),
+                 f"PPO keeps the smaller term, the pessimistic one: L = {fmt(loss)} with slope "
+                 f"{fmt(grad)}."),
+        _mistake("Clipped ratio taken as 1", pair(min(unclipped, adv), adv if unclipped < adv else 0.0),
+                 f"a ratio outside the band is moved to the nearer edge {fmt(cr)}, not to 1: "
+                 f"L = {fmt(loss)} with slope {fmt(grad)}."),
         _mistake("Not multiplied by A", pair(min(r, cr), 1.0 if r < cr else 0.0),
                  f"min(r, clip(r)) = {fmt(min(r, cr))} compares ratios; each term is a ratio times "
                  f"A = {fmt(adv)}: L = {fmt(loss)} with slope {fmt(grad)}."),
     ]
-    return _question(rng, "loss-and-slope", prompt, right, wrong, {"r": r, "adv": adv, "eps": eps}, d)
+    return _question(rng, "loss-and-slope", prompt, right, wrong, {"r": r, "adv": adv, "eps": eps}, d,
+                     sane=_same_sign(adv))
 
 
 def _gae_advantage(rng: random.Random) -> Drawn | None:
@@ -624,26 +667,34 @@ def _gae_advantage(rng: random.Random) -> Drawn | None:
     deltas = d.value("deltas")
     adv = d.value("adv_0")
     no_gamma = deltas[0] + lam * deltas[1] + lam ** 2 * deltas[2]
+    flat = deltas[0] + gamma * lam * (deltas[1] + deltas[2])
+    shifted = gamma * lam * adv
     prompt = (f"One episode of three steps: rewards {fmt(tuple(rewards))}, critic values "
               f"V(s₀..s₂) = {fmt(tuple(values))}, and it ends after the last reward (V(s₃) = 0). "
               f"With γ = {fmt(gamma)} and λ = {fmt(lam)}, what is GAE's Â₀?")
     right = Choice(f"Â₀ = {fmt(adv)}", f"Right: the TD errors are δ = {fmt(tuple(deltas))}, and "
                    f"Â₀ = δ₀ + γλδ₁ + (γλ)²δ₂ = {fmt(adv)}.", value=adv)
     wrong = [
-        _mistake("λ = 0: the TD error alone", f"Â₀ = {fmt(td.value('adv_0'))}",
-                 f"δ₀ = {fmt(deltas[0])} is GAE at λ = 0; at λ = {fmt(lam)} the later errors count "
-                 f"too, with weights (γλ)ᵏ: {fmt(adv)}."),
-        _mistake("λ = 1: the Monte Carlo return", f"Â₀ = {fmt(mc.value('adv_0'))}",
-                 f"G₀ − V(s₀) = {fmt(mc.value('adv_0'))} is GAE at λ = 1; λ = {fmt(lam)} fades the "
-                 f"later errors faster: {fmt(adv)}."),
-        _mistake("γ left out of the weights", f"Â₀ = {fmt(no_gamma)}",
-                 f"each later TD error is discounted by γλ per step, not λ alone: {fmt(adv)}."),
-        _mistake("No discount at all", f"Â₀ = {fmt(math.fsum(deltas))}",
-                 f"δ₀ + δ₁ + δ₂ = {fmt(math.fsum(deltas))} counts every later error in full; GAE "
-                 f"fades them by (γλ)ᵏ: {fmt(adv)}."),
         _mistake("TD errors the wrong way round", f"Â₀ = {fmt(-adv + 0.0)}",
                  f"a TD error is what happened minus what the critic expected, "
                  f"δₜ = rₜ + γV(sₜ₊₁) − V(sₜ), not V(sₜ) − rₜ − γV(sₜ₊₁): {fmt(adv)}."),
+        _mistake("γ left out of the weights", f"Â₀ = {fmt(no_gamma)}",
+                 f"each later TD error is discounted by γλ per step, not λ alone: {fmt(adv)}."),
+        _mistake("Weights from k = 1", f"Â₀ = {fmt(shifted)}",
+                 f"the first TD error counts in full, with weight (γλ)⁰ = 1: Â₀ = δ₀ + γλδ₁ + "
+                 f"(γλ)²δ₂ = {fmt(adv)}, not γλδ₀ + (γλ)²δ₁ + (γλ)³δ₂."),
+        _mistake("Weights not compounded", f"Â₀ = {fmt(flat)}",
+                 f"δ₂ is two steps ahead, so its weight is (γλ)², not γλ: Â₀ = δ₀ + γλδ₁ + "
+                 f"(γλ)²δ₂ = {fmt(adv)}."),
+        _mistake("λ = 1: the Monte Carlo return", f"Â₀ = {fmt(mc.value('adv_0'))}",
+                 f"G₀ − V(s₀) = {fmt(mc.value('adv_0'))} is GAE at λ = 1; λ = {fmt(lam)} fades the "
+                 f"later errors faster: {fmt(adv)}."),
+        _mistake("λ = 0: the TD error alone", f"Â₀ = {fmt(td.value('adv_0'))}",
+                 f"δ₀ = {fmt(deltas[0])} is GAE at λ = 0; at λ = {fmt(lam)} the later errors count "
+                 f"too, with weights (γλ)ᵏ: {fmt(adv)}."),
+        _mistake("No discount at all", f"Â₀ = {fmt(math.fsum(deltas))}",
+                 f"δ₀ + δ₁ + δ₂ = {fmt(math.fsum(deltas))} counts every later error in full; GAE "
+                 f"fades them by (γλ)ᵏ: {fmt(adv)}."),
     ]
     return _question(rng, "gae-advantage", prompt, right, wrong,
                      {"rewards": tuple(rewards), "values": tuple(values), "gamma": gamma,
@@ -663,6 +714,7 @@ def _ppo_total(rng: random.Random) -> Drawn | None:
     d = ppo_loss(r, adv, value, ret, eps, entropy, vf_coef, ent_coef)
     total, l_clip = d.value("total"), d.value("l_clip")
     wv, bonus, vl = d.value("weighted_value"), d.value("entropy_bonus"), d.value("value_loss")
+    clipped = min(max(r, 1 - eps), 1 + eps) * adv
     prompt = (f"One sample: r = {fmt(r)}, A = {fmt(adv)}, ε = {fmt(eps)}; the critic says "
               f"V(s) = {fmt(value)} against the return R̂ = {fmt(ret)}; the policy's entropy is "
               f"H = {fmt(entropy)}. With c_v = {fmt(vf_coef)} and c_H = {fmt(ent_coef)}, what is "
@@ -680,6 +732,11 @@ def _ppo_total(rng: random.Random) -> Drawn | None:
         _mistake("Value loss subtracted", f"L = {fmt(-l_clip - wv - bonus)}",
                  f"the critic's error is a cost that descent should shrink, so it is added: "
                  f"+c_v·½(V − R̂)² = +{fmt(wv)}: {fmt(total)}."),
+        _mistake("No clip in LCLIP", f"L = {fmt(-r * adv + wv - bonus)}",
+                 f"the policy term is −min(r·A, clip(r)·A) = {fmtp(-l_clip)}, not −r·A = "
+                 f"{fmtp(-r * adv)}: {fmt(total)}."),
+        _mistake("Max, not min, in LCLIP", f"L = {fmt(-max(r * adv, clipped) + wv - bonus)}",
+                 f"LCLIP keeps the smaller of r·A and clip(r)·A, {fmt(l_clip)}: L = {fmt(total)}."),
         _mistake("c_H left out", f"L = {fmt(-l_clip + wv - entropy)}",
                  f"the entropy enters scaled by c_H = {fmt(ent_coef)}: −c_H·H = −{fmt(bonus)}, "
                  f"not −{fmt(entropy)}: {fmt(total)}."),
@@ -700,29 +757,38 @@ def _td3_target(rng: random.Random) -> Drawn | None:
     # through the end or leaving γ out does not always raise the target
     sign = rng.choice([1, -1])
     q1, q2 = (sign * q for q in rng.sample([4, 5, 6, 7.5, 8, 9, 10, 11, 12], 2))
-    done = rng.random() < 0.4
+    # done = 1 only at a terminal s′; a time-limit cut ends the rollout, not the task, so done = 0
+    case = rng.choices(["terminal", "goes on", "cut"], [2, 2, 1])[0]
+    done = case == "terminal"
     if (r, gamma, q1, q2, done) == (1, 0.99, 12, 10, False):  # chapter 6's example
         return None
     d = td3_target(r, gamma, q1, q2, done)
     y, low, high = d.value("target"), min(q1, q2), max(q1, q2)
-    prompt = (f"A transition with reward r = {fmt(r)}, γ = {fmt(gamma)}, "
-              f"{'and the episode ended at s′ (done = 1)' if done else 'and the episode goes on'}; "
-              f"the target critics rate the next state Q1′ = {fmt(q1)}, Q2′ = {fmt(q2)}. "
-              "What is TD3's target y?")
+    where = {"terminal": "and s′ is terminal, the task ended there (done = 1)",
+             "goes on": "and the episode goes on from s′ (done = 0)",
+             "cut": "and the episode's time limit cut it off at s′, which is not terminal"}[case]
+    prompt = (f"A transition with reward r = {fmt(r)}, γ = {fmt(gamma)}, {where}; the target "
+              f"critics rate the next state Q1′ = {fmt(q1)}, Q2′ = {fmt(q2)}. What is TD3's "
+              "target y?")
+    cut = (" A time limit stops the rollout, not the task: done = 0 and s′ is bootstrapped."
+           if case == "cut" else "")
     right = Choice(f"y = {fmt(y)}", "Right: " + (f"done = 1, nothing is bootstrapped: y = r = {fmt(y)}."
-                   if done else f"{_line(d, 'target')}."), value=y)
+                   if done else f"{_line(d, 'target')}.{cut}"), value=y)
     mean = (q1 + q2) / 2
     if done:
         wrong = [
             _mistake("Bootstrapped through the end", f"y = {fmt(r + gamma * low)}",
                      f"done = 1 means s′ has no future, so nothing is added: y = r = {fmt(y)}."),
             _mistake("Bootstrapped with the max", f"y = {fmt(r + gamma * high)}",
-                     f"no critic counts once the episode ended, least of all the larger: y = {fmt(y)}."),
+                     f"no critic counts at a terminal s′, least of all the larger: y = {fmt(y)}."),
             _mistake("Bootstrapped without γ", f"y = {fmt(r + low)}",
-                     f"the episode ended: y = r = {fmt(y)}."),
+                     f"s′ is terminal: y = r = {fmt(y)}."),
             _mistake("Target zeroed at the end", "y = 0",
                      f"a terminal s′ is worth 0, but the reward of this last step still counts: "
                      f"y = r = {fmt(y)}."),
+            _mistake("Reward discounted", f"y = {fmt(gamma * r)}",
+                     f"r is earned on this step, so it is not discounted; only what follows s′ "
+                     f"would be, and after a terminal s′ nothing follows: y = r = {fmt(y)}."),
         ]
     else:
         wrong = [
@@ -734,11 +800,18 @@ def _td3_target(rng: random.Random) -> Drawn | None:
             _mistake("Average of the critics", f"y = {fmt(r + gamma * mean)}",
                      f"averaging keeps half of the optimistic critic's error; TD3 takes the smaller, "
                      f"{fmt(low)}: y = {fmt(y)}."),
-            _mistake("Treated as done", f"y = {fmt(r)}",
-                     f"the episode goes on, so the target bootstraps γ·min Q′: y = {fmt(y)}."),
+            _mistake("Time-limit cut taken as terminal" if case == "cut" else "Treated as done",
+                     f"y = {fmt(r)}",
+                     ("s′ was cut off by the time limit, not ended by the task: it still has a "
+                      f"future, so done = 0 and the target bootstraps γ·min Q′: y = {fmt(y)}."
+                      if case == "cut" else
+                      f"the episode goes on, so the target bootstraps γ·min Q′: y = {fmt(y)}.")),
             _mistake("Reward left out", f"y = {fmt(gamma * low)}",
                      f"γ·min Q′ = {fmt(gamma * low)} is the next state's discounted value; the "
                      f"target adds the reward earned on the way, r = {fmt(r)}: y = {fmt(y)}."),
+            _mistake("Reward discounted", f"y = {fmt(gamma * (r + low))}",
+                     f"γ(r + min Q′) discounts this step's reward too; r is earned now, only s′'s "
+                     f"value is discounted: y = r + γ·min Q′ = {fmt(y)}."),
         ]
     return _question(rng, "td3-target", prompt, right, wrong,
                      {"r": r, "gamma": gamma, "q1": q1, "q2": q2, "done": done}, d)
@@ -803,8 +876,11 @@ def _smoothed_action(rng: random.Random) -> Drawn | None:
         _mistake("Noise not clipped", f"ã = {fmt(round(min(max(mu + raw, -1.0), 1.0), 12))}",
                  f"the noise is clipped to ±c = ±{fmt(c)} first, so the target stays near μ′: "
                  f"ã = {fmt(a)}."),
-        _mistake("Action not clipped", f"ã = {fmt(round(mu + clipped, 12) + 0.0)}",
-                 f"ã must stay a valid action in [−1, 1]: ã = {fmt(a)}."),
+        _mistake("σ and c swapped",
+                 f"ã = {fmt(round(min(max(mu + min(max(c * z, -sigma), sigma), -1.0), 1.0), 12) + 0.0)}",
+                 f"σ = {fmt(sigma)} scales the draw and c = {fmt(c)} bounds the result, not the "
+                 f"other way round: clip({fmt(sigma)} × {fmtp(z)}, −{fmt(c)}, {fmt(c)}) = "
+                 f"{fmt(clipped)}, so ã = {fmt(a)}."),
         _mistake("Noise left out", f"ã = {fmt(mu)}",
                  f"μ′(s′) alone is DDPG's target action; TD3 adds clipped noise: ã = {fmt(a)}."),
         _mistake("z taken as the noise",
@@ -819,8 +895,10 @@ def _smoothed_action(rng: random.Random) -> Drawn | None:
                  f"σ = {fmt(sigma)} is the noise's standard deviation, so the noise is σz = "
                  f"{fmt(raw)}, not σ²z: ã = {fmt(a)}."),
     ]
+    # the prompt says actions lie in [−1, 1]: an option outside rules itself out
     return _question(rng, "smoothed-action", prompt, right, wrong,
-                     {"mu_next": mu, "noise": sigma, "noise_clip": c, "z": z}, d)
+                     {"mu_next": mu, "noise": sigma, "noise_clip": c, "z": z}, d,
+                     sane=lambda v: -1 <= v <= 1)
 
 
 # --- chapter 7: SAC ------------------------------------------------------------------------------
@@ -898,6 +976,12 @@ def _sac_target(rng: random.Random) -> Drawn | None:
         _mistake("γ left out", f"y = {fmt(r + d.value('soft_value'))}",
                  f"the soft value of s′, {fmt(d.value('soft_value'))}, is discounted by "
                  f"γ = {fmt(gamma)}: y = {fmt(y)}."),
+        _mistake("Bonus not discounted", f"y = {fmt(r + gamma * low - alpha * logp)}",
+                 f"−α log π(a′|s′) is the entropy bonus of the next step, part of s′'s soft value, "
+                 f"so γ discounts it with min Q′: y = {fmt(y)}."),
+        _mistake("Reward discounted", f"y = {fmt(gamma * (r + d.value('soft_value')))}",
+                 f"r is earned on this step, so it is not discounted; only s′'s soft value is: "
+                 f"y = {fmt(y)}."),
     ]
     return _question(rng, "sac-target", prompt, right, wrong,
                      {"r": r, "gamma": gamma, "q1": q1, "q2": q2, "alpha": alpha, "logp": logp}, d)
@@ -927,6 +1011,7 @@ def _alpha_step(rng: random.Random) -> Drawn | None:
     on_alpha = alpha - lr * grad
     no_lr = alpha * math.exp(-grad)
     plus_logp = alpha * math.exp(-lr * (logp + dim))
+    per_dim = alpha * math.exp(-lr * grad / dim)
     prompt = (f"SAC learns α by descending L = −log α·(log π(a|s) + H̄) in log α, with the target "
               f"entropy H̄ = −dim(A). The action has {dim} dimension{'s' if dim > 1 else ''}, a "
               f"sampled action has log π = {fmt(logp)}, α = {fmt(alpha)} and the step size on log α "
@@ -939,7 +1024,7 @@ def _alpha_step(rng: random.Random) -> Drawn | None:
                  f"descending L moves log α against its gradient {fmt(grad)}: α = {fmt(new)}."),
         _mistake("Target entropy +dim", moved(plus_dim),
                  f"the usual target is H̄ = −dim(A) = {fmt(-dim)}, not +{dim}: α = {fmt(new)}."),
-        _mistake("Step on α, not log α", moved(on_alpha) if on_alpha > 0 else f"α = {fmt(on_alpha)}",
+        _mistake("Step on α, not log α", moved(on_alpha),
                  f"SAC steps log α, so α = exp(log α) stays positive: α = {fmt(new)}."),
         _mistake("Entropy taken as +log π", moved(plus_logp),
                  f"the entropy estimate is H ≈ −log π = {fmt(-logp + 0.0)}, not {fmt(logp)}: the "
@@ -947,9 +1032,13 @@ def _alpha_step(rng: random.Random) -> Drawn | None:
         _mistake("Step size left out", moved(no_lr),
                  f"log α moves by η = {fmt(lr)} times its gradient {fmt(grad)}, not by the whole "
                  f"gradient: α = {fmt(new)}."),
+        _mistake("Averaged over the action's dimensions", moved(per_dim),
+                 f"log π(a|s) and H̄ = −dim(A) already cover the whole action; the gradient "
+                 f"−(log π + H̄) = {fmt(grad)} is not divided by dim(A) = {dim}: α = {fmt(new)}."),
     ]
+    # α = exp(log α) is positive: an α at or below 0 rules itself out
     return _question(rng, "alpha-step", prompt, right, wrong,
-                     {"alpha": alpha, "logp": logp, "dim": dim, "lr": lr}, d)
+                     {"alpha": alpha, "logp": logp, "dim": dim, "lr": lr}, d, sane=lambda v: v > 0)
 
 
 def _squash_logp(rng: random.Random) -> Drawn | None:
@@ -983,6 +1072,12 @@ def _squash_logp(rng: random.Random) -> Drawn | None:
         _mistake("Divided in log space", f"log π(a) = {fmt(log_n / (1 - math.tanh(u) ** 2))}",
                  f"the density is divided by the slope, π(a) = N(u) / (1 − tanh²u); in logs that "
                  f"division is a subtraction: {fmt(log_n)} − ({fmt(corr)}) = {fmt(log_pi)}."),
+        _mistake("tanh² u read as tanh(u²)", f"log π(a) = {fmt(log_n - math.log(1 - math.tanh(u * u)))}",
+                 f"tanh² u is (tanh u)², here {fmt(math.tanh(u) ** 2)}, not tanh({fmt(u * u)}): "
+                 f"log π(a) = log N(u) − ln(1 − tanh² u) = {fmt(log_pi)}."),
+        _mistake("The density, not its log", f"log π(a) = {fmt(math.exp(log_pi))}",
+                 f"π(a) = exp(log π(a)) = {fmt(math.exp(log_pi))} is the density itself; SAC's losses "
+                 f"use its log, {fmt(log_pi)}."),
     ]
     return _question(rng, "squash-logp", prompt, right, wrong, {"u": u, "mu": mu, "sigma": sigma}, d)
 
@@ -1044,6 +1139,10 @@ def _robot_hours(rng: random.Random) -> Drawn | None:
                  f"{n_ppo - n_sac:,} steps at {fmt(seconds)} s each: {fmt(saved)} h."),
         _mistake("Days, not hours", f"{fmt(saved / 24)} h",
                  f"dividing by 24 more turns hours into days; the saving is {fmt(saved)} h."),
+        _mistake("A share, not hours", f"{fmt(1 - n_sac / n_ppo)} h",
+                 f"1 − {n_sac:,}/{n_ppo:,} = {fmt(1 - n_sac / n_ppo)} is the share of PPO's robot "
+                 f"time that SAC saves; in hours that share of {fmt(ppo.value('hours'))} h is "
+                 f"{fmt(saved)} h."),
         _mistake("PPO's time alone", f"{fmt(ppo.value('hours'))} h",
                  f"that is what PPO costs; SAC still needs {fmt(sac.value('hours'))} h of it, so "
                  f"the saving is {fmt(saved)} h."),
@@ -1054,15 +1153,17 @@ def _robot_hours(rng: random.Random) -> Drawn | None:
 
 # --- chapter 9: the two misconceptions, in numbers -----------------------------------------------
 
-def _batch(rng: random.Random) -> list[float]:
-    return [rng.choice(_grid(0.5, 1.6, 0.05)) for _ in range(rng.choice([4, 5]))]
+def _batch(rng: random.Random, lo: float = 0.5, hi: float = 1.6,
+           sizes: Sequence[int] = (4, 5)) -> list[float]:
+    return [rng.choice(_grid(lo, hi, 0.05)) for _ in range(rng.choice(sizes))]
 
 
 def _clip_fraction(rng: random.Random) -> Drawn | None:
     from calculators.policy import ratio_batch
 
     eps = rng.choice(_EPS)
-    rs = _batch(rng)
+    # ratios near 1 as often as far from it, so the answer is a small share as often as a large one
+    rs = _batch(rng, *rng.choice([(0.5, 1.6), (0.7, 1.35)]), sizes=(5, 6))
     d = ratio_batch(rs, eps)
     frac, n = d.value("clip_fraction"), len(rs)
     above = sum(r > 1 + eps + 1e-9 for r in rs) / n
@@ -1070,6 +1171,8 @@ def _clip_fraction(rng: random.Random) -> Drawn | None:
     inside = 1 - frac
     with_edges = sum(abs(r - 1) > eps - 1e-9 for r in rs) / n
     moved = sum(abs(r - 1) > 1e-9 for r in rs) / n
+    narrow = sum(abs(r - 1) > eps / 2 + 1e-9 for r in rs) / n
+    by_log = sum(abs(math.log(r)) > eps + 1e-9 for r in rs) / n
     prompt = (f"After an update's epochs, PPO (ε = {fmt(eps)}) measures a minibatch's ratios: "
               f"r = {fmt(tuple(rs))}. What share of them lies outside the band [1−ε, 1+ε], the "
               "clip fraction it logs?")
@@ -1090,13 +1193,21 @@ def _clip_fraction(rng: random.Random) -> Drawn | None:
         _mistake("Edges counted as outside", fmt(with_edges),
                  f"a ratio exactly at 1 − ε = {fmt(1 - eps)} or 1 + ε = {fmt(1 + eps)} is still in "
                  f"the band and keeps its slope: {fmt(frac)}."),
+        _mistake("ε taken as the band's width", fmt(narrow),
+                 f"ε is the band's half-width: it runs from 1 − ε = {fmt(1 - eps)} to 1 + ε = "
+                 f"{fmt(1 + eps)}, not from {fmt(1 - eps / 2)} to {fmt(1 + eps / 2)}: {fmt(frac)}."),
+        _mistake("ln r compared with ε", fmt(by_log),
+                 f"the band bounds r itself, 1 − ε ≤ r ≤ 1 + ε, not the log-ratio: |ln r| > ε "
+                 f"misses ratios just above 1 + ε and catches some just inside 1 − ε: {fmt(frac)}."),
         _mistake("Every ratio that moved", fmt(moved),
                  f"a ratio ≠ 1 shows the policy changed, but only those beyond ε from 1 are outside "
                  f"the band: {fmt(frac)}."),
     ]
     if frac == 0:
         return None
-    return _question(rng, "clip-fraction", prompt, right, wrong, {"r": tuple(rs), "eps": eps}, d)
+    # a share lies in [0, 1]: a count of 2 or 3 rules itself out
+    return _question(rng, "clip-fraction", prompt, right, wrong, {"r": tuple(rs), "eps": eps}, d,
+                     sane=lambda v: 0 <= v <= 1)
 
 
 def _approx_kl(rng: random.Random) -> Drawn | None:
@@ -1117,6 +1228,11 @@ def _approx_kl(rng: random.Random) -> Drawn | None:
     mean_r1 = math.fsum(r - 1 for r in rs) / n
     plus = math.fsum((r - 1) + math.log(r) for r in rs) / n
     minus_log = -math.fsum(math.log(r) for r in rs) / n
+    mean_r = math.fsum(rs) / n
+    on_mean = (mean_r - 1) - math.log(mean_r)
+    distance = math.fsum(abs(r - 1) for r in rs) / n
+    log10 = math.fsum((r - 1) - math.log10(r) for r in rs) / n
+    log2 = math.fsum((r - 1) - math.log2(r) for r in rs) / n
     prompt = (f"PPO's early stop watches the estimate KL ≈ mean((r − 1) − ln r) over a minibatch. "
               f"The ratios are r = {fmt(tuple(rs))} and target_kl = {fmt(target)}. What is the "
               "estimate, and do the epochs stop?")
@@ -1137,9 +1253,24 @@ def _approx_kl(rng: random.Random) -> Drawn | None:
         _mistake("(r − 1) left out", said(minus_log),
                  f"mean(−ln r) alone is another estimate, but its terms can be negative; adding "
                  f"(r − 1), whose mean under πold is 0, makes every term ≥ 0: {fmt(kl)}."),
+        _mistake("The formula on the mean ratio", said(on_mean),
+                 f"(r̄ − 1) − ln r̄ with r̄ = {fmt(mean_r)} the mean ratio is not the mean of the "
+                 f"terms: ratios above and below 1 cancel in r̄, not in the KL: {fmt(kl)}."),
+        _mistake("Mean distance from 1", said(distance),
+                 f"mean |r − 1| = {fmt(distance)} says how far the ratios moved, but it is no KL "
+                 f"estimate: mean((r − 1) − ln r) = {fmt(kl)}."),
+        _mistake("log₁₀ r, not ln r", said(log10),
+                 f"the estimate uses the natural log: mean((r − 1) − ln r) = {fmt(kl)}."),
+        _mistake("A ½ in front", said(kl / 2),
+                 f"the ½ belongs to the quadratic estimate ½ΔᵀFΔ of Chapter 2; this estimate has "
+                 f"none: mean((r − 1) − ln r) = {fmt(kl)}."),
+        _mistake("log₂ r, not ln r", said(log2),
+                 f"log₂ would give bits; the estimate is in nats, with ln: mean((r − 1) − ln r) = "
+                 f"{fmt(kl)}."),
     ]
+    # a KL is never negative, and this estimate of it is ≥ 0 term by term
     return _question(rng, "approx-kl", prompt, right, wrong,
-                     {"r": tuple(rs), "eps": 0.2, "target_kl": target}, d)
+                     {"r": tuple(rs), "eps": 0.2, "target_kl": target}, d, sane=lambda v: v >= 0)
 
 
 TEMPLATES: dict[str, Template] = {t.name: t for t in (

@@ -2,7 +2,8 @@
 
 Questions with fresh numbers are drawn from ``quiz_seed`` (made once, at random, and saved) and
 each question's attempt number (``attempts``), so a restart shows the same numbers and a retry
-draws the next ones.
+draws the next ones. A code lab keeps its latest check beside "solved once" (a lab that broke
+again says so); a lab worked by hand keeps its seed and the cells answered right.
 
 Stored as JSON in the XDG state directory (``$XDG_STATE_HOME/rl-tutor/progress.json``), written
 atomically (a temp file in the same folder, then ``os.replace``), so a crash mid-write never leaves
@@ -72,13 +73,69 @@ class ChapterProgress:
         return sum(1 for ok in self.quiz_correct.values() if ok), total
 
 
+def text_digest(text: str) -> str:
+    """A short fingerprint of a lab file's text: tells whether it changed since its last check."""
+    import hashlib
+
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+
+
+@dataclass
+class LastCheck:
+    """The outcome of a code lab's latest check: cases passed of all, solved (every case and
+    jax.numpy), and the digest of the text it checked ("" when unknown)."""
+
+    passed: int
+    total: int
+    solved: bool
+    digest: str = ""
+
+
 @dataclass
 class CodeLabProgress:
-    """A code lab: solved (every check passes, under jax.numpy too), hints seen, solution asks."""
+    """A code lab: solved once (every check passes, under jax.numpy too), hints seen, solution
+    asks, and the latest check, so a lab solved once and broken since says so."""
 
     solved: bool = False
     hints: int = 0
     solution_asks: int = 0
+    last: LastCheck | None = None
+
+    def record_check(self, passed: int, total: int, solved: bool, text: str | None = None) -> None:
+        """Remember a check's outcome (a solve stays in ``solved`` whatever comes after)."""
+        self.last = LastCheck(passed, total, solved, text_digest(text) if text is not None else "")
+        self.solved = self.solved or solved
+
+    def status(self, text: str | None = None, started: bool = False) -> str:
+        """One line for the lab's standing: "solved ✓", "solved before, now 10/16", "10/16",
+        "started" or "not started". ``text`` is the file as it is now: if it is not the text
+        the last check saw, the line says the file changed since."""
+        last = self.last
+        changed = (last is not None and bool(last.digest) and text is not None
+                   and text_digest(text) != last.digest)
+        if self.solved:
+            if last is None or (last.solved and not changed):
+                return "solved ✓"
+            if changed:
+                return "solved before, changed since the last check"
+            if not last.total:
+                return "solved before, now it does not run"
+            if last.passed == last.total:
+                return f"solved before, now {last.passed}/{last.total} (jax.numpy fails)"
+            return f"solved before, now {last.passed}/{last.total}"
+        if last is not None and last.total and not changed:
+            return f"{last.passed}/{last.total} checks pass"
+        return "started" if started else "not started"
+
+
+@dataclass
+class HandLabProgress:
+    """A lab worked by hand in a chapter: the seed its numbers were drawn from, the cells
+    answered right as (row, cell), and the row it was on, so reopening it shows the same rows."""
+
+    seed: int
+    right: list[tuple[int, str]] = field(default_factory=list)
+    row: int = 0
 
 
 @dataclass
@@ -97,6 +154,7 @@ class Progress:
     #: the seed of every question with fresh numbers (with each question's attempt number)
     quiz_seed: int = field(default_factory=lambda: new_seed())
     code_labs: dict[str, CodeLabProgress] = field(default_factory=dict)
+    hand_labs: dict[str, HandLabProgress] = field(default_factory=dict)  # by the lab's slug
 
     # --- loading and saving -------------------------------------------------------------------
     @classmethod
@@ -123,13 +181,14 @@ class Progress:
                     attempts={str(k): int(v) for k, v in value.get("attempts", {}).items()},
                     scroll=float(value.get("scroll", 0.0)),
                 )
-            code_labs = {str(k): CodeLabProgress(bool(v.get("solved", False)), int(v.get("hints", 0)),
-                                                 int(v.get("solution_asks", 0)))
-                         for k, v in data.get("code_labs", {}).items()}
+            code_labs = {str(k): _code_lab(v) for k, v in data.get("code_labs", {}).items()}
+            hand_labs = {str(k): h for k, v in data.get("hand_labs", {}).items()
+                         if (h := _hand_lab(v)) is not None}
             last = data.get("last_chapter")
             seed = data.get("quiz_seed")
             return cls(path, chapters, int(last) if last is not None else None,
-                       quiz_seed=new_seed() if seed is None else int(seed), code_labs=code_labs)
+                       quiz_seed=new_seed() if seed is None else int(seed), code_labs=code_labs,
+                       hand_labs=hand_labs)
         except (OSError, ValueError, TypeError, AttributeError) as exc:
             aside = _aside_name(path)
             try:
@@ -150,9 +209,10 @@ class Progress:
                          "quiz_correct": c.quiz_correct, "attempts": c.attempts, "scroll": c.scroll}
                 for k, c in sorted(self.chapters.items())
             },
-            "code_labs": {k: {"solved": c.solved, "hints": c.hints,
-                              "solution_asks": c.solution_asks}
-                          for k, c in sorted(self.code_labs.items())},
+            "code_labs": {k: _code_lab_dict(c) for k, c in sorted(self.code_labs.items())},
+            "hand_labs": {k: {"seed": h.seed, "right": [list(x) for x in sorted(h.right)],
+                              "row": h.row}
+                          for k, h in sorted(self.hand_labs.items())},
         }
 
     def save(self) -> None:
@@ -186,6 +246,12 @@ class Progress:
     def solve_code_lab(self, name: str) -> None:
         self.code_lab(name).solved = True
 
+    def hand_lab(self, slug: str) -> HandLabProgress:
+        """The hand lab's record, made with a fresh seed the first time it is asked for."""
+        if slug not in self.hand_labs:
+            self.hand_labs[slug] = HandLabProgress(new_seed())
+        return self.hand_labs[slug]
+
     def answer(self, chapter_id: int, question_id: str, option: int, correct: bool) -> None:
         ch = self.chapter(chapter_id)
         ch.quiz[question_id] = option
@@ -198,6 +264,36 @@ class Progress:
         ch.quiz_correct.pop(question_id, None)
         if attempt is not None:
             ch.attempts[question_id] = attempt
+
+
+def _code_lab(data: dict) -> CodeLabProgress:
+    """A code lab's record as saved; a file from before ``last`` existed loads with none."""
+    last = data.get("last")
+    try:
+        check = LastCheck(int(last["passed"]), int(last["total"]), bool(last["solved"]),
+                          str(last.get("digest", "")))
+    except (KeyError, TypeError, ValueError, AttributeError):
+        check = None  # none yet, or a damaged one: the next check writes it again
+    return CodeLabProgress(bool(data.get("solved", False)), int(data.get("hints", 0)),
+                           int(data.get("solution_asks", 0)), check)
+
+
+def _hand_lab(data: dict) -> HandLabProgress | None:
+    """A hand lab's record as saved; a damaged one is dropped (the lab draws new rows), not the
+    whole file."""
+    try:
+        return HandLabProgress(int(data["seed"]), [(int(i), str(c)) for i, c in data.get("right", [])],
+                               int(data.get("row", 0)))
+    except (KeyError, TypeError, ValueError, AttributeError):
+        return None
+
+
+def _code_lab_dict(c: CodeLabProgress) -> dict[str, Any]:
+    out: dict[str, Any] = {"solved": c.solved, "hints": c.hints, "solution_asks": c.solution_asks}
+    if c.last is not None:
+        out["last"] = {"passed": c.last.passed, "total": c.last.total, "solved": c.last.solved,
+                       "digest": c.last.digest}
+    return out
 
 
 def new_seed() -> int:

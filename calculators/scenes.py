@@ -167,7 +167,8 @@ SURFACE_PEAK = (1.5, 0.4)
 SURFACE_SCALE = (2.0, 0.6)
 SURFACE_HEIGHT = 3.0
 SURFACE_START = (-2.5, -1.0)
-#: The fixed Fisher matrix of this scene: the identity, so the ball KL ≤ δ is a circle.
+#: The Fisher matrix of this scene's policy, the same at every θ: the identity, so the quadratic
+#: estimate ½ΔθᵀFΔθ ≤ δ is a circle of radius √(2δ).
 SURFACE_FISHER = ((1.0, 0.0), (0.0, 1.0))
 #: The step "fell short" when the true gain is below this share of the predicted gain.
 SURROGATE_KEPT = 0.5
@@ -190,6 +191,37 @@ def surface_grad(x: float, y: float) -> tuple[float, float]:
             factor * 2 * (y - SURFACE_PEAK[1]) / SURFACE_SCALE[1])
 
 
+def surface_kl(step: Sequence[float]) -> float:
+    """The exact KL from πθ to πθ+Δθ of the scene's policy: (e^−Δθ₁ − 1 + Δθ₁) + (e^Δθ₂ − 1 − Δθ₂).
+
+    The policy draws two independent actions, each from a Gumbel distribution of scale 1 located
+    at θᵢ (the first one mirrored, a ↦ −a). For a location family the KL depends on the shift
+    alone, and for the unit Gumbel it is e^Δ − 1 − Δ (e^−Δ − 1 + Δ mirrored): ½Δ² ± Δ³/6 + ...
+    So its Hessian at Δθ = 0, the Fisher matrix, is I at every θ (``SURFACE_FISHER``), and
+    ½‖Δθ‖² is only its quadratic estimate: a step up θ₂ costs more than the estimate says, a step
+    up θ₁ less. That is why TRPO's line search measures the KL instead of trusting the estimate.
+    """
+    d1, d2 = step
+    return (math.expm1(-d1) + d1) + (math.expm1(d2) - d2)
+
+
+def kl_boundary(delta: float, n: int = 72) -> list[tuple[float, float]]:
+    """Offsets Δθ around the region surface_kl(Δθ) ≤ δ, one per direction 2πi/n (bisection on
+    the length: along any direction the KL grows with the step, from 0)."""
+    out = []
+    for i in range(n):
+        t = 2 * math.pi * i / n
+        u = (math.cos(t), math.sin(t))
+        lo, hi = 0.0, math.sqrt(2 * delta)
+        while surface_kl((hi * u[0], hi * u[1])) < delta:
+            hi *= 2
+        for _ in range(50):
+            mid = (lo + hi) / 2
+            lo, hi = (mid, hi) if surface_kl((mid * u[0], mid * u[1])) < delta else (lo, mid)
+        out.append((lo * u[0], lo * u[1]))
+    return out
+
+
 def _best_inside(theta: Sequence[float], radius: float) -> tuple[tuple[float, float], float]:
     """The highest true return on a polar grid over the disc of the given radius (for contrast)."""
     best = (tuple(theta), surface_return(*theta))
@@ -204,6 +236,8 @@ def _best_inside(theta: Sequence[float], radius: float) -> tuple[tuple[float, fl
     return best
 
 
+_KL_FORMULA = "(e^−Δθ₁ − 1 + Δθ₁) + (e^Δθ₂ − 1 − Δθ₂)"
+
 #: TRPO's backtracking line search: each candidate is the last one times this fraction ...
 LINE_SEARCH_COEF = 0.5
 #: ... and after this many backtracks without an acceptable candidate the policy stays put.
@@ -214,20 +248,17 @@ def line_search(theta: Sequence[float], full_step: Sequence[float], delta: float
                 coef: float = LINE_SEARCH_COEF, max_backtracks: int = MAX_BACKTRACKS) -> list[dict]:
     """TRPO's backtracking line search on this scene: the candidates cʲ·Δθ for j = 0, 1, ...
 
-    Each candidate's KL is measured (here the policy is N(θ, I), whose KL is exactly ½‖Δθ‖²)
-    and its improvement is the change of the objective, J(θ + cʲΔθ) − J(θ). A candidate is
-    accepted when its KL ≤ δ and the objective rises, as in ``algorithms/trpo.py``; the search
-    stops at the first accepted one. Returns one dict per candidate tried, in order.
+    Each candidate's KL is measured exactly (``surface_kl``, not the quadratic estimate the full
+    step was sized with) and its improvement is the change of the objective, J(θ + cʲΔθ) − J(θ).
+    A candidate is accepted when its KL ≤ δ and the objective rises, as in ``algorithms/trpo.py``;
+    the search stops at the first accepted one. Returns one dict per candidate tried, in order.
     """
-    from calculators.natural_gradient import quadratic_kl
-
     j_now = surface_return(*theta)
-    fisher = [list(row) for row in SURFACE_FISHER]
     out = []
     for j in range(max_backtracks + 1):
         frac = coef ** j
         step = (frac * full_step[0], frac * full_step[1])
-        kl = quadratic_kl(fisher, step)
+        kl = surface_kl(step)
         gain = surface_return(theta[0] + step[0], theta[1] + step[1]) - j_now
         kl_ok = kl <= delta * (1 + 1e-9)
         accepted = kl_ok and gain > 0
@@ -243,9 +274,9 @@ def trust_region_step(theta: Sequence[float], delta: float) -> Derivation:
     backtracking line search.
 
     The full step is β·F⁻¹g with β = √(2δ / gᵀF⁻¹g) (from ``calculators.npg``): it maximises the
-    linear surrogate gᵀΔ subject to ½ΔᵀFΔ ≤ δ (F = I here). The line search then tries cʲ times
-    it (``line_search``) and takes the first candidate whose KL ≤ δ and whose objective rises; if
-    none does, θ stays put. A rejected candidate is never taken. Verdict of the step taken: "as
+    linear surrogate gᵀΔ subject to the quadratic estimate ½ΔᵀFΔ ≤ δ (F = I here). The line
+    search then tries cʲ times it (``line_search``) and takes the first candidate whose exact KL
+    (``surface_kl``) is ≤ δ and whose objective rises; if none does, θ stays put. A rejected candidate is never taken. Verdict of the step taken: "as
     predicted" when the true gain is at least ``SURROGATE_KEPT`` (half) of the linear
     prediction, "fell short" when it is less, "rejected" when every candidate was, "at the peak"
     when the gradient vanishes.
@@ -278,6 +309,7 @@ def trust_region_step(theta: Sequence[float], delta: float) -> Derivation:
     d = npg([list(row) for row in SURFACE_FISHER], grad, delta=delta)
     full = d.value("trpo_step")
     full_true = surface_return(theta[0] + full[0], theta[1] + full[1])
+    full_kl = surface_kl(full)
     tried = line_search(theta, full, delta)
     taken = tried[-1] if tried[-1]["accepted"] else None
     delta_theta = taken["step"] if taken else (0.0, 0.0)
@@ -304,14 +336,16 @@ def trust_region_step(theta: Sequence[float], delta: float) -> Derivation:
     steps += [
         Step("beta", "step size", "β = √(2δ / gᵀF⁻¹g)", "", d.value("max_step")),
         Step("full_step", "the full step", "Δθ = β F⁻¹g", "", tuple(full)),
-        Step("full_kl", "its KL", "½ ΔθᵀFΔθ", "= δ by construction", d.value("trpo_kl")),
+        Step("full_kl_estimate", "its KL estimate", "½ ΔθᵀFΔθ", "= δ by construction",
+             d.value("trpo_kl")),
+        Step("full_kl", "its exact KL", _KL_FORMULA, "", full_kl),
         Step("full_true", "true return after the full step", "J(θ + Δθ)", "", full_true),
         Step("backtracks", "backtracks before acceptance", "j", f"of at most {MAX_BACKTRACKS}",
              len(tried) - 1 if taken else len(tried)),
         Step("fraction", "share of the full step taken", "cʲ", f"c = {fmt(LINE_SEARCH_COEF)}",
              taken["fraction"] if taken else 0.0),
         Step("step", "the step taken", "cʲ β F⁻¹g", "", tuple(delta_theta)),
-        Step("kl", "its KL", "½ ΔθᵀFΔθ", "", taken["kl"] if taken else 0.0),
+        Step("kl", "its exact KL", _KL_FORMULA, "", taken["kl"] if taken else 0.0),
         Step("new_theta", "θ after the step", "θ + Δθ", "", new),
         Step("predicted", "surrogate's prediction", "J(θ) + gᵀΔθ",
              f"{fmt(j_now)} + {fmtp(gain_pred)}", predicted),
@@ -327,9 +361,12 @@ def trust_region_step(theta: Sequence[float], delta: float) -> Derivation:
         meaning = (f"Rejected: {len(tried)} candidates, none raised J within KL ≤ δ, so θ stays "
                    f"at J = {fmt(j_now)}.")
     elif backtracked:
-        meaning = (f"The full step would reach J = {fmt(full_true)} from {fmt(j_now)}; after "
-                   f"{backtracked} backtrack{'s' if backtracked > 1 else ''} the step "
-                   f"{fmt(taken['fraction'])}× as long lands at {fmt(true)}.")
+        why = (f"has an exact KL of {fmt(full_kl)}, above δ = {fmt(delta)}, though its estimate is δ"
+               if not tried[0]["kl_ok"] else
+               f"would reach J = {fmt(full_true)} from {fmt(j_now)}")
+        meaning = (f"The full step {why}; after {backtracked} backtrack"
+                   f"{'s' if backtracked > 1 else ''} the step {fmt(taken['fraction'])}× as long "
+                   f"lands at {fmt(true)}.")
     elif verdict == "fell short":
         meaning = (f"Accepted at once, up to {fmt(true)}, but well short of the predicted "
                    f"{fmt(predicted)}: the linear surrogate is losing its grip.")

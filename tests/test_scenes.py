@@ -94,20 +94,97 @@ def test_surface_gradient_matches_finite_differences(point):
     assert gy == pytest.approx(central(lambda t: calc.surface_return(x, t), y), rel=1e-6)
 
 
+def _gumbel_kl_by_quadrature(shift: float, lo: float = -12.0, hi: float = 40.0,
+                             n: int = 20000) -> float:
+    """KL(Gumbel(0, 1) ‖ Gumbel(shift, 1)) by the trapezoid rule on the densities themselves."""
+    def log_density(x, mu):
+        z = x - mu
+        return -z - math.exp(-z)
+
+    h = (hi - lo) / n
+    total = 0.0
+    for i in range(n + 1):
+        x = lo + i * h
+        lp = log_density(x, 0.0)
+        term = math.exp(lp) * (lp - log_density(x, shift))
+        total += term * (0.5 if i in (0, n) else 1.0)
+    return total * h
+
+
+@pytest.mark.parametrize("step", [(0.7, -0.4), (-0.5, 0.9), (1.2, 0.3)])
+def test_the_scenes_kl_is_the_gumbel_policys_kl(step):
+    # two unit Gumbel actions located at θ1 (mirrored: its KL is that of the shift −Δθ1) and θ2
+    from calculators.scenes import surface_kl
+
+    expected = _gumbel_kl_by_quadrature(-step[0]) + _gumbel_kl_by_quadrature(step[1])
+    assert surface_kl(step) == pytest.approx(expected, rel=1e-6)
+
+
+def test_the_scenes_fisher_is_its_kls_hessian_and_the_quadratic_is_only_an_estimate():
+    from calculators.scenes import SURFACE_FISHER, surface_kl
+
+    h = 1e-4
+    for i in range(2):
+        for j in range(2):
+            def kl(a, b, i=i, j=j):
+                d = [0.0, 0.0]
+                d[i] += a
+                d[j] += b
+                return surface_kl(d)
+            hessian = (kl(h, h) - kl(h, -h) - kl(-h, h) + kl(-h, -h)) / (4 * h * h)
+            assert hessian == pytest.approx(SURFACE_FISHER[i][j], abs=1e-5)
+    # past second order the KL leaves ½‖Δθ‖²: above it up θ2 and down θ1, below it the other ways
+    assert surface_kl((0.0, 0.5)) > 0.125 > surface_kl((0.0, -0.5))
+    assert surface_kl((-0.5, 0.0)) > 0.125 > surface_kl((0.5, 0.0))
+
+
+def test_the_exact_kl_boundary_is_where_the_kl_is_delta():
+    from calculators.scenes import kl_boundary, surface_kl
+
+    points = kl_boundary(0.3)
+    assert len(points) == 72
+    for p in points:
+        assert surface_kl(p) == pytest.approx(0.3, rel=1e-9)
+    # straight up θ2 the exact region ends inside the estimate's circle, straight right outside
+    up, right = points[18], points[0]
+    assert up[1] < math.sqrt(0.6) < right[0]
+
+
 def test_trust_region_step_is_the_linear_surrogates_best_point_on_the_circle():
     delta = 0.05
     d = calc.trust_region_step(SURFACE_START, delta)
     gx, gy = calc.surface_grad(*SURFACE_START)
     norm = math.hypot(gx, gy)
     radius = math.sqrt(2 * delta)
-    step = d.value("step")
+    full = d.value("full_step")
     # With F = I, max gᵀΔ s.t. ½|Δ|² ≤ δ is Δ = √(2δ)·g/|g| (Cauchy–Schwarz).
-    assert step == pytest.approx([radius * gx / norm, radius * gy / norm])
-    assert d.value("kl") == pytest.approx(delta)
-    assert d.value("predicted") == pytest.approx(calc.surface_return(*SURFACE_START) + radius * norm)
+    assert full == pytest.approx([radius * gx / norm, radius * gy / norm])
+    assert d.value("full_kl_estimate") == pytest.approx(delta)
+    step = d.value("step")
+    assert step == pytest.approx([d.value("fraction") * x for x in full])
+    predicted = calc.surface_return(*SURFACE_START) + d.value("fraction") * radius * norm
+    assert d.value("predicted") == pytest.approx(predicted)
     assert d.value("true") == pytest.approx(calc.surface_return(*d.value("new_theta")))
     assert d.value("verdict") == "as predicted"
     assert d.value("best_inside") >= d.value("true") - 1e-12
+
+
+def test_the_line_search_rejects_a_full_step_whose_exact_kl_is_above_delta():
+    """From the start at δ = 0.05 the full step's quadratic estimate is δ, but it climbs θ2, where
+    the exact KL runs ahead: (e^−Δ1 − 1 + Δ1) + (e^Δ2 − 1 − Δ2) > δ. The line search rejects it on
+    the KL alone (J would rise) and takes half of it."""
+    delta = 0.05
+    d = calc.trust_region_step(SURFACE_START, delta)
+    d1, d2 = d.value("full_step")
+    exact = (math.exp(-d1) - 1 + d1) + (math.exp(d2) - 1 - d2)
+    assert d.value("full_kl") == pytest.approx(exact) and exact > delta
+    assert d.value("full_true") > calc.surface_return(*SURFACE_START)
+    (table,) = d.tables
+    assert [row[-1] for row in table.rows] == ["rejected: KL > δ", "accepted"]
+    assert d.value("backtracks") == 1 and d.value("fraction") == 0.5
+    h1, h2 = d1 / 2, d2 / 2
+    assert d.value("kl") == pytest.approx((math.exp(-h1) - 1 + h1) + (math.exp(h2) - 1 - h2))
+    assert "above δ" in d.meaning
 
 
 def test_a_large_delta_near_the_peak_backtracks_instead_of_overshooting():
@@ -118,7 +195,11 @@ def test_a_large_delta_near_the_peak_backtracks_instead_of_overshooting():
     assert d.value("full_true") < j_now
     assert d.value("backtracks") == 2 and d.value("fraction") == 0.25
     assert d.value("step") == pytest.approx([0.25 * x for x in d.value("full_step")])
-    assert d.value("kl") == pytest.approx(0.25 ** 2 * 0.8)  # KL is quadratic in the step
+    # the step runs along +θ1 only, where the exact KL e^−Δ1 − 1 + Δ1 lags its estimate ½Δ1²
+    (d1, d2) = d.value("step")
+    assert d2 == pytest.approx(0.0, abs=1e-12)
+    assert d.value("kl") == pytest.approx(math.exp(-d1) - 1 + d1)
+    assert d.value("kl") < 0.25 ** 2 * 0.8
     assert d.value("true") > j_now
     (table,) = d.tables
     assert [row[-1] for row in table.rows] == ["rejected: J falls", "rejected: J falls", "accepted"]

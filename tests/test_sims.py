@@ -62,6 +62,29 @@ async def test_fisher_anisotropy_changes_both_steps_and_their_kl():
         assert sim.state()["vanilla_step"] == pytest.approx(same.value("natural_step"))
 
 
+async def test_trust_region_shows_a_step_rejected_on_its_kl():
+    """At the start, δ = 0.05: the full step is sized by the quadratic estimate ½‖Δθ‖² = δ, but
+    its exact KL, (e^−Δθ1 − 1 + Δθ1) + (e^Δθ2 − 1 − Δθ2) for the scene's Gumbel policy, is above
+    δ: the line search rejects it on KL and takes the half step, and b lists both."""
+    import math
+
+    app = SimHost("sim", "trust-region")
+    async with app.run_test(size=(80, 24)) as pilot:
+        sim = app.widget
+        delta = sim.state()["delta"]
+        await pilot.press("s", "b")
+        (j0, frac0, kl0, _gain0, ok0), (j1, frac1, kl1, _gain1, ok1) = sim.state()["candidates"]
+        full = calc.trust_region_step(SURFACE_START, delta).value("full_step")
+        d1, d2 = full
+        assert (j0, frac0, ok0) == (0, 1.0, False) and (j1, frac1, ok1) == (1, 0.5, True)
+        assert kl0 == pytest.approx((math.exp(-d1) - 1 + d1) + (math.exp(d2) - 1 - d2))
+        assert kl0 > delta >= kl1 and 0.5 * (d1 * d1 + d2 * d2) == pytest.approx(delta)
+        text = sim.readout()
+        assert "✗ KL" in text and "✓" in text and fmt(kl0, digits=3) in text
+        assert sim.state()["theta"] == pytest.approx([a + b / 2 for a, b in zip(SURFACE_START,
+                                                                               full, strict=True)])
+
+
 async def test_trust_region_steps_draw_a_path_and_a_big_delta_backtracks():
     app = SimHost("sim", "trust-region")
     async with app.run_test(size=(80, 24)) as pilot:

@@ -1,5 +1,5 @@
-"""Chapter 3: TRPO's steps on a shaded return surface: the surrogate's best point on KL = δ, then
-the backtracking line search."""
+"""Chapter 3: TRPO's steps on a shaded return surface: the surrogate's best point on the circle
+where the quadratic KL estimate is δ, then the backtracking line search on the exact KL."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from textual.binding import Binding
 
 import calculators as calc
 from calculators.derivation import fmt
-from calculators.scenes import MAX_BACKTRACKS, SURFACE_PEAK, SURFACE_START
+from calculators.scenes import MAX_BACKTRACKS, SURFACE_PEAK, SURFACE_START, kl_boundary
 from tutor.render.plot import Frame, field_plot
 from tutor.tui.widgets.sims._common import SimBase, glyph
 from tutor.tui.widgets.slider import Slider
@@ -85,15 +85,22 @@ class TrustRegionSim(SimBase):
         frame, locate = field_plot(calc.surface_return, XLIM, YLIM, FIELD_W, FIELD_H)
         radius = math.sqrt(2 * self.delta)
 
-        def put(x: float, y: float, char: str, style: str) -> None:
+        circle: set[tuple[int, int]] = set()
+
+        def put(x: float, y: float, char: str, style: str, spare: bool = False) -> None:
             col, row = locate(x, y)
-            if 0 <= col < FIELD_W and 0 <= row < FIELD_H:
+            if 0 <= col < FIELD_W and 0 <= row < FIELD_H and not (spare and (col, row) in circle):
                 frame.put(col, row, char, style)
 
         cx, cy = self.theta
         for i in range(72):
             t = 2 * math.pi * i / 72
-            put(cx + radius * math.cos(t), cy + radius * math.sin(t), glyph("○", "o"), "curve2")
+            x, y = cx + radius * math.cos(t), cy + radius * math.sin(t)
+            put(x, y, glyph("○", "o"), "curve2")
+            circle.add(locate(x, y))
+        # the exact KL = δ where it leaves the estimate's circle: inside it up θ2, outside up θ1
+        for dx, dy in kl_boundary(self.delta):
+            put(cx + dx, cy + dy, glyph("◦", "~"), "curve3", spare=True)
         for x, y in self.path[:-1]:
             put(x, y, glyph("•", "x"), "curve")
         put(*SURFACE_PEAK, glyph("▲", "^"), "good")
@@ -102,7 +109,7 @@ class TrustRegionSim(SimBase):
 
     def _backtrack_lines(self) -> list[str]:
         rows = self.backtracks()
-        lines = [f"line search, δ = {fmt(self.delta)}:", " j  cʲ     KL      J gain"]
+        lines = [f"line search, δ = {fmt(self.delta)}:", " j  cʲ     exact KL J gain"]
         for j, frac, kl, gain, accepted in rows:
             if accepted:
                 mark = glyph("✓", "ok")
@@ -110,28 +117,29 @@ class TrustRegionSim(SimBase):
                 mark = glyph("✗ KL", "no KL")
             else:
                 mark = glyph("✗ J↓", "no J-")
-            lines.append(f" {j}  {fmt(frac, digits=3):<6} {fmt(kl, digits=3):<7} "
+            lines.append(f" {j}  {fmt(frac, digits=3):<6} {fmt(kl, digits=3):<8} "
                          f"{fmt(gain, digits=3):<7} {mark}")
         if rows and not rows[-1][-1]:
             lines.append(f"none of {MAX_BACKTRACKS + 1} accepted: θ stays")
         return lines
 
     def redraw(self) -> None:
-        legend_text = glyph("brighter = higher J · ○ KL ≤ δ · • path · ● θ · ▲ peak",
-                            "denser = higher J | o KL<=delta | x path | O theta | ^ peak")
+        legend_text = glyph("brighter = higher J · ○ ½‖Δθ‖² = δ · ◦ KL = δ · • path · ● θ · ▲ peak",
+                            "denser = higher J | o est.KL=delta | ~ KL=delta | x path | O theta|^ peak")
         j = calc.surface_return(*self.theta)
         lines = [f"δ = {fmt(self.delta)}, radius √(2δ) = {fmt(math.sqrt(2 * self.delta))}",
                  f"θ = {fmt(self.theta)}",
                  f"J(θ) = {fmt(j)} · steps: {len(self.path) - 1}"]
         if self.last is None:
-            lines += ["", "s: step to the surrogate's best", "point on KL = δ, line-searched;",
-                      "b: each candidate's KL and gain"]
+            lines += ["", "s: step to the surrogate's best", "point on ½‖Δθ‖² = δ, then the",
+                      "line search on the exact KL;", "b: each candidate's KL and gain"]
         elif self.show_backtracks:
             lines = lines[:1] + self._backtrack_lines()
         else:
             d = self.last
             n = d.value("backtracks")
             lines += ["last step:",
+                      f"  full step's KL = {fmt(d.value('full_kl'))}",
                       f"  full step's J = {fmt(d.value('full_true'))}",
                       f"  backtracks: {n}, took {fmt(d.value('fraction'))}×",
                       f"  predicted J = {fmt(d.value('predicted'))}",

@@ -149,14 +149,21 @@ def test_every_experiment_builds_a_valid_config_and_shows_its_command():
 
 # --- fair written questions -----------------------------------------------------------------------
 
+#: No length rank holds the right option in more than this share of the course's written
+#: questions, nor in more than this many of one chapter's.
+RANK_SHARE = 0.3
+RANK_PER_CHAPTER = 2
+
+
 def test_no_length_or_position_tells_a_written_answer():
     """Neither the length nor the slot of the right option gives it away.
 
     Length: rank the options of a question by length, 0 the shortest; the right option's rank is
     the number of other options strictly shorter, and a tie counts towards every rank it spans
     (so ties can only hurt). Per chapter the right option is the longest in at most 30% of the
-    written questions and the shortest in at most 30%, and no rank holds it in more than 35%
-    (rounded up). Over the course each rank holds it within 0.7x-1.3x of a fair draw's share.
+    written questions and the shortest in at most 30%, and no rank holds it in more than two.
+    Over the course no rank holds it in more than 30% of the written questions (a fair draw
+    gives each of four ranks 25%), nor in less than 0.7x a fair draw's share.
 
     Slot: no slot holds the answer in more than a third of a chapter's questions (rounded up);
     over the course each slot holds it within 0.75x-1.25x of a fair draw's share."""
@@ -177,13 +184,15 @@ def test_no_length_or_position_tells_a_written_answer():
                 fair[slot] += 1 / len(q.options)
         n = len(ch.quiz)
         assert longest <= 0.3 * n and shortest <= 0.3 * n, (ch.slug, longest, shortest, n)
-        assert max(ranks.values()) <= math.ceil(0.35 * n), (ch.slug, "length ranks", ranks, n)
+        assert max(ranks.values()) <= RANK_PER_CHAPTER, (ch.slug, "length ranks", ranks, n)
         assert max(slots.values()) <= math.ceil(n / 3), (ch.slug, slots)
         ranked += ranks
     for slot, expected in fair.items():
         assert 0.75 * expected <= at[slot] <= 1.25 * expected, (slot, at, fair)
+    written = sum(len(ch.quiz) for ch in CHAPTERS)
     for rank, expected in fair.items():
-        assert 0.7 * expected <= ranked[rank] <= 1.3 * expected, ("length rank", rank, ranked, fair)
+        assert ranked[rank] <= RANK_SHARE * written, ("length rank", rank, ranked, written)
+        assert ranked[rank] >= 0.7 * expected, ("length rank", rank, ranked, fair)
 
 
 def test_every_chapter_has_a_transfer_question():
@@ -314,5 +323,25 @@ def test_the_coverage_table_counts_the_quizzes_and_places_every_part():
         for b in ch.blocks:
             if b.kind == "sim":
                 assert f"`{b.text}`" in cells[4], (ch.slug, b.text)
-            elif b.kind == "lab":
+            elif b.kind in ("lab", "code"):
                 assert f"`{b.text}`" in cells[5], (ch.slug, b.text)
+
+
+def test_the_code_lab_table_lists_each_placed_lab_with_its_chapter():
+    """chapters/README.md has one row per code lab: every row names a lab of chapters/labs with the
+    chapter its lab.toml gives, and every lab a chapter places (``::: code NAME``) has its row."""
+    import tomllib
+    from pathlib import Path
+
+    root = Path(__file__).parents[1] / "chapters"
+    text = (root / "README.md").read_text(encoding="utf-8")
+    table = text.partition("## Code labs")[2]
+    rows = {m.group(1): int(m.group(2))
+            for m in re.finditer(r"^\| `([\w-]+)` \| (\d) \| (?:write|debug) \|", table, re.M)}
+    assert len(rows) >= 9
+    for name, chapter in rows.items():
+        lab = tomllib.loads((root / "labs" / name / "lab.toml").read_text(encoding="utf-8"))
+        assert lab["chapter"] == chapter, name
+    for ch in CHAPTERS:
+        for b in ch.directives("code"):
+            assert rows.get(b.text) == ch.id, (ch.slug, b.text)

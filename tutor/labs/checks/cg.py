@@ -47,7 +47,7 @@ _F3 = [[4.0, 1.0, 0.5], [1.0, 3.0, 0.2], [0.5, 0.2, 2.0]]
 
 def _inputs():
     out = [
-        ("chapter 2's Fisher, 2 iterations", {"fvp": {"matrix": [[2.0, 0.0], [0.0, 0.5]]},
+        ("chapter 2's Fisher, 2 iterations", {"fvp": {"matrix": [[4.0, 0.0], [0.0, 0.5]]},
                                               "g": [1.0, 1.0], "iters": 2}, False),
         ("a 3×3 system, 3 iterations", {"fvp": {"matrix": _F3}, "g": [1.0, -2.0, 0.5],
                                         "iters": 3}, False),

@@ -55,8 +55,8 @@ def _spd(g, n: int) -> list[list[float]]:
 
 def _inputs():
     out = [
-        ("chapter 2: F = diag(2, 0.5), g = (1, 1), δ = 0.01",
-         {"F": [[2.0, 0.0], [0.0, 0.5]], "g": [1.0, 1.0], "delta": 0.01}, False),
+        ("chapter 2: F = diag(4, 0.5), g = (1, 1), δ = 0.01",
+         {"F": [[4.0, 0.0], [0.0, 0.5]], "g": [1.0, 1.0], "delta": 0.01}, False),
         ("F = I: the natural step is the vanilla one", {"F": [[1.0, 0.0], [0.0, 1.0]],
                                                         "g": [0.3, -0.4], "delta": 0.02}, False),
         ("a 3×3 Fisher with correlations", {"F": [[4.0, 1.0, 0.5], [1.0, 3.0, 0.2],

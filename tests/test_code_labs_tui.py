@@ -171,7 +171,7 @@ async def test_from_the_chapter_and_back_and_train_refused(home):
         await pilot.press("f8")  # the template passes no check: training is refused
         await settle(pilot, screen)
         assert screen.status.startswith("Refused: your code passes none of the 16 checks")
-        assert app.screen is screen and not app.sessions
+        assert app.screen is screen and not app.running_sessions()
         await pilot.press("escape", "escape")
         await pilot.pause()
         assert isinstance(app.screen, ChapterScreen) and app.screen.chapter.id == 5

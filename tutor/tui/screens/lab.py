@@ -1,11 +1,17 @@
-"""A code lab in the TUI: your file in an editor beside its checks.
+"""A code lab in the TUI: your file in an editor beside its checks (under them at 80 columns).
 
-The editor is Textual's TextArea (Python highlighting when tree-sitter is installed, the
-``textual[syntax]`` extra; plain text otherwise). What you type is saved to your lab file
-(``tutor.labs.files``) shortly after you stop, so the file on disk and the editor agree; a change
-made to the file elsewhere (``e`` opens it in $EDITOR, or any editor in another terminal) is
-loaded and checked at once. Checks run in the sandbox process from a worker thread, so an endless
-loop in your code stops after the time limit with a message and the screen never freezes.
+The editor is ``CodeEditor`` (Textual's TextArea with Python's indentation keys; highlighting when
+tree-sitter is installed, the ``textual[syntax]`` extra; plain text otherwise). What you type is
+saved to your lab file (``tutor.labs.files``) shortly after you stop, so the file on disk and the
+editor agree; a change made to the file elsewhere (``e`` opens it in $EDITOR, or any editor in
+another terminal) is loaded and checked at once. Checks run in the sandbox process from a worker
+thread, so an endless loop in your code stops after the time limit with a message and the screen
+never freezes. Each check's outcome is kept in the progress file, so a lab solved once and broken
+since says "solved before, now 10/16".
+
+esc in the editor moves to the checks pane, whose keys (scroll, back to the editor) show in the
+footer; esc there goes back to the chapter. A write lab asks for functions; a debug lab (``kind
+= "debug"``) hands over a working-looking step with one planted bug and tells its symptom.
 """
 
 from __future__ import annotations
@@ -20,11 +26,13 @@ from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, VerticalScroll
-from textual.widgets import Footer, Static, TextArea
+from textual.widgets import Footer, Static
 
 from tutor.labs import files
 from tutor.labs.catalog import lab as find_lab
 from tutor.tui.screens.base import TutorScreen
+from tutor.tui.widgets.code_editor import CodeEditor
+from tutor.tui.widgets.pending import keys_handled
 
 #: Seconds after the last keystroke before the editor's text is written to the file.
 AUTOSAVE_SECONDS = 0.8
@@ -36,21 +44,34 @@ STYLES = {"pass": "green", "fail": "bold red", "hint": "yellow", "detail": "", "
           "note": "dim"}
 
 
-def make_editor(text: str) -> TextArea:
-    """A Python code editor; plain text when no Python grammar is installed."""
-    from textual.widgets.text_area import LanguageDoesNotExist
+def kind_of(lab) -> str:
+    """"write" (write the functions) or "debug" (find the planted bug); older labs are "write"."""
+    return getattr(lab, "kind", "") or "write"
 
-    try:
-        return TextArea.code_editor(text, language="python", id="lab-editor", soft_wrap=False)
-    except LanguageDoesNotExist:
-        return TextArea.code_editor(text, language=None, id="lab-editor", soft_wrap=False)
+
+class LabResults(VerticalScroll):
+    """The checks pane: the last check's lines. Its keys show in the footer while it has focus."""
+
+    BINDINGS = [
+        Binding("up", "scroll_up", "Scroll", key_display="↑↓", id="lab.results.up",
+                tooltip="scroll the checks a line"),
+        Binding("down", "scroll_down", "Scroll", show=False, id="lab.results.down"),
+        Binding("pagedown", "page_down", "Page", key_display="pgdn/pgup", id="lab.results.pgdn",
+                tooltip="scroll the checks a page"),
+        Binding("pageup", "page_up", "Page", show=False, id="lab.results.pgup"),
+        # priority, and set_focus at once: what is typed right after lands in the editor
+        Binding("i,enter", "screen.edit", "Editor", key_display="⏎/i", id="lab.edit",
+                priority=True, tooltip="back into the editor"),
+    ]
 
 
 class LabScreen(TutorScreen):
-    """Write the lab's functions; F5 checks, F6 hints, F4 opens $EDITOR, F8 trains with them."""
+    """Write the lab's functions (or fix its bug); F5 checks, F6 hints, F4 opens $EDITOR, F8
+    trains with them."""
 
-    HELP_TITLE = ("a code lab (type in the editor; what you type is saved to your lab file; "
-                  "esc leaves the editor, and then the letter keys work too)")
+    HELP_TITLE = ("a code lab (type in the editor: Enter keeps the indentation, Tab indents, "
+                  "shift+tab dedents; what you type is saved to your lab file; esc moves to the "
+                  "checks, where the letter keys work too, and esc again goes back to the chapter)")
 
     BINDINGS = [
         Binding("f5", "check", "Check", id="lab.check", priority=True,
@@ -65,16 +86,15 @@ class LabScreen(TutorScreen):
                 tooltip="the reference solution (press it twice)"),
         Binding("ctrl+s", "save", "Save", id="lab.save", show=False, priority=True,
                 tooltip="write the editor's text to your lab file now"),
-        Binding("escape", "leave", "Leave", id="lab.leave",
-                tooltip="leave the editor; from the checks, back to the chapter"),
+        Binding("escape", "leave", "Chapter", id="lab.leave",
+                tooltip="from the checks, back to the chapter (in the editor, esc moves to the "
+                        "checks)"),
         Binding("question_mark", "app.show_help_screen", "Help", id="lab.help"),
         Binding("c", "check", "Check", id="lab.check.letter", show=False),
         Binding("h", "hint", "Hint", id="lab.hint.letter", show=False),
         Binding("e", "external_editor", "$EDITOR", id="lab.editor.letter", show=False),
         Binding("s", "solution", "Solution", id="lab.solution.letter", show=False),
         Binding("t", "train", "Train", id="lab.train.letter", show=False),
-        Binding("i,enter", "edit", "Edit", id="lab.edit", show=False,
-                tooltip="back into the editor"),
         Binding("q", "leave", "Back", id="lab.back", show=False, tooltip="back to the chapter"),
     ]
 
@@ -94,11 +114,14 @@ class LabScreen(TutorScreen):
     # --- layout -------------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
         lab = self.lab
-        yield Static(f" Lab · {lab.name}: {lab.title} (chapter {lab.chapter})", id="title-bar")
+        verb = "Debug" if kind_of(lab) == "debug" else "Lab"
+        yield Static(f" {verb} · {lab.name}: {lab.title} (chapter {lab.chapter})", id="title-bar")
         with Horizontal(id="lab-main"):
-            self._editor = make_editor(self._disk_text)
+            self._editor = CodeEditor(self._disk_text, id="lab-editor")
+            self._editor.border_title = f" your file: {self.path.name} "
             yield self._editor
-            with VerticalScroll(id="lab-side"):
+            with LabResults(id="lab-side") as side:
+                side.border_title = " checks "
                 yield Static("", id="lab-status")
                 yield Static("", id="lab-checks")
         yield Footer()
@@ -106,21 +129,52 @@ class LabScreen(TutorScreen):
     def on_mount(self) -> None:
         self.set_class(self.app.size.width >= WIDE, "-wide")
         self.set_interval(POLL_SECONDS, self.poll_file)
-        saved = self.app.progress.code_labs.get(self.lab.name)
-        solved = " You solved this lab before." if saved is not None and saved.solved else ""
-        names = ", ".join(f.signature() for f in self.lab.functions)
-        self.show_status(f"Write {names}. F5 checks.{solved}")
-        self.set_panel([Text(self.lab.summary), Text(f"Your file: {self.path}", style="dim"),
-                        Text("F5 check · F6 hint · F4 $EDITOR · F8 train · esc leaves the "
-                             "editor · ? every key", style="dim")])
+        self.show_status(self.lead_in())
+        self.set_panel(self.intro())
         self.editor.focus()
+
+    def standing(self) -> str:
+        """The lab's line from the progress file: "solved ✓", "solved before, now 10/16", ..."""
+        saved = self.app.progress.code_labs.get(self.lab.name)
+        if saved is None:
+            return "started" if self.editor.text != self.lab.template() else "not started"
+        return saved.status(self.editor.text, started=self.editor.text != self.lab.template())
+
+    def lead_in(self) -> str:
+        """The status line on opening: what to do, and how far you got before."""
+        standing = self.standing()
+        if kind_of(self.lab) == "debug":
+            ask = "Fix the bug."
+        else:
+            ask = f"Write {', '.join(f.signature() for f in self.lab.functions)}."
+        if standing == "solved ✓":
+            return f"{ask} You solved this lab ✓; F5 checks it again."
+        if standing.startswith("solved before"):
+            return f"{ask} {standing[0].upper()}{standing[1:]}: F5 checks it again."
+        return f"{ask} F5 checks."
+
+    def intro(self) -> list:
+        """The checks pane before the first check: the task, the file, the keys that work."""
+        lab = self.lab
+        keys = ["F5 check", "F6 hint", "F4 $EDITOR"]
+        if lab.trains:
+            keys.append("F8 train")
+        keys += ["esc to the checks", "? every key"]
+        lead = (Text(f"The symptom: {lab.summary}", style="bold") if kind_of(lab) == "debug"
+                else Text(lab.summary))
+        parts = [lead]
+        if kind_of(lab) == "debug":
+            parts.append(Text("The code runs, but one line is wrong. Find it, fix it, F5 checks.",
+                              style="italic"))
+        parts += [Text(f"Your file: {self.path}", style="dim"), Text(" · ".join(keys), style="dim")]
+        return parts
 
     def on_resize(self) -> None:
         super().on_resize()
         self.set_class(self.app.size.width >= WIDE, "-wide")
 
     @property
-    def editor(self) -> TextArea:
+    def editor(self) -> CodeEditor:
         return self._editor
 
     @property
@@ -155,7 +209,7 @@ class LabScreen(TutorScreen):
     def dirty(self) -> bool:
         return self.editor.text != self._disk_text
 
-    def on_text_area_changed(self, event: TextArea.Changed) -> None:
+    def on_text_area_changed(self, event: CodeEditor.Changed) -> None:
         if self._save_timer is not None:
             self._save_timer.stop()
         if self.dirty:
@@ -201,14 +255,18 @@ class LabScreen(TutorScreen):
         last = max(self.editor.document.line_count - 1, 0)
         self.editor.cursor_location = (min(row, last), column)
         self.notify("Your lab file changed on disk: loaded it, checking.", timeout=3)
-        self.action_check()
+        self.start_check()
 
     # --- checking -----------------------------------------------------------------------------
     def action_save(self) -> None:
         if self.save():
             self.notify(f"Saved {self.path.name}.", timeout=2)
 
-    def action_check(self) -> None:
+    async def action_check(self) -> None:
+        await keys_handled(self.editor)  # F5 right after typing checks what was typed
+        self.start_check()
+
+    def start_check(self) -> None:
         if self.checking:
             self._check_again = True  # the file changed under a running check: check it after
             self.notify("A check is running; the new text is checked when it ends.", timeout=2)
@@ -248,34 +306,38 @@ class LabScreen(TutorScreen):
         self.report = report
         if self._check_again and not then_train:
             self._check_again = False
-            self.action_check()
+            self.start_check()
             return
         from tutor.labs.report import report_lines
 
         parts = [Text(text, style=STYLES.get(style, "")) for style, text in report_lines(report)]
         self.set_panel(parts)
+        mine = self.app.progress.code_lab(self.lab.name)
+        solved_before = mine.solved
+        mine.record_check(report.passed, report.total, report.solved, self._disk_text)
+        self.app.save_progress()
+        before = f" · solved before, now {report.passed}/{report.total}" if solved_before else ""
         if report.syntax:
-            self.show_status(report.syntax.splitlines()[0], "bold red")
+            self.show_status(report.syntax.splitlines()[0] + (" · solved before" if before else ""),
+                             "bold red")
             self._go_to_line(report.syntax)
         elif report.load_error:
-            self.show_status(report.load_error, "bold red")
+            self.show_status(report.load_error + (" · solved before" if before else ""), "bold red")
         elif report.solved:
             self.show_status(f"✓ all {report.total} checks pass, under jax.numpy too: solved"
                              + (" · F8 trains with it" if self.lab.trains else ""), "bold green")
-            progress = self.app.progress
-            if not progress.code_lab(self.lab.name).solved:
-                progress.solve_code_lab(self.lab.name)
-                self.app.save_progress()
+            if not solved_before:
                 self.notify(f"Lab {self.lab.name} solved.", timeout=4)
         elif report.all_pass and report.jax.status == "fail":
-            self.show_status(f"✗ numpy passes, jax.numpy fails: {report.jax.message}", "bold red")
+            self.show_status(f"✗ numpy passes, jax.numpy fails{before}: {report.jax.message}",
+                             "bold red")
             if report.jax.line:
                 self.editor.cursor_location = (report.jax.line - 1, 0)
         elif all(r.status == "todo" for r in report.results):
             self.show_status("Nothing written yet: the functions still raise "
-                             "NotImplementedError.", "bold")
+                             f"NotImplementedError.{before}", "bold")
         else:
-            self.show_status(f"✗ {report.passed} of {report.total} checks pass · F6 hint",
+            self.show_status(f"✗ {report.passed} of {report.total} checks pass{before} · F6 hint",
                              "bold red")
         if then_train:
             self._train_after(report)
@@ -358,7 +420,7 @@ class LabScreen(TutorScreen):
         self._disk_stamp = None  # look again now, whatever the clock's resolution
         self.poll_file()
         if not self.checking:
-            self.action_check()
+            self.start_check()
 
     # --- training -----------------------------------------------------------------------------
     def check_action(self, action: str, parameters: tuple) -> bool | None:
@@ -366,9 +428,10 @@ class LabScreen(TutorScreen):
             return bool(self.lab.trains)
         return True
 
-    def action_train(self) -> None:
+    async def action_train(self) -> None:
         if not self.lab.trains:
             return
+        await keys_handled(self.editor)
         if self.checking:
             self.notify("A check is running; train again when it ends.", timeout=3)
             return
@@ -392,11 +455,11 @@ class LabScreen(TutorScreen):
 
     # --- leaving ------------------------------------------------------------------------------
     def action_edit(self) -> None:
-        self.editor.focus()
+        self.set_focus(self.editor)
 
     def action_leave(self) -> None:
-        if self.focused is self.editor:
-            self.query_one("#lab-side").focus()
+        if self.focused is self.editor:  # the editor's own esc does this; a palette call too
+            self.set_focus(self.query_one("#lab-side"))
             return
         self.save()
         self.app.open_chapter(self.lab.chapter, focus=f"code:{self.lab.name}")

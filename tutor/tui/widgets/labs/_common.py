@@ -60,13 +60,30 @@ class Task:
 
 class LabBase(Interactive):
     """What every lab shares: focus lands in its first answer box, never on the lab itself, and
-    esc leaves the box for the chapter text (a second esc goes home)."""
+    esc leaves the box for the chapter text (a second esc goes home).
+
+    Tab, shift+tab and esc are priority bindings here: the focus moves when the key is dispatched,
+    before the next key is handed to a box, so keys typed fast after a Tab (or sent in one burst
+    over SSH) land in the next box, not in the one Tab left (see ``tutor.tui.widgets.pending``).
+    """
 
     kind = "lab"
     can_focus = False  # Tab goes straight into the answer boxes; the border shows focus-within
 
-    BINDINGS = [Binding("escape", "leave", "Leave the lab", id="lab.leave", show=False,
-                        tooltip="leave the answer box for the chapter text")]
+    BINDINGS = [
+        Binding("escape", "leave", "Leave the lab", id="lab.leave", show=False, priority=True,
+                tooltip="leave the answer box for the chapter text"),
+        Binding("tab", "move_focus(1)", "Next box", id="lab.tab", show=False, priority=True,
+                tooltip="the next answer box (after the last, the next part of the chapter)"),
+        Binding("shift+tab", "move_focus(-1)", "Previous box", id="lab.shift-tab", show=False,
+                priority=True, tooltip="the previous answer box"),
+    ]
+
+    def action_move_focus(self, direction: int) -> None:
+        if direction > 0:
+            self.screen.focus_next()
+        else:
+            self.screen.focus_previous()
 
     def action_leave(self) -> None:
         body = self.screen.query("#chapter-body")

@@ -1,7 +1,13 @@
 """Chapter 5 lab: the clip by hand. Fill r·A, clip(r), the min and "gradient?" for each table row.
 
-The rows are drawn each time the lab is made (``draw_tables``): an ε and two advantages the
-chapter's tables do not use, with ratios inside the band, on its edge and beyond it.
+The rows are drawn (``draw_tables``) from a seed kept in the progress file with the cells
+answered right and the row you were on, so reopening the chapter shows the same rows and the
+same score: an ε and two advantages the chapter's tables do not use, with ratios inside the
+band, on its edge and beyond it. Once every row is solved, ctrl+r draws new ones.
+
+Enter is a priority binding: it waits until the box has taken the keys typed before it, checks,
+and moves the cursor on before the next key is handed out (``tutor.tui.widgets.pending``), so a
+fast "0.9⏎1.8⏎" fills two boxes.
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ from calculators.derivation import Derivation, fmt
 from calculators.policy import kink
 from tutor.tui.widgets.derivation_view import DerivationView
 from tutor.tui.widgets.labs._common import LAB_CSS, LabBase, close, parse_number
+from tutor.tui.widgets.pending import keys_handled
 
 #: The chapter's two tables, (advantage, ratios) at ε = 0.2: the lab draws other ones.
 TEXT_EPS = 0.2
@@ -146,9 +153,13 @@ class ClipByHandLab(LabBase):
     title = "the clip by hand"
 
     BINDINGS = [
-        Binding("ctrl+n,f4", "row(1)", "Next row", id="clip-lab.next"),
-        Binding("ctrl+y,f3", "row(-1)", "Prev row", id="clip-lab.previous"),
+        Binding("enter", "check_row", "Check", id="clip-lab.check", show=False, priority=True,
+                tooltip="check every filled cell of the row"),
+        Binding("ctrl+n,f4", "row(1)", "Next row", id="clip-lab.next", priority=True),
+        Binding("ctrl+y,f3", "row(-1)", "Prev row", id="clip-lab.previous", priority=True),
         Binding("ctrl+o,f2", "toggle_working", "Working", id="clip-lab.working"),
+        Binding("ctrl+r", "redraw", "New rows", id="clip-lab.redraw",
+                tooltip="draw new rows (once every row is solved)"),
     ]
 
     DEFAULT_CSS = LAB_CSS + """
@@ -158,12 +169,19 @@ class ClipByHandLab(LabBase):
 
 
     def __init__(self, seed: int | None = None, **kwargs) -> None:
+        """``seed`` fixes the rows (tests, snapshots) and keeps nothing; without it the lab takes
+        its seed and answers from the app's progress (a fresh seed if there is none)."""
         super().__init__(**kwargs)
-        self.eps, self.tables = draw_tables(random.Random(seed))
-        self.rows = rows(self.tables, self.eps)
+        self.saved = None  # the progress record when the app keeps one (HandLabProgress)
         self.index = 0
         self.right: set[tuple[int, str]] = set()
         self._feedback = ""
+        self._explicit_seed = seed
+        self.draw(seed)
+
+    def draw(self, seed: int | None) -> None:
+        self.eps, self.tables = draw_tables(random.Random(seed))
+        self.rows = rows(self.tables, self.eps)
 
     @property
     def row(self) -> Derivation:
@@ -180,7 +198,25 @@ class ClipByHandLab(LabBase):
         yield DerivationView(id="working")
 
     def on_mount(self) -> None:
+        if self._explicit_seed is None:
+            self.restore()
         self.show_row()
+
+    def restore(self) -> None:
+        """Take the seed, the right cells and the row from the progress file."""
+        progress = getattr(self.app, "progress", None)
+        if progress is None:
+            return
+        self.saved = progress.hand_lab(self.slug)
+        self.draw(self.saved.seed)
+        self.right = {(i, c) for i, c in self.saved.right if 0 <= i < len(self.rows) and c in CELLS}
+        self.index = self.saved.row if 0 <= self.saved.row < len(self.rows) else 0
+
+    def remember(self) -> None:
+        if self.saved is not None:
+            self.saved.right = sorted(self.right)
+            self.saved.row = self.index
+            self.app.save_progress()
 
     # --- state --------------------------------------------------------------------------------
     def row_solved(self, index: int | None = None) -> bool:
@@ -258,6 +294,7 @@ class ClipByHandLab(LabBase):
         label = CELL_LABELS[cell].removesuffix(" y/n")
         if right:
             self.right.add((self.index, cell))
+            self.remember()
             self.query_one(f"#cell-{cell}", Input).add_class("-right")
             self.query_one("#table", Static).update(self._table_text())
             if self.row_solved():
@@ -265,10 +302,12 @@ class ClipByHandLab(LabBase):
                 count = sum(self.row_solved(i) for i in range(len(self.rows)))
                 left = (f"{len(self.rows) - count} rows to go; ctrl+n for the next."
                         if count < len(self.rows) else
-                        f"All {len(self.rows)} rows solved: both tables by hand.")
+                        f"All {len(self.rows)} rows solved: both tables by hand. ctrl+r draws "
+                        "new rows.")
                 self.set_feedback(f"Row solved. {label}: {message} {left}")
                 self.show_row_header()
                 self.show_working(True)
+                self.refresh_bindings()
             else:
                 self.set_feedback(f"{label}: right. {message}")
                 self._focus_next_open(cell)
@@ -280,13 +319,17 @@ class ClipByHandLab(LabBase):
         start = CELLS.index(cell)
         for c in CELLS[start + 1:] + CELLS[:start]:
             if (self.index, c) not in self.right:
-                self.query_one(f"#cell-{c}", Input).focus()
+                # at once, not as Widget.focus() does (queued behind keys already typed)
+                self.screen.set_focus(self.query_one(f"#cell-{c}", Input))
                 return
 
-    def on_input_submitted(self, event: Input.Submitted) -> None:
+    async def action_check_row(self) -> None:
         """Enter checks every filled cell of the row, not only the one with the cursor."""
-        event.stop()
-        cell = (event.input.id or "").removeprefix("cell-")
+        box = self.app.focused
+        if not isinstance(box, Input):
+            return
+        await keys_handled(box)  # the keys typed before Enter are in the box now
+        cell = (box.id or "").removeprefix("cell-")
         if cell not in CELLS:
             return
         filled = [c for c in CELLS if (self.index, c) not in self.right
@@ -302,10 +345,34 @@ class ClipByHandLab(LabBase):
         if len(messages) > 1:
             self.set_feedback("  ".join(messages))
 
-    def action_row(self, direction: int) -> None:
+    async def action_row(self, direction: int) -> None:
+        if isinstance(self.app.focused, Input):
+            await keys_handled(self.app.focused)  # what was typed before goes to this row
         self.index = (self.index + direction) % len(self.rows)
+        if self.saved is not None:
+            self.saved.row = self.index  # saved with the next answer, or when the chapter closes
         self.show_row()
-        self.query_one(f"#cell-{CELLS[0]}", Input).focus()
+        self.screen.set_focus(self.query_one(f"#cell-{CELLS[0]}", Input))
+
+    def check_action(self, action: str, parameters: tuple) -> bool | None:
+        if action == "redraw":
+            return all(self.row_solved(i) for i in range(len(self.rows)))
+        return True
+
+    def action_redraw(self) -> None:
+        """New rows once every row is solved: a new seed, the score back to 0."""
+        from tutor.progress import new_seed
+
+        seed = new_seed()
+        if self.saved is not None:
+            self.saved.seed = seed
+        self.draw(seed)
+        self.right.clear()
+        self.index = 0
+        self.remember()
+        self.show_row()
+        self.refresh_bindings()
+        self.screen.set_focus(self.query_one(f"#cell-{CELLS[0]}", Input))
 
     def action_toggle_working(self) -> None:
         showing = self.query_one("#working", DerivationView).derivation is not None

@@ -90,12 +90,17 @@ class LabScreen(TutorScreen):
                 tooltip="from the checks, back to the chapter (in the editor, esc moves to the "
                         "checks)"),
         Binding("question_mark", "app.show_help_screen", "Help", id="lab.help"),
-        Binding("c", "check", "Check", id="lab.check.letter", show=False),
-        Binding("h", "hint", "Hint", id="lab.hint.letter", show=False),
-        Binding("e", "external_editor", "$EDITOR", id="lab.editor.letter", show=False),
-        Binding("s", "solution", "Solution", id="lab.solution.letter", show=False),
-        Binding("t", "train", "Train", id="lab.train.letter", show=False),
-        Binding("q", "leave", "Back", id="lab.back", show=False, tooltip="back to the chapter"),
+        # Out of the editor, letters work too. Priority, so a letter sent right after esc (in one
+        # SSH burst) is not lost; check_action hands them to the editor while it has the focus.
+        Binding("c", "letter('check')", "Check", id="lab.check.letter", show=False, priority=True),
+        Binding("h", "letter('hint')", "Hint", id="lab.hint.letter", show=False, priority=True),
+        Binding("e", "letter('external_editor')", "$EDITOR", id="lab.editor.letter", show=False,
+                priority=True),
+        Binding("s", "letter('solution')", "Solution", id="lab.solution.letter", show=False,
+                priority=True),
+        Binding("t", "letter('train')", "Train", id="lab.train.letter", show=False, priority=True),
+        Binding("q", "letter('leave')", "Back", id="lab.back", show=False, priority=True,
+                tooltip="back to the chapter"),
     ]
 
     def __init__(self, name: str) -> None:
@@ -424,9 +429,16 @@ class LabScreen(TutorScreen):
 
     # --- training -----------------------------------------------------------------------------
     def check_action(self, action: str, parameters: tuple) -> bool | None:
+        if action == "letter":
+            if self.focused is self.editor:
+                return False  # typed into the code
+            action = parameters[0]
         if action == "train":
             return bool(self.lab.trains)
         return True
+
+    async def action_letter(self, action: str) -> None:
+        await self.run_action(action)
 
     async def action_train(self) -> None:
         if not self.lab.trains:

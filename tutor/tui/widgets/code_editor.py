@@ -6,7 +6,7 @@ spaces (every selected line when the selection spans lines) and shift+tab dedent
 moves focus out of the editor; backspace inside the indentation goes back one step. Long lines
 wrap instead of scrolling sideways, so the indentation of every line stays on screen; a wrapped
 row has no line number. Without colour (NO_COLOR), the cursor and the selection are drawn in
-reverse video.
+reverse video. Keys act in the order they were typed, however fast (``pending``).
 """
 
 from __future__ import annotations
@@ -16,6 +16,8 @@ from textual import events
 from textual.binding import Binding
 from textual.widgets import TextArea
 from textual.widgets.text_area import LanguageDoesNotExist, Selection, TextAreaTheme
+
+from tutor.tui.widgets.pending import run_own_binding
 
 INDENT = 4
 #: A line whose code ends with one of these opens a block or a bracket: the next line goes in.
@@ -91,7 +93,8 @@ class CodeEditor(TextArea):
 
     # --- keys ---------------------------------------------------------------------------------
     async def _on_key(self, event: events.Key) -> None:
-        # runs before TextArea's own handler, which inserts a bare newline and an unaligned tab
+        # runs before TextArea's own handler, which inserts a bare newline and an unaligned tab;
+        # the editor's bound keys (backspace, arrows, undo, ...) run here too, in typing order
         if self.read_only:
             return
         handled = {"enter": self._newline, "tab": self._tab, "backspace": self._backspace}
@@ -99,6 +102,8 @@ class CodeEditor(TextArea):
         if handler is not None and handler():
             event.stop()
             event.prevent_default()
+            return
+        await run_own_binding(self, event)
 
     def _type(self, text: str, start, end) -> None:
         """Replace start..end with ``text`` as typing does: the cursor ends after it."""

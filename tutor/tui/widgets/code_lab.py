@@ -30,23 +30,33 @@ class CodeLabCard(Interactive):
         yield Static(id="code-lab-text")
 
     def on_mount(self) -> None:
-        self.border_title = f"Code lab: {self.lab.title}"
+        kind = "Debug lab" if getattr(self.lab, "kind", "") == "debug" else "Code lab"
+        self.border_title = f"{kind}: {self.lab.title}"
         self.border_subtitle = "enter opens the editor"
         self.refresh_text()
 
     def status(self) -> str:
+        """From the progress file's record: "solved ✓", "solved before, now 10/16", ..."""
         from tutor.labs import files
+        from tutor.progress import CodeLabProgress
 
-        saved = self.app.progress.code_labs.get(self.lab.name)
-        if saved is not None and saved.solved:
-            return "solved ✓"
-        return "started" if files.started(self.lab) else "not started"
+        path = files.path_of(self.lab)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError):
+            text = None
+        saved = self.app.progress.code_labs.get(self.lab.name) or CodeLabProgress()
+        return saved.status(text, started=text is not None and text != self.lab.template())
 
     def refresh_text(self) -> None:
         lab = self.lab
+        if getattr(lab, "kind", "") == "debug":
+            task = Text("Fix the bug: the code runs, but one line is wrong.", style="bold")
+        else:
+            task = Text("Write " + ", ".join(f.signature() for f in lab.functions) + ".",
+                        style="bold")
         lines = [Text(lab.summary),
-                 Text("Write " + ", ".join(f.signature() for f in lab.functions) + ".",
-                      style="bold"),
+                 task,
                  Text(f"{self.status()} · on the command line: tutor lab open {lab.name} --edit, "
                       f"then tutor lab check {lab.name}", style="dim")]
         if lab.trains:

@@ -7,6 +7,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from rich.text import Text
+from textual import events
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
@@ -15,6 +16,7 @@ from textual.widgets import Input, Label, Static
 from calculators.derivation import Derivation, fmt
 from tutor.tui.widgets.base import Interactive
 from tutor.tui.widgets.derivation_view import DerivationView
+from tutor.tui.widgets.pending import run_own_binding
 
 #: Scoped to each lab class by Textual, so the selectors name only the parts.
 LAB_CSS = """
@@ -26,6 +28,15 @@ LAB_CSS = """
 #feedback { height: auto; min-height: 1; margin: 1 0 0 0; }
 #prompt { height: auto; }
 """
+
+
+class AnswerBox(Input):
+    """A lab's answer box: an Input whose editing keys (backspace, arrows, ...) act in the order
+    they were typed, however fast they come (``tutor.tui.widgets.pending``)."""
+
+    async def _on_key(self, event: events.Key) -> None:
+        if not event.is_printable:
+            await run_own_binding(self, event)
 
 
 def parse_number(text: str) -> float | None:
@@ -133,7 +144,7 @@ class TaskLab(LabBase):
         yield Static(id="prompt")
         with Horizontal(classes="answer-row"):
             yield Label("", id="answer-label")
-            yield Input(placeholder="________", id="answer")
+            yield AnswerBox(placeholder="________", id="answer")
         yield Static(id="feedback")
         yield DerivationView(id="working")
 

@@ -24,7 +24,7 @@ import calculators as calc
 from calculators.derivation import Derivation, fmt
 from calculators.policy import kink
 from tutor.tui.widgets.derivation_view import DerivationView
-from tutor.tui.widgets.labs._common import LAB_CSS, LabBase, close, parse_number
+from tutor.tui.widgets.labs._common import LAB_CSS, AnswerBox, LabBase, close, parse_number
 from tutor.tui.widgets.pending import keys_handled
 
 #: The chapter's two tables, (advantage, ratios) at ε = 0.2: the lab draws other ones.
@@ -193,7 +193,7 @@ class ClipByHandLab(LabBase):
         with Horizontal(classes="answer-row"):
             for cell in CELLS:
                 yield Label(CELL_LABELS[cell])
-                yield Input(placeholder="_____", id=f"cell-{cell}")
+                yield AnswerBox(placeholder="_____", id=f"cell-{cell}")
         yield Static(id="feedback")
         yield DerivationView(id="working")
 

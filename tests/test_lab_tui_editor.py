@@ -101,7 +101,8 @@ async def test_checks_pane_keys_are_in_its_footer(home):
     app = TutorApp(progress_path=home / "progress.json", start_lab="clip")
     async with app.run_test(size=SIZE) as pilot:
         screen = app.screen
-        assert footer(app)["Leave editor"] == "esc" and "Scroll" not in footer(app)
+        keys = footer(app)
+        assert keys["Leave editor"] == "esc" and keys["Train"] == "f8" and "Scroll" not in keys
         await pilot.press("f5")
         start = screen.status
         while screen.checking or screen.status == start:
@@ -112,9 +113,9 @@ async def test_checks_pane_keys_are_in_its_footer(home):
         side = screen.query_one(LabResults)
         assert app.focused is side
         keys = footer(app)
-        assert keys["Scroll"] == "↑↓" and keys["Page"] == "pgdn/pgup"
-        assert keys["Editor"] == "⏎/i" and keys["Chapter"] == "esc"
-        assert keys["Check"] == "f5" and keys["Train"] == "f8"
+        assert keys["Scroll"] == "↑↓/pgdn"
+        assert keys["Editor"] == "⏎" and keys["Chapter"] == "esc"
+        assert keys["Check"] == "f5" and keys["Hint"] == "f6"
         assert side.max_scroll_y > 0  # sixteen cases and their hints: more than the pane holds
         await pilot.press("down", "down")
         assert side.scroll_y == 2
@@ -176,6 +177,7 @@ async def test_no_color_cursor_and_selection_are_reverse_video(home, monkeypatch
         assert editor.styles.border_top[0] == "heavy"
         await pilot.press("escape")
         await pilot.pause()
-        side = app.screen.query_one(LabResults)
+        assert isinstance(app.focused, LabResults)
+        side = app.screen.query_one("#lab-side")  # the pane around the checks
         assert side.styles.border_top[0] == "heavy" and editor.styles.border_top[0] == "solid"
 

@@ -87,7 +87,7 @@ async def test_a_lab_solved_once_and_broken_since_says_so(home):
         await pilot.press("f5")
         while screen.checking or screen.status.endswith("F5 checks it again."):
             await pilot.pause(0.1)
-        assert screen.status == "✗ 11 of 16 checks pass · solved before, now 11/16 · F6 hint"
+        assert screen.status == "✗ solved before, now 11/16 · F6 hint"
     saved = json.loads(progress.read_text())["code_labs"]["clip"]
     assert saved["solved"] and saved["hints"] == 1
     assert saved["last"]["passed"] == 11 and saved["last"]["total"] == 16

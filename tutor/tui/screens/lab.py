@@ -20,12 +20,13 @@ import subprocess
 import time
 
 from rich.console import Group
+from rich.padding import Padding
 from rich.syntax import Syntax
 from rich.text import Text
 from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal, VerticalScroll
+from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.widgets import Footer, Static
 
 from tutor.labs import files
@@ -44,6 +45,16 @@ STYLES = {"pass": "green", "fail": "bold red", "hint": "yellow", "detail": "", "
           "note": "dim"}
 
 
+def hanging(part):
+    """An indented line wraps under its own start, not at the pane's edge."""
+    if not isinstance(part, Text):
+        return part
+    indent = len(part.plain) - len(part.plain.lstrip(" "))
+    if not indent:
+        return part
+    return Padding(part[indent:], (0, 0, 0, indent))
+
+
 def kind_of(lab) -> str:
     """"write" (write the functions) or "debug" (find the planted bug); older labs are "write"."""
     return getattr(lab, "kind", "") or "write"
@@ -53,15 +64,19 @@ class LabResults(VerticalScroll):
     """The checks pane: the last check's lines. Its keys show in the footer while it has focus."""
 
     BINDINGS = [
-        Binding("up", "scroll_up", "Scroll", key_display="↑↓", id="lab.results.up",
-                tooltip="scroll the checks a line"),
+        # the footer is 80 columns: one entry for the four scroll keys
+        Binding("up", "scroll_up", "Scroll", key_display="↑↓/pgdn", id="lab.results.up",
+                tooltip="scroll the checks a line (↑ ↓) or a page (pgup pgdn)"),
         Binding("down", "scroll_down", "Scroll", show=False, id="lab.results.down"),
-        Binding("pagedown", "page_down", "Page", key_display="pgdn/pgup", id="lab.results.pgdn",
-                tooltip="scroll the checks a page"),
-        Binding("pageup", "page_up", "Page", show=False, id="lab.results.pgup"),
+        Binding("pagedown", "page_down", "Page down", show=False, id="lab.results.pgdn"),
+        Binding("pageup", "page_up", "Page up", show=False, id="lab.results.pgup"),
         # priority, and set_focus at once: what is typed right after lands in the editor
-        Binding("i,enter", "screen.edit", "Editor", key_display="⏎/i", id="lab.edit",
-                priority=True, tooltip="back into the editor"),
+        Binding("i,enter", "screen.edit", "Editor", key_display="⏎", id="lab.edit",
+                priority=True, tooltip="back into the editor (enter or i)"),
+        # F4 and F8 work here as everywhere on the screen, but their footer entries would push
+        # "esc Chapter" and "f6 Hint" out of 80 columns: these hide them while the pane has focus
+        Binding("f4", "screen.external_editor", "$EDITOR", show=False, priority=True),
+        Binding("f8", "screen.train", "Train", show=False, priority=True),
     ]
 
 
@@ -74,6 +89,10 @@ class LabScreen(TutorScreen):
                   "checks, where the letter keys work too, and esc again goes back to the chapter)")
 
     BINDINGS = [
+        # esc first: in the checks pane the footer reads "⏎ Editor  esc Chapter  f5 Check ..."
+        Binding("escape", "leave", "Chapter", id="lab.leave",
+                tooltip="from the checks, back to the chapter (in the editor, esc moves to the "
+                        "checks)"),
         Binding("f5", "check", "Check", id="lab.check", priority=True,
                 tooltip="save and run the checks (in a sandbox process, with a time limit)"),
         Binding("f6", "hint", "Hint", id="lab.hint", priority=True,
@@ -86,10 +105,7 @@ class LabScreen(TutorScreen):
                 tooltip="the reference solution (press it twice)"),
         Binding("ctrl+s", "save", "Save", id="lab.save", show=False, priority=True,
                 tooltip="write the editor's text to your lab file now"),
-        Binding("escape", "leave", "Chapter", id="lab.leave",
-                tooltip="from the checks, back to the chapter (in the editor, esc moves to the "
-                        "checks)"),
-        Binding("question_mark", "app.show_help_screen", "Help", id="lab.help"),
+        Binding("question_mark", "app.show_help_screen", "Help", id="lab.help", show=False),
         # Out of the editor, letters work too. Priority, so a letter sent right after esc (in one
         # SSH burst) is not lost; check_action hands them to the editor while it has the focus.
         Binding("c", "letter('check')", "Check", id="lab.check.letter", show=False, priority=True),
@@ -111,6 +127,7 @@ class LabScreen(TutorScreen):
         self._disk_stamp = self._stamp()
         self._save_timer = None
         self._check_again = False
+        self._checked_text = self._disk_text  # the text the running (or last) check was given
         self.report = None
         self.checking = False
         self.status = ""
@@ -125,10 +142,11 @@ class LabScreen(TutorScreen):
             self._editor = CodeEditor(self._disk_text, id="lab-editor")
             self._editor.border_title = f" your file: {self.path.name} "
             yield self._editor
-            with LabResults(id="lab-side") as side:
+            with Vertical(id="lab-side") as side:
                 side.border_title = " checks "
-                yield Static("", id="lab-status")
-                yield Static("", id="lab-checks")
+                yield Static("", id="lab-status")  # stays in view while the checks scroll
+                with LabResults(id="lab-results"):
+                    yield Static("", id="lab-checks")
         yield Footer()
 
     def on_mount(self) -> None:
@@ -195,7 +213,8 @@ class LabScreen(TutorScreen):
 
     def set_panel(self, parts: list) -> None:
         self.panel = parts
-        self.query_one("#lab-checks", Static).update(Group(*parts))
+        self.query_one("#lab-checks", Static).update(Group(*(hanging(p) for p in parts)))
+        self.query_one(LabResults).scroll_home(animate=False)  # new lines: read from the top
 
     def panel_text(self) -> str:
         """The checks panel as plain text (for tests and screen readers)."""
@@ -279,6 +298,7 @@ class LabScreen(TutorScreen):
         if not self.save():
             return
         self.checking = True
+        self._checked_text = self._disk_text
         self.show_status(f"checking … (the sandbox stops a call after "
                          f"{self._limit():g} s; you can keep typing)", style="italic")
         self.run_check()
@@ -319,15 +339,14 @@ class LabScreen(TutorScreen):
         self.set_panel(parts)
         mine = self.app.progress.code_lab(self.lab.name)
         solved_before = mine.solved
-        mine.record_check(report.passed, report.total, report.solved, self._disk_text)
+        mine.record_check(report.passed, report.total, report.solved, self._checked_text)
         self.app.save_progress()
-        before = f" · solved before, now {report.passed}/{report.total}" if solved_before else ""
+        before = " · solved before" if solved_before else ""
         if report.syntax:
-            self.show_status(report.syntax.splitlines()[0] + (" · solved before" if before else ""),
-                             "bold red")
+            self.show_status(report.syntax.splitlines()[0] + before, "bold red")
             self._go_to_line(report.syntax)
         elif report.load_error:
-            self.show_status(report.load_error + (" · solved before" if before else ""), "bold red")
+            self.show_status(report.load_error + before, "bold red")
         elif report.solved:
             self.show_status(f"✓ all {report.total} checks pass, under jax.numpy too: solved"
                              + (" · F8 trains with it" if self.lab.trains else ""), "bold green")
@@ -341,8 +360,11 @@ class LabScreen(TutorScreen):
         elif all(r.status == "todo" for r in report.results):
             self.show_status("Nothing written yet: the functions still raise "
                              f"NotImplementedError.{before}", "bold")
+        elif solved_before:
+            self.show_status(f"✗ solved before, now {report.passed}/{report.total} · F6 hint",
+                             "bold red")
         else:
-            self.show_status(f"✗ {report.passed} of {report.total} checks pass{before} · F6 hint",
+            self.show_status(f"✗ {report.passed} of {report.total} checks pass · F6 hint",
                              "bold red")
         if then_train:
             self._train_after(report)
@@ -357,19 +379,38 @@ class LabScreen(TutorScreen):
 
     # --- hints and the solution ---------------------------------------------------------------
     def action_hint(self) -> None:
+        """The next rung of the ladder: the hints' words, then (if the lab has one) a worked case,
+        a calculator line and its derivation."""
         mine = self.app.progress.code_lab(self.lab.name)
         hints = self.lab.hints
-        if mine.hints < len(hints):
+        worked = getattr(self.lab, "worked", "")
+        rungs = len(hints) + (1 if worked else 0)
+        if mine.hints < rungs:
             mine.hints += 1
             self.app.save_progress()
-        shown = [Text(f"Hint {i + 1} of {len(hints)}: {h}", style="yellow")
+        shown = [Text(f"Hint {i + 1} of {rungs}: {h}", style="yellow")
                  for i, h in enumerate(hints[:mine.hints])]
-        if mine.hints >= len(hints):
+        if worked and mine.hints > len(hints):
+            shown.append(Text(f"Hint {rungs} of {rungs}: a worked case, `tutor calc {worked}`:",
+                              style="yellow"))
+            shown.append(self._worked(worked))
+        if mine.hints >= rungs:
             shown.append(Text("That is every hint. F7 twice shows the reference solution.",
                               style="dim"))
         else:
             shown.append(Text("F6 again for the next one.", style="dim"))
         self.set_panel(shown)
+
+    @staticmethod
+    def _worked(line: str) -> Text:
+        from calculators.registry import calculator, parse_line
+        from tutor.tui.widgets.derivation_view import compact_text
+
+        try:
+            name, args = parse_line(line)
+            return compact_text(calculator(name).run(args))
+        except (KeyError, ValueError) as exc:  # a lab's packaging error: say it, keep the screen
+            return Text(f"(the worked case could not be computed: {exc})", style="dim")
 
     def action_solution(self) -> None:
         mine = self.app.progress.code_lab(self.lab.name)
@@ -450,6 +491,7 @@ class LabScreen(TutorScreen):
         if not self.save():
             return
         self.checking = True
+        self._checked_text = self._disk_text
         self.show_status("checking before training (numpy, then jax.numpy) …", style="italic")
         self.run_check(jax="always", then_train=True)
 
@@ -471,7 +513,7 @@ class LabScreen(TutorScreen):
 
     def action_leave(self) -> None:
         if self.focused is self.editor:  # the editor's own esc does this; a palette call too
-            self.set_focus(self.query_one("#lab-side"))
+            self.set_focus(self.query_one(LabResults))
             return
         self.save()
         self.app.open_chapter(self.lab.chapter, focus=f"code:{self.lab.name}")

@@ -98,10 +98,8 @@ class LabBase(Interactive):
 
     def action_leave(self) -> None:
         body = self.screen.query("#chapter-body")
-        if body:
-            body.first().focus(scroll_visible=False)
-        else:
-            self.screen.set_focus(None)
+        # set_focus at once (Widget.focus would queue it behind the keys already sent)
+        self.screen.set_focus(body.first() if body else None, scroll_visible=False)
 
     def focus(self, scroll_visible: bool = True):
         """Focusing the lab (e.g. a palette jump) puts the cursor in its first answer box."""

@@ -158,9 +158,9 @@ class LabScreen(TutorScreen):
 
     def standing(self) -> str:
         """The lab's line from the progress file: "solved ✓", "solved before, now 10/16", ..."""
-        saved = self.app.progress.code_labs.get(self.lab.name)
-        if saved is None:
-            return "started" if self.editor.text != self.lab.template() else "not started"
+        from tutor.progress import CodeLabProgress
+
+        saved = self.app.progress.code_labs.get(self.lab.name) or CodeLabProgress()
         return saved.status(self.editor.text, started=self.editor.text != self.lab.template())
 
     def lead_in(self) -> str:
@@ -182,7 +182,7 @@ class LabScreen(TutorScreen):
         keys = ["F5 check", "F6 hint", "F4 $EDITOR"]
         if lab.trains:
             keys.append("F8 train")
-        keys += ["esc to the checks", "? every key"]
+        keys += ["esc to the checks", "F1 every key"]
         lead = (Text(f"The symptom: {lab.summary}", style="bold") if kind_of(lab) == "debug"
                 else Text(lab.summary))
         parts = [lead]

@@ -177,7 +177,7 @@ class ClipByHandLab(LabBase):
         self.right: set[tuple[int, str]] = set()
         self._feedback = ""
         self._explicit_seed = seed
-        self.draw(seed)
+        self.draw(seed)  # on mount, a saved seed replaces this draw (see restore)
 
     def draw(self, seed: int | None) -> None:
         self.eps, self.tables = draw_tables(random.Random(seed))

@@ -30,8 +30,10 @@ import gymnasium as gym
 import numpy as np
 import pymunk
 
-import mini_envs  # noqa: F401  (the import registers the envs)
+import mini_envs
 from mini_envs.catalog import CARTPOLE, CARTPOLE_CONTINUOUS, GYM_CARTPOLE, REACHER  # noqa: E402
+
+mini_envs.register()
 
 OURS = {
     "cartpole": CARTPOLE,

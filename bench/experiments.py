@@ -43,6 +43,7 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
+from algorithms import rundir  # noqa: E402
 from tutor.runs import experiments as ex  # noqa: E402
 
 
@@ -66,7 +67,7 @@ def run_dir_for(out: Path, run: ex.Run, seed: int) -> Path:
 class Recorded:
     """A finished run as the claims read it."""
 
-    data: Any  # tutor.runs.session.RunData, titled with the run's label
+    data: Any  # the run's algorithms.rundir.RunHistory, titled with its label
     final: float | None  # the final deterministic evaluation's mean return
     config: Any
     wall: float  # seconds the worker process took (start-up and compilation included)
@@ -90,7 +91,6 @@ def complete(run_dir: Path) -> bool:
 
 
 def record(name: str, index: int, seed: int, out: Path, cache: str) -> Recorded:
-    from tutor.runs.session import RunData
 
     run = ex.EXPERIMENTS[name].runs[index]
     run_dir = run_dir_for(out, run, seed)
@@ -111,7 +111,7 @@ def record(name: str, index: int, seed: int, out: Path, cache: str) -> Recorded:
     summary = json.loads((run_dir / "summary.json").read_text())
     if not trained:
         wall = float(summary.get("wall_time", 0.0))
-    data = RunData.from_run_dir(run_dir, title=run.label)
+    data = rundir.read_history(run_dir, title=run.label)
     final = (summary.get("eval") or {}).get("mean_return")
     return Recorded(data, final, run.config(seed), wall, trained)
 

@@ -29,6 +29,7 @@ def main() -> None:
     os.environ.setdefault("RL_TUTOR_RUNS", str(work / "runs"))
     os.environ.setdefault("RL_TUTOR_JAX_CACHE", str(work / "jax"))
 
+    from algorithms import rundir
     from tutor.cli.lab import train_headless
     from tutor.labs import training
     from tutor.labs.catalog import lab
@@ -45,9 +46,8 @@ def main() -> None:
                   f"{specs[0].config.total_steps:,} steps each", flush=True)
             started = time.monotonic()
             code = train_headless(specs)
-            from tutor.runs.session import RunData
 
-            runs = [RunData.from_run_dir(Path(s.out)) for s in specs]
+            runs = [rundir.read_history(Path(s.out)) for s in specs]
             result = training.compare(*runs)
             reached = all(r.goal_step is not None for r in runs)
             ok &= code == 0 and result.equal and reached

@@ -133,8 +133,9 @@ def sb3_worker(row_name: str, seed: int, eval_every: int, stop_at_goal: bool = F
     import numpy as np
     import torch
 
-    import mini_envs  # noqa: F401
+    import mini_envs
 
+    mini_envs.register()
     torch.set_num_threads(1)
     row = ROWS[row_name]
     gym.make(row["env"])  # fail early on an unknown id

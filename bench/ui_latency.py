@@ -65,7 +65,7 @@ async def presses_until(pilot, done, limit: int) -> list[float]:
 async def run(n: int) -> tuple[list[float], list[float], list[float], dict]:
     from algorithms.config import parse_config
     from algorithms.rundir import new_run_dir
-    from tutor.runs.worker import RunSpec
+    from tutor.runs.spec import RunSpec
     from tutor.tui.app import TutorApp
 
     with tempfile.TemporaryDirectory() as tmp:

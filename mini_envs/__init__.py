@@ -1,14 +1,15 @@
 """Small pymunk physics envs (cart-pole, continuous cart-pole, two-link reacher) for Gymnasium.
 
-`import mini_envs` registers them, so ``gymnasium.make("mini_envs/CartPole-v0")`` works; the
-registration carries the step limit (`max_episode_steps`, applied once by `gymnasium.make`'s
-`TimeLimit`) and the reward threshold, both from `mini_envs.catalog`, the one list of our envs
-and their goals.
+``mini_envs.register()`` registers them, so ``gymnasium.make("mini_envs/CartPole-v0")`` works
+(``algorithms.common.envs.make_env`` calls it); ``import mini_envs`` does too when Gymnasium is
+loaded already. The registration carries the step limit (`max_episode_steps`, applied once by
+`gymnasium.make`'s `TimeLimit`) and the reward threshold, both from `mini_envs.catalog`, the one
+list of our envs and their goals, which reads without Gymnasium (the tutor's UI reads it).
 """
 
 from __future__ import annotations
 
-import gymnasium
+import sys
 
 from mini_envs.catalog import CARTPOLE, CARTPOLE_CONTINUOUS, ENVS, OURS, REACHER
 
@@ -27,9 +28,18 @@ _REGISTRATIONS = tuple(
     for env_id in OURS
 )
 
-for _kwargs in _REGISTRATIONS:
-    # a second import (importlib.reload, a fresh spawn that imported us already) must not warn
-    if _kwargs["id"] not in gymnasium.registry:
-        gymnasium.register(**_kwargs)
 
-__all__ = ["ENV_IDS"]
+
+def register() -> None:
+    """Register our envs with Gymnasium (once: a second call changes nothing and never warns)."""
+    import gymnasium
+
+    for kwargs in _REGISTRATIONS:
+        if kwargs["id"] not in gymnasium.registry:
+            gymnasium.register(**kwargs)
+
+
+if "gymnasium" in sys.modules:
+    register()
+
+__all__ = ["ENV_IDS", "register"]

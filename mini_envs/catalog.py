@@ -17,6 +17,20 @@ class Goal:
     metric: str  # "return" (mean episode return) or "success" (fraction of successful episodes)
     value: float
 
+    @property
+    def eval_metric(self) -> str:
+        """The periodic evaluation's metric the goal reads: ``eval_success`` or ``eval_return``."""
+        return "eval_success" if self.metric == "success" else "eval_return"
+
+    def reached(self, metrics: dict) -> bool:
+        """Whether an update's metrics carry an evaluation that reached the goal."""
+        value = metrics.get(self.eval_metric)
+        return isinstance(value, int | float) and value >= self.value
+
+    def short(self) -> str:
+        """The goal in a status line's few characters: "475" (a return) or "80% success"."""
+        return f"{self.value:.0%} success" if self.metric == "success" else f"{self.value:g}"
+
     def describe(self) -> str:
         if self.metric == "success":
             return f"success rate ≥ {self.value:.0%}"

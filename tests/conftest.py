@@ -5,3 +5,11 @@ from hypothesis import settings
 # The 2-core CI machine is shared with other work; a per-example deadline only measures that.
 settings.register_profile("rl-tutor", deadline=None, print_blob=True)
 settings.load_profile("rl-tutor")
+
+
+def pytest_configure(config):
+    # our envs are registered with Gymnasium before any test makes one, whatever imported
+    # mini_envs first (the catalog reads without Gymnasium; mini_envs.register() registers)
+    import mini_envs
+
+    mini_envs.register()

@@ -12,20 +12,21 @@ from tutor.runs.experiments import (
     smoothed,
     steps_text,
 )
-from tutor.runs.session import RunData
+from algorithms.rundir import RunHistory, RunState
 
 
 def make_run(title: str, returns: list[tuple[int, float]], metrics=None,
-             seconds_per_step: float = 0.001) -> RunData:
-    """A RunData fed the events a trainer would send: episodes, then updates carrying metrics."""
-    data = RunData(title)
+             seconds_per_step: float = 0.001) -> RunHistory:
+    """A run's history fed the events a trainer would send: episodes, then updates carrying
+    metrics."""
+    data = RunHistory(RunState("ppo", "", "", label=title))
     for step, value in returns:
-        data.add_event({"kind": "episode", "step": step, "episode_return": value,
-                        "wall_time": step * seconds_per_step})
+        data.add({"kind": "episode", "step": step, "episode_return": value,
+                  "wall_time": step * seconds_per_step})
     for key, points in (metrics or {}).items():
         for step, value in points:
-            data.add_event({"kind": "update", "step": step, "metrics": {key: value},
-                            "wall_time": step * seconds_per_step})
+            data.add({"kind": "update", "step": step, "metrics": {key: value},
+                      "wall_time": step * seconds_per_step})
     return data
 
 

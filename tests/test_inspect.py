@@ -155,7 +155,7 @@ def test_inspect_reads_a_run_that_is_still_writing(runs, tmp_path):
 
 async def test_i_in_a_live_ppo_run_walks_two_updates(tmp_path, monkeypatch):
     from algorithms.rundir import new_run_dir
-    from tutor.runs.worker import RunSpec
+    from tutor.runs.spec import RunSpec
     from tutor.tui.app import TutorApp
     from tutor.tui.screens.inspect import InspectScreen
 

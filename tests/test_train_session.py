@@ -5,8 +5,9 @@ import time
 import pytest
 
 from algorithms.config import parse_config
-from tutor.runs.session import RunData, TrainingSession
-from tutor.runs.worker import RunSpec
+from algorithms.rundir import read_history
+from tutor.runs.session import TrainingSession
+from tutor.runs.spec import RunSpec
 
 
 @pytest.fixture(autouse=True)
@@ -19,8 +20,8 @@ def run_to_end(session: TrainingSession, timeout: float = 240.0) -> list[str]:
     start = time.monotonic()
     while session.running and time.monotonic() - start < timeout:
         session.poll()
-        if session.data.frame and (not frames or frames[-1] != session.data.frame):
-            frames.append(session.data.frame)
+        if session.frame and (not frames or frames[-1] != session.frame):
+            frames.append(session.frame)
         time.sleep(0.05)
     session.poll()
     return frames
@@ -46,7 +47,7 @@ def test_a_failing_run_reaches_the_ui_as_an_error(tmp_path):
     run_to_end(session, timeout=60)
     assert session.data.status == "error"
     assert "training failed" in session.data.message and "NoSuchEnv" in session.data.message
-    assert RunData.from_run_dir(tmp_path / "run").status == "error"
+    assert read_history(tmp_path / "run").status == "error"
 
 
 def test_recorded_run_rebuilds_the_same_series(tmp_path):
@@ -55,7 +56,7 @@ def test_recorded_run_rebuilds_the_same_series(tmp_path):
                                       out=str(tmp_path / "run"), frame_every=0))
     session.start()
     run_to_end(session)
-    again = RunData.from_run_dir(tmp_path / "run")
+    again = read_history(tmp_path / "run")
     assert again.returns.ys == session.data.returns.ys
     assert again.metrics["approx_kl"].ys == session.data.metrics["approx_kl"].ys
     assert again.status == "budget"

@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 from tutor.tui.app import TutorApp
-from tutor.tui.screens.train import TrainFormScreen, TrainScreen
+from tutor.tui.screens.train import TrainScreen, panels
+from tutor.tui.screens.train_form import TrainFormScreen
 
 RUN_FILES = {"config.json", "metrics.jsonl", "params.npz", "summary.json"}
 
@@ -53,7 +54,7 @@ async def test_tiny_run_from_the_form_fills_the_charts_and_the_run_dir(runs_dir,
         data = screen.data()
         assert data.status == "budget", data.message
         assert data.updates >= 1 and data.returns.xs and data.metrics["approx_kl"].xs
-        assert {"losses", "KL and clip fraction"} <= {t for t, _ in data.panels()}
+        assert {"losses", "KL and clip fraction"} <= {t for t, _ in panels(data)}
         run_dir = Path(data.run_dir)
         assert {p.name for p in run_dir.iterdir()} >= RUN_FILES
         summary = json.loads((run_dir / "summary.json").read_text())
@@ -353,13 +354,13 @@ async def test_quitting_leaves_no_trace_of_runs_that_never_started(runs_dir, tmp
     monkeypatch.setattr(TutorApp, "TEND_RUNS_EVERY", 3600.0)  # keep it queued for the test
     from algorithms.config import parse_config
     from tutor.runs.session import TrainingSession
-    from tutor.runs.worker import RunSpec
+    from tutor.runs.spec import RunSpec
 
     app = TutorApp(progress_path=tmp_path / "p.json")
     async with app.run_test(size=(80, 24)) as pilot:
         queued = TrainingSession(RunSpec("ppo", "mini_envs/CartPole-v0", parse_config("ppo"),
                                          out=str(runs_dir / "queued"), label="queued"))
-        app.sessions[str(queued.run_dir)] = queued
+        app.runs.sessions[str(queued.run_dir)] = queued
         assert queued.waiting
         await pilot.press("ctrl+q")
         await pilot.pause()

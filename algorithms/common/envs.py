@@ -23,7 +23,9 @@ def make_env(env_id: str, **kwargs: Any):
     """``gymnasium.make(env_id)`` with the mini_envs registered."""
     import gymnasium as gym
 
-    import mini_envs  # noqa: F401  (registers the mini_envs/* ids)
+    import mini_envs
+
+    mini_envs.register()  # the mini_envs/* ids
 
     return gym.make(env_id, **kwargs)
 
@@ -32,8 +34,9 @@ def make_vector_env(env_id: str, num_envs: int, **kwargs: Any):
     """A synchronous vector env whose finished sub-envs reset in the same step (final obs in info)."""
     import gymnasium as gym
 
-    import mini_envs  # noqa: F401
+    import mini_envs
 
+    mini_envs.register()
     return gym.vector.SyncVectorEnv(
         [lambda: gym.make(env_id, **kwargs) for _ in range(num_envs)],
         autoreset_mode=gym.vector.AutoresetMode.SAME_STEP,
@@ -69,8 +72,10 @@ def check_env(algo: str, env_id: str) -> None:
     """Raise EnvError if ``env_id`` is unknown, cannot be made here, or does not suit ``algo``."""
     import gymnasium as gym
 
-    import mini_envs  # noqa: F401
+    import mini_envs
     from algorithms.interface import family_of
+
+    mini_envs.register()
 
     try:
         gym.spec(env_id)

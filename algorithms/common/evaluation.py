@@ -8,7 +8,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from algorithms.common.envs import make_vector_env
+from algorithms.common.envs import make_env
+from algorithms.common.episodes import play
 
 #: Evaluation episode i of a run with seed s is seeded s + EVAL_SEED_OFFSET + i: never a seed its
 #: training envs used.
@@ -28,32 +29,25 @@ def episode_info(info: dict, i: int) -> dict[str, float]:
 def evaluate_policy(
     policy: Callable[[np.ndarray], np.ndarray], env_id: str, episodes: int = 10, seed: int = 0
 ) -> dict[str, list[float]]:
-    """Run ``episodes`` episodes at once (one per sub-env, env i seeded ``seed + i``) with a
-    deterministic batched policy; the per-episode ``returns``, ``lengths`` and, if the env reports
-    it, ``successes``."""
-    envs = make_vector_env(env_id, episodes)
+    """Run ``episodes`` episodes at once (env i seeded ``seed + i``) with a deterministic batched
+    policy (``common.episodes.play``); the per-episode ``returns``, ``lengths`` and, if the env
+    reports it, ``successes``."""
+    envs = [make_env(env_id) for _ in range(episodes)]
+    returns, lengths = np.zeros(episodes), np.zeros(episodes, np.int64)
+    successes: dict[int, float] = {}
     try:
-        obs, _ = envs.reset(seed=seed)
-        n = episodes
-        returns, lengths = np.zeros(n), np.zeros(n, np.int64)
-        running = np.ones(n, bool)
-        successes: dict[int, float] = {}
-        while running.any():
-            actions = policy(obs.reshape(n, -1).astype(np.float32))
-            obs, reward, terminated, truncated, info = envs.step(actions)
-            returns += np.where(running, reward, 0.0)
-            lengths += running
-            done = np.logical_or(terminated, truncated) & running
-            for i in np.flatnonzero(done):
-                ep_info = episode_info(info, i)
-                if "is_success" in ep_info:
-                    successes[i] = ep_info["is_success"]
-            running &= ~done
+        for steps in play(envs, policy, [seed + i for i in range(episodes)]):
+            for step in steps:
+                if step.done:
+                    returns[step.env], lengths[step.env] = step.episode_return, step.t
+                    if "is_success" in step.info:
+                        successes[step.env] = float(step.info["is_success"])
     finally:
-        envs.close()
+        for env in envs:
+            env.close()
     result = {"returns": returns.tolist(), "lengths": lengths.astype(float).tolist()}
     if successes:
-        result["successes"] = [successes.get(i, 0.0) for i in range(n)]
+        result["successes"] = [successes.get(i, 0.0) for i in range(episodes)]
     return result
 
 

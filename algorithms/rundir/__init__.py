@@ -22,11 +22,13 @@ the TUI read through ``load_run`` and ``list_runs``, which answer a broken file 
 
 The package: ``layout`` (where runs live, file names, labels), ``atomic`` (writes through a temp
 file), ``writer`` (``RunWriter``), ``reader`` (``load_run``, ``list_runs``, following a live run),
-``groups`` (seed groups). Standard library only at import (numpy loads when parameters are read or
+``history`` (the summary folded from the events, the one model every reader shows), ``groups``
+(seed groups). Standard library only at import (numpy loads when parameters are read or
 written)."""
 
 from algorithms.rundir.atomic import save_params, write_atomic, write_json_atomic
 from algorithms.rundir.groups import goal_step, parse_seeds, write_group_summary
+from algorithms.rundir.history import RunHistory, RunState, Series, goal_for
 from algorithms.rundir.layout import (
     BEST,
     CHECKPOINT,
@@ -48,16 +50,18 @@ from algorithms.rundir.layout import (
 )
 from algorithms.rundir.reader import (
     LoadedRun,
+    RunFollower,
     list_runs,
     load_run,
     process_alive,
     read_events,
+    read_history,
     read_new_events,
     read_probes,
     read_summary,
     resolve_run,
 )
-from algorithms.rundir.writer import RunState, RunWriter
+from algorithms.rundir.writer import RunWriter
 
 __all__ = [
     "BEST",
@@ -73,6 +77,11 @@ __all__ = [
     "RunDirError",
     "RunState",
     "RunWriter",
+    "RunHistory",
+    "RunFollower",
+    "Series",
+    "goal_for",
+    "read_history",
     "SUMMARY",
     "check_new_run_dir",
     "goal_step",

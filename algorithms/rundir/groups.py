@@ -35,35 +35,37 @@ def parse_seeds(text: str, most: int = 16) -> list[int]:
     return seeds
 
 
-def goal_step(events: list[dict[str, Any]], threshold: float, metric: str = "eval_return"
-              ) -> int | None:
-    """The step of the first update whose evaluation reached ``threshold`` (None if none did)."""
+def goal_step(events: list[dict[str, Any]], goal: Any) -> int | None:
+    """The step of the first update whose evaluation reached ``goal`` (a ``catalog.Goal``;
+    None if none did)."""
     for event in events:
         if event.get("kind") == "update":
-            value = event.get("metrics", {}).get(metric)
-            if isinstance(value, int | float) and value >= threshold:
+            metrics = event.get("metrics")
+            if isinstance(metrics, dict) and goal.reached(metrics):
                 return int(event["step"])
     return None
 
 
-def write_group_summary(root: Path, group: str, run_dirs: list[Path], threshold: float | None,
-                        metric: str = "eval_return") -> dict[str, Any]:
+def write_group_summary(root: Path, group: str, run_dirs: list[Path], goal: Any) -> dict[str, Any]:
     """``<group>.group.json`` beside the runs: each seed's run, final status and the step its
-    evaluation first reached the goal, and how many seeds reached it."""
+    evaluation first reached the env's ``goal`` (a ``catalog.Goal`` or None), and how many
+    seeds reached it."""
     runs = []
     for path in run_dirs:
         try:
             summary = read_summary(path)
         except RunDirError as exc:
             summary = {"status": "broken", "message": str(exc)}
-        reached = goal_step(read_events(path), threshold, metric) if threshold is not None else None
+        reached = goal_step(read_events(path), goal) if goal is not None else None
         runs.append({"run": path.name, "label": summary.get("label", ""),
                      "status": summary.get("status", ""), "steps": summary.get("steps", 0),
                      "eval": (summary.get("eval") or {}).get("mean_return")
                      if isinstance(summary.get("eval"), dict) else None,
                      "goal_step": reached})
     reached = sorted(r["goal_step"] for r in runs if r["goal_step"] is not None)
-    data = {"group": group, "runs": runs, "goal": threshold, "metric": metric,
+    data = {"group": group, "runs": runs,
+            "goal": goal.value if goal is not None else None,
+            "metric": goal.eval_metric if goal is not None else None,
             "reached": len(reached), "of": len(runs),
             "median_goal_step": reached[len(reached) // 2] if reached else None}
     write_json_atomic(Path(root) / f"{group}.group.json", data)

@@ -264,3 +264,83 @@ def list_runs(root: Path | None = None) -> list[dict[str, Any]]:
         summary["name"] = path.name
         runs.append(summary)
     return sorted(runs, key=lambda s: str(s.get("started", "")), reverse=True)
+
+
+class RunFollower:
+    """Follows a run directory as it is written, never blocking: each ``poll`` folds the events
+    metrics.jsonl gained since the last one into ``history`` (``RunHistory``), then takes what a
+    changed summary.json says. Used on a finished run it reads it once (``read_history``).
+
+    ``algo``, ``env_id`` and ``label`` stand in for config.json and summary.json while the run's
+    process has not written them yet (a run that is starting)."""
+
+    def __init__(self, run_dir: Path | str, algo: str = "", env_id: str = "",
+                 label: str = "") -> None:
+        from algorithms.rundir.history import RunHistory, RunState
+
+        self.run_dir = Path(run_dir)
+        if not env_id:
+            algo, env_id = self._config_names(algo)
+        self.history = RunHistory(RunState(algo=algo, env_id=env_id, run_dir=str(self.run_dir),
+                                           label=label, status="starting"))
+        self.summary: dict[str, Any] = {}  # the last summary.json read ({} if none or broken)
+        self.summary_error = ""  # why summary.json could not be read, if it could not
+        self._offset = 0  # bytes of metrics.jsonl already read
+        self._summary_mtime: float | None = None
+
+    def _config_names(self, algo: str) -> tuple[str, str]:
+        try:
+            data = json.loads((self.run_dir / CONFIG).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return algo, ""
+        if not isinstance(data, dict):
+            return algo, ""
+        names = [data.get("algo"), data.get("env_id")]
+        return tuple(n if isinstance(n, str) else "" for n in names)  # type: ignore[return-value]
+
+    def poll(self, force_summary: bool = False) -> int:
+        """Read what was written since the last call; returns how many events."""
+        events, self._offset = read_new_events(self.run_dir, self._offset)
+        count = 0
+        for event in events:
+            try:
+                self.history.add(event)
+            except (KeyError, TypeError, ValueError):
+                continue  # an event with missing or odd fields: keep the rest
+            count += 1
+        self.read_summary(force_summary)
+        return count
+
+    def read_summary(self, force: bool = False) -> bool:
+        """Take summary.json if it changed (or ``force``); True if it was read."""
+        path = self.run_dir / SUMMARY
+        try:
+            mtime = path.stat().st_mtime
+        except OSError:
+            return False
+        if mtime == self._summary_mtime and not force:
+            return False
+        self._summary_mtime = mtime
+        try:
+            summary = read_summary(self.run_dir)
+        except RunDirError as exc:
+            self.summary_error = str(exc)
+            return False  # torn or foreign: the next look, or the final status, tells
+        self.summary_error = ""
+        if summary:
+            self.summary = summary
+            self.history.apply_summary(summary)
+        return bool(summary)
+
+
+def read_history(run_dir: Path | str, title: str | None = None):
+    """A finished (or interrupted, or broken) run's ``RunHistory`` from its files: the events,
+    then summary.json; a broken summary reads as status "broken" with the reason."""
+    follower = RunFollower(run_dir)
+    follower.poll(force_summary=True)
+    history = follower.history
+    if follower.summary_error:
+        history.state.status, history.state.message = "broken", follower.summary_error
+    if title is not None:
+        history.title = title
+    return history

@@ -11,44 +11,16 @@ from pathlib import Path
 from typing import Any
 
 from algorithms.rundir.atomic import save_params, write_atomic, write_json_atomic
+from algorithms.rundir.history import RunHistory, RunState
 from algorithms.rundir.layout import (
     BEST,
     CONFIG,
     MAX_PROBES,
     METRICS,
     PROBES,
-    RECENT_EPISODES,
     SUMMARY,
     run_label,
 )
-
-
-@dataclasses.dataclass
-class RunState:
-    """What summary.json says about a run."""
-
-    algo: str
-    env_id: str
-    run_dir: str
-    label: str = ""  # a short human name, e.g. "ppo ε=0.1 s0" (``run_label``)
-    experiment: str = ""  # the chapter experiment the run belongs to, if any
-    group: str = ""  # the seed group (``tutor train --seeds``) the run belongs to, if any
-    status: str = "running"  # running | budget | stopped | nan | error (| interrupted, when read)
-    message: str = ""  # one line: why it stopped, or what failed
-    steps: int = 0
-    updates: int = 0
-    episodes: int = 0
-    wall_time: float = 0.0
-    recent_return: float | None = None  # mean of the last 10 training episodes
-    recent_length: float | None = None  # their mean length
-    best_recent_return: float | None = None
-    last_metrics: dict[str, float] = dataclasses.field(default_factory=dict)
-    best_eval: dict[str, Any] | None = None  # {"step", "mean_return"} of the params in best.npz
-    eval: dict[str, Any] | None = None  # final deterministic evaluation
-    started: str = ""
-    finished: str = ""
-    pid: int = 0  # the training process, so a reader can tell a dead "running" run
-    checkpoint: dict[str, Any] | None = None  # {"step", "request"} of the last checkpoint.npz
 
 
 class RunWriter:
@@ -67,8 +39,8 @@ class RunWriter:
                               experiment=experiment, group=group,
                               started=datetime.now(UTC).isoformat(timespec="seconds"),
                               pid=os.getpid())
-        self.returns: list[float] = []
-        self.lengths: list[int] = []
+        # the summary folds the events as every reader does; the writer keeps no chart series
+        self.history = RunHistory(self.state, series=False, final_status=False)
         self.metrics_file = open(self.run_dir / METRICS, "a", encoding="utf-8")  # noqa: SIM115
         self.probe_table = probe_table  # the chapter table the probes fill (PROBE_TABLE)
         self.probes_kept = 0
@@ -80,26 +52,11 @@ class RunWriter:
     def record(self, event: Any) -> None:
         from algorithms import interface
 
-        self.metrics_file.write(json.dumps(interface.event_to_json(event)) + "\n")
+        line = interface.event_to_json(event)
+        self.metrics_file.write(json.dumps(line) + "\n")
         self.metrics_file.flush()
-        state = self.state
-        state.steps = max(state.steps, event.step)
-        state.wall_time = event.wall_time
-        if event.kind == "episode":
-            state.episodes += 1
-            self.returns.append(event.episode_return)
-            self.lengths.append(event.length)
-            recent = self.returns[-RECENT_EPISODES:]
-            state.recent_return = sum(recent) / len(recent)
-            lengths = self.lengths[-RECENT_EPISODES:]
-            state.recent_length = sum(lengths) / len(lengths)
-            if len(self.returns) >= RECENT_EPISODES and (
-                state.best_recent_return is None or state.recent_return > state.best_recent_return
-            ):
-                state.best_recent_return = state.recent_return
-        elif event.kind == "update":
-            state.updates = event.update
-            state.last_metrics = dict(event.metrics)
+        self.history.add(line)
+        if event.kind == "update":
             if "eval_return" in event.metrics and event.params is not None:
                 self.offer_best(event.params, event.step, event.metrics["eval_return"])
             if getattr(event, "probe", None) is not None:

@@ -62,9 +62,11 @@ def envs(ctx: typer.Context) -> None:
         return
     import gymnasium as gym
 
-    import mini_envs  # noqa: F401  (registers the envs)
+    import mini_envs
 
-    typer.echo("Mini envs on pymunk physics. In Python: import mini_envs; gymnasium.make(ID)")
+    mini_envs.register()
+
+    typer.echo("Mini envs on pymunk physics. In Python: import mini_envs; mini_envs.register(); gymnasium.make(ID)")
     for name, env_id in _names().items():
         env = gym.make(env_id)
         spec = env.spec
@@ -160,7 +162,9 @@ def show(
     import gymnasium as gym
     import numpy as np
 
-    import mini_envs  # noqa: F401  (registers the envs)
+    import mini_envs
+
+    mini_envs.register()
 
     env = gym.make(names[name], render_mode="ansi")
     delay = 1.0 / (fps or env.metadata["render_fps"])
@@ -169,29 +173,31 @@ def show(
     env.action_space.seed(seed)
     discrete = isinstance(env.action_space, gym.spaces.Discrete)
     zero = np.zeros(env.action_space.shape, dtype=np.float32) if not discrete else None
+    from algorithms.common.episodes import play_episode
+
+    def act(_obs):
+        if screen is not None:
+            time.sleep(delay)  # the frame on screen stays for its time before the next step
+        if policy == "random":
+            return env.action_space.sample()
+        return steps % 2 if discrete else zero
+
     returns: list[float] = []
     index, total, steps = 1, 0.0, 0
     try:
         for index in range(1, episodes + 1):
-            env.reset(seed=seed + index - 1)
-            total, steps, terminated, truncated, info = 0.0, 0, False, False, {}
-            while not (terminated or truncated):
+            total, steps = 0.0, 0
+            if screen is not None:
+                env.reset(seed=seed + index - 1)  # the first frame, before the first step
+                screen.draw(env.render())
+            for step in play_episode(env, act, seed + index - 1):
+                total, steps = step.episode_return, step.t
                 if screen is not None:
                     screen.draw(env.render())
-                    time.sleep(delay)
-                if policy == "random":
-                    action = env.action_space.sample()
-                else:
-                    action = steps % 2 if discrete else zero
-                _, reward, terminated, truncated, info = env.step(action)
-                total += float(reward)
-                steps += 1
-            if screen is not None:
-                screen.draw(env.render())
-            elif animate:
+            if screen is None and animate:
                 typer.echo(env.render())
             returns.append(total)
-            typer.echo(_episode_line(index, name, total, steps, terminated, info))
+            typer.echo(_episode_line(index, name, total, steps, step.terminated, step.info))
             if screen is not None:
                 screen.keep()  # the episode line sits under its last frame; redraw below both
     except KeyboardInterrupt:

@@ -268,28 +268,21 @@ def train(
 
 
 def train_headless(specs: list) -> int:
-    """Run both specs in their own processes, side by side; print the comparison. Returns the exit
+    """Run both specs side by side through the run queue; print the comparison. Returns the exit
     code: 0 when both runs finish, 1 when one fails."""
     from tutor.labs.training import compare
-    from tutor.runs.session import TrainingSession
+    from tutor.runs.headless import follow
+    from tutor.runs.queue import RunQueue
 
-    sessions = [TrainingSession(spec) for spec in specs]
-    for session in sessions:
-        session.start()
+    queue = RunQueue()
+    sessions = queue.submit(specs)
     print("Training " + " and ".join(s.data.title for s in sessions) + " ...", flush=True)
-    try:
-        while any(s.running for s in sessions):
-            time.sleep(0.5)
-            for s in sessions:
-                s.poll()
-    except KeyboardInterrupt:
-        for s in sessions:
-            s.stop()
-        print("\nStopping both runs after their current update.")
-        while any(s.running for s in sessions):
-            time.sleep(0.5)
-            for s in sessions:
-                s.poll()
+
+    def on_interrupt(count: int) -> None:
+        if count == 1:
+            print("\nStopping both runs after their current update (Ctrl-C again ends them now).")
+
+    follow(queue, sessions, on_interrupt=on_interrupt)
     for s in sessions:
         d = s.data
         print(f"  {d.title}: {d.status}, {d.steps:,} steps, {d.episodes} episodes"

@@ -37,12 +37,17 @@ def _one_line_error(message: str, args: list[str], option: str = "") -> None:
         sys.stderr.write(f"tutor: error: {message}\n")
 
 
-#: Sub-apps loaded only when their name is on the command line (or for the full --help), so
-#: `tutor calc ...` never builds or imports the train or envs commands: name -> (module, help).
-LAZY_SUBAPPS: dict[str, tuple[str, str]] = {
-    "calc": ("tutor.cli.calc", "Work RL quantities line by line: ratio, clip, KL, entropy, GAE, NPG, targets."),
-    "envs": ("tutor.cli.envs", "The mini physics envs (pymunk, Gymnasium API): list them or watch one play."),
-    "lab": ("tutor.cli.lab", "Code labs: write the function, check it, train the agent with it."),
+#: The commands, each loaded only when its name is on the command line (or for the full --help),
+#: so `tutor calc ...` never builds or imports the train or envs commands:
+#: name -> (module, its Typer app, help).
+LAZY_SUBAPPS: dict[str, tuple[str, str, str]] = {
+    "calc": ("tutor.cli.calc", "app", "Work RL quantities line by line: ratio, clip, KL, entropy, GAE, NPG, targets."),
+    "envs": ("tutor.cli.envs", "app", "The mini physics envs (pymunk, Gymnasium API): list them or watch one play."),
+    "lab": ("tutor.cli.lab", "app", "Code labs: write the function, check it, train the agent with it."),
+    "train": ("tutor.cli.train", "app", "Train an algorithm on an env, headless or with live charts."),
+    "runs": ("tutor.cli.runs", "runs_app", "List and inspect training runs."),
+    "eval": ("tutor.cli.runs", "eval_app", "Run a saved policy deterministically."),
+    "inspect": ("tutor.cli.runs", "inspect_app", "An update's own samples as the chapter's table."),
 }
 
 
@@ -58,8 +63,8 @@ class TutorGroup(TyperGroup):
 
             from typer.main import get_command
 
-            module, help_text = LAZY_SUBAPPS[cmd_name]
-            sub = get_command(importlib.import_module(module).app)
+            module, attribute, help_text = LAZY_SUBAPPS[cmd_name]
+            sub = get_command(getattr(importlib.import_module(module), attribute))
             sub.name = cmd_name
             sub.help = sub.help or help_text
             self.add_command(sub, cmd_name)
@@ -129,16 +134,34 @@ def root(
 
         os.environ["TUTOR_ASCII"] = "1"
     if ctx.invoked_subcommand is None:
-        from tutor.tui.welcome import run_default
-
         run_default()
 
 
-# --- sub-apps: each module keeps its heavy imports inside its commands ---------------------------
-# `calc` and `envs` are in LAZY_SUBAPPS above; train, runs and eval are top-level commands.
-from tutor.cli.train import register as register_train  # noqa: E402
+WELCOME = """\
+rl-tutor: advanced model-free RL (NPG, TRPO, PPO, DDPG, TD3, SAC) in the terminal.
 
-register_train(app)
+  tutor calc ratio   --new 0.99 --old 0.05        importance ratio against the clip band
+  tutor calc clip    --r 1.5 --adv 2 --plot       PPO's clipped objective, or a sweep table
+  tutor calc kl      --p 0.5,0.5 --q 0.9,0.1      KL both ways, term by term
+  tutor calc entropy --p 0.9,0.05,0.05 --alpha 0.2
+  tutor calc returns --rewards 1,0,1 --values 0.5,0.4,0.3
+  tutor calc npg     --fisher "4,0;0,0.5" --grad 1,1
+  tutor calc td3-target / sac-target / action-grad / ppo-loss / ratios / squash / sac-alpha
+
+Every command has --help with an example; --plain and --json change the output.
+"""
+
+
+def run_default() -> None:
+    """What `tutor` with no command does: open the Learn mode on a terminal, else say what
+    exists."""
+    if sys.stdout.isatty():
+        from tutor.tui.app import run_app
+
+        run_app()
+        return
+    sys.stdout.write(WELCOME)
+
 
 __all__ = ["app", "main", "InputError", "TutorGroup"]
 

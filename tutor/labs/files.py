@@ -9,11 +9,21 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from tutor.labs.catalog import Lab
-from tutor.progress import atomic_write_text
+from algorithms.rundir.atomic import write_atomic
+
+if TYPE_CHECKING:
+    from tutor.labs.catalog import Lab
 
 ENV = "RL_TUTOR_LABS"
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """The learner's file written so that an editor or a check sees the old file or the new
+    one, never half of it (the run directories' atomic writer, with the folder made first)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(path, text.encode("utf-8"))
 
 
 def labs_dir() -> Path:

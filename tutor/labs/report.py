@@ -7,7 +7,10 @@ the hint for the mistake it looks like (each hint once).
 
 from __future__ import annotations
 
-from tutor.labs.runner import Report, inputs_text
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from tutor.labs.runner import Report
 
 MARK = {"pass": "✓", "fail": "✗", "todo": "·", "error": "✗", "timeout": "✗", "skipped": "-"}
 
@@ -39,7 +42,7 @@ def report_lines(report: Report, details: bool = True) -> list[tuple[str, str]]:
         if not details:
             continue
         if result.status == "fail":
-            out.append(("detail", f"    with {inputs_text(case, report.lab)}"))
+            out.append(("detail", f"    with {report.inputs(case)}"))
         if result.status != "fail" and last_problem == (case.function, result.problem):
             out.append(("detail", "    the same error as above"))
         else:

@@ -108,6 +108,10 @@ class Report:
         return bool(self.syntax or self.load_error) or any(
             r.status in ("error", "timeout") for r in self.results)
 
+    def inputs(self, case: Case) -> str:
+        """A case's inputs as the chapters name them (``inputs_text``)."""
+        return inputs_text(case, self.lab)
+
     def main_mistake(self) -> str:
         """The typical mistake most failing cases match ("" if none does)."""
         counts = Counter(r.mistake for r in self.results if r.mistake)

@@ -114,7 +114,7 @@ def specs(lab: Lab, path: Path, steps: int | None = None, seed: int = 0) -> list
     """[the library's run, the learner's run]: the same algorithm, env, Config and seed."""
     from algorithms.config import parse_config
     from algorithms.rundir import new_run_dir
-    from tutor.runs.worker import RunSpec
+    from tutor.runs.spec import RunSpec
 
     config = parse_config(lab.trains, [], steps=steps, seed=seed)
     env = env_of(lab)
@@ -141,7 +141,7 @@ class Comparison:
 
 
 def compare(library: Any, yours: Any) -> Comparison:
-    """Compare two runs (``RunData``): the library's first, the learner's second."""
+    """Compare two runs (their ``RunHistory``): the library's first, the learner's second."""
     a, b = list(library.returns.ys), list(yours.returns.ys)
     n = min(len(a), len(b))
     first = next((i for i in range(n) if a[i] != b[i]), None)

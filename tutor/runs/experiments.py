@@ -32,11 +32,11 @@ class Run:
         from algorithms.config import parse_config
 
         settings = [f"{k}={v}" for k, v in self.overrides.items()]
-        return parse_config(self.algo, settings, steps=self.steps, seed=seed)
+        return parse_config(self.algo, settings, steps=self.steps, seed=seed, env_id=self.env)
 
     def spec(self, experiment: str = "", seed: int | None = None, group: str = "", **kw):
         from algorithms.rundir import new_run_dir
-        from tutor.runs.worker import RunSpec
+        from tutor.runs.spec import RunSpec
 
         label = self.label if seed is None else f"{self.label} s{seed}"
         return RunSpec(self.algo, self.env, self.config(seed), out=str(new_run_dir(self.algo)),
@@ -64,8 +64,11 @@ class Experiment:
         """Every run on every seed; with several seeds each run's seeds form a group."""
         if len(self.seeds) == 1:
             return [run.spec(experiment=name, seed=self.seeds[0]) for run in self.runs]
-        return [run.spec(experiment=name, seed=seed, group=f"{name}-{i}")
-                for i, run in enumerate(self.runs) for seed in self.seeds]
+        from tutor.runs.seeds import seed_group
+
+        return [spec for i, run in enumerate(self.runs)
+                for spec in seed_group(run.spec(experiment=name), list(self.seeds),
+                                       group=f"{name}-{i}")]
 
 
 def _times(algo: str, name: str, factor: float) -> str:
@@ -131,7 +134,7 @@ EXPERIMENTS: dict[str, Experiment] = {
 
 
 # --- what happened: one line when an experiment ends ----------------------------------------------
-# Pure functions of the runs' RunData (``tutor.runs.session.RunData``, duck-typed here so this
+# Pure functions of the runs' histories (``algorithms.rundir.RunHistory``, duck-typed here so this
 # module stays light): the same series the Train screen draws, so the line and the charts agree.
 
 #: Training episodes in the moving average the line describes (the return chart's smoothing).
@@ -307,7 +310,7 @@ _OUTCOMES = {"cliff": _cliff, "trpo-vs-ppo": _kl, "ppo-eps": _kl, "ddpg-vs-td3":
 
 
 def outcome(name: str, runs: list) -> str:
-    """One line on what experiment ``name`` showed, computed from its runs' RunData (in the order of
+    """One line on what experiment ``name`` showed, computed from its runs' histories (in the order of
     ``EXPERIMENTS[name].runs``): "PPO reached 475 at 11k steps and held; REINFORCE, step ×10 peaked
     at 164 at 6.1k steps, then fell to 9"."""
     experiment = EXPERIMENTS[name]

@@ -5,7 +5,6 @@ instead of freezing on the last live frame."""
 from __future__ import annotations
 
 import threading
-import time
 from pathlib import Path
 
 
@@ -35,10 +34,9 @@ class Replay:
             self.frame = f"(cannot play this run's policy: {type(exc).__name__}: {exc})"
 
     def _play(self) -> None:
-        import numpy as np
-
         from algorithms import rundir
         from algorithms.common.envs import make_env
+        from algorithms.common.episodes import play_episode
         from algorithms.common.evaluation import EVAL_SEED_OFFSET
 
         run = rundir.load_run(self.run_dir)
@@ -54,15 +52,11 @@ class Replay:
         seed = run.config.seed + EVAL_SEED_OFFSET
         try:
             while not self._stop.is_set():
-                obs, _ = env.reset(seed=seed)
-                seed += 1
-                done, ret = False, 0.0
-                while not done and not self._stop.is_set():
-                    obs, reward, terminated, truncated, _ = env.step(policy(np.asarray(obs)))
-                    ret += float(reward)
-                    done = terminated or truncated
+                for step in play_episode(env, policy, seed):
                     self.frame = (f"{env.render()}\n  acting: {self.source}; this episode's "
-                                  f"return so far {ret:.1f}")
-                    time.sleep(1 / self.FPS)
+                                  f"return so far {step.episode_return:.1f}")
+                    if self._stop.wait(1 / self.FPS):
+                        return
+                seed += 1
         finally:
             env.close()

@@ -17,86 +17,17 @@ directory (``algorithms.rundir``):
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-CONTROL = "control.json"
-LIVE_FRAME = "live.txt"
-LOG = "worker.log"
+from algorithms.rundir.control import CONTROL, LIVE_FRAME, LOG, read_control
+from tutor.runs.spec import RunSpec
+
 #: The worker's CPU priority relative to the UI: compiling XLA must not starve the terminal.
 NICENESS = 10
-
-
-@dataclass(frozen=True)
-class RunSpec:
-    """What to train: the algorithm, the env and its validated Config (``algorithms.config``), as
-    ``tutor train`` or the Train form built it, and the run directory it goes to."""
-
-    algo: str
-    env_id: str
-    config: Any
-    out: str
-    label: str = ""
-    experiment: str = ""  # the chapter experiment it belongs to, if any
-    frame_every: float = 0.5  # seconds between env frames (0 = none)
-    group: str = ""  # the seed group it belongs to (tutor train --seeds), if any
-    eval_episodes: int = 10  # deterministic episodes of the final evaluation
-    lab: str = ""  # a code lab whose functions replace the library's
-    lab_file: str = ""  # the learner's file for that lab
-    #: "module:function" the worker calls with this spec before training (a code lab's puts the
-    #: learner's functions in place); if it raises, the run ends with status "error" and the
-    #: exception's message
-    setup: str = ""
-
-    def title(self) -> str:
-        """The run's label: the one given, or the one ``rundir.run_label`` derives."""
-        from algorithms.rundir import run_label
-
-        return self.label or run_label(self.algo, self.env_id, self.config)
-
-    def to_json(self) -> str:
-        from algorithms.config import config_to_dict
-
-        return json.dumps({"algo": self.algo, "env_id": self.env_id, "out": self.out,
-                           "config": config_to_dict(self.config), "label": self.label,
-                           "experiment": self.experiment, "frame_every": self.frame_every,
-                           "group": self.group, "eval_episodes": self.eval_episodes,
-                           "lab": self.lab, "lab_file": self.lab_file, "setup": self.setup})
-
-    @classmethod
-    def from_json(cls, text: str) -> RunSpec:
-        from algorithms.config import config_from_dict
-
-        data = json.loads(text)
-        return cls(data["algo"], data["env_id"], config_from_dict(data["algo"], data["config"]),
-                   data["out"], data.get("label", ""), data.get("experiment", ""),
-                   float(data.get("frame_every", 0.5)), data.get("group", ""),
-                   int(data.get("eval_episodes", 10)), data.get("lab", ""),
-                   data.get("lab_file", ""), data.get("setup", ""))
-
-
-def read_control(run_dir: Path) -> dict[str, Any]:
-    """The UI's requests ({} when there are none or the file is being replaced)."""
-    try:
-        data = json.loads((Path(run_dir) / CONTROL).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return {}
-    return data if isinstance(data, dict) else {}
-
-
-def write_control(run_dir: Path, **changes: Any) -> dict[str, Any]:
-    """Update control.json atomically with ``changes``; returns the new requests."""
-    from algorithms.rundir import write_json_atomic
-
-    control = {**read_control(run_dir), **changes}
-    Path(run_dir).mkdir(parents=True, exist_ok=True)
-    write_json_atomic(Path(run_dir) / CONTROL, control)
-    return control
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -211,13 +142,14 @@ def _set_up(spec: RunSpec, run_dir: Path) -> None:
 
 
 class _FrameMaker:
-    """Steps a render env with the latest policy the trainer shared, one frame per call."""
+    """Plays the env with the latest policy the trainer shared (``common.episodes``), a few steps
+    per frame, episode after episode."""
 
     def __init__(self, spec: RunSpec) -> None:
         self.spec = spec
         self.policy = None
         self.env = None
-        self.obs = None
+        self.episode = None  # the episode being played: a play_episode generator
         self.episode_seed = 0
 
     def update_params(self, params: dict[str, Any]) -> None:
@@ -226,10 +158,12 @@ class _FrameMaker:
         module = interface.load_algorithm(self.spec.algo)
         self.policy = module.make_policy(params, self.spec.env_id, self.spec.config)
 
-    def frame(self) -> str:
-        import numpy as np
+    def act(self, obs):
+        return self.policy(obs) if self.policy is not None else self.env.action_space.sample()
 
+    def frame(self) -> str:
         from algorithms.common.envs import make_env
+        from algorithms.common.episodes import play_episode
 
         if self.env is None:
             try:
@@ -241,16 +175,12 @@ class _FrameMaker:
         # advance about as many env steps as real time passed, so the view moves at real speed
         fps = self.env.metadata.get("render_fps", 50)
         for _ in range(max(1, min(25, round(self.spec.frame_every * fps)))):
-            if self.obs is None:
-                self.obs, _ = self.env.reset(seed=self.episode_seed)
+            if self.episode is None:
+                self.episode = play_episode(self.env, self.act, self.episode_seed)
                 self.episode_seed += 1
-            if self.policy is not None:
-                action = self.policy(np.asarray(self.obs))
-            else:
-                action = self.env.action_space.sample()
-            self.obs, _, terminated, truncated, _ = self.env.step(action)
-            if terminated or truncated:
-                self.obs = None
+            step = next(self.episode, None)
+            if step is None or step.done:
+                self.episode = None
                 break
         text = self.env.render()
         label = "policy being trained" if self.policy is not None else "random actions (no policy yet)"

@@ -75,8 +75,10 @@ class TutorApp(App):
         self.start_verdict = start_verdict  # the Train screen's last word on the started runs
         self.start_lab = start_lab  # a code lab to open at once
         self._too_small = False
-        self.sessions: dict[str, object] = {}  # run dir -> TrainingSession, started or attached
-        self._experiments: dict[str, list] = {}  # experiment -> the sessions its last start made
+        from tutor.runs.queue import RunQueue
+
+        self.runs = RunQueue()  # every run this app started or follows, and those waiting
+        self._experiments: dict[str, list] = {}  # experiment -> its sessions, in order
         self._home_shown = False  # screens go on the stack only after the home screen is there
 
     # --- lifecycle ----------------------------------------------------------------------------
@@ -126,7 +128,8 @@ class TutorApp(App):
 
     # --- quitting with runs in flight ---------------------------------------------------------
     def running_sessions(self) -> list:
-        return [s for s in self.sessions.values() if s.running]
+        """Every run this app follows that has not ended: training, or waiting for a CPU."""
+        return self.runs.live()
 
     async def action_quit(self) -> None:
         """Quit; with runs training, ask first: stop them (keeping what they learned), leave
@@ -142,96 +145,105 @@ class TutorApp(App):
 
     # --- the Train mode -----------------------------------------------------------------------
     def open_train_form(self, algo: str = "ppo") -> None:
-        from tutor.tui.screens.train import TrainFormScreen
+        from tutor.tui.screens.train_form import TrainFormScreen
 
         self._remember_chapter_position()
         self._replace_top(TrainFormScreen(algo))
 
     def start_training(self, specs: list, title: str = "", verdict=None) -> list:
-        """Start one training process per spec and show them live; ``verdict(runs)``, if given,
-        is the status line's last word once every run has ended."""
-
-        from tutor.runs.session import TrainingSession, parallel_runs
-        from tutor.tui.screens.train import TrainScreen
-
-        # at most one training process per CPU at a time; the rest wait their turn (the Train
-        # screen starts them as others end)
-        parallel = parallel_runs()
-        busy = sum(1 for s in self.sessions.values() if s.running and s.process is not None)
-        started = []
-        for spec in specs:
-            session = TrainingSession(spec)
-            if busy < parallel:
-                session.start()
-                busy += 1
-            else:
-                session.data.status = "waiting"
-            self.sessions[str(session.run_dir)] = session
-            started.append(session)
-        self._remember_chapter_position()
-        self._replace_top(TrainScreen(list(started), title, verdict=verdict))
+        """Queue one run per spec (``self.runs`` starts them as CPUs free up) and show them
+        live; ``verdict(runs)``, if given, is the status line's last word once every run has
+        ended."""
+        started = self.runs.submit(specs)
+        self.open_sessions(started, title, verdict)
         return started
 
-    def start_waiting_runs(self) -> None:
-        """Start runs that wait for a free CPU, as running ones end."""
-
-        from tutor.runs.session import parallel_runs
-        from tutor.tui.screens.quit import QuitScreen
-
-        if isinstance(self.screen, QuitScreen):
-            return  # the dialog counts the waiting runs: none starts while it asks
-        parallel = parallel_runs()
-        busy = sum(1 for s in self.sessions.values() if s.running and s.pid)
-        for session in self.sessions.values():
-            if busy >= parallel:
-                return
-            if session.waiting:
-                session.start()
-                busy += 1
-
-    #: Seconds between looks at the runs this app started, wherever the learner is.
-    TEND_RUNS_EVERY = 1.0
+    #: Seconds between looks at the runs this app follows, wherever the learner is.
+    TEND_RUNS_EVERY = 0.4
 
     def tend_runs(self) -> None:
-        """Keep an experiment's queue moving while the learner reads elsewhere: notice the runs
-        that ended (the Train screen is not there to poll them) and start the ones waiting."""
-        if not any(s.waiting for s in self.sessions.values()):
-            return
-        for session in self.sessions.values():
-            if session.running and not session.waiting:
-                session.poll()
-        self.start_waiting_runs()
+        """Keep every run moving while the learner reads elsewhere: read what the live runs
+        wrote, and start the ones waiting as CPUs free up (not while the quit dialog asks)."""
+        self.runs.tend()
 
     def session_for(self, run_dir) -> object:
         """The session following ``run_dir``: this app's own, or a new one attached to it."""
-        from tutor.runs.session import TrainingSession
-
-        key = str(run_dir)
-        if key not in self.sessions:
-            self.sessions[key] = TrainingSession.attach(run_dir)
-        return self.sessions[key]
+        return self.runs.attach(run_dir)
 
     def start_experiment(self, name: str) -> None:
-        """Start a chapter's experiment, or show it if it is training already."""
+        """Start a chapter's experiment; or show it if it is training already, or if an earlier
+        tutor left it half done (then offer to start the runs that never started)."""
+        from tutor.runs import batches
         from tutor.runs.experiments import EXPERIMENTS
-        from tutor.runs.session import active_runs
 
         experiment = EXPERIMENTS[name]
         verdict = partial(self._experiment_outcome, name)
         ours = self._experiments.get(name, [])
         if any(s.running for s in ours):
             # started from this app: all its runs, finished, training and queued, in their order
-            live = ours
-        else:
-            # left running by an earlier tutor
-            live = [self.session_for(d) for d in active_runs() if self._experiment_of(d) == name]
-            live = [s for s in live if s.running]
-        if live:
             self.notify(f"“{experiment.title}” is training already: here it is.", timeout=4)
-            self.open_sessions(live, experiment.title, verdict)
+            self.open_sessions(ours, experiment.title, verdict)
             return
-        self._experiments[name] = self.start_training(experiment.specs(name), experiment.title,
-                                                      verdict=verdict)
+        batch = batches.load(name)
+        if batch is not None and not batch.complete():
+            # an earlier tutor left it: its runs found again, the ones that never started offered
+            sessions = [self.session_for(d) for d in batch.started()]
+            self._experiments[name] = sessions
+            pending = batch.pending()
+            if pending:
+                from tutor.tui.screens.resume import ResumeBatchScreen
+
+                self.open_sessions(sessions, experiment.title, verdict)
+                self.push_screen(ResumeBatchScreen(experiment.title, batch),
+                                 partial(self._resume_batch, name, batch))
+                return
+            if any(s.running for s in sessions):
+                self.notify(f"“{experiment.title}” is training already: here it is.", timeout=4)
+                self.open_sessions(sessions, experiment.title, verdict)
+                return
+        left = [self.session_for(d) for d in self._left_running(name)]
+        if left:  # left running by a tutor from before experiments kept their batch
+            self.notify(f"“{experiment.title}” is training already: here it is.", timeout=4)
+            self.open_sessions(left, experiment.title, verdict)
+            return
+        specs = experiment.specs(name)
+        self._experiments[name] = self.start_training(specs, experiment.title, verdict=verdict)
+        try:
+            batches.save(name, self._experiments[name])
+        except OSError as exc:
+            self.notify(f"Could not record the experiment's runs: {exc}", severity="warning",
+                        timeout=5)
+
+    @staticmethod
+    def _left_running(name: str) -> list[Path]:
+        """Run directories of experiment ``name`` whose process still trains."""
+        from algorithms import rundir
+
+        try:
+            return [Path(s["run_dir"]) for s in rundir.list_runs()
+                    if s.get("status") == "running" and s.get("experiment") == name]
+        except rundir.RunDirError:
+            return []
+
+    def _resume_batch(self, name: str, batch, start: bool | None) -> None:
+        """The answer to "start the runs that never started?": yes queues them beside the ones
+        found again; no leaves the experiment as it is."""
+        from tutor.runs import batches
+        from tutor.runs.experiments import EXPERIMENTS
+
+        if not start:
+            return
+        sessions = self._experiments.get(name, [])
+        added = self.runs.submit(batch.pending_specs())
+        ordered = batch.order(sessions + added)
+        self._experiments[name] = ordered
+        try:
+            batches.save(name, ordered)
+        except OSError as exc:
+            self.notify(f"Could not record the experiment's runs: {exc}", severity="warning",
+                        timeout=5)
+        self.open_sessions(ordered, EXPERIMENTS[name].title,
+                           partial(self._experiment_outcome, name))
 
     @staticmethod
     def _experiment_outcome(name: str, runs: list) -> str:
@@ -249,15 +261,6 @@ class TutorApp(App):
             return ""
         return said if seeds == 1 else f"seed {experiment.seeds[0]}: {said} (all {seeds} seeds: v)"
 
-    @staticmethod
-    def _experiment_of(run_dir) -> str:
-        from algorithms import rundir
-
-        try:
-            return str(rundir.read_summary(Path(run_dir)).get("experiment", ""))
-        except rundir.RunDirError:
-            return ""
-
     def open_sessions(self, sessions: list, title: str = "", verdict=None) -> None:
         from tutor.tui.screens.train import TrainScreen
 
@@ -268,7 +271,6 @@ class TutorApp(App):
         """Show runs: a live one re-attached (charts moving, its controls working), a finished
         one from its files."""
         from algorithms import rundir
-        from tutor.runs.session import RunData
         from tutor.tui.screens.train import TrainScreen
 
         entries = []
@@ -277,10 +279,10 @@ class TutorApp(App):
                 status = rundir.read_summary(Path(path)).get("status")
             except rundir.RunDirError:
                 status = "broken"
-            if status == "running" or str(path) in self.sessions:
+            if status == "running" or self.runs.get(path) is not None:
                 entries.append(self.session_for(path))
             else:
-                entries.append(RunData.from_run_dir(path))
+                entries.append(rundir.read_history(path))
         self._replace_top(TrainScreen(entries, title))
 
     def open_active(self, run_dir: Path) -> None:

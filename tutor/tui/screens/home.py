@@ -81,7 +81,7 @@ class HomeScreen(TutorScreen):
             runs = []
         # an experiment's runs queued for a CPU have no run directory yet: the app knows them,
         # and one line says how many (Enter shows them with the runs they wait for)
-        queued = [s for s in self.app.sessions.values() if s.waiting]
+        queued = self.app.runs.waiting()
         if queued:
             runs.append({"run_dir": str(queued[0].run_dir), "name": queued[0].run_dir.name,
                          "waiting": len(queued), "label": queued[0].data.title})

@@ -28,14 +28,23 @@ class QuitScreen(ModalScreen):
         self.sessions = sessions
         self.stopping_since: float | None = None
 
+    def on_mount(self) -> None:
+        self.app.runs.held = True  # the dialog counts the waiting runs: none starts while it asks
+
+    def on_unmount(self) -> None:
+        self.app.runs.held = False
+
     def compose(self) -> ComposeResult:
         training = [s for s in self.sessions if not s.waiting]
         queued = len(self.sessions) - len(training)
         one = len(training) == 1
         them, each = ("it", "it") if one else ("them", "each")
-        # a queue lives in this app: leaving, the runs that never started are dropped
+        # a queue lives in this app: leaving, the runs that never started are dropped; an
+        # experiment's are recorded, and its chapter's t offers them next time
+        again = "; t in its chapter offers them again" if any(
+            s.waiting and s.spec is not None and s.spec.experiment for s in self.sessions) else ""
         dropped = (f" (the {queued} waiting for a CPU {'is' if queued == 1 else 'are'} not "
-                   "started)") if queued else ""
+                   f"started{again})") if queued else ""
         with Vertical(id="quit-box"):
             yield Static(self._question(), id="quit-question")
             yield Static(Text.assemble(
@@ -80,9 +89,7 @@ class QuitScreen(ModalScreen):
             style="italic"))
 
     def action_leave(self) -> None:
-        for session in self.sessions:
-            if session.waiting:
-                session.stop()  # never started: nothing to keep, and no empty run directory
+        self.app.runs.drop_waiting()  # never started: nothing to keep, no empty run directory
         self.app.exit()
 
     def action_cancel(self) -> None:

@@ -1,7 +1,9 @@
-"""The Train mode: a form to start runs, then live charts, the env acting, and run controls.
+"""The Train screen: live charts of one run or several, the env acting, and the run controls.
 
-Training runs in separate processes (``tutor.runs.session``); this screen only polls their
-queues a few times a second and redraws what changed, so it stays responsive while JAX compiles.
+Training runs in separate processes, started and tended by the app's run queue
+(``tutor.runs.queue``); this screen redraws what their run directories say a few times a second,
+so it stays responsive while JAX compiles. A finished run is shown from its files
+(``algorithms.rundir.read_history``): the same history a live one has.
 """
 
 from __future__ import annotations
@@ -11,178 +13,35 @@ from pathlib import Path
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal, Vertical, VerticalScroll
-from textual.widgets import Button, Footer, Input, Label, RadioButton, RadioSet, Static
+from textual.containers import Vertical
+from textual.widgets import Footer, Static
 
-from algorithms.config import ConfigError, FieldInfo, config_class, describe_fields, parse_config
-from algorithms.interface import ALGORITHMS, family_of
-from algorithms.rundir import new_run_dir
-from mini_envs.catalog import envs_for
+from algorithms.metrics import PANELS, of_kind
+from algorithms.rundir import RunHistory
 from tutor.render.charts import ChartSeries, line_chart
-from tutor.runs.session import PANELS, RunData, TrainingSession
-from tutor.runs.worker import RunSpec
+from tutor.runs.session import TrainingSession
 from tutor.tui.screens.base import TutorScreen
 from tutor.tui.widgets.chart import ChartView
 
 POLL_SECONDS = 0.4  # charts update at least twice a second
 CRITIC_PANEL = PANELS[-1][0]
-#: The fields the form asks for in its own boxes (env steps and seed), not among the knobs.
-BUDGET_FIELDS = ("total_steps", "seed")
 
 
-def knobs_of(algo: str) -> list[FieldInfo]:
-    """The knobs the form lists for ``algo``: every Config field but the budget and the seed."""
-    return [f for f in describe_fields(config_class(algo)) if f.name not in BUDGET_FIELDS]
+def panels(run: RunHistory) -> list[tuple[str, list[ChartSeries]]]:
+    """The metric panels a run has something for: (title, its metrics' series)."""
+    out = []
+    for title, kinds in PANELS:
+        present = [ChartSeries(name, run.metrics[name].xs, run.metrics[name].ys)
+                   for kind in kinds for name in of_kind(run.metrics, kind)
+                   if run.metrics[name].xs]
+        if present:
+            out.append((title, present))
+    return out
 
 
-def knob_label(field: FieldInfo) -> str:
-    return f"{field.name} ({field.knob.symbol})" if field.knob.symbol else field.name
-
-
-def knob_help(field: FieldInfo) -> str:
-    rule = "" if field.type_name == "bool" else f" [{field.knob.rule()}]"
-    chapter = f" (chapter {field.knob.chapter})" if field.knob.chapter is not None else ""
-    return f"{field.knob.doc}{chapter}{rule}"
-
-
-class TrainFormScreen(TutorScreen):
-    """Pick the algorithm, env, budget, seed and the knobs that matter; F5 or Start runs it."""
-
-    HELP_TITLE = "the train form (tab moves between fields; every knob's rule is beside it)"
-
-    BINDINGS = [
-        Binding("f5", "start", "Start", id="train.start",
-                tooltip="start training with these settings"),
-        Binding("escape", "app.go_home", "Home", id="train.form.home"),
-        Binding("f2", "runs", "Runs", id="train.form.runs", tooltip="the runs browser"),
-        Binding("question_mark", "app.show_help_screen", "Help", id="train.form.help"),
-    ]
-
-    def __init__(self, algo: str = "ppo", env_id: str | None = None) -> None:
-        super().__init__()
-        self.algo = algo
-        self.env_id = env_id or envs_for(family_of(algo))[0]
-
-    def compose(self) -> ComposeResult:
-        yield Static(" Train · choose, then F5 (or Start). Esc: home, F2: runs", id="title-bar")
-        with VerticalScroll(id="train-form"):
-            with Horizontal(id="form-top"):
-                with RadioSet(id="algo"):
-                    for name in ALGORITHMS:
-                        yield RadioButton(name, value=name == self.algo, id=f"algo-{name}")
-                with RadioSet(id="env"):
-                    for env in envs_for("on-policy"):
-                        yield RadioButton(env, value=env == self.env_id,
-                                          id=f"env-{env.split('/')[-1]}")
-                with Vertical(id="budget"):
-                    yield Label("env steps")
-                    yield Input(self.default_steps(), id="steps")
-                    yield Label("seed, or seeds 0-4")
-                    yield Input("0", id="seed")
-            yield Vertical(id="knobs")
-            yield Static("", id="form-summary")
-            yield Static("", id="form-error")
-            yield Button("Start training (F5)", id="start", variant="primary")
-        yield Footer()
-
-    def on_mount(self) -> None:
-        self.show_knobs()
-
-    def show_summary(self) -> None:
-        # the radio buttons differ only by colour; say the choice in words too (NO_COLOR)
-        steps = self.query_one("#steps", Input).value
-        self.query_one("#form-summary", Static).update(
-            Text.assemble(("Will train: ", "bold"), f"{self.algo} on {self.env_id}, {steps} env steps"))
-
-    def on_input_changed(self, _event: Input.Changed) -> None:
-        self.show_summary()
-
-    def default_steps(self) -> str:
-        return str(config_class(self.algo)().total_steps)
-
-    def show_knobs(self) -> None:
-        box = self.query_one("#knobs", Vertical)
-        box.remove_children()
-        rows = []
-        for knob in knobs_of(self.algo):
-            rows.append(Horizontal(
-                Label(knob_label(knob), classes="knob-name"),
-                Input(knob.default_text(), id=f"knob-{knob.name}", classes="knob-input"),
-                Label(knob_help(knob), classes="knob-doc"),
-                classes="knob-row"))
-        box.mount_all(rows)
-        self.query_one("#steps", Input).value = self.default_steps()
-        allowed = envs_for(family_of(self.algo))
-        for button in self.query("#env RadioButton").results(RadioButton):
-            env = str(button.label)
-            button.disabled = env not in allowed
-        if self.env_id not in allowed:
-            self.env_id = allowed[0]
-            for button in self.query("#env RadioButton").results(RadioButton):
-                button.value = str(button.label) == self.env_id
-        self.show_summary()
-
-    def on_radio_set_changed(self, event: RadioSet.Changed) -> None:
-        label = str(event.pressed.label)
-        if event.radio_set.id == "algo":
-            self.algo = label
-            self.show_knobs()
-        else:
-            self.env_id = label
-            self.show_summary()
-
-    def on_button_pressed(self, event: Button.Pressed) -> None:
-        if event.button.id == "start":
-            self.action_start()
-
-    def spec(self) -> RunSpec:
-        """The run the form describes, its Config validated; raises ConfigError naming the field."""
-        settings = [f"total_steps={self.query_one('#steps', Input).value}",
-                    f"seed={self.query_one('#seed', Input).value}"]
-        for knob in knobs_of(self.algo):
-            text = self.query_one(f"#knob-{knob.name}", Input).value
-            if text.strip() != knob.default_text():
-                settings.append(f"{knob.name}={text}")
-        config = parse_config(self.algo, settings)
-        return RunSpec(self.algo, self.env_id, config, out=str(new_run_dir(self.algo)))
-
-    def specs(self) -> list[RunSpec]:
-        """One spec, or one per seed when the seed box holds several (0-4, 0,2,5): a seed
-        group, which the Train screen draws as its spread."""
-        import dataclasses
-
-        from algorithms.rundir import RunDirError, parse_seeds
-
-        text = self.query_one("#seed", Input).value.strip()
-        if "-" not in text and "," not in text:
-            return [self.spec()]
-        try:
-            seeds = parse_seeds(text)
-        except RunDirError as exc:
-            raise ConfigError("seed", exc.problem) from None
-        self.query_one("#seed", Input).value = str(seeds[0])
-        try:
-            first = self.spec()
-        finally:
-            self.query_one("#seed", Input).value = text
-        dirs = [Path(first.out)] + [new_run_dir(self.algo) for _ in seeds[1:]]
-        group = f"{dirs[0].name}-seeds"
-        return [dataclasses.replace(first, config=dataclasses.replace(first.config, seed=seed),
-                                    out=str(d), group=group) for seed, d in zip(seeds, dirs,
-                                                                                 strict=True)]
-
-    def action_start(self) -> None:
-        try:
-            specs = self.specs()
-        except ConfigError as exc:
-            name = {"total_steps": "env steps"}.get(exc.field, exc.field)
-            self.query_one("#form-error", Static).update(
-                Text(f"{name}: {exc.rule}", style="bold red"))
-            return
-        self.app.start_training(specs)
-
-    def action_runs(self) -> None:
-        self.app.open_runs()
+def as_chart(series, name: str | None = None) -> ChartSeries:
+    """A history's series as the charts draw it, under ``name`` if given."""
+    return ChartSeries(series.name if name is None else name, series.xs, series.ys)
 
 
 class TrainScreen(TutorScreen):
@@ -223,12 +82,12 @@ class TrainScreen(TutorScreen):
     VIEWS = ("charts", "env", "compare")
     SEED_VIEWS = ("seeds", "compare", "charts", "env")  # several seeds of one setting
 
-    def __init__(self, entries: list[TrainingSession | RunData], title: str = "",
+    def __init__(self, entries: list[TrainingSession | RunHistory], title: str = "",
                  verdict=None) -> None:
         super().__init__()
         self.entries = entries
         self.heading = title
-        self.verdict = verdict  # (runs' RunData) -> the status line once every run has ended
+        self.verdict = verdict  # (runs' histories) -> the status line once every run has ended
         self.selected = 0
         self.show_seed_lines = False
         self.view = ("seeds" if self.is_seed_group() else
@@ -236,12 +95,18 @@ class TrainScreen(TutorScreen):
         self.panel_index = 0
         self.by_time = False
         self._seen: tuple = ()
+        # the checkpoint each session had at the last look: a new one is announced
+        self._saved = {id(e): e.saved for e in entries if isinstance(e, TrainingSession)}
         self._replay = None  # plays an ended run's policy in the env view
 
     # --- data ---------------------------------------------------------------------------------
-    def data(self, i: int | None = None) -> RunData:
+    def data(self, i: int | None = None) -> RunHistory:
         entry = self.entries[self.selected if i is None else i]
         return entry.data if isinstance(entry, TrainingSession) else entry
+
+    def frame(self, i: int | None = None) -> str:
+        entry = self.entries[self.selected if i is None else i]
+        return entry.frame if isinstance(entry, TrainingSession) else ""
 
     def is_seed_group(self) -> bool:
         """Runs in seed groups (tutor train --seeds, an experiment on several seeds), each group
@@ -301,22 +166,24 @@ class TrainScreen(TutorScreen):
 
     # --- the loop -----------------------------------------------------------------------------
     def tick(self) -> None:
-        self.app.start_waiting_runs()
+        self.app.tend_runs()
         for entry in self.entries:
-            if isinstance(entry, TrainingSession):
-                before = entry.saved
-                entry.poll()
-                if entry.saved is not before and entry.saved is not None:
-                    if entry.saved["path"]:
-                        self.notify(f"Saved the step-{entry.saved['step']:,} parameters to "
-                                    f"{entry.saved['path']}", timeout=5)
-                    else:
-                        self.notify("Nothing to save yet: no parameters shared so far.", timeout=4)
+            if (isinstance(entry, TrainingSession) and entry.saved is not None
+                    and entry.saved is not self._saved.get(id(entry))):
+                self._saved[id(entry)] = entry.saved  # a checkpoint written since the last look
+                self._said_saved(entry)
         self.redraw()
+
+    def _said_saved(self, entry: TrainingSession) -> None:
+        if entry.saved["path"]:
+            self.notify(f"Saved the step-{entry.saved['step']:,} parameters to "
+                        f"{entry.saved['path']}", timeout=5)
+        else:
+            self.notify("Nothing to save yet: no parameters shared so far.", timeout=4)
 
     def redraw(self, force: bool = False) -> None:
         seen = tuple((self.data(i).steps, self.data(i).episodes, self.data(i).updates,
-                      self.data(i).status, len(self.data(i).frame)) for i in range(len(self.entries)))
+                      self.data(i).status, len(self.frame(i))) for i in range(len(self.entries)))
         changed = force or seen != self._seen
         self._seen = seen
         self._update_status()
@@ -349,15 +216,15 @@ class TrainScreen(TutorScreen):
         if d.status in ("starting", "compiling") and session is not None and not d.updates:
             return Text(f"starting: loading JAX and compiling the update ({session.elapsed():.0f} s"
                         "; a run with knobs compiled before loads them from the cache)")
-        recent = d.recent_return()
+        recent = d.recent_return
         minutes, seconds = divmod(int(d.wall_time), 60)
         # at most 80 columns: the mean return is of the last 10 episodes (the help says so)
         parts = [d.status, f"{d.steps:,} steps", f"{d.steps_per_second():,.0f}/s",
                  f"{minutes:02d}:{seconds:02d}", f"{d.episodes} ep",
                  f"return {recent:.1f}" if recent is not None else "no episode yet"]
         text = Text("  ".join(parts))
-        if d.goal_step is not None:
-            text.append(f"  goal {d.threshold:g} at {d.goal_step:,}", style="bold")
+        if d.goal_step is not None and d.goal is not None:
+            text.append(f"  goal {d.goal.short()} at {d.goal_step:,}", style="bold")
         if d.status in ("error", "broken"):
             return Text(f"{d.status}: {d.message}", style="bold red")
         if d.status == "interrupted":
@@ -380,10 +247,10 @@ class TrainScreen(TutorScreen):
         parts = [f"{len(runs)} runs in {groups} groups" if groups > 1 else f"{len(runs)} seeds",
                  (f"{live - queued} training, {queued} waiting" if queued else
                   f"{live} training" if live else "all ended")]
-        threshold = runs[0].threshold
-        if threshold is not None:
+        goal = runs[0].goal
+        if goal is not None:
             when = f", the median at {reached[len(reached) // 2]:,}" if reached else ""
-            parts.append(f"{len(reached)} reached {threshold:g}{when}")
+            parts.append(f"{len(reached)} reached {goal.short()}{when}")
         return Text("  ".join(parts) + "  (s: each seed's line)")
 
     def _update_env(self) -> None:
@@ -392,13 +259,13 @@ class TrainScreen(TutorScreen):
         replay = self._replay_for(d)
         if replay is not None and replay.frame:
             view.update(Text(replay.frame))
-        elif d.frame:
-            view.update(Text(d.frame))
+        elif self.frame():
+            view.update(Text(self.frame()))
         else:
             view.update(Text("The env view appears once the trainer has shared a policy.",
                              style="italic"))
 
-    def _replay_for(self, d: RunData):
+    def _replay_for(self, d: RunHistory):
         """When the selected run has ended with parameters, play them (best.npz first)."""
         from tutor.runs.replay import Replay
 
@@ -431,8 +298,7 @@ class TrainScreen(TutorScreen):
 
             def series(i: int) -> ChartSeries:
                 d = self.data(i)
-                source = d.returns_by_time if self.by_time else d.returns
-                return ChartSeries(d.title, source.xs, source.ys)
+                return as_chart(d.returns_by_time if self.by_time else d.returns, d.title)
 
             xlabel = "seconds" if self.by_time else "env steps"
             groups = self.groups()
@@ -447,13 +313,12 @@ class TrainScreen(TutorScreen):
             series = []
             for i, title in enumerate(self.titles()):
                 d = self.data(i)
-                source = d.returns_by_time if self.by_time else d.returns
-                series.append(ChartSeries(title, source.xs, source.ys))
+                series.append(as_chart(d.returns_by_time if self.by_time else d.returns, title))
             smooth = 10
         else:
             d = self.data()
-            source = d.returns_by_time if self.by_time else d.returns
-            series = [ChartSeries(f"{d.title} return", source.xs, source.ys)]
+            series = [as_chart(d.returns_by_time if self.by_time else d.returns,
+                               f"{d.title} return")]
             smooth = 10
         threshold = self.data().threshold
         return line_chart(series, width, height, title="episode return", threshold=threshold,
@@ -463,13 +328,13 @@ class TrainScreen(TutorScreen):
     def _panel_chart(self, width: int, height: int):
         if self.view in ("compare", "seeds"):
             return self._compare_panel_chart(width, height)
-        panels = self.data().panels()
-        if not panels:
+        shown = panels(self.data())
+        if not shown:
             return line_chart([], width, height, title="metrics")
-        title, series = panels[self.panel_index % len(panels)]
+        title, series = shown[self.panel_index % len(shown)]
         d = self.data()
         if self.by_time:
-            series = [d.in_seconds(s) for s in series]
+            series = [as_chart(d.in_seconds(s)) for s in series]
         return line_chart(series, width, height, title=f"{title} [m: next]",
                           xlabel="seconds" if self.by_time else "env steps")
 
@@ -478,11 +343,11 @@ class TrainScreen(TutorScreen):
         critic's bias Q(s₀, μ(s₀)) − observed return (DDPG vs TD3)."""
         runs = [self.data(i) for i in range(len(self.entries))]
         names = self.titles()
-        titles = [t for t, _ in PANELS if any(t in dict(d.panels()) for d in runs)]
+        titles = [t for t, _ in PANELS if any(t in dict(panels(d)) for d in runs)]
         if not titles:
             return line_chart([], width, height, title="metrics")
         title = titles[self.panel_index % len(titles)]
-        keys = dict(PANELS)[title]
+        kinds = dict(PANELS)[title]
         series, keys_used = [], []
         for d, name in zip(runs, names, strict=True):
             if title == CRITIC_PANEL and "q_estimate" in d.metrics and "observed_return" in d.metrics:
@@ -490,13 +355,14 @@ class TrainScreen(TutorScreen):
                 bias = ChartSeries(name)
                 for x, a, b in zip(q.xs, q.ys, seen.ys, strict=False):
                     bias.add(x, a - b)
-                series.append(d.in_seconds(bias) if self.by_time else bias)
+                series.append(as_chart(d.in_seconds(bias)) if self.by_time else bias)
                 keys_used.append("bias")
                 continue
-            key = next((k for k in keys if k in d.metrics and d.metrics[k].xs), None)
+            key = next((k for kind in kinds for k in of_kind(d.metrics, kind)
+                        if d.metrics[k].xs), None)
             if key is not None:
-                one = ChartSeries(name, d.metrics[key].xs, d.metrics[key].ys)
-                series.append(d.in_seconds(one) if self.by_time else one)
+                one = as_chart(d.metrics[key], name)
+                series.append(as_chart(d.in_seconds(one)) if self.by_time else one)
                 keys_used.append(key)
         label = "critic bias Q − observed" if title == CRITIC_PANEL else title
         if len(set(keys_used)) == 1 and keys_used[0] != "bias":
@@ -575,7 +441,3 @@ class TrainScreen(TutorScreen):
 
     def action_runs(self) -> None:
         self.app.open_runs()
-
-    def add_entry(self, entry: TrainingSession | RunData) -> None:
-        self.entries.append(entry)
-        self.redraw(force=True)

@@ -43,7 +43,10 @@ class RunState:
     last_metrics: dict[str, float] = dataclasses.field(default_factory=dict)
     #: the first step whose deterministic evaluation reached the env's goal (None: not yet)
     goal_step: int | None = None
-    best_eval: dict[str, Any] | None = None  # {"step", "mean_return"} of the params in best.npz
+    #: the evaluation whose params best.npz holds: {"step", "mean_return", "metric", "value"},
+    #: chosen by the env's goal ("success": the success rate; "return": the mean return); a run
+    #: written before best.npz followed the goal has only "step" and "mean_return"
+    best_eval: dict[str, Any] | None = None
     eval: dict[str, Any] | None = None  # final deterministic evaluation
     started: str = ""
     finished: str = ""

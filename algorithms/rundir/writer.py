@@ -41,6 +41,7 @@ class RunWriter:
                               pid=os.getpid())
         # the summary folds the events as every reader does; the writer keeps no chart series
         self.history = RunHistory(self.state, series=False, final_status=False)
+        self._best_score: tuple[float, ...] | None = None  # best.npz's evaluation, by the goal
         self.metrics_file = open(self.run_dir / METRICS, "a", encoding="utf-8")  # noqa: SIM115
         self.probe_table = probe_table  # the chapter table the probes fill (PROBE_TABLE)
         self.probes_kept = 0
@@ -58,7 +59,7 @@ class RunWriter:
         self.history.add(line)
         if event.kind == "update":
             if "eval_return" in event.metrics and event.params is not None:
-                self.offer_best(event.params, event.step, event.metrics["eval_return"])
+                self.offer_best(event.params, event.step, event.metrics)
             if getattr(event, "probe", None) is not None:
                 self.record_probe(event)
             if time.monotonic() - self._last_summary > 1.0:
@@ -81,12 +82,21 @@ class RunWriter:
             self.probes_kept = len(kept)
             self.probe_stride *= 2
 
-    def offer_best(self, params: dict[str, Any], step: int, mean_return: float) -> None:
-        """Keep ``params`` as best.npz if their evaluation beats every earlier one."""
-        best = self.state.best_eval
-        if best is None or mean_return > best["mean_return"]:
+    def offer_best(self, params: dict[str, Any], step: int, metrics: dict[str, float]) -> None:
+        """Keep ``params`` as best.npz if their evaluation beats every earlier one by the env's
+        goal (``catalog.goal_of``): the success rate for a success goal, ties broken by the mean
+        return; the mean return for a return goal or an env the catalog does not list."""
+        goal = self.history.goal
+        by_success = goal is not None and goal.metric == "success" and "eval_success" in metrics
+        mean_return = float(metrics["eval_return"])
+        value = float(metrics["eval_success"]) if by_success else mean_return
+        score = (value, mean_return) if by_success else (value,)
+        if self._best_score is None or score > self._best_score:
             save_params(self.run_dir / BEST, params)
-            self.state.best_eval = {"step": step, "mean_return": mean_return}
+            self._best_score = score
+            self.state.best_eval = {"step": step, "mean_return": mean_return,
+                                    "metric": "success" if by_success else "return",
+                                    "value": value}
 
     def write_summary(self) -> None:
         self._last_summary = time.monotonic()

@@ -144,9 +144,10 @@ def evaluate(
         result = trainer.evaluate_run(loaded, episodes, which)
     except rundir.RunDirError as exc:
         raise _run_error(exc) from None
-    best = loaded.summary.get("best_eval") if which == "best" else None
-    source = (f"best.npz, from the evaluation at step {best['step']:,}" if isinstance(best, dict)
-              and isinstance(best.get("step"), int) else f"{which} parameters")
+    from tutor.render.words import best_eval_words
+
+    best = best_eval_words(loaded.summary.get("best_eval")) if which == "best" else ""
+    source = f"best.npz, {best}" if best else f"{which} parameters"
     returns = ", ".join(f"{r:.1f}" for r in result["returns"])
     console.print(f"{loaded.algo} on {loaded.env_id}, playing the {source}", soft_wrap=True)
     console.print(f"mean return {result['mean_return']:.2f} over {episodes} episodes  [{returns}]",

@@ -3,37 +3,15 @@ return curve under it, and the words for the evaluation best.npz holds. Rich and
 
 from __future__ import annotations
 
-import math
 import os
 from typing import Any
 
 from tutor.render.charts import ChartSeries, line_chart
 from tutor.render.plot import Frame
+from tutor.render.words import best_eval_words, fmt_value
 
-
-def fmt_value(value: Any, digits: int = 3) -> str:
-    """A summary's number: ``digits`` significant digits, thousands grouped from 10⁴ on."""
-    if value is None:
-        return "-"
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            return str(value)
-        return f"{value:.{digits}g}" if abs(value) < 1e4 else f"{value:,.0f}"
-    return str(value)
-
-
-def best_eval_words(best: Any) -> str:
-    """Which evaluation best.npz holds, in the terms it was chosen by: "the evaluation at step
-    1,600,000: success 90% (mean return −6.6)", or "... : mean return 500" ("" if unknown)."""
-    if not isinstance(best, dict) or not isinstance(best.get("step"), int):
-        return ""
-    head = f"the evaluation at step {best['step']:,}"
-    mean = best.get("mean_return")
-    mean_text = f"mean return {mean:.1f}" if isinstance(mean, int | float) else ""
-    value = best.get("value")
-    if best.get("metric") == "success" and isinstance(value, int | float):
-        return f"{head}: success {value:.0%}" + (f" ({mean_text})" if mean_text else "")
-    return f"{head}: {mean_text}" if mean_text else head
+__all__ = ["best_eval_words", "fmt_value", "half_blocks", "print_frame", "return_curve",
+           "summary_table"]
 
 
 def summary_table(summary: dict[str, Any]):

@@ -41,12 +41,10 @@ class Replay:
 
         run = rundir.load_run(self.run_dir)
         which = "best" if run.has_params("best") else "final"
-        best = run.summary.get("best_eval") if which == "best" else None
-        if isinstance(best, dict) and isinstance(best.get("mean_return"), int | float):
-            self.source = (f"its best evaluated parameters (best.npz: eval return "
-                           f"{best['mean_return']:.1f} at step {int(best.get('step', 0)):,})")
-        else:
-            self.source = f"its {which} parameters"
+        from tutor.render.words import best_eval_words
+
+        best = best_eval_words(run.summary.get("best_eval")) if which == "best" else ""
+        self.source = f"best.npz, {best}" if best else f"its {which} parameters"
         policy = run.policy(which)
         env = make_env(run.env_id, render_mode="ansi")
         seed = run.config.seed + EVAL_SEED_OFFSET

@@ -71,12 +71,6 @@ def _dot(u: Sequence[Decimal], v: Sequence[Decimal]) -> Decimal:
     return sum((x * y for x, y in zip(u, v, strict=True)), Decimal(0))
 
 
-def cholesky(a: Matrix) -> Matrix:
-    """Lower-triangular L with L·Lᵀ = a; raises ValueError if a is not positive definite."""
-    with localcontext(_CONTEXT):
-        return [[float(x) for x in row] for row in _cholesky(_symmetric(a))]
-
-
 def solve_spd(a: Matrix, b: Sequence[float]) -> list[float]:
     """x with a·x = b for symmetric positive-definite a, by Cholesky and two triangular solves."""
     with localcontext(_CONTEXT):

@@ -18,10 +18,6 @@ BEST = "best.npz"
 CHECKPOINT = "checkpoint.npz"
 PROBES = "probes.jsonl"
 MAX_PROBES = 100
-
-#: Statuses a run can end with; "running" while it trains, "interrupted" when a reader finds a
-#: "running" run whose process is gone (killed, or the machine went down).
-FINAL_STATUSES = ("budget", "stopped", "nan", "error")
 RECENT_EPISODES = 10
 
 

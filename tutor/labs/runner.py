@@ -102,12 +102,6 @@ class Report:
         """Every case passes, and the same code runs under jax.numpy."""
         return self.all_pass and self.jax.status == "pass"
 
-    @property
-    def crashed(self) -> bool:
-        """The code could not be run at all, or some case raised or ran out of time."""
-        return bool(self.syntax or self.load_error) or any(
-            r.status in ("error", "timeout") for r in self.results)
-
     def inputs(self, case: Case) -> str:
         """A case's inputs as the chapters name them (``inputs_text``)."""
         return inputs_text(case, self.lab)

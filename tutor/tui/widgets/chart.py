@@ -23,10 +23,6 @@ class ChartView(Static):
         self.producer = producer
         self._drawn_size: tuple[int, int] | None = None
 
-    def set_producer(self, producer: Producer) -> None:
-        self.producer = producer
-        self.redraw()
-
     def redraw(self) -> None:
         width, height = self.content_size.width, self.content_size.height
         if self.producer is None or width < 10 or height < 3:

@@ -15,8 +15,6 @@ from tutor.tui.widgets.slider import Slider
 
 #: Width of a simulation's picture: fits inside a chapter at 80 columns (border, padding, scrollbar).
 PLOT_WIDTH = 66
-#: Width of a picture that has its readout beside it.
-SIDE_PLOT_WIDTH = 40
 
 
 def glyph(unicode: str, plain: str) -> str:

@@ -81,9 +81,6 @@ class QuadrantMapSim(Interactive):
         self.mark_tried()
         self.redraw()
 
-    def explain_text(self) -> str:
-        return self._explanation
-
     def readout(self) -> str:
         return self._explanation
 

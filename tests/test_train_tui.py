@@ -201,11 +201,11 @@ async def test_runs_browser_opens_and_compares_recorded_runs(tmp_path, monkeypat
         await pilot.pause()
         assert screen.by_time
         # the compare view overlays one metric per run too: KL per update for both
-        first = screen._compare_panel_chart(78, 8).to_plain().splitlines()[0]
+        first = screen._panel_chart(78, 8).to_plain().splitlines()[0]
         assert first.startswith("losses") and "━ ppo-a" in first and "╍ ppo-b" in first
         await pilot.press("m")
         await pilot.pause()
-        first = screen._compare_panel_chart(78, 8).to_plain().splitlines()[0]
+        first = screen._panel_chart(78, 8).to_plain().splitlines()[0]
         assert first.startswith("KL and clip fraction") and "approx_kl" in first
 
 

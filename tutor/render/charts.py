@@ -1,4 +1,6 @@
-"""Training charts: downsampled series with a moving average, a threshold line and a legend.
+"""Training charts: downsampled series with a moving average, a threshold line and a legend; and
+the charts of one run or several built from their histories (``RunsView``: the episode return,
+and one metric panel at a time, for one run, several overlaid, or each seed group as its spread).
 
 Pure Python on top of ``tutor.render.plot`` (no Textual), so the headless CLI, the TUI and the tests draw
 the same pictures. Long series are reduced to one point per pixel column before drawing, so a
@@ -10,7 +12,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
+from algorithms.metrics import PANELS, of_kind
 from tutor.render.plot import Frame, Plot, ascii_mode, nice_limits, stack
 
 #: Styles, ASCII marks and line patterns given to overlaid series in turn: the marks (ASCII) and
@@ -246,3 +250,122 @@ def groups_chart(groups: Sequence[tuple[str, Sequence[ChartSeries]]], width: int
     if threshold is not None:
         plot.hlines.append((threshold, "dashed"))
     return stack(legend, plot.render())
+
+
+# --- the charts of runs ------------------------------------------------------------------------
+CRITIC_PANEL = PANELS[-1][0]
+SMOOTH = 10  # training episodes in the return chart's moving average
+
+
+@dataclass(frozen=True)
+class RunsView:
+    """What the charts show: the runs (their histories) and the screen's choices."""
+
+    runs: list[Any]
+    names: list[str]  # each run's title, unique among them
+    groups: list[tuple[str, list[int]]]  # seed groups drawn as their spread (name, run indices)
+    view: str = "charts"  # "charts" (the selected run), "compare" (overlaid) or "seeds"
+    selected: int = 0
+    by_time: bool = False  # x in wall-clock seconds instead of env steps
+    seed_lines: bool = False  # in the seeds view, each seed's own line over the spread
+    panel: int = 0  # which metric panel (counts on, modulo the panels there are)
+
+    @property
+    def xlabel(self) -> str:
+        return "seconds" if self.by_time else "env steps"
+
+
+def as_chart(series: Any, name: str | None = None) -> ChartSeries:
+    """A history's series as the charts draw it, under ``name`` if given."""
+    return ChartSeries(series.name if name is None else name, list(series.xs), list(series.ys))
+
+
+def panels(run: Any) -> list[tuple[str, list[ChartSeries]]]:
+    """The metric panels a run has something for: (title, its metrics' series)."""
+    out = []
+    for title, kinds in PANELS:
+        present = [as_chart(run.metrics[name]) for kind in kinds
+                   for name in of_kind(run.metrics, kind) if run.metrics[name].xs]
+        if present:
+            out.append((title, present))
+    return out
+
+
+def _returns(v: RunsView, i: int, name: str) -> ChartSeries:
+    run = v.runs[i]
+    return as_chart(run.returns_by_time if v.by_time else run.returns, name)
+
+
+def return_chart(v: RunsView, width: int, height: int) -> Frame:
+    """The episode return: the selected run's (with its points), every run's, or each group's
+    spread, with the env's goal line."""
+    threshold = v.runs[v.selected].threshold
+    if v.view == "seeds":
+        if len(v.groups) > 1:  # several settings, each on several seeds
+            named = [(name, [_returns(v, i, v.runs[i].title) for i in idx])
+                     for name, idx in v.groups]
+            return groups_chart(named, width, height, title="return", xlabel=v.xlabel,
+                                threshold=threshold)
+        series = [_returns(v, i, v.runs[i].title) for i in range(len(v.runs))]
+        return band_chart(series, width, height, title="episode return", threshold=threshold,
+                          show_runs=v.seed_lines, xlabel=v.xlabel)
+    if v.view == "compare":
+        series = [_returns(v, i, name) for i, name in enumerate(v.names)]
+    else:
+        series = [_returns(v, v.selected, f"{v.runs[v.selected].title} return")]
+    return line_chart(series, width, height, title="episode return", threshold=threshold,
+                      smooth=SMOOTH, points=v.view == "charts", xlabel=v.xlabel)
+
+
+def panel_chart(v: RunsView, width: int, height: int) -> Frame:
+    """One metric panel: the selected run's metrics, or that metric for every run."""
+    if v.view in ("compare", "seeds"):
+        return _compare_panel(v, width, height)
+    run = v.runs[v.selected]
+    shown = panels(run)
+    if not shown:
+        return line_chart([], width, height, title="metrics")
+    title, series = shown[v.panel % len(shown)]
+    if v.by_time:
+        series = [as_chart(run.in_seconds(s)) for s in series]
+    return line_chart(series, width, height, title=f"{title} [m: next]", xlabel=v.xlabel)
+
+
+def _compare_panel(v: RunsView, width: int, height: int) -> Frame:
+    """One metric per run, overlaid: KL per update (TRPO vs PPO), entropy (SAC's α), or the
+    critic's bias Q(s₀, μ(s₀)) − observed return (DDPG vs TD3)."""
+    titles = [t for t, _ in PANELS if any(t in dict(panels(run)) for run in v.runs)]
+    if not titles:
+        return line_chart([], width, height, title="metrics")
+    title = titles[v.panel % len(titles)]
+    kinds = dict(PANELS)[title]
+    series, keys_used = [], []
+    for run, name in zip(v.runs, v.names, strict=True):
+        metrics = run.metrics
+        if title == CRITIC_PANEL and "q_estimate" in metrics and "observed_return" in metrics:
+            q, seen = metrics["q_estimate"], metrics["observed_return"]
+            bias = ChartSeries(name)
+            for x, a, b in zip(q.xs, q.ys, seen.ys, strict=False):
+                bias.add(x, a - b)
+            series.append(as_chart(run.in_seconds(bias)) if v.by_time else bias)
+            keys_used.append("bias")
+            continue
+        key = next((k for kind in kinds for k in of_kind(metrics, kind) if metrics[k].xs), None)
+        if key is not None:
+            one = as_chart(metrics[key], name)
+            series.append(as_chart(run.in_seconds(one)) if v.by_time else one)
+            keys_used.append(key)
+    label = "critic bias Q − observed" if title == CRITIC_PANEL else title
+    if len(set(keys_used)) == 1 and keys_used[0] != "bias":
+        label = f"{label}: {keys_used[0]}"  # said once, so the legend has room for the runs
+    elif len(set(keys_used)) > 1:  # e.g. TRPO's kl beside PPO's approx_kl: name each
+        for one, key in zip(series, keys_used, strict=True):
+            one.name = f"{one.name} {key}"
+    heading = f"{label} [m: next]"
+    if v.view == "seeds" and len(series) == len(v.runs):
+        if len(v.groups) > 1:  # each setting's seeds as their spread, as the return chart
+            named = [(name, [series[i] for i in idx]) for name, idx in v.groups]
+            return groups_chart(named, width, height, title=heading, xlabel=v.xlabel)
+        return band_chart(series, width, height, title=heading, xlabel=v.xlabel,
+                          show_runs=v.seed_lines)
+    return line_chart(series, width, height, title=heading, xlabel=v.xlabel)

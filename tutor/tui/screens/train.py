@@ -16,32 +16,15 @@ from textual.binding import Binding
 from textual.containers import Vertical
 from textual.widgets import Footer, Static
 
-from algorithms.metrics import PANELS, of_kind
 from algorithms.rundir import RunHistory
-from tutor.render.charts import ChartSeries, line_chart
+from tutor.render.charts import RunsView, panel_chart, panels, return_chart
 from tutor.runs.session import TrainingSession
 from tutor.tui.screens.base import TutorScreen
 from tutor.tui.widgets.chart import ChartView
 
 POLL_SECONDS = 0.4  # charts update at least twice a second
-CRITIC_PANEL = PANELS[-1][0]
 
-
-def panels(run: RunHistory) -> list[tuple[str, list[ChartSeries]]]:
-    """The metric panels a run has something for: (title, its metrics' series)."""
-    out = []
-    for title, kinds in PANELS:
-        present = [ChartSeries(name, run.metrics[name].xs, run.metrics[name].ys)
-                   for kind in kinds for name in of_kind(run.metrics, kind)
-                   if run.metrics[name].xs]
-        if present:
-            out.append((title, present))
-    return out
-
-
-def as_chart(series, name: str | None = None) -> ChartSeries:
-    """A history's series as the charts draw it, under ``name`` if given."""
-    return ChartSeries(series.name if name is None else name, series.xs, series.ys)
+__all__ = ["TrainScreen", "panels"]
 
 
 class TrainScreen(TutorScreen):
@@ -292,95 +275,20 @@ class TrainScreen(TutorScreen):
         self._stop_replay()
 
     # --- charts -------------------------------------------------------------------------------
+    def charts_view(self) -> RunsView:
+        """What the charts draw now: the runs, their names and groups, and the view's choices."""
+        groups = self.groups()
+        return RunsView([self.data(i) for i in range(len(self.entries))], self.titles(),
+                        [(self.group_name(idx), idx) for idx in groups.values()]
+                        if self.view == "seeds" else [],
+                        self.view, self.selected, self.by_time, self.show_seed_lines,
+                        self.panel_index)
+
     def _return_chart(self, width: int, height: int):
-        if self.view == "seeds":
-            from tutor.render.charts import band_chart, groups_chart
-
-            def series(i: int) -> ChartSeries:
-                d = self.data(i)
-                return as_chart(d.returns_by_time if self.by_time else d.returns, d.title)
-
-            xlabel = "seconds" if self.by_time else "env steps"
-            groups = self.groups()
-            if len(groups) > 1:  # several settings, each on several seeds
-                named = [(self.group_name(idx), [series(i) for i in idx]) for idx in groups.values()]
-                return groups_chart(named, width, height, title="return", xlabel=xlabel,
-                                    threshold=self.data().threshold)
-            return band_chart([series(i) for i in range(len(self.entries))], width, height,
-                              title="episode return", threshold=self.data().threshold,
-                              show_runs=self.show_seed_lines, xlabel=xlabel)
-        if self.view == "compare":
-            series = []
-            for i, title in enumerate(self.titles()):
-                d = self.data(i)
-                series.append(as_chart(d.returns_by_time if self.by_time else d.returns, title))
-            smooth = 10
-        else:
-            d = self.data()
-            series = [as_chart(d.returns_by_time if self.by_time else d.returns,
-                               f"{d.title} return")]
-            smooth = 10
-        threshold = self.data().threshold
-        return line_chart(series, width, height, title="episode return", threshold=threshold,
-                          smooth=smooth, points=self.view == "charts",
-                          xlabel="seconds" if self.by_time else "env steps")
+        return return_chart(self.charts_view(), width, height)
 
     def _panel_chart(self, width: int, height: int):
-        if self.view in ("compare", "seeds"):
-            return self._compare_panel_chart(width, height)
-        shown = panels(self.data())
-        if not shown:
-            return line_chart([], width, height, title="metrics")
-        title, series = shown[self.panel_index % len(shown)]
-        d = self.data()
-        if self.by_time:
-            series = [as_chart(d.in_seconds(s)) for s in series]
-        return line_chart(series, width, height, title=f"{title} [m: next]",
-                          xlabel="seconds" if self.by_time else "env steps")
-
-    def _compare_panel_chart(self, width: int, height: int):
-        """One metric per run, overlaid: KL per update (TRPO vs PPO), entropy (SAC's α), or the
-        critic's bias Q(s₀, μ(s₀)) − observed return (DDPG vs TD3)."""
-        runs = [self.data(i) for i in range(len(self.entries))]
-        names = self.titles()
-        titles = [t for t, _ in PANELS if any(t in dict(panels(d)) for d in runs)]
-        if not titles:
-            return line_chart([], width, height, title="metrics")
-        title = titles[self.panel_index % len(titles)]
-        kinds = dict(PANELS)[title]
-        series, keys_used = [], []
-        for d, name in zip(runs, names, strict=True):
-            if title == CRITIC_PANEL and "q_estimate" in d.metrics and "observed_return" in d.metrics:
-                q, seen = d.metrics["q_estimate"], d.metrics["observed_return"]
-                bias = ChartSeries(name)
-                for x, a, b in zip(q.xs, q.ys, seen.ys, strict=False):
-                    bias.add(x, a - b)
-                series.append(as_chart(d.in_seconds(bias)) if self.by_time else bias)
-                keys_used.append("bias")
-                continue
-            key = next((k for kind in kinds for k in of_kind(d.metrics, kind)
-                        if d.metrics[k].xs), None)
-            if key is not None:
-                one = as_chart(d.metrics[key], name)
-                series.append(as_chart(d.in_seconds(one)) if self.by_time else one)
-                keys_used.append(key)
-        label = "critic bias Q − observed" if title == CRITIC_PANEL else title
-        if len(set(keys_used)) == 1 and keys_used[0] != "bias":
-            label = f"{label}: {keys_used[0]}"  # said once, so the legend has room for the runs
-        elif len(set(keys_used)) > 1:  # e.g. TRPO's kl beside PPO's approx_kl: name each
-            for one, key in zip(series, keys_used, strict=True):
-                one.name = f"{one.name} {key}"
-        xlabel = "seconds" if self.by_time else "env steps"
-        if self.view == "seeds" and len(series) == len(runs):
-            from tutor.render.charts import band_chart, groups_chart
-
-            groups = self.groups()
-            if len(groups) > 1:  # each setting's seeds as their spread, as the return chart
-                named = [(self.group_name(idx), [series[i] for i in idx]) for idx in groups.values()]
-                return groups_chart(named, width, height, title=f"{label} [m: next]", xlabel=xlabel)
-            return band_chart(series, width, height, title=f"{label} [m: next]", xlabel=xlabel,
-                              show_runs=self.show_seed_lines)
-        return line_chart(series, width, height, title=f"{label} [m: next]", xlabel=xlabel)
+        return panel_chart(self.charts_view(), width, height)
 
     # --- actions ------------------------------------------------------------------------------
     def action_pause(self) -> None:

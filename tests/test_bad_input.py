@@ -141,7 +141,9 @@ def test_a_non_utf8_byte_in_metrics_is_skipped(runs):
 # --- --out and state paths ------------------------------------------------------------------------
 def test_out_paths_that_cannot_hold_a_run(tmp_path):
     (tmp_path / "file").write_text("x")
-    for out in (str(tmp_path / "file"), str(tmp_path / "file" / "sub"), "/dev/null/run", ""):
+    # /proc and /sys look writable to root, yet no directory can be made there
+    for out in (str(tmp_path / "file"), str(tmp_path / "file" / "sub"), "/dev/null/run", "",
+                "/proc/rl-tutor-run", "/sys/kernel/rl-tutor-run", "/proc/self/run"):
         assert_one_line_error(invoke(["train", "ppo", "--steps", "64", "--headless",
                                       "--out", out]), "--out")
     shutil.copytree(RECORDED, tmp_path / "taken")

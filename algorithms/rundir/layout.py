@@ -110,6 +110,21 @@ def check_new_run_dir(path: Path) -> None:
         raise RunDirError(str(path), f"{parent} is not writable")
 
 
+def make_run_dir(path: Path) -> Path:
+    """Make the (new or empty) run directory ``path`` and its parents now, so a place that
+    cannot hold one (/proc, /sys, a read-only disk) is a RunDirError before training starts."""
+    check_new_run_dir(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".rl-tutor-write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise RunDirError(str(path), f"cannot be made or written here: "
+                          f"{exc.strerror or type(exc).__name__}") from None
+    return path
+
+
 def is_run_dir(path: Path) -> bool:
     try:
         return (path / CONFIG).is_file()

@@ -106,8 +106,7 @@ def train(
         if out is not None:
             if not out.strip():
                 raise rundir.RunDirError("--out", "is empty; give a directory")
-            run_dir = Path(out).expanduser()
-            rundir.check_new_run_dir(run_dir)
+            run_dir = rundir.make_run_dir(Path(out).expanduser())
         else:
             run_dir = rundir.new_run_dir(algo, env)
     except rundir.RunDirError as exc:

@@ -23,6 +23,30 @@ from algorithms.rundir.layout import (
 )
 
 
+def unique_label(run_dir: Path, label: str) -> str:
+    """``label``, or ``label (2)``, ``(3)``, ... if a run beside ``run_dir`` has it already, so
+    `tutor eval LABEL` names one run."""
+    from algorithms.rundir.layout import RunDirError
+    from algorithms.rundir.reader import is_run_dir, read_summary
+
+    taken = set()
+    try:
+        siblings = [p for p in run_dir.parent.iterdir() if p != run_dir and is_run_dir(p)]
+    except OSError:
+        return label
+    for path in siblings:
+        try:
+            taken.add(str(read_summary(path).get("label", "")))
+        except RunDirError:  # a broken run's label is no one's
+            continue
+    if label not in taken:
+        return label
+    n = 2
+    while f"{label} ({n})" in taken:
+        n += 1
+    return f"{label} ({n})"
+
+
 class RunWriter:
     """Appends events to metrics.jsonl and keeps summary.json up to date."""
 
@@ -35,7 +59,8 @@ class RunWriter:
         write_json_atomic(self.run_dir / CONFIG,
                           {"algo": algo, "env_id": env_id, "config": config_to_dict(config)})
         self.state = RunState(algo=algo, env_id=env_id, run_dir=str(self.run_dir),
-                              label=label or run_label(algo, env_id, config),
+                              label=unique_label(self.run_dir,
+                                                 label or run_label(algo, env_id, config)),
                               experiment=experiment, group=group,
                               started=datetime.now(UTC).isoformat(timespec="seconds"),
                               pid=os.getpid())

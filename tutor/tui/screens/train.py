@@ -170,6 +170,8 @@ class TrainScreen(TutorScreen):
         changed = force or seen != self._seen
         self._seen = seen
         self._update_status()
+        if changed:
+            self.refresh_bindings()  # a run that ended no longer offers pause and stop
         if not changed:
             return
         if self.view == "env":
@@ -291,6 +293,15 @@ class TrainScreen(TutorScreen):
         return panel_chart(self.charts_view(), width, height)
 
     # --- actions ------------------------------------------------------------------------------
+    #: Keys that act on a run still training: the footer offers them only for one.
+    LIVE_ACTIONS = ("pause", "stop", "save")
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        if action in self.LIVE_ACTIONS:
+            session = self.session()
+            return session is not None and session.running and not session.waiting
+        return True
+
     def action_pause(self) -> None:
         session = self.session()
         if session is None or not session.running:

@@ -176,3 +176,46 @@ def test_the_checker_sees_a_circle_and_a_lazy_import(tmp_path):
     code = "def f():\n    import tutor.cli.main\nif TYPE_CHECKING:\n    import tutor.tui.app\n"
     found = [ast.unparse(n) for n in _imports(ast.parse(code))]
     assert found == ["import tutor.cli.main"]
+
+
+# --- docs/architecture.md's module table, kept true ---------------------------------------------
+TABLE_START, TABLE_END = "<!-- modules: start -->", "<!-- modules: end -->"
+
+
+def module_table() -> str:
+    """Every module of the tree: its lines (``wc -l``) and its one job (its docstring's first
+    line), package by package."""
+    rows = ["| module | lines | its job |", "|---|---:|---|"]
+    for module, path in sorted(MODULES.items(), key=lambda kv: str(kv[1])):
+        text = path.read_text(encoding="utf-8")
+        doc = ast.get_docstring(ast.parse(text)) or ""
+        if path.name == "__init__.py" and not doc:
+            continue
+        job = doc.strip().split("\n\n")[0].replace("\n", " ").replace("|", "\\|")
+        rows.append(f"| `{path.relative_to(ROOT)}` | {len(text.splitlines())} | {job} |")
+    return "\n".join(rows)
+
+
+def test_every_module_says_its_job_in_its_first_docstring_line():
+    silent = [m for m, p in MODULES.items()
+              if p.name != "__init__.py" and not ast.get_docstring(ast.parse(p.read_text()))]
+    assert silent == []
+
+
+def test_the_architecture_doc_lists_every_module_as_it_is():
+    doc = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
+    shown = doc.split(TABLE_START)[1].split(TABLE_END)[0].strip()
+    assert shown == module_table(), ("docs/architecture.md is out of date: "
+                                     "python tests/test_architecture.py --write")
+
+
+if __name__ == "__main__":
+    import sys
+
+    if "--write" in sys.argv:
+        path = ROOT / "docs" / "architecture.md"
+        head, rest = path.read_text(encoding="utf-8").split(TABLE_START)
+        tail = rest.split(TABLE_END)[1]
+        path.write_text(f"{head}{TABLE_START}\n{module_table()}\n{TABLE_END}{tail}",
+                        encoding="utf-8")
+    print(" -> ".join(longest_chain()), f"({len(longest_chain())} floors)")

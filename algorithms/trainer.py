@@ -74,7 +74,7 @@ def train_run(
     ``label`` names the run for people (default ``rundir.run_label``); ``on_start(writer)`` is
     called once the run directory exists.
     """
-    from algorithms.common.jax_setup import configure_jax
+    from algorithms.common.jax_setup import cache_counts, configure_jax
 
     configure_jax()
     module = load_algorithm(algo)
@@ -124,8 +124,26 @@ def train_run(
         message = f"{where} failed: {_one_line(exc)}"
         writer.close("error", message)
         raise TrainingFailed(message) from exc
+    writer.state.compile_cache = cache_counts()
     writer.close(final.reason, final.message)
     return writer.state
+
+
+def compile_run(algo: str, env_id: str, config: Any) -> dict[str, int]:
+    """Compile what a run of ``config`` compiles, into the persistent cache, without training
+    it: the run goes as far as its first update (the update, its probe, the critic's estimate)
+    and stops; nothing is written but the cache. Returns the process's cache counts."""
+    from algorithms.common.jax_setup import cache_counts, configure_jax
+
+    configure_jax()
+    events = load_algorithm(algo).train(config, env_id)
+    try:
+        for event in events:
+            if event.kind in ("update", "finished"):
+                break
+    finally:
+        events.close()
+    return cache_counts()
 
 
 def evaluate(policy, env_id: str, episodes: int, seed: int) -> dict[str, Any]:

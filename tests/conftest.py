@@ -1,5 +1,7 @@
 """Shared test settings."""
 
+import os
+
 from hypothesis import settings
 
 # The 2-core CI machine is shared with other work; a per-example deadline only measures that.
@@ -8,6 +10,8 @@ settings.load_profile("rl-tutor")
 
 
 def pytest_configure(config):
+    # no background compiles from the tutors the tests open (tests/test_warmup.py turns it on)
+    os.environ.setdefault("RL_TUTOR_WARMUP", "0")
     # our envs are registered with Gymnasium before any test makes one, whatever imported
     # mini_envs first (the catalog reads without Gymnasium; mini_envs.register() registers)
     import mini_envs

@@ -12,6 +12,8 @@ overridden:
 
 and turns on JAX's persistent compilation cache (``user_cache_dir("rl-tutor")/jax``, or
 ``RL_TUTOR_JAX_CACHE``), so a run whose update was compiled before loads it from disk.
+``cache_counts()`` says how many of this process's compilations the cache served (hits) and how
+many it had to compile (misses); the trainer writes them into summary.json.
 """
 
 from __future__ import annotations
@@ -41,6 +43,22 @@ def cache_directory() -> Path:
     return Path(env) if env else Path(platformdirs.user_cache_dir("rl-tutor")) / "jax"
 
 
+_COUNTS = {"hits": 0, "misses": 0}
+_EVENTS = {"/jax/compilation_cache/cache_hits": "hits",
+           "/jax/compilation_cache/cache_misses": "misses"}
+_listening = False
+
+
+def _count(event: str, *args, **kwargs) -> None:
+    if event in _EVENTS:
+        _COUNTS[_EVENTS[event]] += 1
+
+
+def cache_counts() -> dict[str, int]:
+    """This process's compilations so far: served by the persistent cache, or compiled."""
+    return dict(_COUNTS)
+
+
 def configure_jax(cache: str | os.PathLike | None = None) -> Path:
     """Set the XLA options and turn on the compilation cache in ``cache`` (default
     ``cache_directory()``); returns the cache directory. Later calls are harmless."""
@@ -53,4 +71,8 @@ def configure_jax(cache: str | os.PathLike | None = None) -> Path:
     # our jits are small and compile in about a second: cache them all
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+    global _listening
+    if not _listening:
+        jax.monitoring.register_event_listener(_count)
+        _listening = True
     return path

@@ -52,6 +52,8 @@ class RunState:
     finished: str = ""
     pid: int = 0  # the training process, so a reader can tell a dead "running" run
     checkpoint: dict[str, Any] | None = None  # {"step", "request"} of the last checkpoint.npz
+    #: the training process's compilations: {"hits", "misses"} of JAX's persistent cache
+    compile_cache: dict[str, int] | None = None
 
 
 
@@ -80,7 +82,7 @@ def goal_for(env_id: str):
 
 #: Fields of summary.json a reader takes as they are (the counts it folds from the events).
 _FROM_SUMMARY = ("label", "experiment", "group", "status", "message", "best_eval", "eval",
-                 "started", "finished", "pid", "checkpoint", "goal_step")
+                 "started", "finished", "pid", "checkpoint", "goal_step", "compile_cache")
 
 
 class RunHistory:
@@ -145,7 +147,7 @@ class RunHistory:
             if key not in summary:
                 continue
             value = summary[key]
-            if key in ("best_eval", "eval", "checkpoint"):
+            if key in ("best_eval", "eval", "checkpoint", "compile_cache"):
                 value = value if isinstance(value, dict) else None
             elif key == "goal_step":
                 if not isinstance(value, int) or isinstance(value, bool):

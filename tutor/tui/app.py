@@ -77,7 +77,10 @@ class TutorApp(App):
         self._too_small = False
         from tutor.runs.queue import RunQueue
 
+        from tutor.runs.warmup import Warmer
+
         self.runs = RunQueue()  # every run this app started or follows, and those waiting
+        self.warmer = Warmer(self.runs)  # compiles the run the Train form describes, meanwhile
         self._experiments: dict[str, list] = {}  # experiment -> its sessions, in order
         self._home_shown = False  # screens go on the stack only after the home screen is there
 
@@ -98,6 +101,8 @@ class TutorApp(App):
         self._home_shown = True
         self.call_after_refresh(self.check_size)
         self.set_interval(self.TEND_RUNS_EVERY, self.tend_runs)
+        # a learner's first run starts warm: the default PPO program compiles while they read
+        self.set_timer(self.WARM_DEFAULT_AFTER, self.warmer.want_default)
 
     def on_resize(self) -> None:
         self.check_size()
@@ -123,6 +128,7 @@ class TutorApp(App):
             self.notify(f"Could not save progress: {exc}", severity="error", timeout=6)
 
     def on_unmount(self) -> None:
+        self.warmer.stop()
         self._remember_chapter_position()
         self.save_progress()
 
@@ -154,17 +160,22 @@ class TutorApp(App):
         """Queue one run per spec (``self.runs`` starts them as CPUs free up) and show them
         live; ``verdict(runs)``, if given, is the status line's last word once every run has
         ended."""
+        self.warmer.started(specs)
         started = self.runs.submit(specs)
         self.open_sessions(started, title, verdict)
         return started
 
     #: Seconds between looks at the runs this app follows, wherever the learner is.
     TEND_RUNS_EVERY = 0.4
+    #: Seconds after start before the default PPO cart-pole run compiles in the background.
+    WARM_DEFAULT_AFTER = 3.0
 
     def tend_runs(self) -> None:
         """Keep every run moving while the learner reads elsewhere: read what the live runs
-        wrote, and start the ones waiting as CPUs free up (not while the quit dialog asks)."""
+        wrote, and start the ones waiting as CPUs free up (not while the quit dialog asks); keep
+        the background compile going, or out of the way of training."""
         self.runs.tend()
+        self.warmer.tend()
 
     def session_for(self, run_dir) -> object:
         """The session following ``run_dir``: this app's own, or a new one attached to it."""

@@ -85,6 +85,7 @@ class TrainFormScreen(TutorScreen):
 
     def on_mount(self) -> None:
         self.show_knobs()
+        self.call_after_refresh(self.warm)
 
     def show_summary(self) -> None:
         # the radio buttons differ only by colour; say the choice in words too (NO_COLOR)
@@ -94,6 +95,8 @@ class TrainFormScreen(TutorScreen):
 
     def on_input_changed(self, _event: Input.Changed) -> None:
         self.show_summary()
+        if self.shown:
+            self.warm()
 
     def default_steps(self) -> str:
         return self.defaults()["total_steps"]
@@ -146,21 +149,48 @@ class TrainFormScreen(TutorScreen):
             self.env_id = label
             self.follow_env()
             self.show_summary()
+        self.call_after_refresh(self.warm)
 
     def on_button_pressed(self, event: Button.Pressed) -> None:
         if event.button.id == "start":
             self.action_start()
 
-    def spec(self) -> RunSpec:
-        """The run the form describes, its Config validated; raises ConfigError naming the field."""
+    def config(self):
+        """The Config the form describes, validated; raises ConfigError naming the field."""
         settings = [f"total_steps={self.query_one('#steps', Input).value}",
                     f"seed={self.query_one('#seed', Input).value}"]
         for knob in knobs_of(self.algo):
             text = self.query_one(f"#knob-{knob.name}", Input).value
             if text.strip() != self.shown.get(knob.name):
                 settings.append(f"{knob.name}={text}")
-        config = parse_config(self.algo, settings, env_id=self.env_id)
+        return parse_config(self.algo, settings, env_id=self.env_id)
+
+    def spec(self) -> RunSpec:
+        """The run the form describes, in a new run directory."""
+        config = self.config()
         return RunSpec(self.algo, self.env_id, config, out=str(new_run_dir(self.algo)))
+
+    def warm(self) -> None:
+        """Ask the app to compile the run the form describes while the learner reads on (a
+        seed range compiles its first seed's: the same program)."""
+        warmer = getattr(self.app, "warmer", None)
+        if warmer is None:
+            return
+        text = self.query_one("#seed", Input).value.strip()
+        try:
+            if "-" in text or "," in text:
+                from algorithms.rundir import parse_seeds
+
+                self.query_one("#seed", Input).value = str(parse_seeds(text)[0])
+                try:
+                    config = self.config()
+                finally:
+                    self.query_one("#seed", Input).value = text
+            else:
+                config = self.config()
+        except (ConfigError, ValueError):
+            return  # half-typed: nothing to compile yet
+        warmer.want(RunSpec(self.algo, self.env_id, config, out=""))
 
     def specs(self) -> list[RunSpec]:
         """One spec, or one per seed when the seed box holds several (0-4, 0,2,5): a seed

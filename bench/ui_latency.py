@@ -1,13 +1,16 @@
-"""Key-press-to-repaint latency of the Train screen: idle, while two runs compile, while they train.
+"""Key-press-to-repaint latency of the Train screen: idle, while the background compile runs,
+while two runs compile, while they train.
 
 Runs the real app headless at 80x24. Each sample sends the key `m` (next metric panel, which
 redraws a chart) into the app's event loop and stops the clock at the first frame the app writes
-out (``App._display``) after the key's action has run, i.e. the repaint that shows it. Three
-phases: idle (a recorded run on screen); compiling: two runs (PPO and SAC) just started with an
-empty JAX compilation cache, so both import JAX and compile their updates on the two cores while
-the keys are pressed, until both have trained an update; training: both runs training.
-Goals: idle and training median under 50 ms; while compiling, median under 100 ms and 95th
-percentile under 250 ms.
+out (``App._display``) after the key's action has run, i.e. the repaint that shows it. Four
+phases: idle (a recorded run on screen); warming: the Train form's background compile
+(``tutor.runs.warmup``) of a PPO run with an empty JAX cache, until it is done; compiling: two
+runs (PPO and SAC) just started with an empty JAX compilation cache, so both import JAX and
+compile their updates on the two cores while the keys are pressed, until both have trained an
+update; training: both runs training.
+Goals: idle and training median under 50 ms; while warming and while compiling, median under
+100 ms and 95th percentile under 250 ms.
 
     python bench/ui_latency.py [--presses 50]
 """
@@ -77,6 +80,14 @@ async def run(n: int) -> tuple[list[float], list[float], list[float], dict]:
             app.open_recorded([RECORDED])
             await pilot.pause()
             idle = await presses(pilot, n)
+            from tutor.runs.warmup import default_spec, spec_key
+
+            warm = default_spec()
+            app.warmer.want(warm)  # as the Train form asks for the run it shows
+            started = time.monotonic()
+            warming = await presses_until(
+                pilot, lambda: spec_key(warm) in app.warmer.done, limit=2000)
+            warm_seconds = time.monotonic() - started
             specs = [RunSpec("ppo", CARTPOLE, parse_config("ppo", steps=2_000_000),
                              out=str(new_run_dir("ppo", root=root))),
                      RunSpec("sac", CARTPOLE_CONTINUOUS,
@@ -86,7 +97,8 @@ async def run(n: int) -> tuple[list[float], list[float], list[float], dict]:
             started = time.monotonic()
             compiling = await presses_until(
                 pilot, lambda: all(s.data.updates >= 1 for s in sessions), limit=2000)
-            info = {"compile_seconds": time.monotonic() - started}
+            info = {"compile_seconds": time.monotonic() - started, "warm_seconds": warm_seconds,
+                    "warming": warming}
             start = time.monotonic()
             while any(s.data.updates < 3 for s in sessions) and time.monotonic() - start < 300:
                 await pilot.pause(0.2)
@@ -109,16 +121,20 @@ def main() -> None:
     parser.add_argument("--presses", type=int, default=50)
     args = parser.parse_args()
     idle, compiling, busy, info = asyncio.run(run(args.presses))
-    print(f"presses: {args.presses} idle, {len(compiling)} while compiling "
+    warming = info["warming"]
+    print(f"presses: {args.presses} idle, {len(warming)} while the background compile ran "
+          f"({info['warm_seconds']:.1f} s), {len(compiling)} while compiling "
           f"({info['compile_seconds']:.1f} s until both runs had updated), {args.presses} training")
-    for name, xs in (("idle", idle), ("compiling", compiling), ("training", busy)):
+    for name, xs in (("idle", idle), ("warming", warming), ("compiling", compiling),
+                     ("training", busy)):
         print(f"{name:<10} median {statistics.median(xs) * 1000:6.1f} ms   p95 "
               f"{p95(xs) * 1000:6.1f} ms   worst {max(xs) * 1000:6.1f} ms")
     rates = ", ".join(f"{r:,.0f}" for r in info["steps_per_second"])
     print(f"(PPO and SAC at {rates} steps/s while training)")
-    med, tail = statistics.median(compiling), p95(compiling)
-    ok = med < 0.1 and tail < 0.25
-    print(f"goal while compiling: median < 100 ms and p95 < 250 ms: {'met' if ok else 'NOT met'}")
+    for name, xs in (("the background compile", warming), ("compiling", compiling)):
+        ok = statistics.median(xs) < 0.1 and p95(xs) < 0.25
+        print(f"goal while {name}: median < 100 ms and p95 < 250 ms: "
+              f"{'met' if ok else 'NOT met'}")
     ok = statistics.median(idle) < 0.05 and statistics.median(busy) < 0.05
     print(f"goal idle and training: median < 50 ms: {'met' if ok else 'NOT met'}")
 

@@ -216,28 +216,8 @@ class ReacherEnv(gym.Env):
     def _observe(self, q1: float, w1: float, phi: float, w2: float, centre) -> tuple[np.ndarray, float]:
         """The observation and the fingertip's distance to the target, from link 1's angle q₁ and angular
         velocity, link 2's absolute angle φ and angular velocity, and link 2's centre (`.x`, `.y`)."""
-        cos_phi, sin_phi = math.cos(phi), math.sin(phi)
-        half = 0.5 * LINK_LENGTHS[1]
-        tx, ty = self._target
-        dx = centre.x + half * cos_phi - tx
-        dy = centre.y + half * sin_phi - ty
-        q2 = phi - q1
-        obs = np.array(
-            [
-                math.cos(q1),
-                math.cos(q2),
-                math.sin(q1),
-                math.sin(q2),
-                tx,
-                ty,
-                w1,
-                w2 - w1,
-                dx,
-                dy,
-            ],
-            dtype=np.float32,
-        )
-        return obs, math.sqrt(dx * dx + dy * dy)
+        values, distance = observation_values(q1, w1, phi, w2, centre, self._target)
+        return np.array(values, dtype=np.float32), distance
 
     def step(self, action):
         if self._space is None:
@@ -253,6 +233,17 @@ class ReacherEnv(gym.Env):
         # Each motor gets |τ| as its force limit and -sign(τ)·MOTOR_RATE as its unreachable target speed.
         limit1, rate1 = MAX_TORQUE * abs(a1), (-MOTOR_RATE if a1 > 0.0 else MOTOR_RATE)
         limit2, rate2 = MAX_TORQUE * abs(a2), (-MOTOR_RATE if a2 > 0.0 else MOTOR_RATE)
+        state = self._drive(limit1, rate1, limit2, rate2)
+        self._steps += 1
+        obs, distance = self._observe(*state)
+        reward = -distance - self.control_cost_weight * (a1 * a1 + a2 * a2)
+        self._last = (distance, reward)
+        return obs, reward, False, False, {"distance": distance, "is_success": distance < SUCCESS_DISTANCE}
+
+    def _drive(self, limit1: float, rate1: float, limit2: float, rate2: float) -> tuple:
+        """One control step of the physics: the motors' force limits and target speeds, the
+        engine steps, then the bodies' state as `_observe` takes it (`step` and
+        `mini_envs.reacher_vector` both step through here)."""
         if self._fast is None:
             shoulder, elbow = self._motors
             shoulder.max_force, shoulder.rate = limit1, rate1
@@ -260,14 +251,9 @@ class ReacherEnv(gym.Env):
             space, h = self._space, self._h
             for _ in range(SUBSTEPS):
                 space.step(h)
-            state = self._read_bodies()
-        else:  # the same engine calls and reads, without pymunk's Python layer (mini_envs/_fast_step.py)
-            state = self._fast.step((limit1, rate1, limit2, rate2))
-        self._steps += 1
-        obs, distance = self._observe(*state)
-        reward = -distance - self.control_cost_weight * (a1 * a1 + a2 * a2)
-        self._last = (distance, reward)
-        return obs, reward, False, False, {"distance": distance, "is_success": distance < SUCCESS_DISTANCE}
+            return self._read_bodies()
+        # the same engine calls and reads, without pymunk's Python layer (mini_envs/_fast_step.py)
+        return self._fast.step((limit1, rate1, limit2, rate2))
 
     def _read_bodies(self) -> tuple:
         """What `_observe` needs, read from the bodies, in the order of `_fast`'s reads."""
@@ -336,6 +322,22 @@ class ReacherEnv(gym.Env):
 
     def close(self) -> None:
         self._space = self._fast = None
+
+
+def observation_values(q1: float, w1: float, phi: float, w2: float, centre,
+                       target: tuple[float, float]) -> tuple[tuple[float, ...], float]:
+    """The 10 numbers of the observation (in float64, before the float32 cast) and the fingertip's
+    distance to the target, from link 1's angle q₁ and angular velocity, link 2's absolute angle φ
+    and angular velocity and link 2's centre (`.x`, `.y`): `ReacherEnv` and
+    `mini_envs.reacher_vector` both observe through here."""
+    cos_phi, sin_phi = math.cos(phi), math.sin(phi)
+    half = 0.5 * LINK_LENGTHS[1]
+    tx, ty = target
+    dx = centre.x + half * cos_phi - tx
+    dy = centre.y + half * sin_phi - ty
+    q2 = phi - q1
+    values = (math.cos(q1), math.cos(q2), math.sin(q1), math.sin(q2), tx, ty, w1, w2 - w1, dx, dy)
+    return values, math.sqrt(dx * dx + dy * dy)
 
 
 def _pair(values: Any, name: str, finite: bool = False) -> tuple[float, float]:

@@ -19,7 +19,7 @@ from algorithms.common.fisher import fisher_vector_product
 from algorithms.common.gae import gae, reward_to_go
 from algorithms.common.linesearch import backtracking_line_search
 from algorithms.common.mlp import apply_mlp, init_mlp
-from algorithms.common.normalize import RunningMeanStd
+from algorithms.common.normalize import RewardScaler, RunningMeanStd
 from algorithms.common.params_io import flatten_params, unflatten_params
 
 
@@ -260,6 +260,45 @@ def test_running_mean_std_matches_numpy_over_all_batches():
     everything = np.concatenate(batches)
     np.testing.assert_allclose(rms.mean, everything.mean(0), rtol=1e-4)
     np.testing.assert_allclose(rms.var, everything.var(0), rtol=1e-4)
+
+
+def test_reward_scaler_divides_by_the_std_of_every_discounted_return_so_far():
+    # by hand: G ← γG + r per env, restarted after each episode's end; each step's rewards are
+    # divided by √Var of every G up to and including that step
+    rng = np.random.default_rng(1)
+    gamma, steps, n = 0.9, 30, 3
+    rewards = rng.normal(-0.2, 0.1, size=(steps, n))
+    dones = rng.uniform(size=(steps, n)) < 0.15
+    scaler = RewardScaler(n, gamma)
+    g, seen = np.zeros(n), []
+    for t, (r, d) in enumerate(zip(rewards, dones, strict=True)):
+        g = gamma * g + r
+        seen.extend(g)
+        scaled = scaler(r, d)
+        if t >= 2:  # by then the statistics' prior (variance 1 with weight 1e-4) no longer shows
+            np.testing.assert_allclose(scaled, r / np.sqrt(np.var(seen)), rtol=2e-3)
+        g = np.where(d, 0.0, g)
+    # only the scale changes: signs and zeros stay
+    assert np.all(np.sign(scaler(np.array([-1.0, 0.0, 2.0]), np.zeros(3, bool))) == [-1, 0, 1])
+
+
+@pytest.mark.parametrize("floor", [None, -1.0])
+def test_the_log_std_floor_holds_sigma_on_both_acting_paths_and_stops_its_gradient_below(floor):
+    spec = pi.with_log_std_floor(pi.ActionSpec(False, 2, (-1.0, -1.0), (1.0, 1.0)), floor)
+    assert spec.log_std_floor == floor
+    assert pi.with_log_std_floor(pi.ActionSpec(True, 3), -1.0).log_std_floor is None  # logits
+    rng = np.random.default_rng(0)
+    params = pi.init_policy(rng, 3, spec, (8,))
+    params["log_std"] = jnp.array([-2.5, 0.5], jnp.float32)  # one below the floor, one above
+    obs = rng.normal(size=(4, 3)).astype(np.float32)
+    expected = [-2.5 if floor is None else floor, 0.5]
+    device = pi.distribution(params, jnp.asarray(obs), spec)[1]
+    host = pi.host_distribution(jax.device_get(params), obs, spec)[1]
+    np.testing.assert_allclose(device, np.broadcast_to(expected, (4, 2)))
+    np.testing.assert_allclose(host, np.broadcast_to(expected, (4, 2)))
+    grad = jax.grad(lambda p: pi.entropy(pi.distribution(p, jnp.asarray(obs), spec), spec).sum())(params)
+    # ∂H/∂log σ = 1 per state and dimension, except where the floor holds log σ
+    np.testing.assert_allclose(grad["log_std"], [4.0 if floor is None else 0.0, 4.0])
 
 
 def test_params_round_trip_through_flat_names():

@@ -1,4 +1,5 @@
-"""Running observation normalisation: s ↦ clip((s − μ) / √(σ² + ε), −c, c), statistics on the host."""
+"""Running normalisation on the host: observations s ↦ clip((s − μ) / √(σ² + ε), −c, c), and
+rewards r ↦ r / √(Var[G] + ε) with G each env's running discounted return."""
 
 from __future__ import annotations
 
@@ -45,6 +46,27 @@ class RunningMeanStd:
         rms.var = np.asarray(state["var"], np.float64)
         rms.count = float(state["count"])
         return rms
+
+
+class RewardScaler:
+    """r ↦ r / √(Var[G] + ε), where G ← γG + r is each env's discounted return so far (0 again
+    once its episode ends) and Var[G] is the running variance of every G seen. The rewards keep
+    their sign and their zero (no mean is subtracted), only their scale changes, so the critic
+    learns returns of about unit size whatever the env pays per step."""
+
+    def __init__(self, num_envs: int, gamma: float, epsilon: float = 1e-8) -> None:
+        self.returns = np.zeros(num_envs, np.float64)
+        self.statistics = RunningMeanStd(())
+        self.gamma = gamma
+        self.epsilon = epsilon
+
+    def __call__(self, rewards: np.ndarray, dones: np.ndarray) -> np.ndarray:
+        """The scaled rewards of one step of every env; ``dones`` marks the episodes it ended."""
+        self.returns = self.gamma * self.returns + rewards
+        self.statistics.update(self.returns)
+        scaled = rewards / np.sqrt(self.statistics.var + self.epsilon)
+        self.returns[np.asarray(dones, bool)] = 0.0
+        return scaled.astype(np.float32)
 
 
 #: Where the statistics travel in a run's flat parameters (``obs_norm/mean`` ...); runs saved

@@ -31,6 +31,7 @@ from algorithms.common.policy import (
     host_distribution,
     host_value,
     make_deterministic_policy,
+    with_log_std_floor,
 )
 from algorithms.common.rollout import RolloutCollector
 from algorithms.interface import Event, StopTraining
@@ -47,8 +48,8 @@ def run_on_policy(
     """Train with the algorithm's ``init_state`` and ``update`` (see the module docstring)."""
     record = LoopRecorder(config, env_id)
     collector = RolloutCollector(env_id, config.num_envs, config.seed, config.gamma,
-                                 config.normalize_obs)
-    spec = collector.spec
+                                 config.normalize_obs, config.normalize_rewards)
+    spec = with_log_std_floor(collector.spec, config.log_std_floor)
 
     def export(state) -> dict[str, np.ndarray]:
         params = flatten_params(jax.device_get(dict(state[0])))

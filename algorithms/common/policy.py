@@ -7,6 +7,7 @@ with a learned, state-independent log σ (Box actions). A distribution is passed
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import jax
@@ -23,12 +24,21 @@ class UnsupportedSpaceError(ValueError):
 
 @dataclass(frozen=True)
 class ActionSpec:
-    """What the policy head must produce: ``n`` logits, or an ``n``-dimensional Gaussian."""
+    """What the policy head must produce: ``n`` logits, or an ``n``-dimensional Gaussian whose
+    log σ is held at or above ``log_std_floor`` if one is set (``with_log_std_floor``)."""
 
     discrete: bool
     n: int
     low: tuple[float, ...] = ()
     high: tuple[float, ...] = ()
+    log_std_floor: float | None = None
+
+
+def with_log_std_floor(spec: ActionSpec, floor: float | None) -> ActionSpec:
+    """``spec`` whose Gaussian keeps log σ ≥ ``floor`` (a discrete spec, or None, unchanged)."""
+    if spec.discrete or floor is None:
+        return spec
+    return dataclasses.replace(spec, log_std_floor=float(floor))
 
 
 def spaces_of(observation_space, action_space) -> tuple[int, ActionSpec]:
@@ -74,7 +84,11 @@ def distribution(params, obs: jax.Array, spec: ActionSpec) -> tuple:
     out = apply_mlp(params["net"], obs)
     if spec.discrete:
         return (out,)
-    return (out, jnp.broadcast_to(params["log_std"], out.shape))
+    log_std = params["log_std"]
+    if spec.log_std_floor is not None:
+        # log σ = max(θ_σ, floor): below the floor the policy explores at the floor's σ
+        log_std = jnp.maximum(log_std, spec.log_std_floor)
+    return (out, jnp.broadcast_to(log_std, out.shape))
 
 
 def sample_on_host(rng: np.random.Generator, dist: tuple, spec: ActionSpec) -> np.ndarray:
@@ -155,7 +169,10 @@ def host_distribution(policy_params, obs: np.ndarray, spec: ActionSpec) -> tuple
     out = apply_mlp(policy_params["net"], obs, activation=np.tanh)
     if spec.discrete:
         return (out,)
-    return (out, np.broadcast_to(policy_params["log_std"], out.shape))
+    log_std = policy_params["log_std"]
+    if spec.log_std_floor is not None:
+        log_std = np.maximum(log_std, np.float32(spec.log_std_floor))
+    return (out, np.broadcast_to(log_std, out.shape))
 
 
 def host_value(params, obs: np.ndarray) -> np.ndarray:

@@ -16,7 +16,7 @@ import numpy as np
 
 from algorithms.common.envs import make_vector_env
 from algorithms.common.evaluation import episode_info
-from algorithms.common.normalize import RunningMeanStd
+from algorithms.common.normalize import RewardScaler, RunningMeanStd
 from algorithms.common.policy import sample_on_host, spaces_of, to_env_action
 
 
@@ -26,7 +26,7 @@ class Rollout:
 
     obs: np.ndarray
     actions: np.ndarray
-    rewards: np.ndarray  # includes γ·V(final obs) on truncated steps
+    rewards: np.ndarray  # scaled if normalize_rewards; includes γ·V(final obs) on truncated steps
     dones: np.ndarray  # terminated or truncated
     last_obs: np.ndarray  # s_T, for the bootstrap V(s_T)
 
@@ -44,7 +44,10 @@ class RolloutCollector:
 
     ``forward(policy_params, obs) -> distribution`` and ``value_fn(params, obs)`` are functions
     of the whole batch of observations (``host_distribution`` and ``host_value`` in training);
-    ``rng`` (numpy) draws the actions.
+    ``rng`` (numpy) draws the actions. With ``normalize_obs`` the policy sees (and the rollout
+    keeps) normalised observations; with ``normalize_rewards`` the rollout keeps rewards divided
+    by the running std of the discounted return (``normalize.RewardScaler``), while the finished
+    episodes' returns are always the env's own.
     """
 
     def __init__(
@@ -54,6 +57,7 @@ class RolloutCollector:
         seed: int,
         gamma: float,
         normalize_obs: bool = False,
+        normalize_rewards: bool = False,
     ) -> None:
         self.envs = make_vector_env(env_id, num_envs)
         self.obs_dim, self.spec = spaces_of(
@@ -62,6 +66,7 @@ class RolloutCollector:
         self.num_envs = num_envs
         self.gamma = gamma
         self.obs_norm = RunningMeanStd((self.obs_dim,)) if normalize_obs else None
+        self.reward_scaler = RewardScaler(num_envs, gamma) if normalize_rewards else None
         obs, _ = self.envs.reset(seed=seed)
         self.envs.action_space.seed(seed)
         self.raw_obs = obs.reshape(num_envs, -1).astype(np.float32)
@@ -106,6 +111,8 @@ class RolloutCollector:
             self.episode_returns += reward
             self.episode_lengths += 1
             done = np.logical_or(terminated, truncated)
+            if self.reward_scaler is not None:
+                reward = self.reward_scaler(reward, done)
             cut = np.logical_and(truncated, np.logical_not(terminated))
             if cut.any():
                 final = np.where(cut[:, None], _final_obs(info, raw_next, n), raw_next)

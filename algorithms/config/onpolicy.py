@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from algorithms.config.fields import COUNT, NON_NEGATIVE, POSITIVE, UNIT, knob
+from algorithms.config.fields import COUNT, LOG_STD, NON_NEGATIVE, POSITIVE, UNIT, knob
 
 
 def num_envs(default: int = 8) -> Any:
@@ -53,3 +53,14 @@ def cg_iters(default: int = 10) -> Any:
 def cg_damping(default: float = 0.1) -> Any:
     return knob(default, "F + damping·I in the Fisher-vector products keeps CG stable where F "
                 "is nearly singular", domain=NON_NEGATIVE)
+
+
+def normalize_rewards(default: bool = False) -> Any:
+    return knob(default, "divide each reward by the running std of the discounted return, so the "
+                "critic learns returns of about unit size (episode returns are reported unscaled)")
+
+
+def log_std_floor(default: float | None = None) -> Any:
+    return knob(default, "a Gaussian policy's log σ is held at or above this, so exploration "
+                "never shrinks below σ = e^floor (none: no floor)", symbol="log σ_min",
+                domain=LOG_STD)

@@ -62,6 +62,9 @@ def test_the_warmer_gives_way_to_training_and_waits_for_the_settings_to_settle(m
         def training(self):
             return self.live
 
+        def waiting(self):
+            return []
+
     started = []
     monkeypatch.setattr("tutor.runs.warmup.start", lambda spec, marker=None: started.append(spec)
                         or _Alive())
@@ -96,3 +99,36 @@ class _Alive:
     def wait(self, timeout=None):
         self.returncode = -9
         return self.returncode
+
+
+def test_a_run_started_while_its_programs_compile_waits_for_them(monkeypatch, tmp_path):
+    # the learner presses F5 before the background compile is done: the run stays queued (no
+    # second compile on the other CPU) and starts the moment the compile ends
+    from algorithms.config import parse_config
+    from mini_envs.catalog import CARTPOLE
+    from tutor.runs.queue import RunQueue
+    from tutor.runs.session import TrainingSession
+    from tutor.runs.spec import RunSpec
+
+    monkeypatch.setenv("RL_TUTOR_WARMUP", "1")
+    monkeypatch.setattr("tutor.runs.warmup.DEBOUNCE_SECONDS", 0.0)
+    compile_process = _Alive()
+    monkeypatch.setattr("tutor.runs.warmup.start", lambda spec, marker=None: compile_process)
+    started = []
+    monkeypatch.setattr(TrainingSession, "start", lambda self: started.append(self))
+    queue = RunQueue(parallel=2)
+    warmer = Warmer(queue)
+    queue.wait_for = warmer.compiling
+    spec = RunSpec("ppo", CARTPOLE, parse_config("ppo", steps=512), out=str(tmp_path / "run"))
+    warmer.want(spec)
+    warmer.tend()
+    assert warmer.running
+    warmer.started([spec])
+    (session,) = queue.submit([spec])
+    assert session.waiting and started == []  # held for the compile
+    warmer.tend()
+    assert warmer.running  # no run trains: the compile goes on
+    compile_process.returncode = 0  # done
+    warmer.tend()
+    queue.tend()
+    assert started == [session] and spec_key(spec) in warmer.done

@@ -10,7 +10,7 @@ earlier tutor are ``attach``-ed, so a run is followed once, wherever it is shown
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -33,6 +33,9 @@ class RunQueue:
         self.parallel = parallel or parallel_runs()
         self.sessions: dict[str, TrainingSession] = {}
         self.held = False
+        #: a run this says to wait for stays queued: the background compile of its own programs
+        #: is about to finish, and it will load them instead of compiling them again
+        self.wait_for: Callable[[TrainingSession], bool] = lambda session: False
 
     def submit(self, specs: Iterable[RunSpec]) -> list[TrainingSession]:
         """Queue one run per spec, in order, and start as many as there are free CPUs."""
@@ -83,6 +86,8 @@ class RunQueue:
         for session in self.waiting():
             if free <= 0:
                 break
+            if self.wait_for(session):
+                continue
             session.start()
             started.append(session)
             free -= 1

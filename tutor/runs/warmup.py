@@ -95,8 +95,9 @@ class Warmer:
                 if self.on_done is not None:
                     self.on_done(self.key)
             self.process, self.key = None, ""
-        if self.running and not self.cpus_free():
-            self.stop()
+        if self.running and not self.cpus_free() and not any(
+                self.compiling(s) for s in self.queue.waiting()):
+            self.stop()  # training needs every CPU, and no run waits for this compile
         if self._wanted is None or time.monotonic() - self._since < DEBOUNCE_SECONDS:
             return
         if not self.cpus_free():
@@ -110,12 +111,17 @@ class Warmer:
         self.key = key
 
     def started(self, specs: list) -> None:
-        """Runs start now: they compile what they need; a compile of one of them stops."""
+        """Runs are queued now. A compile of one of them goes on: the run waits for it (the
+        queue asks ``compiling``) and then loads its programs; a compile wanted for one of them
+        is not needed any more (the run compiles what it needs)."""
         keys = {spec_key(s) for s in specs}
-        if self.key in keys:
-            self.stop()
         if self._wanted is not None and self._wanted[0] in keys:
             self._wanted = None
+
+    def compiling(self, session: Any) -> bool:
+        """Whether ``session``'s run should wait: its programs are being compiled right now."""
+        return (self.running and session.spec is not None
+                and spec_key(session.spec) == self.key)
 
     def stop(self) -> None:
         if self.running:

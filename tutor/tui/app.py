@@ -76,11 +76,11 @@ class TutorApp(App):
         self.start_lab = start_lab  # a code lab to open at once
         self._too_small = False
         from tutor.runs.queue import RunQueue
-
         from tutor.runs.warmup import Warmer
 
         self.runs = RunQueue()  # every run this app started or follows, and those waiting
         self.warmer = Warmer(self.runs)  # compiles the run the Train form describes, meanwhile
+        self.runs.wait_for = self.warmer.compiling
         self._experiments: dict[str, list] = {}  # experiment -> its sessions, in order
         self._home_shown = False  # screens go on the stack only after the home screen is there
 
@@ -174,8 +174,8 @@ class TutorApp(App):
         """Keep every run moving while the learner reads elsewhere: read what the live runs
         wrote, and start the ones waiting as CPUs free up (not while the quit dialog asks); keep
         the background compile going, or out of the way of training."""
-        self.runs.tend()
         self.warmer.tend()
+        self.runs.tend()
 
     def session_for(self, run_dir) -> object:
         """The session following ``run_dir``: this app's own, or a new one attached to it."""

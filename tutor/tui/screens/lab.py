@@ -187,8 +187,9 @@ class LabScreen(TutorScreen):
                 else Text(lab.summary))
         parts = [lead]
         if kind_of(lab) == "debug":
-            parts.append(Text("The code runs, but one line is wrong. Find it, fix it, F5 checks.",
-                              style="italic"))
+            parts.append(Text("The code runs, but one line is wrong. Find it, fix it, F5 checks."
+                              + (" F8 trains it beside the library's: the symptom, live."
+                                 if lab.trains else ""), style="italic"))
         parts += [Text(f"Your file: {self.path}", style="dim"), Text(" · ".join(keys), style="dim")]
         return parts
 
@@ -299,8 +300,12 @@ class LabScreen(TutorScreen):
             return
         self.checking = True
         self._checked_text = self._disk_text
-        self.show_status(f"checking … (the sandbox stops a call after "
-                         f"{self._limit():g} s; you can keep typing)", style="italic")
+        if kind_of(self.lab) == "debug":  # the step's cases, then a short training run
+            self.show_status("checking … (what the step computes, then a short run: it takes "
+                             "a while; you can keep typing)", style="italic")
+        else:
+            self.show_status(f"checking … (the sandbox stops a call after "
+                             f"{self._limit():g} s; you can keep typing)", style="italic")
         self.run_check()
 
     @staticmethod
@@ -348,8 +353,11 @@ class LabScreen(TutorScreen):
         elif report.load_error:
             self.show_status(report.load_error + before, "bold red")
         elif report.solved:
-            self.show_status(f"✓ all {report.total} checks pass, under jax.numpy too: solved"
-                             + (" · F8 trains with it" if self.lab.trains else ""), "bold green")
+            done = (f"✓ the bug is fixed: all {report.total} checks pass"
+                    if kind_of(self.lab) == "debug" else
+                    f"✓ all {report.total} checks pass, under jax.numpy too: solved")
+            self.show_status(done + (" · F8 trains with it" if self.lab.trains else ""),
+                             "bold green")
             if not solved_before:
                 self.notify(f"Lab {self.lab.name} solved.", timeout=4)
         elif report.all_pass and report.jax.status == "fail":

@@ -50,18 +50,20 @@ class CodeLabCard(Interactive):
 
     def refresh_text(self) -> None:
         lab = self.lab
-        if getattr(lab, "kind", "") == "debug":
-            task = Text("Fix the bug: the code runs, but one line is wrong.", style="bold")
+        debug = getattr(lab, "kind", "") == "debug"
+        if debug:  # its summary is the symptom the learner is told
+            lines = [Text(f"The symptom: {lab.summary}"),
+                     Text("Fix the bug: the code runs, but one line is wrong.", style="bold")]
         else:
-            task = Text("Write " + ", ".join(f.signature() for f in lab.functions) + ".",
-                        style="bold")
-        lines = [Text(lab.summary),
-                 task,
-                 Text(f"{self.status()} · on the command line: tutor lab open {lab.name} --edit, "
-                      f"then tutor lab check {lab.name}", style="dim")]
+            lines = [Text(lab.summary),
+                     Text("Write " + ", ".join(f.signature() for f in lab.functions) + ".",
+                          style="bold")]
+        lines.append(Text(f"{self.status()} · on the command line: tutor lab open {lab.name} "
+                          f"--edit, then tutor lab check {lab.name}", style="dim"))
         if lab.trains:
             lines.append(Text(f"Once it passes, it trains the cart-pole ({lab.trains}) in place "
-                              "of the library's function.", style="dim"))
+                              "of the library's " + ("step." if debug else "function."),
+                              style="dim"))
         self.query_one("#code-lab-text", Static).update(Text("\n").join(lines))
 
     def readout(self) -> str:

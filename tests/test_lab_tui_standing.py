@@ -173,18 +173,50 @@ async def test_hand_lab_enter_checks_and_moves_on_when_keys_come_fast():
         assert sorted(lab_.state()["right"]) == ["clipped_ratio", "unclipped"]
 
 
+async def test_hand_lab_offers_new_rows_once_every_row_is_solved():
+    app = SimHost("lab", "clip-by-hand", seed=5)
+    async with app.run_test(size=SIZE) as pilot:
+        lab_ = app.widget
+        assert "New rows" not in {k.description for k in app.query(FooterKey)}
+        for i, (_, d) in enumerate(lab_.rows):
+            burst(app, [k for v in answers(d) for k in (*v, "enter")] + ["ctrl+n"] * (i < 9))
+        await pilot.pause(0.5)
+        assert all(lab_.row_solved(i) for i in range(10)), lab_.readout()
+        assert "ctrl+r draws new rows" in lab_.readout()
+        await pilot.pause()
+        assert {k.description: k.key for k in app.query(FooterKey)}["New rows"] == "ctrl+r"
+        old = lab_.tables
+        await pilot.press("ctrl+r")
+        assert lab_.tables != old and not lab_.right and lab_.index == 0
+        assert "solved 0/10" in str(lab_.query_one("#prompt").render())
+
+
+class LabHost(App):
+    """The hand lab alone with the app's progress, as a chapter mounts it (no seed given)."""
+
+    def __init__(self, path) -> None:
+        super().__init__()
+        self.progress = Progress.load(path)
+
+    def compose(self):
+        yield clip_by_hand.ClipByHandLab()
+
+    def on_mount(self) -> None:
+        self.query_one(clip_by_hand.ClipByHandLab).focus()
+
+    def save_progress(self) -> None:
+        self.progress.save()
+
+
 async def test_hand_lab_keeps_its_rows_and_score_when_the_chapter_is_reopened(home):
     progress = home / "progress.json"
-    app = TutorApp(progress_path=progress)
+    app = LabHost(progress)  # a first session: one row solved, one cell of the next
     async with app.run_test(size=SIZE) as pilot:
-        app.open_chapter(5, focus="clip-by-hand")
-        await pilot.pause()
-        await pilot.pause()
-        lab_ = app.screen.query_one(clip_by_hand.ClipByHandLab)
+        lab_ = app.query_one(clip_by_hand.ClipByHandLab)
         drawn = (lab_.eps, lab_.tables)
         burst(app, [k for v in answers(lab_.row) for k in (*v, "enter")])
         await pilot.pause(0.3)
-        burst(app, ["ctrl+n", *answers(lab_.rows[1][1])[0], "enter"])  # one cell of row 2
+        burst(app, ["ctrl+n", *answers(lab_.rows[1][1])[0], "enter"])
         await pilot.pause(0.3)
         assert "solved 1/10" in str(lab_.query_one("#prompt").render())
     saved = json.loads(progress.read_text())["hand_labs"]["clip-by-hand"]

@@ -118,8 +118,8 @@ class CodeEditor(TextArea):
 
     def _tab(self) -> bool:
         start, end = self.selection
-        if start[0] == end[0]:
-            column = self.cursor_location[1]
+        if start[0] == end[0]:  # on one line: spaces to the next stop, over any selection
+            column = min(start, end)[1]
             self._type(" " * (INDENT - column % INDENT), start, end)
             return True
         self._shift_lines(+1)

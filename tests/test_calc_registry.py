@@ -254,7 +254,7 @@ async def test_the_tui_screen_gives_the_same_derivation_for_every_case():
             screen = await _submit(pilot, line)
             expected = chapter(line)
             assert screen.derivation == expected, line
-            assert screen.query_one("#calc-result").content == expected
+            assert screen.query_one("#calc-result").content.derivation == expected  # as Worked
             shown = _shown_text(screen)
             assert f"result: {expected.result.label} = {expected.result.display}" in shown
         # the inputs of the calculator on the line are listed, every one of them

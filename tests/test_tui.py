@@ -143,8 +143,8 @@ async def test_calculator_screen_shows_a_derivation(progress_path):
         field.value = "ratio new=0.9 old=0.5"
         await pilot.press("enter")
         await pilot.pause()
-        shown = app.screen.query_one("#calc-result").render()
-        assert "1.8" in str(shown) or "1.8" in repr(shown)
+        shown = "\n".join(strip.text for strip in app.screen._compositor.render_strips())
+        assert "result: probability ratio = 1.8" in shown
         field.value = "clip r=-1 adv=2"
         await pilot.press("enter")
         await pilot.pause()

@@ -73,6 +73,15 @@ class ChapterProgress:
         return sum(1 for ok in self.quiz_correct.values() if ok), total
 
 
+def parts_tried(chapter: ChapterProgress | None) -> int:
+    """How many of a chapter's simulations and hand labs the learner has tried: a simulation
+    once moved, a lab once touched (it is in ``labs``, solved tasks or none). The home screen's
+    "N/M tried" and `tutor progress` both count with this."""
+    if chapter is None:
+        return 0
+    return len(chapter.sims) + len(chapter.labs)
+
+
 def text_digest(text: str) -> str:
     """A short fingerprint of a lab file's text: tells whether it changed since its last check."""
     import hashlib

@@ -16,6 +16,7 @@ from textual.widgets import Footer, Input, Static
 from calculators.derivation import Derivation
 from calculators.registry import CALCULATORS, Calculator, calculator, line_spelling, parse_line
 from tutor.tui.screens.base import TutorScreen
+from tutor.tui.widgets.derivation_view import Worked
 
 #: Each calculator with its first example (the lecture's numbers).
 EXAMPLES: dict[str, str] = {name: calc.examples[0] for name, calc in CALCULATORS.items()}
@@ -115,7 +116,7 @@ class CalculatorScreen(TutorScreen):
         except ValueError as exc:
             out.update(Text.assemble(("Can't compute: ", "bold red"), _message(exc)))
             return
-        out.update(self.derivation)
+        out.update(Worked(self.derivation))  # its steps laid out for the width (wrapping, not cramped)
 
 
 def _message(exc: Exception) -> str:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from rich.console import Group
 from rich.text import Text
 from textual.app import ComposeResult
@@ -14,6 +16,7 @@ from chapters.loader import Block, Chapter, load_chapters
 from tutor.runs.experiments import EXPERIMENTS
 from tutor.tui.screens.base import TutorScreen
 from tutor.tui.widgets.base import Interactive
+from tutor.tui.widgets.derivation_view import Worked
 from tutor.tui.widgets.quiz import Quiz, QuizQuestion
 
 
@@ -48,6 +51,22 @@ class ChapterScreen(TutorScreen):
         Binding("t", "try_it", "Try it", id="chapter.try"),
     ]
 
+    #: the chapter's own keys left out of the footer while a simulation, lab or question has the
+    #: focus, so the part's keys fit at 80 columns; they still work, and ? lists them
+    PART_HIDES = ("n", "p", "g", "t")
+
+    @property
+    def active_bindings(self) -> dict:
+        bindings = super().active_bindings
+        focused = self.focused
+        if focused is None or focused is self.query_one("#chapter-body"):
+            return bindings
+        for key in self.PART_HIDES:
+            active = bindings.get(key)
+            if active is not None and active.node is self:
+                bindings[key] = active._replace(binding=replace(active.binding, show=False))
+        return bindings
+
     def __init__(self, chapter: Chapter) -> None:
         super().__init__(name=f"chapter-{chapter.id}")
         self.chapter = chapter
@@ -79,7 +98,7 @@ class ChapterScreen(TutorScreen):
         elif block.kind == "table":
             yield Static(table_renderable(block), classes="computed-table")
         elif block.kind == "derivation":
-            yield Static(block.derivation(), classes="derivation")
+            yield Static(Worked(block.derivation()), classes="derivation")
         elif block.kind == "try":
             yield Static(try_renderable(block.text), classes="try")
 
@@ -112,6 +131,8 @@ class ChapterScreen(TutorScreen):
     def on_interactive_tried(self, event: Interactive.Tried) -> None:
         if event.kind == "sim":
             self.app.progress.try_sim(self.chapter.id, event.slug)
+        elif event.kind == "lab":  # a hand lab touched counts as tried, solved or not
+            self.app.progress.chapter(self.chapter.id).labs.setdefault(event.slug, [])
         self.app.save_progress()
 
     def on_interactive_solved(self, event: Interactive.Solved) -> None:

@@ -18,9 +18,15 @@ ABOUT = """\
 | `?` or `F1` | this help: the keys of the screen you are on (`F1` also where `?` is typed as text) |
 | `ctrl+p` | command palette: jump to a chapter, simulation, lab or calculator |
 | `ctrl+q` | quit (with runs training, you choose: stop them, keep them running, or stay) |
-| `tab` / `shift+tab` | next / previous field, simulation, lab or question |
+| `tab` / `shift+tab` | next / previous field, simulation, slider, lab or question |
 
-Simulations and labs show their own keys in the footer while they have the focus.
+Simulations, labs and questions show their own keys in the footer while they have the focus
+(a simulation with two sliders shows `tab` to reach the next one); the chapter's `n` `p` `g` `t`
+leave the footer then, to make room, and still work outside a box you type in.
+
+Quitting: `q` in a chapter, the runs browser or this help never quits, it goes back. On the home
+screen `q` quits, except as the first key after coming back to it: then it asks, and a second `q`
+quits. So `esc q` or `q q` in a chapter only brings you home. `ctrl+q` quits at once, anywhere.
 
 Progress saves as you go (chapters read, simulations tried, labs solved, quiz answers, where
 you stopped); `tutor progress --reset` clears it. Runs live in the runs folder (`tutor runs`

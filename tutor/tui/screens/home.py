@@ -9,6 +9,7 @@ from textual.widgets import Footer, OptionList, Static
 from textual.widgets.option_list import Option
 
 from chapters.index import ChapterInfo, chapter_index
+from tutor.progress import parts_tried
 from tutor.tui.screens.base import TutorScreen
 
 
@@ -16,9 +17,7 @@ def progress_cells(app, chapter: ChapterInfo) -> tuple[str, str, str]:
     """The read / simulations / quiz columns of one chapter's row."""
     ch = app.progress.chapters.get(chapter.id)
     parts = chapter.parts
-    tried = 0
-    if ch:
-        tried = len(ch.sims) + len([lab for lab, tasks in ch.labs.items() if tasks])
+    tried = parts_tried(ch)
     read = "✓ read" if ch and ch.read else ("… open" if ch else "")
     sims = f"{tried}/{parts} tried" if parts else ""
     right = sum(1 for ok in ch.quiz_correct.values() if ok) if ch else 0
@@ -32,8 +31,9 @@ class HomeScreen(TutorScreen):
     HELP_TITLE = "home"
 
     BINDINGS = [
-        Binding("q", "app.quit", "Quit", id="home.quit",
-                tooltip="quit (with runs training, you choose what happens to them)"),
+        Binding("q", "quit", "Quit", id="home.quit",
+                tooltip="quit; as the first key after coming back from a chapter (or any screen) "
+                        "it asks first, and q again quits; ctrl+q quits at once"),
         Binding("question_mark", "app.show_help_screen", "Help", id="home.help"),
         Binding("c", "calculator", "Calculator", id="home.calculator",
                 tooltip="the calculator: any of the lecture's quantities, line by line"),
@@ -59,7 +59,33 @@ class HomeScreen(TutorScreen):
     #: seconds between looks for runs training in the background
     ACTIVE_RUNS_EVERY = 3.0
 
+    # --- quitting: q quits, but not as the key right after coming back ------------------------
+    # q goes home from a chapter (and the runs browser), so "esc q" or "q q" there would leave
+    # the app by accident: the first key on home after coming back from a full screen, if it is
+    # q, only asks. Counted in keys, not seconds: the ask does not depend on how fast one types.
+    _keys_since_back: int | None = None  # None: not come back from a screen (first shown)
+    _away = False  # a full screen covers home (not a modal such as help or the palette)
+
+    def on_screen_suspend(self) -> None:
+        from textual.screen import ModalScreen
+
+        self._away = not isinstance(self.app.screen, ModalScreen)
+
+    def on_key(self, _event) -> None:
+        # runs before the key's binding: the q that asks is key 1, the q after it key 2
+        if self._keys_since_back is not None:
+            self._keys_since_back += 1
+
+    async def action_quit(self) -> None:
+        if self._keys_since_back == 1:
+            self.notify("Back on the home screen: q again quits (ctrl+q quits at once).",
+                        title="Quit?", timeout=5)
+            return
+        await self.app.action_quit()
+
     def on_screen_resume(self) -> None:
+        if self._away:
+            self._keys_since_back, self._away = 0, False
         self.active: list[dict] = getattr(self, "active", [])
         self.refresh_list()
         # the runs folder is read after the first frame, so home paints as fast as ever

@@ -15,6 +15,7 @@ from textual.binding import Binding
 from textual.containers import VerticalScroll
 from textual.widgets import Footer, Static
 
+from calculators.derivation import HIGHLIGHT_STYLE
 from tutor.tui.screens.base import TutorScreen
 from tutor.tui.widgets.derivation_view import DerivationView
 
@@ -116,10 +117,15 @@ class InspectScreen(TutorScreen):
         text = Text()
         lines = shown.table.text_lines()
         head = len(lines) - len(shown.table.rows)
+        workable = shown.row_derivation(self.row) is not None
         for i, (line, highlighted) in enumerate(lines):
-            style = "bold" if i < head else ("yellow" if highlighted else "")
-            if i - head == self.row and shown.row_derivation(self.row) is not None:
+            # the row enter works carries ▶ and reverse video, so it shows without colour;
+            # the rows the calculator sets apart are bold as well as coloured
+            style = "bold" if i < head else (HIGHLIGHT_STYLE if highlighted else "")
+            here = i - head == self.row
+            if here and workable:
                 style = "reverse"
+            text.append("▶ " if here else "  ", style="bold")
             text.append(line + "\n", style=style)
         table_box.update(text)
         extra = Text()

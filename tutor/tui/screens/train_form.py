@@ -22,6 +22,7 @@ from algorithms.rundir import new_run_dir
 from mini_envs.catalog import default_env, envs_for
 from tutor.runs.spec import RunSpec
 from tutor.tui.screens.base import TutorScreen
+from tutor.tui.widgets.choice import Choice
 
 #: The fields the form asks for in its own boxes (env steps and seed), not among the knobs.
 BUDGET_FIELDS = ("total_steps", "seed")
@@ -67,11 +68,11 @@ class TrainFormScreen(TutorScreen):
             with Horizontal(id="form-top"):
                 with RadioSet(id="algo"):
                     for name in ALGORITHMS:
-                        yield RadioButton(name, value=name == self.algo, id=f"algo-{name}")
+                        yield Choice(name, value=name == self.algo, id=f"algo-{name}")
                 with RadioSet(id="env"):
                     for env in envs_for("on-policy"):
-                        yield RadioButton(env, value=env == self.env_id,
-                                          id=f"env-{env.split('/')[-1]}")
+                        yield Choice(env, value=env == self.env_id,
+                                     id=f"env-{env.split('/')[-1]}")
                 with Vertical(id="budget"):
                     yield Label("env steps")
                     yield Input(self.default_steps(), id="steps")
@@ -88,7 +89,7 @@ class TrainFormScreen(TutorScreen):
         self.call_after_refresh(self.warm)
 
     def show_summary(self) -> None:
-        # the radio buttons differ only by colour; say the choice in words too (NO_COLOR)
+        # the choice in words too, with the budget: what F5 will start
         steps = self.query_one("#steps", Input).value
         self.query_one("#form-summary", Static).update(
             Text.assemble(("Will train: ", "bold"), f"{self.algo} on {self.env_id}, {steps} env steps"))

@@ -40,7 +40,9 @@ class QuizQuestion(Widget, can_focus=True):
     """
 
     cursor = reactive(0)
-    chosen: reactive[int | None] = reactive(None)
+    # an answer adds a line of why under every option, a retry takes them away: the height
+    # follows (a repaint alone left the old rows standing empty)
+    chosen: reactive[int | None] = reactive(None, layout=True)
 
     class Answered(Message):
         """An answer (``option``), or a retry (``option`` None; ``attempt`` is the next attempt

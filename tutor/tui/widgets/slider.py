@@ -14,6 +14,9 @@ from textual.widget import Widget
 from calculators.derivation import fmt
 from tutor.render.plot import ascii_mode
 
+#: ← and → shown as one footer item, "←→ less/more", so a simulation's own keys fit beside them
+NUDGE = Binding.Group("less/more", compact=True)
+
 
 class Slider(Widget, can_focus=True):
     """A number between ``minimum`` and ``maximum`` in steps of ``step``, or one of ``values``.
@@ -34,8 +37,8 @@ class Slider(Widget, can_focus=True):
     """
 
     BINDINGS = [
-        Binding("left,h", "nudge(-1)", "less", id="slider.less"),
-        Binding("right,l", "nudge(1)", "more", id="slider.more"),
+        Binding("left,h", "nudge(-1)", "less", id="slider.less", group=NUDGE),
+        Binding("right,l", "nudge(1)", "more", id="slider.more", group=NUDGE),
     ]
 
     value: reactive[float] = reactive(0.0)
@@ -111,9 +114,11 @@ class Slider(Widget, can_focus=True):
         return ends[0] + body + ends[1]
 
     def render(self) -> Text:
-        marker = ">" if self.has_focus else " "
+        # > marks the slider the keys move: focused, or its simulation's active one (-active)
+        here = self.has_focus or self.has_class("-active")
+        marker = ">" if here else " "
         text = Text(f"{marker}{self.label.rjust(self.label_width)} ")
-        text.append(self.track(), style="bold" if self.has_focus else "")
+        text.append(self.track(), style="bold" if here else "")
         text.append(f" {self.formatter(self.value)}", style="bold")
         return text
 

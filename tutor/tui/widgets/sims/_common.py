@@ -11,7 +11,7 @@ from textual.widgets import Static
 from tutor.render.plot import ascii_mode
 from tutor.tui.widgets.base import Interactive
 from tutor.tui.widgets.plotview import PlotView
-from tutor.tui.widgets.slider import Slider
+from tutor.tui.widgets.slider import NUDGE, Slider
 
 #: Width of a simulation's picture: fits inside a chapter at 80 columns (border, padding, scrollbar).
 PLOT_WIDTH = 66
@@ -26,16 +26,21 @@ class SimBase(Interactive):
     """A simulation with a picture (``#plot``), a readout (``#readout``) and zero or more sliders.
 
     left/right (h/l) on the simulation move its active slider (the first one, or the one last
-    focused with Tab); each slider also takes the keys itself when focused. Subclasses build the
-    sliders in ``sliders()``, and draw everything from the calculators in ``redraw()``.
+    focused with Tab), which is marked with ``>`` while the simulation has the focus; with two
+    sliders or more, Tab (shown in the footer) moves to the next one, and from the last on to
+    the chapter's next part. Each slider also takes the keys itself when focused. Subclasses
+    build the sliders in ``sliders()``, and draw everything from the calculators in
+    ``redraw()``.
     """
 
     kind = "sim"
     side_by_side = False
 
     BINDINGS = [
-        Binding("left,h", "nudge(-1)", "less", id="sim.less"),
-        Binding("right,l", "nudge(1)", "more", id="sim.more"),
+        Binding("left,h", "nudge(-1)", "less", id="sim.less", group=NUDGE),
+        Binding("right,l", "nudge(1)", "more", id="sim.more", group=NUDGE),
+        Binding("tab", "next_slider", "Next slider", id="sim.next-slider",
+                tooltip="the next slider (from the last one, tab goes on to the next part)"),
     ]
 
     DEFAULT_CSS = """
@@ -88,9 +93,43 @@ class SimBase(Interactive):
         if slider is not None:
             slider.nudge(direction)
 
+    def check_action(self, action: str, parameters: tuple) -> bool | None:
+        if action == "next_slider":  # not on the last slider: there tab leaves the simulation
+            sliders = list(self.query(Slider))
+            return len(sliders) > 1 and self.active_slider() is not sliders[-1]
+        return True
+
+    def action_next_slider(self) -> None:
+        sliders = list(self.query(Slider))
+        active = self.active_slider()
+        if active in sliders[:-1]:
+            sliders[sliders.index(active) + 1].focus()
+
     def on_descendant_focus(self, event) -> None:
         if isinstance(event.widget, Slider):
             self._active = event.widget
+        self.mark_active()
+
+    def on_descendant_blur(self, _event) -> None:
+        self.mark_active()
+
+    def on_focus(self) -> None:
+        self.mark_active()
+
+    def on_blur(self) -> None:
+        self.mark_active()
+
+    def mark_active(self) -> None:
+        """Mark the slider that left/right move while the focus is anywhere in the simulation
+        (a focused slider marks itself)."""
+        focused = self.screen.focused
+        inside = focused is self or (focused is not None and focused in self.query(Slider))
+        active = self.active_slider()
+        for slider in self.query(Slider):
+            marked = inside and slider is active
+            if slider.has_class("-active") != marked:
+                slider.set_class(marked, "-active")
+                slider.refresh()
 
     def on_slider_changed(self, event: Slider.Changed) -> None:
         event.stop()

@@ -192,7 +192,10 @@ async def test_hand_lab_offers_new_rows_once_every_row_is_solved():
 
 
 class LabHost(App):
-    """The hand lab alone with the app's progress, as a chapter mounts it (no seed given)."""
+    """The hand lab alone with the app's progress and stylesheet, as a chapter mounts it (no
+    seed given)."""
+
+    CSS_PATH = TutorApp.CSS_PATH
 
     def __init__(self, path) -> None:
         super().__init__()
@@ -233,3 +236,17 @@ async def test_hand_lab_keeps_its_rows_and_score_when_the_chapter_is_reopened(ho
         prompt = str(lab_.query_one("#prompt").render())
         assert prompt.startswith("Row 2 of 10") and "solved 1/10" in prompt
         assert lab_.query_one("#cell-unclipped", Input).has_class("-right")
+
+
+async def test_hand_lab_without_colour_shows_the_box_with_the_focus_in_reverse(home, monkeypatch):
+    monkeypatch.setenv("NO_COLOR", "1")
+    app = LabHost(home / "progress.json")
+    async with app.run_test(size=SIZE) as pilot:
+        box = app.focused
+        assert isinstance(box, Input) and app.no_color
+        await pilot.press(*"1.5")
+        # one row, the text on it, reverse video: no frame eats the row
+        assert box.region.height == 1 and box.content_region.height == 1
+        assert box.styles.text_style.reverse and box.value == "1.5"
+        drawn = "".join(seg.text for seg in box.render_line(0))
+        assert "1.5" in drawn

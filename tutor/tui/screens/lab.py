@@ -136,8 +136,8 @@ class LabScreen(TutorScreen):
     # --- layout -------------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
         lab = self.lab
-        verb = "Debug" if kind_of(lab) == "debug" else "Lab"
-        yield Static(f" {verb} · {lab.name}: {lab.title} (chapter {lab.chapter})", id="title-bar")
+        # short enough for one row at 80 columns (a debug lab's title says "Debug" itself)
+        yield Static(f" {lab.name} · {lab.title} (ch. {lab.chapter})", id="title-bar")
         with Horizontal(id="lab-main"):
             self._editor = CodeEditor(self._disk_text, id="lab-editor")
             self._editor.border_title = f" your file: {self.path.name} "

@@ -45,7 +45,8 @@ def screen_keys(screen: Screen) -> list[tuple[str, str]]:
     seen = set()
     for key, active in screen.active_bindings.items():
         binding = active.binding
-        if key in _GLOBAL or not binding.description or binding.action in seen:
+        everywhere = key in _GLOBAL and active.node in (screen, screen.app)  # listed below
+        if everywhere or not binding.description or binding.action in seen:
             continue
         if not type(active.node).__module__.startswith("tutor.") or "copy" in binding.action:
             continue  # a Textual widget's own cursor keys (up, down, page up, ...), copying

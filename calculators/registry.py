@@ -397,6 +397,45 @@ def _action_grad(v: dict[str, Any]) -> Derivation:
     return action_grad(v["action"], v["target"], v["curvature"], c=v["c"], lr=v["lr"])
 
 
+def _cg(v: dict[str, Any]) -> Derivation:
+    from calculators.iterative import conjugate_gradient
+
+    return conjugate_gradient(v["fisher"], v["grad"], v["iters"])
+
+
+def _line_search(v: dict[str, Any]) -> Derivation:
+    from calculators.iterative import line_search_model
+
+    return line_search_model(v["slope"], v["curvature"], v["kl"], v["delta"], v["growth"],
+                             v["shrink"], v["backtracks"])
+
+
+def _ppo_batch(v: dict[str, Any]) -> Derivation:
+    from calculators.losses import ppo_batch
+
+    return ppo_batch(v["logp_new"], v["logp_old"], v["adv"], v["value"], v["ret"], v["entropy"],
+                     v["eps"], v["vf_coef"], v["ent_coef"], v["raw"])
+
+
+def _pg_loss(v: dict[str, Any]) -> Derivation:
+    from calculators.losses import policy_gradient
+
+    return policy_gradient(v["rewards"], v["logp"], v["dones"], v["values"], v["gamma"],
+                           v["last_value"])
+
+
+def _twin_td(v: dict[str, Any]) -> Derivation:
+    from calculators.losses import twin_td
+
+    return twin_td(v["r"], v["q1"], v["q2"], v["q1_next"], v["q2_next"], v["gamma"], v["done"])
+
+
+def _polyak(v: dict[str, Any]) -> Derivation:
+    from calculators.losses import polyak
+
+    return polyak(v["target"], v["online"], v["tau"])
+
+
 _EPS = Input("eps", FLOAT, "Clip range ε in (0, 1).", 0.2)
 _GAMMA = Input("gamma", FLOAT, "Discount γ in [0, 1].", 0.99)
 _TEMPERATURE = Input("temperature", FLOAT, "Softmax temperature T > 0.", 1.0)
@@ -550,6 +589,72 @@ _ALL = (
          Input("c", FLOAT, "The critic's peak value c.", 0.0),
          Input("lr", FLOAT, "Actor step size η along ∇aQ.", 0.1)),
         _action_grad, ("action-grad action=0.2,-0.1 target=0.5,0.3 curvature=1,2",),
+    ),
+    Calculator(
+        "cg", "Conjugate gradient for F x = g, one iteration at a time (TRPO's inner loop).",
+        (Input("fisher", MATRIX, "Fisher matrix F, rows separated by ';'.", required=True),
+         Input("grad", FLOATS, "Right-hand side g, the policy gradient.", required=True),
+         Input("iters", FLOAT, "Iterations, a whole number from 1 to 50.", 10)),
+        _cg, ("cg fisher=4,1;1,3 grad=1,-2 iters=2",),
+    ),
+    Calculator(
+        "line-search", "TRPO's backtracking line search: each candidate's KL and gain, the one "
+        "taken.",
+        (Input("slope", FLOAT, "First-order gain gᵀΔ of the full step.", required=True),
+         Input("curvature", FLOAT, "How the gain bends: a fraction f gains f·slope − ½f²·h.", 0.0),
+         Input("kl", FLOAT, "Quadratic KL ½ΔᵀFΔ of the full step, > 0.", required=True),
+         Input("delta", FLOAT, "KL budget δ > 0.", 0.02),
+         Input("growth", FLOAT, "Extra KL far out, ≥ 0: KL(f) = f²·kl·(1 + growth·f).", 0.0),
+         Input("shrink", FLOAT, "Shrink factor β in (0, 1).", 0.5),
+         Input("backtracks", FLOAT, "Candidates to try, a whole number from 1 to 50.", 10)),
+        _line_search, ("line-search slope=0.1 curvature=0.05 kl=0.02 growth=0.5 delta=0.02",),
+    ),
+    Calculator(
+        "ppo-batch", "PPO's loss over a minibatch: ratios, advantages normalised, the three terms.",
+        (Input("logp_new", FLOATS, "log πθ′(a|s) of each sample under the policy being fitted.",
+               required=True),
+         Input("logp_old", FLOATS, "log πθ(a|s) under the policy that collected them.",
+               required=True),
+         Input("adv", FLOATS, "Advantages Â.", required=True),
+         Input("value", FLOATS, "The critic's V(s) of each sample.", required=True),
+         Input("ret", FLOATS, "Return targets R̂.", required=True),
+         Input("entropy", FLOATS, "Entropy H(π(·|s)) of each sample (default 0)."),
+         _EPS,
+         Input("vf_coef", FLOAT, "Weight c_v ≥ 0 of the value loss.", 0.5),
+         Input("ent_coef", FLOAT, "Weight c_H ≥ 0 of the entropy bonus.", 0.0),
+         Input("raw", FLAG, "Use the advantages as given (no normalisation over the batch).")),
+        _ppo_batch, ("ppo-batch logp_new=-0.5,-1,-0.2 logp_old=-0.7,-0.9,-0.2 adv=1,-0.5,2 "
+                     "value=0.3,0.1,0.8 ret=0.5,0,1.2",),
+    ),
+    Calculator(
+        "pg-loss", "REINFORCE's loss: rewards-to-go across episode ends, the baseline, −mean log π·Â.",
+        (Input("rewards", FLOATS, "Rewards r0,r1,... of a rollout.", required=True),
+         Input("logp", FLOATS, "log π(at|st) of each action taken.", required=True),
+         Input("dones", FLOATS, "1 where the episode ended after that step, else 0 (default 0)."),
+         Input("values", FLOATS, "The baseline V(st) (default 0)."),
+         _GAMMA,
+         Input("last_value", FLOAT, "V(s_T) after the rollout's last step.", 0.0)),
+        _pg_loss, ("pg-loss rewards=1,1,1,1 logp=-0.5,-0.7,-0.2,-0.9 dones=0,1,0,0 "
+                   "values=0.5,0.2,0.8,0.4 gamma=0.9 last_value=2",),
+    ),
+    Calculator(
+        "twin-td", "The twin critics' TD loss: one target from the target critics' min, both "
+        "squared errors.",
+        (Input("r", FLOAT, "Reward r.", required=True),
+         Input("q1", FLOAT, "Q1(s, a), the first online critic.", required=True),
+         Input("q2", FLOAT, "Q2(s, a), the second online critic.", required=True),
+         Input("q1_next", FLOAT, "Q′1(s′, a′), the first target critic.", required=True),
+         Input("q2_next", FLOAT, "Q′2(s′, a′), the second target critic.", required=True),
+         _GAMMA,
+         _DONE),
+        _twin_td, ("twin-td r=1 q1=5 q2=6 q1_next=12 q2_next=10",),
+    ),
+    Calculator(
+        "polyak", "One Polyak step of target weights: φ′ ← τφ + (1 − τ)φ′.",
+        (Input("target", FLOATS, "The target network's weights φ′.", required=True),
+         Input("online", FLOATS, "The online network's weights φ.", required=True),
+         Input("tau", FLOAT, "τ in [0, 1] (0.005 in TD3 and SAC papers).", 0.005)),
+        _polyak, ("polyak target=0,1 online=1,0 tau=0.05",),
     ),
 )
 

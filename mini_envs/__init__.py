@@ -11,7 +11,15 @@ from __future__ import annotations
 
 import sys
 
-from mini_envs.catalog import CARTPOLE, CARTPOLE_CONTINUOUS, ENVS, OURS, REACHER
+from mini_envs.catalog import (
+    CARTPOLE,
+    CARTPOLE_CONTINUOUS,
+    CARTPOLE_SHORT,
+    ENVS,
+    OURS,
+    REACHER,
+    REGISTERED,
+)
 
 ENV_IDS = OURS
 
@@ -19,13 +27,14 @@ _ENTRY_POINTS = {
     CARTPOLE: "mini_envs.cartpole:CartPoleEnv",
     CARTPOLE_CONTINUOUS: "mini_envs.cartpole:CartPoleContinuousEnv",
     REACHER: "mini_envs.reacher:ReacherEnv",
+    CARTPOLE_SHORT: "mini_envs.cartpole:CartPoleEnv",
 }
 
 _REGISTRATIONS = tuple(
     dict(id=env_id, entry_point=_ENTRY_POINTS[env_id],
          max_episode_steps=ENVS[env_id].max_episode_steps,
          reward_threshold=ENVS[env_id].reward_threshold)
-    for env_id in OURS
+    for env_id in REGISTERED
 )
 
 

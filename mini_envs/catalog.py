@@ -46,6 +46,7 @@ class EnvInfo:
     goal: Goal
     ours: bool = True  # one of mini_envs (registered on import), not a Gymnasium env
     short: str = ""  # the name `tutor envs show` takes
+    listed: bool = True  # offered by the Train form and `tutor envs` (False: a lab's own)
 
     @property
     def reward_threshold(self) -> float | None:
@@ -57,6 +58,9 @@ class EnvInfo:
 CARTPOLE = "mini_envs/CartPole-v0"
 CARTPOLE_CONTINUOUS = "mini_envs/CartPoleContinuous-v0"
 REACHER = "mini_envs/Reacher-v0"
+#: The cart-pole cut at 100 steps, where most episodes of a learning agent end by the time limit:
+#: the gae code lab trains there, so telling a cut from a termination changes the targets.
+CARTPOLE_SHORT = "mini_envs/CartPoleShort-v0"
 GYM_CARTPOLE = "CartPole-v1"
 PENDULUM = "Pendulum-v1"
 
@@ -67,6 +71,8 @@ ENVS: dict[str, EnvInfo] = {info.id: info for info in (
             Goal("return", 475.0), short="cartpole-continuous"),
     EnvInfo(REACHER, "two-link arm reaching a target", "continuous", 50,
             Goal("success", 0.8), short="reacher"),
+    EnvInfo(CARTPOLE_SHORT, "cart-pole cut at 100 steps (the gae lab's)", "discrete", 100,
+            Goal("return", 95.0), short="cartpole-short", listed=False),
     # Gymnasium's own, for comparisons with other libraries
     EnvInfo(GYM_CARTPOLE, "Gymnasium's cart-pole", "discrete", 500, Goal("return", 475.0),
             ours=False),
@@ -75,7 +81,10 @@ ENVS: dict[str, EnvInfo] = {info.id: info for info in (
 )}
 
 #: Our envs, in the order the Train form lists them.
-OURS: tuple[str, ...] = tuple(env_id for env_id, info in ENVS.items() if info.ours)
+OURS: tuple[str, ...] = tuple(env_id for env_id, info in ENVS.items()
+                              if info.ours and info.listed)
+#: Every env ``mini_envs.register()`` registers: ours, and a lab's own besides.
+REGISTERED: tuple[str, ...] = tuple(env_id for env_id, info in ENVS.items() if info.ours)
 #: Their short names (`tutor envs show cartpole`) -> ids.
 SHORT_NAMES: dict[str, str] = {ENVS[env_id].short: env_id for env_id in OURS}
 

@@ -54,6 +54,100 @@ def _gae(bootstrap="(1 - terminated)", lam="lam", carry="(1 - terminated[t]) * (
     return GAE_TEMPLATE.format(bootstrap=bootstrap, lam=lam, carry=carry, returns=returns)
 
 
+RTG = """
+def reward_to_go(xp, rewards, dones, last_value, gamma):
+    running = last_value
+    out = []
+    for t in reversed(range(rewards.shape[0])):
+        running = rewards[t] + gamma * (1 - dones[t]) * running
+        out.append(running)
+    return xp.stack(out[::-1])
+"""
+PG = """
+def pg_loss(xp, logp, returns, values):
+    return -xp.mean(logp * (returns - values))
+"""
+
+
+def _rtg(body):
+    return """
+def reward_to_go(xp, rewards, dones, last_value, gamma):
+""" + body + PG
+
+
+PPO_LOSS = """
+def ppo_loss(xp, logp_new, logp_old, advantages, values, returns, entropy, eps, vf_coef,
+             ent_coef):
+    r = xp.exp({ratio})
+    a = {adv}
+    surrogate = {surrogate}
+    value = {half} * xp.mean((values - returns) ** 2)
+    return {policy}xp.mean(surrogate) {vsign} vf_coef * value {esign} ent_coef * xp.mean(entropy)
+"""
+
+
+def _ppo(ratio="logp_new - logp_old",
+         adv="(advantages - advantages.mean()) / (advantages.std() + 1e-8)",
+         surrogate="xp.minimum(r * a, xp.clip(r, 1 - eps, 1 + eps) * a)", half="0.5",
+         policy="-", vsign="+", esign="-"):
+    return PPO_LOSS.format(ratio=ratio, adv=adv, surrogate=surrogate, half=half, policy=policy,
+                           vsign=vsign, esign=esign)
+
+
+ALPHA_TARGET = """
+def target_entropy(xp, action_dim):
+    return -action_dim
+"""
+ALPHA_LOSS = """
+def alpha_loss(xp, log_alpha, logp, target_entropy):
+    return -xp.mean(log_alpha * (logp + target_entropy))
+"""
+
+LINE_SEARCH = """
+def line_search(xp, surrogate, kl, theta, step, delta, shrink, max_backtracks):
+    base = surrogate(theta)
+    new, count, ok = {start}, max_backtracks, False
+    for j in {order}:
+        cand = theta + shrink ** {power} * step
+        passes = {test}
+        new = xp.where(passes, cand, new)
+        count = xp.where(passes, j, count)
+        ok = ok | passes
+    return new, count, ok
+"""
+
+
+def _search(start="theta", order="reversed(range(max_backtracks))", power="j",
+            test="(kl(cand) <= delta) & (surrogate(cand) > base)"):
+    return LINE_SEARCH.format(start=start, order=order, power=power, test=test)
+
+
+TWIN_LOSS = """
+def critic_loss(xp, q1, q2, r, gamma, done, q1_next, q2_next, q1_next_target, q2_next_target):
+    y = r + gamma * (1 - done) * xp.minimum(q1_next_target, q2_next_target)
+    return xp.mean((q1 - y) ** 2) + xp.mean((q2 - y) ** 2)
+"""
+POLYAK = """
+def polyak_update(xp, target, online, tau):
+    return tau * online + (1 - tau) * target
+"""
+
+
+def _twin(body):
+    return """
+def critic_loss(xp, q1, q2, r, gamma, done, q1_next, q2_next, q1_next_target, q2_next_target):
+""" + body + POLYAK
+
+
+def _fixed(name, old, new):
+    """A debug lab's fixed file with one line changed: a wrong fix."""
+    from tutor.labs.catalog import lab
+
+    text = lab(name).solution()
+    assert old in text, (name, old)
+    return text.replace(old, new)
+
+
 WRONG = {
     "clip": [
         ("clip_advantage", '''
@@ -283,3 +377,233 @@ def squashed_log_prob(xp, u, mu, log_std):
 '''),
     ],
 }
+
+WRONG["clip"] += [
+    ("loss_sign", """
+def clipped_surrogate(xp, r, A, eps):
+    return -xp.minimum(r * A, xp.clip(r, 1 - eps, 1 + eps) * A)
+""" + CLIP_FLAT),
+    ("fixed_eps", """
+def clipped_surrogate(xp, r, A, eps):
+    return xp.minimum(r * A, xp.clip(r, 0.8, 1.2) * A)
+""" + CLIP_FLAT),
+    ("sides_swapped", CLIP_SURROGATE + """
+def zero_gradient(xp, r, A, eps):
+    return ((A > 0) & (r < 1 - eps)) | ((A < 0) & (r > 1 + eps)) | (A == 0)
+"""),
+    ("zero_advantage", CLIP_SURROGATE + """
+def zero_gradient(xp, r, A, eps):
+    return ((A > 0) & (r > 1 + eps)) | ((A < 0) & (r < 1 - eps))
+"""),
+]
+WRONG["gae"] += [
+    ("next_from_values", """
+def gae(xp, rewards, values, next_values, terminated, truncated, gamma, lam):
+    nxt = xp.concatenate([values[1:], next_values[-1:]], axis=0)
+    deltas = rewards + gamma * (1 - terminated) * nxt - values
+    out = []
+    running = xp.zeros_like(deltas[0])
+    for t in reversed(range(rewards.shape[0])):
+        running = deltas[t] + gamma * lam * (1 - terminated[t]) * (1 - truncated[t]) * running
+        out.append(running)
+    adv = xp.stack(out[::-1])
+    return adv, adv + values
+"""),
+    ("forward_in_time", """
+def gae(xp, rewards, values, next_values, terminated, truncated, gamma, lam):
+    deltas = rewards + gamma * (1 - terminated) * next_values - values
+    out = []
+    running = xp.zeros_like(deltas[0])
+    keep = xp.ones_like(deltas[0])
+    for t in range(rewards.shape[0]):
+        running = deltas[t] + gamma * lam * keep * running
+        out.append(running)
+        keep = (1 - terminated[t]) * (1 - truncated[t])
+    adv = xp.stack(out)
+    return adv, adv + values
+"""),
+]
+WRONG["td3-target"] += [
+    ("clip_noise_to_box", TD3_TARGET + """
+def smoothed_target_action(xp, mu_next, z, sigma, c, low, high):
+    return xp.clip(mu_next + xp.clip(sigma * z, low, high), low, high)
+"""),
+    ("z_unscaled", TD3_TARGET + """
+def smoothed_target_action(xp, mu_next, z, sigma, c, low, high):
+    return xp.clip(mu_next + xp.clip(z, -c, c), low, high)
+"""),
+    ("mask_on_reward", TD3_SMOOTHING + """
+def td3_target(xp, r, gamma, done, q1, q2):
+    return (1 - done) * (r + gamma * xp.minimum(q1, q2))
+"""),
+    ("no_gamma", TD3_SMOOTHING + """
+def td3_target(xp, r, gamma, done, q1, q2):
+    return r + (1 - done) * xp.minimum(q1, q2)
+"""),
+]
+WRONG["policy-gradient"] = [
+    ("crosses_episodes", _rtg("""
+    running = last_value
+    out = []
+    for t in reversed(range(rewards.shape[0])):
+        running = rewards[t] + gamma * running
+        out.append(running)
+    return xp.stack(out[::-1])
+""")),
+    ("no_bootstrap", _rtg("""
+    running = xp.zeros_like(rewards[0])
+    out = []
+    for t in reversed(range(rewards.shape[0])):
+        running = rewards[t] + gamma * (1 - dones[t]) * running
+        out.append(running)
+    return xp.stack(out[::-1])
+""")),
+    ("undiscounted", _rtg("""
+    running = last_value
+    out = []
+    for t in reversed(range(rewards.shape[0])):
+        running = rewards[t] + (1 - dones[t]) * running
+        out.append(running)
+    return xp.stack(out[::-1])
+""")),
+    ("total_return", _rtg("""
+    running = last_value
+    out = []
+    for t in reversed(range(rewards.shape[0])):
+        running = rewards[t] + gamma * (1 - dones[t]) * running
+        out.append(running)
+    g = out[::-1]
+    # every step of an episode gets the return of the episode's first step
+    whole = [g[0]]
+    for t in range(1, rewards.shape[0]):
+        whole.append(xp.where(dones[t - 1] > 0, g[t], whole[-1]))
+    return xp.stack(whole)
+""")),
+    ("forward_in_time", _rtg("""
+    running = xp.zeros_like(rewards[0])
+    out = []
+    for t in range(rewards.shape[0]):
+        running = rewards[t] + gamma * running
+        out.append(running)
+        running = running * (1 - dones[t])
+    return xp.stack(out)
+""")),
+    ("loss_sign", RTG + """
+def pg_loss(xp, logp, returns, values):
+    return xp.mean(logp * (returns - values))
+"""),
+    ("no_baseline", RTG + """
+def pg_loss(xp, logp, returns, values):
+    return -xp.mean(logp * returns)
+"""),
+    ("baseline_added", RTG + """
+def pg_loss(xp, logp, returns, values):
+    return -xp.mean(logp * (returns + values))
+"""),
+    ("sum_not_mean", RTG + """
+def pg_loss(xp, logp, returns, values):
+    return -xp.sum(logp * (returns - values))
+"""),
+]
+WRONG["ppo-loss"] = [
+    ("policy_sign", _ppo(policy="")),
+    ("value_sign", _ppo(vsign="-")),
+    ("entropy_sign", _ppo(esign="+")),
+    ("ratio_inverted", _ppo(ratio="logp_old - logp_new")),
+    ("not_normalised", _ppo(adv="advantages")),
+    ("no_half", _ppo(half="1.0")),
+    ("no_clip", _ppo(surrogate="r * a")),
+]
+WRONG["sac-alpha"] = [
+    ("loss_sign", ALPHA_TARGET + """
+def alpha_loss(xp, log_alpha, logp, target_entropy):
+    return xp.mean(log_alpha * (logp + target_entropy))
+"""),
+    ("target_positive", ALPHA_LOSS + """
+def target_entropy(xp, action_dim):
+    return action_dim
+"""),
+    ("target_log", ALPHA_LOSS + """
+import math
+
+def target_entropy(xp, action_dim):
+    return -math.log(action_dim)
+"""),
+    ("target_subtracted", ALPHA_TARGET + """
+def alpha_loss(xp, log_alpha, logp, target_entropy):
+    return -xp.mean(log_alpha * (logp - target_entropy))
+"""),
+    ("alpha_not_log", ALPHA_TARGET + """
+def alpha_loss(xp, log_alpha, logp, target_entropy):
+    return -xp.mean(xp.exp(log_alpha) * (logp + target_entropy))
+"""),
+    ("sum_not_mean", ALPHA_TARGET + """
+def alpha_loss(xp, log_alpha, logp, target_entropy):
+    return -xp.sum(log_alpha * (logp + target_entropy))
+"""),
+]
+WRONG["line-search"] = [
+    ("no_kl_test", _search(test="surrogate(cand) > base")),
+    ("no_gain_test", _search(test="kl(cand) <= delta")),
+    ("gain_vs_zero", _search(test="(kl(cand) <= delta) & (surrogate(cand) > 0)")),
+    ("kl_strict", _search(test="(kl(cand) < delta) & (surrogate(cand) > base)")),
+    ("last_acceptable", _search(order="range(max_backtracks)")),
+    ("shrink_first", _search(power="(j + 1)")),
+    ("moves_when_rejected", _search(start="theta + shrink ** (max_backtracks - 1) * step")),
+]
+WRONG["twin-critic"] = [
+    ("online_in_target", _twin("""
+    y = r + gamma * (1 - done) * xp.minimum(q1_next, q2_next)
+    return xp.mean((q1 - y) ** 2) + xp.mean((q2 - y) ** 2)
+""")),
+    ("independent_targets", _twin("""
+    y1 = r + gamma * (1 - done) * q1_next_target
+    y2 = r + gamma * (1 - done) * q2_next_target
+    return xp.mean((q1 - y1) ** 2) + xp.mean((q2 - y2) ** 2)
+""")),
+    ("one_critic", _twin("""
+    y = r + gamma * (1 - done) * xp.minimum(q1_next_target, q2_next_target)
+    return xp.mean((q1 - y) ** 2)
+""")),
+    ("averaged_critics", _twin("""
+    y = r + gamma * (1 - done) * (q1_next_target + q2_next_target) / 2
+    return xp.mean((q1 - y) ** 2) + xp.mean((q2 - y) ** 2)
+""")),
+    ("tau_swapped", TWIN_LOSS + """
+def polyak_update(xp, target, online, tau):
+    return (1 - tau) * online + tau * target
+"""),
+    ("hard_copy", TWIN_LOSS + """
+def polyak_update(xp, target, online, tau):
+    return online
+"""),
+]
+
+#: The debug labs: the planted file (the template), and wrong fixes of the fixed file.
+DEBUG_WRONG = {
+    "debug-ppo": [
+        ("every_minibatch", _fixed(
+            "debug-ppo", "        minibatch = jax.tree.map(lambda x: x[indices], samples)\n",
+            "        minibatch = jax.tree.map(lambda x: x[indices], samples)\n"
+            "        dist = ppo.pi.distribution(params[\"policy\"], minibatch[\"obs\"], spec)\n"
+            "        minibatch = dict(minibatch, log_probs=ppo.pi.log_prob(\n"
+            "            dist, minibatch[\"actions\"], spec))\n")),
+        ("one_epoch", _fixed("debug-ppo", 'batch["shuffles"])', 'batch["shuffles"][:1])')),
+    ],
+    "debug-gae": [
+        ("no_done_mask", _fixed("debug-gae", '    not_done = 1.0 - batch["dones"]\n',
+                                '    not_done = jnp.ones_like(batch["dones"])\n')),
+        ("no_values_in_returns", _fixed("debug-gae", "    returns = advantages + values\n",
+                                        "    returns = advantages\n")),
+    ],
+    "debug-sac": [
+        ("target_flipped", _fixed("debug-sac", "    target = sac.target_entropy(config, box)\n",
+                                  "    target = -sac.target_entropy(config, box)\n")),
+        ("alpha_frozen", _fixed("debug-sac",
+                                "        log_alpha = optax.apply_updates(state.log_alpha, updates)\n",
+                                "        log_alpha = state.log_alpha\n")),
+    ],
+}
+for _name in DEBUG_WRONG:
+    DEBUG_WRONG[_name].insert(0, ("planted", __import__("tutor.labs.catalog", fromlist=["lab"])
+                                  .lab(_name).template()))

@@ -95,6 +95,33 @@ CASES = [
      0.5 * math.exp(0.2)),
     ("sac-alpha alpha=0.5 logp=-1 dim=2", ["sac-alpha", "--alpha", "0.5", "--logp", "-1", "--dim", "2"],
      0.5 * math.exp(-0.01 * 3)),
+    # the code labs' calculators: F⁻¹g = (3, −1; −1, 4)·g / 11, reached in n = 2 iterations
+    ("cg fisher=4,1;1,3 grad=1,-2 iters=2",
+     ["cg", "--fisher", "4,1;1,3", "--grad", "1,-2", "--iters", "2"], [5 / 11, -9 / 11]),
+    # the full step's KL 0.02·(1 + 0.5) = 0.03 > δ = 0.025; 0.8 of it: 0.64·0.02·1.4 = 0.01792,
+    # with a gain 0.08 − ½·0.64·0.05 > 0: taken
+    ("line-search slope=0.1 curvature=0.05 kl=0.02 delta=0.025 growth=0.5 shrink=0.8 "
+     "backtracks=5", ["line-search", "--slope", "0.1", "--curvature", "0.05", "--kl", "0.02",
+                      "--delta", "0.025", "--growth", "0.5", "--shrink", "0.8",
+                      "--backtracks", "5"], 0.8),
+    # r = (e^0.5, 1) and A = (1, −1) as given: the first ratio is clipped to 1.3, so
+    # −mean L_CLIP = −(1.3 − 1)/2; ½ mean (V − R̂)² = 0.25; mean H = 0.5
+    ("ppo-batch logp_new=0.5,0 logp_old=0,0 adv=1,-1 value=1,0 ret=0,0 entropy=0.5,0.5 eps=0.3 "
+     "vf_coef=0.4 ent_coef=0.1 raw",
+     ["ppo-batch", "--logp-new", "0.5,0", "--logp-old", "0,0", "--adv", "1,-1", "--value", "1,0",
+      "--ret", "0,0", "--entropy", "0.5,0.5", "--eps", "0.3", "--vf-coef", "0.4", "--ent-coef",
+      "0.1", "--raw"], -0.15 + 0.4 * 0.25 - 0.1 * 0.5),
+    # Ĝ1 = 1 + 0.5·2, Ĝ0 = 1 (the episode ends after step 0): Â = (0.5, 2), −mean(−0.5, −4)
+    ("pg-loss rewards=1,1 logp=-1,-2 dones=1,0 values=0.5,0 gamma=0.5 last_value=2",
+     ["pg-loss", "--rewards", "1,1", "--logp", "-1,-2", "--dones", "1,0", "--values", "0.5,0",
+      "--gamma", "0.5", "--last-value", "2"], 2.25),
+    # done: y = r = 1, so (3 − 1)² + (4 − 1)²
+    ("twin-td r=1 q1=3 q2=4 q1_next=5 q2_next=6 gamma=0.5 done",
+     ["twin-td", "--r", "1", "--q1", "3", "--q2", "4", "--q1-next", "5", "--q2-next", "6",
+      "--gamma", "0.5", "--done"], 13.0),
+    ("polyak target=1,2 online=3,6 tau=0.25",
+     ["polyak", "--target", "1,2", "--online", "3,6", "--tau", "0.25"], [1.5, 3.0]),
+    # (action-grad stays last: the TUI test lists the inputs of the last line's calculator)
     ("action-grad action=0.2,-0.1 target=0.5,0.3 curvature=1,2 c=1 lr=0.5",
      ["action-grad", "--action", "0.2,-0.1", "--target", "0.5,0.3", "--curvature", "1,2", "--c",
       "1", "--lr", "0.5"], [0.3, 0.8]),

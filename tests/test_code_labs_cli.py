@@ -38,7 +38,13 @@ def write(name, text):
 def test_list_open_and_bad_names(home):
     out = tutor("lab", "list")
     assert out.exit_code == 0
-    assert [line.split()[0] for line in out.output.splitlines()[1:10]] == list(ORDER)
+    rows = [line.split() for line in out.output.splitlines()[1:len(ORDER) + 1]]
+    assert [row[0] for row in rows] == list(ORDER) and len(ORDER) >= 14
+    kinds = {row[0]: row[1] for row in rows}
+    assert set(kinds.values()) == {"write", "debug"}
+    assert sum(kind == "debug" for kind in kinds.values()) >= 3
+    assert kinds["debug-ppo"] == "debug" and kinds["clip"] == "write"
+    assert all(row[2:4] == ["ch", str(lab(row[0]).chapter)] for row in rows)
     opened = tutor("lab", "open", "clip")
     path = home / "labs" / "clip.py"
     assert opened.exit_code == 0 and opened.output.strip() == str(path)
@@ -51,7 +57,7 @@ def test_list_open_and_bad_names(home):
     assert no_editor.exit_code == 2 and "set $EDITOR" in no_editor.stderr
 
 
-@pytest.mark.parametrize("name", ORDER)
+@pytest.mark.parametrize("name", [n for n in ORDER if not lab(n).debug])
 def test_reference_passes_through_the_cli(home, name):
     write(name, lab(name).solution())
     out = tutor("lab", "check", name, "--numpy-only")
@@ -65,13 +71,27 @@ def test_solved_with_jax_is_recorded_in_progress(home):
     assert out.exit_code == 0
     assert "the code runs under jax.numpy too. Lab solved." in out.output
     listed = tutor("lab", "list").output
-    assert any(line.split()[:4] == ["clip", "ch", "5", "solved"] for line in listed.splitlines())
+    assert any(line.split()[:6] == ["clip", "write", "ch", "5", "solved", "✓"]
+               for line in listed.splitlines())
     summary = tutor("progress").output
-    assert "code labs solved: clip (1 of 9)" in summary
+    assert f"code labs solved: clip (1 of {len(ORDER)})" in summary
 
 
-# three typical mistakes of every lab through the sandbox process (each check starts one, about
-# half a second); test_code_labs.py runs every one of them in-process
+def test_a_lab_solved_before_and_broken_since_says_so(home):
+    write("clip", lab("clip").solution())
+    assert tutor("lab", "check", "clip").exit_code == 0
+    write("clip", WRONG["clip"][1][1])  # the min forgotten: some checks fail
+    out = tutor("lab", "check", "clip")
+    assert out.exit_code == 1
+    passed = int(out.output.split(" of 16 checks pass.")[0].rsplit("\n", 1)[-1])
+    row = next(line for line in tutor("lab", "list").output.splitlines()
+               if line.split()[:1] == ["clip"])
+    assert f"solved before, now {passed}/16" in row
+    assert f"clip (solved before, now {passed}/16)" in tutor("progress").output
+
+
+# three typical mistakes of every write lab through the sandbox process (each check starts one,
+# about half a second); test_code_labs.py runs every one of them in-process
 THREE = [(n, m, t) for n, items in WRONG.items() for m, t in items[:3]]
 
 
@@ -113,10 +133,17 @@ def test_each_failure_mode_is_one_clear_message_and_the_file_is_kept(home):
 
 
 def test_hints_one_at_a_time_and_the_solution_after_two_asks(home):
+    from calculators.registry import calculator, parse_line
+
     ladder = lab("gae").hints
     for i, hint in enumerate(ladder, 1):
         out = tutor("lab", "hint", "gae")
-        assert out.output.startswith(f"Hint {i} of {len(ladder)}: {hint}")
+        assert out.output.startswith(f"Hint {i} of 3: {hint}")
+    worked = tutor("lab", "hint", "gae").output
+    assert worked.startswith("Hint 3 of 3: one case worked by the calculator (tutor calc returns")
+    name, args = parse_line(lab("gae").worked)
+    assert calculator(name).run(args).to_plain() in worked
+    assert "tutor lab hint gae --solution, asked twice" in worked
     assert "That was the last hint" in tutor("lab", "hint", "gae").output
     first = tutor("lab", "hint", "gae", "--solution").output
     assert "Ask once more" in first and "def gae" not in first
@@ -150,7 +177,9 @@ def test_train_refuses_code_that_passes_no_check_and_labs_that_do_not_train(home
     assert not (home / "runs").exists()  # nothing started
     other = tutor("lab", "train", "cg")
     assert other.exit_code == 2
-    assert "the cg lab does not train an agent; these do: gae, clip, td3-target" in other.stderr
+    trainable = ", ".join(n for n in ORDER if lab(n).trains)
+    assert f"the cg lab does not train an agent; these do: {trainable}" in other.stderr
+    assert "line-search" in trainable and "debug-sac" in trainable
 
 
 def test_watch_checks_again_when_the_file_changes(home):

@@ -36,7 +36,9 @@ def test_reference_clip_and_gae_equal_the_library_under_jit(tmp_path):
     values = jnp.asarray(rng.normal(size=(t, n)), jnp.float32)
     dones = jnp.asarray(rng.random((t, n)) < 0.05, jnp.float32)
     last = jnp.asarray(rng.normal(size=n), jnp.float32)
-    mine = learner("gae", tmp_path)["gae"]
+    path = tmp_path / "gae.py"
+    path.write_text(lab("gae").solution())
+    mine = training.library_gae(training.load_module(path).gae)
     got = jax.jit(lambda *a: mine(*a, 0.98, 0.8))(rewards, values, dones, last)
     want = jax.jit(lambda *a: gae_module.gae(*a, 0.98, 0.8))(rewards, values, dones, last)
     for g, w in zip(got, want, strict=True):
@@ -84,23 +86,33 @@ def test_training_with_the_reference_clip_draws_the_librarys_curve(tmp_path):
     assert "The curves match: all " in out.stdout
 
 
-def test_the_verdict_says_where_two_curves_part():
+def test_the_verdict_says_where_two_curves_part_in_returns():
     from types import SimpleNamespace
 
     from tutor.labs.training import compare
 
-    def run(returns, goal_step=None):
-        return SimpleNamespace(returns=SimpleNamespace(ys=returns), goal_step=goal_step,
-                               threshold=475.0)
+    def run(returns, goal_step=None, final=None):
+        steps = [100.0 * (i + 1) for i in range(len(returns))]
+        return SimpleNamespace(returns=SimpleNamespace(ys=returns, xs=steps), goal_step=goal_step,
+                               threshold=475.0, eval={"mean_return": final} if final else None)
 
-    same = compare(run([10.0, 20.0, 500.0], 3000), run([10.0, 20.0, 500.0], 3000))
+    same = compare(run([10.0, 20.0, 500.0], 3000, 500.0), run([10.0, 20.0, 500.0], 3000, 500.0))
     assert same.equal and same.text.startswith("The curves match: all 3 episode returns")
     assert "the library's at step 3,000, yours at step 3,000" in same.text
-    parted = compare(run([10.0, 20.0, 500.0], 3000), run([10.0, 21.0, 30.0]))
-    assert not parted.equal and parted.first_difference == 1
-    assert "part at episode 2 of 3 (the library 20.0, yours 21.0)" in parted.text
-    assert "float32 rounding" in parted.text and "yours not reached" in parted.text
-    first = compare(run([10.0]), run([11.0]))
+    assert "Final evaluation: the library's 500, yours 500." in same.text and same.gap == 0
+    parted = compare(run([10.0, 20.0, 500.0], 3000, 480.0), run([10.0, 21.0, 30.0], None, 25.0))
+    assert not parted.equal and parted.first_difference == 1 and parted.part_step == 200
+    assert ("part at episode 2 of 3 (step 200): the library's return 20.0, yours 21.0."
+            in parted.text)
+    # where each ended, in returns: the last episodes' mean and the final evaluation
+    assert "Last 10 episodes: the library's mean return 176.7, yours 20.3." in parted.text
+    assert "Final evaluation: the library's 480, yours 25." in parted.text
+    assert parted.gap == 455.0 and "yours not reached" in parted.text
+    assert "float32 rounding" not in parted.text
+    # the rounding is named only when every check of the learner's code passed
+    assert "float32 rounding" in compare(run([10.0, 20.0, 500.0], 3000), run([10.0, 21.0, 30.0]),
+                                         checks_pass=True).text
+    first = compare(run([10.0]), run([11.0]), checks_pass=True)
     assert first.first_difference == 0 and "float32" not in first.text  # wrong from the start
     shorter = compare(run([10.0, 20.0]), run([10.0]))
     assert shorter.first_difference == 1 and not shorter.equal

@@ -1,12 +1,12 @@
 """`tutor lab`: the code labs on the command line, the rustlings way.
 
-    tutor lab list                 every lab, its chapter and how far you are
+    tutor lab list                 every lab, its kind (write or debug), chapter and standing
     tutor lab open NAME [--edit]   the path of your file (or open it in $EDITOR)
     tutor lab check NAME           one line per case; exit 0 when all pass, 1 when some fail
     tutor lab watch NAME           check again every time the file is saved
     tutor lab hint NAME            the next hint (--solution, asked twice, shows the solution)
     tutor lab reset NAME           start over from the template, keeping your file as a backup
-    tutor lab train NAME           train the cart-pole with your function beside the library's
+    tutor lab train NAME           train with your function (or step) beside the library's
 
 Only typer and the standard library load here: the checks run in a sandbox process
 (``tutor.labs.runner``), and jax only there or in the training processes.
@@ -72,24 +72,36 @@ def _save(saved) -> None:
         sys.stderr.write(f"tutor: could not save progress: {exc}\n")
 
 
+def standing(lab, saved) -> str:
+    """The lab's line from the progress file: "solved ✓", "solved before, now 10/16",
+    "10/16 checks pass", "started" or "not started" (``CodeLabProgress.status``)."""
+    from tutor.labs import files
+    from tutor.progress import CodeLabProgress
+
+    path = files.path_of(lab)
+    try:
+        text = path.read_text(encoding="utf-8") if path.exists() else None
+    except (OSError, UnicodeDecodeError):
+        text = None
+    mine = saved.code_labs.get(lab.name) or CodeLabProgress()
+    return mine.status(text, started=text is not None and text != lab.template())
+
+
 @app.command("list")
 def list_labs() -> None:
-    """Every code lab in the order the chapters reach them, with your progress."""
+    """Every code lab in the order the chapters reach them, its kind (write the functions, or
+    debug a step with a planted bug) and how far you are."""
     from tutor.labs import files
     from tutor.labs.catalog import labs
 
     saved = _progress()
     print(f"Code labs (your files are in {files.labs_dir()}):")
     for lab in labs().values():
-        mine = saved.code_labs.get(lab.name)
-        if mine is not None and mine.solved:
-            status = "solved"
-        elif files.started(lab):
-            status = "started"
-        else:
-            status = "not started"
         trains = f"  trains {lab.trains}" if lab.trains else ""
-        print(f"  {lab.name:<14} ch {lab.chapter}  {status:<11}  {lab.title}{trains}")
+        print(f"  {lab.name:<16} {lab.kind:<6} ch {lab.chapter}  {standing(lab, saved):<24}  "
+              f"{lab.title}{trains}")
+    print("write: write the functions the stubs describe; debug: a whole step runs but learns "
+          "badly, find the one wrong line.")
     print("Start one: tutor lab open NAME --edit, then tutor lab check NAME")
 
 
@@ -117,17 +129,24 @@ def open_lab(
     print(path)
 
 
-def _check(lab, numpy_only: bool):
+def _record(lab, report) -> None:
+    """Keep the check's outcome in the progress file (a lab solved once says so if it breaks)."""
+    saved = _progress()
+    saved.code_lab(lab.name).record_check(report.passed, report.total, report.solved,
+                                          report.source)
+    _save(saved)
+
+
+def _check(lab, numpy_only: bool, quick: bool = False):
     from tutor.labs import runner
     from tutor.labs.report import report_lines
 
-    report = runner.run(lab, jax="never" if numpy_only else "auto")
+    if lab.debug and not quick:
+        print("The checks run your step in the sandbox, then a short training run with it "
+              "(half a minute or so).", flush=True)
+    report = runner.run(lab, jax="never" if numpy_only else "auto", stage2=not quick)
     _print_lines(report_lines(report))
-    if report.solved:
-        saved = _progress()
-        if not saved.code_lab(lab.name).solved:
-            saved.solve_code_lab(lab.name)
-            _save(saved)
+    _record(lab, report)
     return report
 
 
@@ -136,10 +155,12 @@ def check(
     name: str = typer.Argument(..., help="The lab, e.g. clip."),
     numpy_only: bool = typer.Option(False, "--numpy-only", help="Skip the jax.numpy run (a "
                                     "second faster); the lab counts as solved only with it."),
+    quick: bool = typer.Option(False, "--quick", help="A debug lab: skip the short training run "
+                               "at the end; the lab counts as solved only with it."),
 ) -> None:
     """Run the lab's checks on your file: one line per case, the hint for a recognised mistake.
     Exit code 0 when every check passes, 1 when some fail."""
-    report = _check(_lab(name), numpy_only)
+    report = _check(_lab(name), numpy_only, quick)
     if not (report.all_pass and report.jax.status != "fail"):
         raise typer.Exit(1)
 
@@ -197,20 +218,29 @@ def hint(
             print(f"The reference solution gives the lab away. Sure? Ask once more "
                   f"(tutor lab hint {lab.name} --solution) to see it; your file stays as it is.")
             return
-        print(f"# the reference solution of `{lab.name}` (your file is unchanged)\n")
+        what = "the fixed file" if lab.debug else "the reference solution"
+        print(f"# {what} of `{lab.name}` (your file is unchanged)\n")
         print(lab.solution(), end="")
         return
-    total = len(lab.hints)
+    from tutor.labs.hints import rung, rungs
+
+    total = rungs(lab)
     if mine.hints >= total:
         print(f"That was the last hint ({total} of {total}). Again: "
-              + " ".join(f"{i + 1}. {h}" for i, h in enumerate(lab.hints)))
-        print(f"The reference solution: tutor lab hint {lab.name} --solution (asked twice).")
+              + " ".join(f"{i + 1}. {lab.hints[i]}" for i in range(len(lab.hints)))
+              + (f" {total}. `tutor calc` works a case: "
+                 f"{lab.worked}." if lab.worked else ""))
+        print(f"The {'fixed file' if lab.debug else 'reference solution'}: tutor lab hint "
+              f"{lab.name} --solution (asked twice).")
         return
     mine.hints += 1
     _save(saved)
-    print(f"Hint {mine.hints} of {total}: {lab.hints[mine.hints - 1]}")
+    print(f"Hint {mine.hints} of {total}: {rung(lab, mine.hints)}")
     if mine.hints < total:
         print(f"(tutor lab hint {lab.name} again for the next one)")
+    else:
+        print(f"(the last hint; the {'fixed file' if lab.debug else 'reference solution'}: "
+              f"tutor lab hint {lab.name} --solution, asked twice)")
 
 
 @app.command("reset")
@@ -229,15 +259,19 @@ def reset(name: str = typer.Argument(..., help="The lab, e.g. clip.")) -> None:
 
 @app.command("train")
 def train(
-    name: str = typer.Argument(..., help="A lab whose code can train: clip, gae or td3-target."),
-    steps: int = typer.Option(None, "--steps", click_type=ascii_int(), help="Env steps for each run (default: the "
-                              "algorithm's budget).", min=1, max=100_000_000),
-    seed: int = typer.Option(0, "--seed", help="The seed both runs share.", click_type=ascii_int(min=0)),
+    name: str = typer.Argument(..., help="A lab whose code can train (tutor lab list says "
+                               "which: clip, gae, ppo-loss, the debug labs, ...)."),
+    steps: int = typer.Option(None, "--steps", click_type=ascii_int(), help="Env steps for each "
+                              "run (default: the lab's own budget, else the algorithm's).",
+                              min=1, max=100_000_000),
+    seed: int = typer.Option(None, "--seed", help="The seed both runs share (default: the "
+                             "lab's own, 0 for most).", click_type=ascii_int(min=0)),
     headless: bool = typer.Option(False, "--headless", help="Print the comparison instead of "
                                   "opening the Train screen (also when stdout is not a terminal)."),
 ) -> None:
-    """Train the cart-pole with your function in place of the library's, beside a run of the
-    library's own on the same seed. The checks run first; code that passes none is refused."""
+    """Train with your function (or, in a debug lab, your step) in place of the library's, beside
+    a run of the library's own on the same seed. The checks run first; code that passes none is
+    refused (a debug lab's file trains as long as it runs: its symptom is the point)."""
     from tutor.labs import files, runner, training
     from tutor.labs.catalog import labs
 
@@ -246,23 +280,28 @@ def train(
         trainable = ", ".join(n for n, lab in labs().items() if lab.trains)
         raise InputError("NAME", f"the {lab.name} lab does not train an agent; these do: "
                          f"{trainable}")
-    report = runner.run(lab, jax="always")
+    report = runner.run(lab, jax="always", stage2=False)
+    _record(lab, report)
     refusal = training.refuse_training(report)
     if refusal:
         _print_lines([("fail", f"✗ {refusal}")])
         raise typer.Exit(1)
-    if not report.all_pass:
-        print(f"Warning: {report.total - report.passed} of {report.total} checks fail; training "
-              "anyway shows what that does to learning.")
+    failing = sum(r.status == "fail" for r in report.results)
+    if failing:
+        print(f"Warning: {failing} of {report.total} checks fail; training anyway shows what "
+              "that does to learning.")
+    for note in training.quiet_notes(report):
+        print(f"Note: {note}")
     path = files.path_of(lab)
     try:
-        specs = training.specs(lab, path, steps=steps, seed=seed)
+        specs = training.specs(lab, path, steps=steps, seed=lab.seed if seed is None else seed)
     except Exception as exc:  # a ConfigError naming the budget
         raise InputError("--steps", str(getattr(exc, "rule", exc))) from None
     if not headless and sys.stdout.isatty() and sys.stdin.isatty():
         from tutor.tui.app import run_training_app
 
-        run_training_app(specs, title=f"{lab.name}: library vs yours", verdict=training.verdict)
+        run_training_app(specs, title=f"{lab.name}: library vs yours",
+                         verdict=training.verdict_for(report))
         return
     raise typer.Exit(train_headless(specs))
 

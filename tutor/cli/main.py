@@ -222,7 +222,10 @@ def progress(
     if saved.code_labs:
         from tutor.labs.catalog import ORDER
 
-        print(f"  code labs solved: {', '.join(solved) or 'none yet'} "
+        # a lab solved once whose latest check fails says so ("solved before, now 10/16")
+        shown = [name if saved.code_labs[name].status() == "solved ✓"
+                 else f"{name} ({saved.code_labs[name].status()})" for name in solved]
+        print(f"  code labs solved: {', '.join(shown) or 'none yet'} "
               f"({len(solved)} of {len(ORDER)})")
     if saved.last_chapter is not None:
         print(f"Continue at chapter {saved.last_chapter}.")

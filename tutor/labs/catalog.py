@@ -1,20 +1,28 @@
 """The code labs as data: each is a folder ``chapters/labs/NAME/`` (see its README.md).
 
+Two kinds share one runner. A *write* lab hands over stubs that state a contract and asks for
+the bodies; a *debug* lab hands over a whole, runnable algorithm step with one planted bug and
+tells its symptom (its ``summary``), and its checks watch what the step does.
+
 Standard library only: ``tutor lab list`` reads this and nothing heavier.
 """
 
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
 
 #: The labs in the order the chapters reach them.
-ORDER = ("npg-step", "ratio-kl", "cg", "gae", "clip", "action-grad", "td3-target",
-         "soft-target", "squashed-logp")
-#: What each parameter kind is in the checks: an array, a float, an int, or a function.
-KINDS = ("array", "float", "int", "function")
+ORDER = ("npg-step", "policy-gradient", "ratio-kl", "cg", "line-search", "gae", "debug-gae",
+         "ppo-loss", "debug-ppo", "clip", "action-grad", "td3-target", "twin-critic",
+         "soft-target", "squashed-logp", "sac-alpha", "debug-sac")
+#: What each parameter kind is in the checks: an array, a float, an int, a function, or (a debug
+#: lab's step) an object of the library's own that the checks build in the sandbox.
+KINDS = ("array", "float", "int", "function", "object")
+#: The two kinds of lab.
+LAB_KINDS = ("write", "debug")
 #: How a parameter is shown: the chapters' symbols.
 SYMBOLS = {"eps": "ε", "gamma": "γ", "lam": "λ", "delta": "δ", "alpha": "α", "sigma": "σ",
            "mu": "μ", "log_std": "log σ", "mu_next": "μ′", "logp_next": "log π′"}
@@ -38,14 +46,34 @@ class Function:
 
 @dataclass(frozen=True)
 class Lab:
+    """One lab. ``hints`` is the ladder's words: (1) the idea, (2) the chapter's formula in the
+    lecture's notation; ``worked`` is a calculator line (``tutor calc``'s, in the chapters'
+    syntax) whose derivation is the third rung; the fourth is the solution, asked for twice.
+    ``quiet`` says, for a mistake that does not show in a training run at this scale, why."""
+
     name: str
     title: str
     chapter: int
-    summary: str
+    summary: str  # for a debug lab: the symptom the learner is told
     functions: tuple[Function, ...]
     hints: tuple[str, ...]
     mistakes: dict[str, str]
     trains: str = ""  # the algorithm whose library function this lab's code can replace
+    kind: str = "write"
+    worked: str = ""
+    quiet: dict[str, str] = field(default_factory=dict)
+    env: str = ""  # the env its runs train on ("" = the algorithm family's usual cart-pole)
+    steps: int | None = None  # the budget of `tutor lab train` (None: the Config's)
+    seed: int = 0  # the seed `tutor lab train` uses when none is given
+
+    @property
+    def debug(self) -> bool:
+        return self.kind == "debug"
+
+    @property
+    def ladder_length(self) -> int:
+        """Rungs before the solution: the words, and the worked case if there is one."""
+        return len(self.hints) + (1 if self.worked else 0)
 
     def function(self, name: str) -> Function:
         for f in self.functions:
@@ -79,9 +107,19 @@ def _read(name: str) -> Lab:
             if bad:
                 raise LabError(f"lab {name}: {fname} has a parameter of unknown kind {bad[0]!r}")
             functions.append(Function(fname, params, tuple(spec["returns"])))
+        kind = data.get("kind", "write")
+        if kind not in LAB_KINDS:
+            raise LabError(f"lab {name}: kind {kind!r} is not one of {', '.join(LAB_KINDS)}")
+        quiet = dict(data.get("quiet", {}))
+        unknown = set(quiet) - set(data.get("mistakes", {}))
+        if unknown:
+            raise LabError(f"lab {name}: [quiet] names no mistake {sorted(unknown)[0]!r}")
+        steps = data.get("steps")
         return Lab(name, data["title"], int(data["chapter"]), data["summary"], tuple(functions),
                    tuple(data["hints"]["ladder"]), dict(data.get("mistakes", {})),
-                   data.get("trains", ""))
+                   data.get("trains", ""), kind, data["hints"].get("worked", ""), quiet,
+                   data.get("env", ""), int(steps) if steps is not None else None,
+                   int(data.get("seed", 0)))
     except (OSError, KeyError, tomllib.TOMLDecodeError) as exc:
         raise LabError(f"lab {name}: {exc.__class__.__name__}: {exc}") from exc
 

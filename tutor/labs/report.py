@@ -34,6 +34,8 @@ def report_lines(report: Report, details: bool = True) -> list[tuple[str, str]]:
         head = f"{MARK[result.status]} {case.function} · {case.label}"
         if result.passed:
             out.append(("pass", head))
+            if result.note and details:
+                out.append(("detail", f"    {result.note}"))
             continue
         if result.status in ("todo", "skipped"):
             out.append(("note", f"{head}: {result.problem}"))
@@ -41,13 +43,15 @@ def report_lines(report: Report, details: bool = True) -> list[tuple[str, str]]:
         out.append(("fail", head))
         if not details:
             continue
-        if result.status == "fail":
+        if result.status == "fail" and not case.scenario:
             out.append(("detail", f"    with {report.inputs(case)}"))
         if result.status != "fail" and last_problem == (case.function, result.problem):
             out.append(("detail", "    the same error as above"))
         else:
             out.append(("detail", f"    {result.problem}"))
         last_problem = (case.function, result.problem)
+        if result.note:
+            out.append(("detail", f"    {result.note}"))
         if result.printed:
             printed = " ".join(result.printed.split())
             out.append(("detail", f"    it printed: {printed[:120]}"))
@@ -67,13 +71,19 @@ def summary_lines(report: Report) -> list[tuple[str, str]]:
     passed, total = report.passed, report.total
     todo = sum(r.status == "todo" for r in report.results)
     out: list[tuple[str, str]] = []
+    if report.all_pass and lab.debug:
+        out.append(("pass", f"All {total} checks pass: the step behaves and trains. Lab solved."))
+        if lab.trains:
+            out.append(("note", f"Next: `tutor lab train {lab.name}` trains with your step "
+                        f"beside the library's ({lab.trains}, same seed): the symptom is gone."))
+        return out
     if report.all_pass:
         if report.jax.status == "pass":
             out.append(("pass", f"All {total} checks pass, and the code runs under jax.numpy "
                         "too. Lab solved."))
             if lab.trains:
-                out.append(("note", f"Next: `tutor lab train {lab.name}` trains the cart-pole "
-                            f"with your code beside the library's ({lab.trains}, same seed)."))
+                out.append(("note", f"Next: `tutor lab train {lab.name}` trains with your code "
+                            f"beside the library's ({lab.trains}, same seed)."))
         elif report.jax.status == "fail":
             out.append(("fail", f"All {total} checks pass under numpy, but not under "
                         f"jax.numpy: {report.jax.message}"))
@@ -82,11 +92,15 @@ def summary_lines(report: Report) -> list[tuple[str, str]]:
             out.append(("pass", f"All {total} checks pass under numpy; the jax.numpy check was "
                         f"skipped{note}."))
         return out
+    later = [r for r in report.results if r.status == "skipped" and r.case.stage != 1]
     if todo == total:
         out.append(("note", f"Nothing written yet: open {report.path} and fill in "
                     + ", ".join(f.name for f in lab.functions) + "."))
         return out
     out.append(("head", f"{passed} of {total} checks pass."))
+    if later and passed + len(later) == total:
+        out.append(("note", "The short training run is left: it runs when you check without "
+                    "--quick."))
     mistake = report.main_mistake()
     if mistake:
         first = lab.mistakes.get(mistake, mistake).split(". ")[0].rstrip(".")

@@ -22,7 +22,7 @@ import sys
 import tempfile
 import time
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -61,6 +61,7 @@ class CaseResult:
     frames: list = field(default_factory=list)  # the learner's frames of an exception
     printed: str = ""
     candidates: list = field(default_factory=list)  # every typical mistake that explains it
+    note: str = ""  # a scenario's word on what it measured (shown with the case)
 
     @property
     def passed(self) -> bool:
@@ -83,6 +84,7 @@ class Report:
     load_error: str = ""  # the file's top level raised, or a function is missing
     jax: JaxResult = field(default_factory=lambda: JaxResult("skipped"))
     seconds: float = 0.0
+    source: str | None = None  # the text that was checked (None: the file could not be read)
 
     @property
     def passed(self) -> int:
@@ -170,24 +172,37 @@ def judge(lab: Lab, case: Case, event: dict[str, Any]) -> CaseResult:
             where = _at_line(error["frames"])
             return CaseResult(case, "timeout", problem=f"an endless loop? Stopped after "
                               f"{time_limit():g} s{where}", frames=error["frames"], printed=printed)
-        return CaseResult(case, "error", problem=error_line(error), frames=error["frames"],
-                          printed=printed)
+        result = CaseResult(case, "error", problem=error_line(error), frames=error["frames"],
+                            printed=printed)
+        if kind == "truth_value":
+            result.hint = TRUTH_VALUE_ADVICE
+        return result
     received = event["value"]
-    function = lab.function(case.function)
+    if case.scenario and ("expected" in event or "mistakes" in event):
+        # what a scenario's step should do can only be worked out where it ran
+        case = replace(case, expected=tuple(event.get("expected", case.expected)),
+                       mistakes={**case.mistakes, **{k: tuple(v) for k, v in
+                                                     event.get("mistakes", {}).items()}})
+    names = case.outputs or lab.function(case.function).returns
     problems, shape_wrong = [], False
-    for name, expected, got in zip(function.returns, case.expected, received, strict=True):
-        label = f"{SYMBOLS.get(name, name)}: " if len(function.returns) > 1 else ""
+    for name, expected, got in zip(names, case.expected, received, strict=True):
+        label = f"{SYMBOLS.get(name, name)}: " if len(names) > 1 else ""
         if shape_of(expected) != shape_of(got):
             shape_wrong = True
             problems.append(f"{label}expected shape {_shape_text(expected)}, got "
                             f"{_shape_text(got)}")
-        elif not close(expected, got):
-            problems.append(f"{label}expected {show(expected)}, got {show(got)}")
+        elif case.at_least and not at_least(expected, got):
+            problems.append(f"{label}expected at least {show(expected)}, got {show(got)}")
+        elif not case.at_least and not close(expected, got, *(case.tolerance or ())):
+            problems.append(f"{label}expected {show(expected)}, got {show(got)}"
+                            + difference(expected, got))
+    note = event.get("note", "")
     if not problems:
-        return CaseResult(case, "pass", received, printed=printed)
+        return CaseResult(case, "pass", received, printed=printed, note=note)
+    tol = case.tolerance or (REL_TOL, ABS_TOL)
     candidates = [key for key, wrong in case.mistakes.items()
-                  if close(wrong, received, nan_equal=True)
-                  and not close(wrong, case.expected, nan_equal=True)]
+                  if close(wrong, received, *tol, nan_equal=True)
+                  and not close(wrong, case.expected, *tol, nan_equal=True)]
     mistake = candidates[0] if candidates else ""
     if mistake:
         hint = lab.mistakes.get(mistake, "")
@@ -195,21 +210,56 @@ def judge(lab: Lab, case: Case, event: dict[str, Any]) -> CaseResult:
         hint = lab.mistakes.get("shape", "")
     elif not finite(received) and finite(case.expected):
         hint = lab.mistakes.get("non_finite", "")
+    elif case.hint:
+        mistake, hint = case.hint, lab.mistakes.get(case.hint, "")
     else:
         hint = ""
     return CaseResult(case, "fail", received, "; ".join(problems), mistake, hint, printed=printed,
-                      candidates=candidates)
+                      candidates=candidates, note=note)
+
+
+def at_least(floor: Any, got: Any) -> bool:
+    """Equal shapes and every value at least its floor (nan never is)."""
+    if shape_of(floor) != shape_of(got):
+        return False
+    return all(_number(g) >= _number(f) for f, g in zip(flat(floor), flat(got), strict=True)
+               if not math.isnan(_number(f))) and all(not math.isnan(_number(g))
+                                                      for g in flat(got))
+
+
+def difference(expected: Any, got: Any) -> str:
+    """Where two values differ beyond what ``show`` prints: " (they differ by …)", else ""."""
+    if show(expected) != show(got) or not finite(expected) or not finite(got):
+        return ""
+    from calculators.derivation import fmt
+
+    gaps = [_number(g) - _number(e) for e, g in zip(flat(expected), flat(got), strict=True)]
+    if isinstance(expected, list | tuple):
+        shown = "(" + ", ".join(fmt(d, digits=2) for d in gaps[:8]) + (
+            f", … {len(gaps)} in all" if len(gaps) > 8 else "") + ")"
+        return f", which print alike: got − expected = {shown}"
+    return f", which print alike: got − expected = {fmt(gaps[0], digits=2)}"
 
 
 def settle_mistakes(lab: Lab, results: list[CaseResult]) -> None:
     """Name one mistake for the whole file where the cases allow: the one that explains the most
-    failing cases (a case where Q1′ > Q2′ cannot tell "Q1′ alone" from "the max"; the others can),
-    and give each case that mistake's hint when it explains that case too."""
+    failing cases (a case where Q1′ > Q2′ cannot tell "Q1′ alone" from "the max"; the others can)
+    and, of those, the one that the passing cases contradict least (a mistake that would have
+    failed a case that passed is not what the file does), and give each case that mistake's hint
+    when it explains that case too."""
     counts = Counter(key for r in results for key in r.candidates)
     if not counts:
         return
+
+    def contradicted(key: str) -> int:
+        tol = REL_TOL, ABS_TOL
+        return sum(1 for r in results if r.passed and key in r.case.mistakes
+                   and not close(r.case.mistakes[key], r.case.expected,
+                                 *(r.case.tolerance or tol), nan_equal=True))
+
     order = list(lab.mistakes)
-    best = max(counts, key=lambda k: (counts[k], -order.index(k) if k in order else 0))
+    best = max(counts, key=lambda k: (counts[k], -contradicted(k),
+                                      -order.index(k) if k in order else 0))
     for r in results:
         if best in r.candidates and r.mistake != best:
             r.mistake, r.hint = best, lab.mistakes.get(best, r.hint)
@@ -253,6 +303,14 @@ def show(value: Any, items: int = 8) -> str:
     if isinstance(value, dict):
         if "matrix" in value:
             return f"v ↦ F·v, F = {show(value['matrix'])}"
+        if "surrogate" in value:
+            s = value["surrogate"]
+            return (f"L(θ′) = {fmt(s.get('c', 0.0))} + gᵀd − ½dᵀHd, d = θ′ − {show(s['theta0'])}, "
+                    f"g = {show(s['g'])}, H = {show(s['H'])}")
+        if "kl" in value:
+            s = value["kl"]
+            return (f"KL(θ′) = q·(1 + {fmt(s.get('cubic', 0.0))}·√(2q)), q = ½dᵀFd, "
+                    f"d = θ′ − {show(s['theta0'])}, F = {show(s['F'])}")
         critic = value.get("critic", {})
         return (f"Q(a) = {fmt(critic.get('c', 0.0))} − ½Σk(a − a*)², "
                 f"a* = {show(critic.get('target'))}, k = {show(critic.get('curvature'))}")
@@ -379,8 +437,11 @@ class InProcessSandbox:
                 self.box = sandbox.Sandbox(json.loads(json.dumps(message)), self)
                 if self.box.load():
                     self.box.run_numpy()
-            elif message.get("jax"):
-                self.box.run_jax(list(message["jax"]))
+            else:
+                if message.get("jax"):
+                    self.box.run_jax(list(message["jax"]))
+                if message.get("stage2"):
+                    self.box.run_stage2(list(message["stage2"]))
         finally:
             signal.signal(signal.SIGALRM, previous)
 
@@ -395,20 +456,31 @@ class InProcessSandbox:
 
 
 def _request(lab: Lab, path: Path, cases: list[Case], limit: float) -> dict[str, Any]:
+    def call(i: int, c: Case) -> dict[str, Any]:
+        out: dict[str, Any] = {"id": i, "function": c.function, "args": c.args}
+        if c.scenario:
+            out["scenario"] = c.scenario
+        if c.stage != 1:
+            out["stage"] = c.stage
+        if c.limit is not None:
+            out["limit"] = c.limit
+        return out
+
     return {"path": str(path), "limit": limit,
             "functions": {f.name: {"params": [list(p) for p in f.params],
                                    "returns": list(f.returns)} for f in lab.functions},
-            "calls": [{"id": i, "function": c.function, "args": c.args}
-                      for i, c in enumerate(cases)]}
+            "calls": [call(i, c) for i, c in enumerate(cases)]}
 
 
 def run(lab: Lab, path: Path | None = None, *, jax: str = "auto",
-        limit: float | None = None, in_process: bool = False) -> Report:
+        limit: float | None = None, in_process: bool = False, stage2: bool = True) -> Report:
     """Check the learner's file for ``lab`` (their file in the labs folder unless ``path``).
 
     ``jax``: ``auto`` runs the jax.numpy check when every case passes, ``always`` runs it
-    regardless (before training), ``never`` skips it. ``in_process`` runs the code here instead
-    of in the sandbox process (for tests; the UI and the CLI never do).
+    regardless (before training), ``never`` skips it. ``stage2`` runs a debug lab's second stage
+    (its short training run) once every first-stage case passes; without it the lab cannot
+    count as solved. ``in_process`` runs the code here instead of in the sandbox process (for
+    tests; the UI and the CLI never do).
     """
     started = time.monotonic()
     path = Path(path) if path is not None else files.ensure(lab)
@@ -419,6 +491,7 @@ def run(lab: Lab, path: Path | None = None, *, jax: str = "auto",
     except (OSError, UnicodeDecodeError) as exc:
         report.load_error = f"cannot read {path}: {exc}"
         return report
+    report.source = source
     report.syntax = syntax_error(source, path)
     if report.syntax:
         return report
@@ -441,40 +514,70 @@ def run(lab: Lab, path: Path | None = None, *, jax: str = "auto",
             return report
         results: dict[int, CaseResult] = {}
         numpy_values: dict[int, list] = {}
-        while len(results) < len(cases):
-            event = box.receive(limit + 3.0)
-            if event is None or event.get("event") != "result":
-                # the process is stuck past its own alarm (or gone): the next case is the culprit
-                pending = min(i for i in range(len(cases)) if i not in results)
-                results[pending] = CaseResult(cases[pending], "timeout", problem=(
-                    f"an endless loop inside a library call? Stopped after {limit:g} s"))
-                for i in range(len(cases)):
-                    results.setdefault(i, CaseResult(cases[i], "skipped",
-                                                     problem="not run: the sandbox was stopped"))
-                break
-            i = int(event["id"])
-            results[i] = judge(lab, cases[i], event)
-            if "value" in event:
-                numpy_values[i] = event["value"]
+        first_stage = [i for i, c in enumerate(cases) if c.stage == 1]
+        later = [i for i, c in enumerate(cases) if c.stage != 1]
+        event = _collect(box, lab, cases, first_stage, results, numpy_values, limit)
+        finished = event is not None and box.receive(limit + 3.0) is not None  # "numpy_done"
+        passed_first = all(results[i].passed for i in first_stage)
+        # "always" still skips code that passes nothing: there is nothing worth training
+        want = not lab.debug and ((jax == "always" and any(r.passed for r in results.values()))
+                                  or (jax == "auto" and passed_first))
+        run_later = bool(later) and finished and passed_first and stage2
+        follow: dict[str, Any] = {}
+        if finished and want:
+            follow["jax"] = [i for i in first_stage if cases[i].jax and i in numpy_values]
+        if run_later:
+            follow["stage2"] = later
+        if follow.get("jax"):
+            box.send(follow)
+            report.jax = _run_jax(box, cases, numpy_values, limit, follow["jax"])
+        elif finished and want:
+            report.jax = JaxResult("skipped", "no case ran under numpy, so there is nothing "
+                                   "to compare")
+            box.send(follow)
+        else:
+            box.send(follow)
+        if run_later:
+            _collect(box, lab, cases, later, results, numpy_values, limit)
+        for i in later:
+            results.setdefault(i, CaseResult(cases[i], "skipped", problem=(
+                "not run yet: it runs once every case above passes" if stage2
+                else "not run: --quick skips it")))
         report.results = [results[i] for i in range(len(cases))]
         settle_mistakes(lab, report.results)
-        # "always" still skips code that passes nothing: there is nothing worth training
-        want = (jax == "always" and report.passed > 0) or (jax == "auto" and report.all_pass)
-        finished = event is not None and box.receive(limit + 3.0) is not None  # "numpy_done"
-        if finished and want:
-            report.jax = _run_jax(box, cases, numpy_values, limit)
-        else:
-            box.send({})
+        if lab.debug and report.all_pass:
+            report.jax = JaxResult("pass", "a debug lab's step is JAX already")
     report.seconds = time.monotonic() - started
     return report
 
 
+def _collect(box, lab: Lab, cases: list[Case], ids: list[int], results: dict[int, CaseResult],
+             values: dict[int, list], limit: float) -> dict[str, Any] | None:
+    """Read the sandbox's results for the cases ``ids`` (in order) into ``results``; returns the
+    last event (None if the sandbox stopped answering)."""
+    event: dict[str, Any] | None = {}
+    for _ in ids:
+        pending = min(i for i in ids if i not in results)
+        wait = (cases[pending].limit or limit) + 3.0
+        event = box.receive(wait)
+        if event is None or event.get("event") != "result":
+            # the process is stuck past its own alarm (or gone): the next case is the culprit
+            results[pending] = CaseResult(cases[pending], "timeout", problem=(
+                f"an endless loop inside a library call? Stopped after "
+                f"{cases[pending].limit or limit:g} s"))
+            for i in ids:
+                results.setdefault(i, CaseResult(cases[i], "skipped",
+                                                 problem="not run: the sandbox was stopped"))
+            return None
+        i = int(event["id"])
+        results[i] = judge(lab, cases[i], event)
+        if "value" in event:
+            values[i] = event["value"]
+    return event
+
+
 def _run_jax(box: SandboxProcess, cases: list[Case], numpy_values: dict[int, list],
-             limit: float) -> JaxResult:
-    ids = [i for i, c in enumerate(cases) if c.jax and i in numpy_values]
-    if not ids:
-        return JaxResult("skipped", "no case ran under numpy, so there is nothing to compare")
-    box.send({"jax": ids})
+             limit: float, ids: list[int]) -> JaxResult:
     ready = box.receive(JAX_START_LIMIT)
     if ready is None or ready.get("event") == "jax_missing":
         return JaxResult("missing", "jax is not installed here, so the jax.numpy check was skipped")
@@ -494,6 +597,14 @@ def _run_jax(box: SandboxProcess, cases: list[Case], numpy_values: dict[int, lis
                 "directly instead of xp?"))
     return JaxResult("pass")
 
+
+#: The hint for numpy's "truth value of an array is ambiguous" (Python's own ``and``, ``or``,
+#: ``if``, ``min`` or ``max`` given an array of several values).
+TRUTH_VALUE_ADVICE = (
+    "Python's `and`, `or`, `not`, `if`, `min` and `max` want one True/False or one number, and "
+    "an array holds many. Combine conditions element by element with & and | (or "
+    "xp.logical_and / xp.logical_or), choose with xp.where(condition, a, b), and take the "
+    "smaller or larger of two arrays with xp.minimum(a, b) / xp.maximum(a, b).")
 
 #: What each kind of jax.numpy failure means, and what to write instead.
 JAX_ADVICE = {

@@ -9,26 +9,39 @@ request line on stdin and reads one JSON event per line from stdout:
     {"event": "result", "id": N, "value": [outputs...]}   or  ..., "error": E}
     {"event": "numpy_done"}                  then the parent answers with one more line:
                                              {"jax": [ids]} to run those calls under jax.numpy
-                                             (jitted), or {} to stop
+                                             (jitted), {"stage2": [ids]} to run a debug lab's
+                                             second stage (a short training run), or {} to stop
     {"event": "jax_ready"}, {"event": "jax_result", ...}, {"event": "done"}
+    {"event": "result", ...} for each stage-2 call, then {"event": "stage2_done"}
+
+A call is either one of the learner's functions with arguments (a write lab), or a *scenario*
+(a debug lab): ``"scenario": "module:function"`` names trusted code of the checks, called with
+the learner's file as a module and the call's arguments; it runs the learner's step on inputs it
+builds here and returns ``{"value": [...], "expected": [...], "mistakes": {...}}`` (expected and
+mistakes only where they can be known here alone). A call's ``"limit"`` replaces the time
+limit for it (a training run needs more than one call's seconds); ``"stage": 2`` calls wait for
+the parent's word.
 
 E is ``{"kind", "type", "message", "frames": [[line, function, source], ...]}`` with the learner's
 frames only; ``kind`` is ``todo`` (the template's NotImplementedError), ``timeout``, ``branch``
 (a Python if/bool/float on a traced array), ``in_place`` (assigning into a jax array),
-``numpy_call`` (numpy called on a traced array), ``mask`` (indexing with a boolean array) or
-``error``. Each call runs under an alarm of
+``numpy_call`` (numpy called on a traced array), ``mask`` (indexing with a boolean array),
+``truth_value`` (Python's ``and``/``or``/``if``/``min``/``max`` on a numpy array of several
+values) or ``error``. Each call runs under an alarm of
 ``limit`` seconds; after a timeout the function's other calls are skipped. The learner's prints
 are captured and reported with the result, never mixed into the protocol.
 """
 
 from __future__ import annotations
 
+import importlib
 import io
 import json
 import os
 import signal
 import sys
 import traceback
+import types
 from contextlib import redirect_stdout
 from typing import Any
 
@@ -51,7 +64,8 @@ class Sandbox:
         self.returns = {name: len(spec["returns"]) for name, spec in request["functions"].items()}
         self.calls = request["calls"]
         self.proto = proto
-        self.namespace: dict[str, Any] = {}
+        self.module = types.ModuleType("learner_lab")
+        self.namespace: dict[str, Any] = self.module.__dict__
         self.timed_out: set[str] = set()
         self.numpy_values: dict[int, Any] = {}
 
@@ -146,29 +160,45 @@ class Sandbox:
         import numpy as np
 
         with np.errstate(all="ignore"):  # nan and ∞ are judged by the parent, not warned about
-            self._run_numpy_calls(np)
+            self._run_calls(np, [c for c in self.calls if c.get("stage", 1) == 1])
         self.send(event="numpy_done")
 
-    def _run_numpy_calls(self, np) -> None:
-        for call in self.calls:
+    def run_stage2(self, ids: list[int]) -> None:
+        import numpy as np
+
+        by_id = {call["id"]: call for call in self.calls}
+        with np.errstate(all="ignore"):
+            self._run_calls(np, [by_id[i] for i in ids])
+        self.send(event="stage2_done")
+
+    def _run_calls(self, np, calls: list[dict[str, Any]]) -> None:
+        for call in calls:
             name = call["function"]
             if name in self.timed_out:
                 self.send(event="result", id=call["id"], skipped="timeout")
                 continue
-            fn = self.namespace[name]
+            extra: dict[str, Any] = {}
+            if call.get("scenario"):
+                def run(call=call, extra=extra):
+                    outcome = run_scenario(call["scenario"], self.module, call["args"])
+                    extra.update({k: v for k, v in outcome.items() if k != "value"})
+                    return outcome["value"]
+            else:
+                fn = self.namespace[name]
 
-            def run(fn=fn, call=call, name=name):
-                args = self.arguments(np, name, call["args"], np.float64)
-                return self.outputs(name, fn(np, **args))
+                def run(fn=fn, call=call, name=name):
+                    args = self.arguments(np, name, call["args"], np.float64)
+                    return self.outputs(name, fn(np, **args))
 
-            value, printed, error = self.guarded(self.limit, run)
+            value, printed, error = self.guarded(float(call.get("limit") or self.limit), run)
             if error is not None:
                 if error["kind"] == "timeout":
                     self.timed_out.add(name)
                 self.send(event="result", id=call["id"], error=error, printed=printed[:500])
             else:
                 self.numpy_values[call["id"]] = value
-                self.send(event="result", id=call["id"], value=value, printed=printed[:500])
+                self.send(event="result", id=call["id"], value=value, printed=printed[:500],
+                          **extra)
 
     def run_jax(self, ids: list[int]) -> None:
         try:
@@ -206,8 +236,55 @@ class Sandbox:
         self.send(event="done")
 
 
+def plain(value: Any) -> Any:
+    """A scenario's output as JSON: arrays as (nested) lists, numpy scalars as Python numbers."""
+    import numpy as np
+
+    if isinstance(value, dict):
+        return {k: plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [plain(v) for v in value]
+    array = np.asarray(value)
+    return array.tolist() if array.dtype == bool else array.astype(float).tolist()
+
+
+def run_scenario(name: str, module: types.ModuleType, args: dict[str, Any]) -> dict[str, Any]:
+    """Call the checks' scenario ``name`` ("module:function") on the learner's module: its
+    ``value`` (and ``expected``, ``mistakes`` if it gives them), made plain for JSON."""
+    where, _, function = name.partition(":")
+    outcome = getattr(importlib.import_module(where), function)(module, **args)
+    if not isinstance(outcome, dict):
+        outcome = {"value": outcome}
+    out = {"value": plain(list(outcome["value"]))}
+    if "expected" in outcome:
+        out["expected"] = plain(list(outcome["expected"]))
+    if "mistakes" in outcome:
+        out["mistakes"] = {k: plain(list(v)) for k, v in outcome["mistakes"].items()}
+    if "note" in outcome:
+        out["note"] = str(outcome["note"])
+    return out
+
+
 def make_function(xp, spec: dict[str, Any], dtype):
-    """A function argument from its description: v ↦ F·v, or a quadratic critic a ↦ Q(a)."""
+    """A function argument from its description: v ↦ F·v, a quadratic critic a ↦ Q(a), or a
+    line search's surrogate θ ↦ L(θ) and its KL θ ↦ KL̄(θ)."""
+    if "surrogate" in spec:
+        # L(θ) = c + gᵀd − ½ dᵀHd, d = θ − θ₀: the surrogate's gain bends down along a long step
+        s = spec["surrogate"]
+        g, h = xp.asarray(s["g"], dtype=dtype), xp.asarray(s["H"], dtype=dtype)
+        theta0, c = xp.asarray(s["theta0"], dtype=dtype), float(s.get("c", 0.0))
+        return lambda theta: c + xp.sum(g * (theta - theta0)) - 0.5 * xp.sum(
+            (theta - theta0) * (h @ (theta - theta0)))
+    if "kl" in spec:
+        # KL(θ) = q·(1 + k·√(2q)), q = ½ dᵀFd: quadratic near θ₀, more than that further out
+        s = spec["kl"]
+        f, theta0 = xp.asarray(s["F"], dtype=dtype), xp.asarray(s["theta0"], dtype=dtype)
+        k = float(s.get("cubic", 0.0))
+
+        def kl(theta):
+            q = 0.5 * xp.sum((theta - theta0) * (f @ (theta - theta0)))
+            return q * (1.0 + k * xp.sqrt(2.0 * q))
+        return kl
     if "matrix" in spec:
         matrix = xp.asarray(spec["matrix"], dtype=dtype)
         return lambda v: matrix @ v
@@ -234,6 +311,8 @@ def classify(exc: BaseException) -> str:
     if "NonConcreteBooleanIndexError" in names:
         return "mask"
     text = str(exc)
+    if isinstance(exc, ValueError) and "truth value of an array" in text:
+        return "truth_value"
     if isinstance(exc, TypeError) and ("does not support item assignment" in text
                                        or "immutable" in text):
         return "in_place"
@@ -255,6 +334,8 @@ def main() -> int:
     follow = json.loads(sys.stdin.readline() or "{}")
     if follow.get("jax"):
         box.run_jax(list(follow["jax"]))
+    if follow.get("stage2"):
+        box.run_stage2(list(follow["stage2"]))
     return 0
 
 

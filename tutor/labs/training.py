@@ -3,13 +3,14 @@
 ``specs(lab)`` gives two RunSpecs with the same algorithm, env, Config and seed: the library's run
 and the learner's, which names the learner's file (``RunSpec.lab``, ``RunSpec.lab_file``). The
 worker process of the learner's run calls ``install`` before training (``RunSpec.setup``, the
-worker's hook): it loads the file and rebinds the algorithm module's global (``algorithms.ppo.clipped_surrogate``, ``algorithms.ppo.gae``,
-``algorithms.td3.td3_target`` and ``smoothed_target_action``) to an adapter that calls the
-learner's function with ``xp = jax.numpy``. The update looks those names up when it is traced,
-so the jitted update traces the learner's function; nothing in ``algorithms/`` changes.
+worker's hook): it loads the file and rebinds module globals of the algorithm that the update
+looks up when it is traced (``algorithms.ppo.clipped_surrogate``, ``algorithms.sac.alpha_loss``,
+``algorithms.trpo.backtracking_line_search``, ...) to adapters that call the learner's function
+with ``xp = jax.numpy``. A debug lab's file is a whole step of the library's shape (PPO's
+``update``, SAC's ``update_one``, PPO's ``rollout_samples``) and goes in as it is. Nothing in
+``algorithms/`` changes.
 
-Matching curves are the final check: ``compare`` reads the two runs back and says whether every
-episode return agrees.
+``compare`` reads the two runs back and says where the curves part and what each returned.
 """
 
 from __future__ import annotations
@@ -17,10 +18,14 @@ from __future__ import annotations
 import types
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 from tutor.labs.catalog import Lab
+
+#: Episodes whose mean return stands for "where a run ended".
+RECENT = 10
 
 
 def load_module(path: Path | str, name: str = "learner_lab") -> types.ModuleType:
@@ -31,6 +36,153 @@ def load_module(path: Path | str, name: str = "learner_lab") -> types.ModuleType
     code = compile(path.read_text(encoding="utf-8"), str(path), "exec")
     exec(code, module.__dict__)  # noqa: S102 - the learner's file, checked before training
     return module
+
+
+# --- the adapters: the library's signature outside, the learner's function inside -----------------
+
+
+def library_gae(learner: Callable) -> Callable:
+    """``algorithms.common.gae.gae``'s signature around the learner's ``gae``.
+
+    Today's rollout adds γ·V(final obs) to a time-limit cut's reward and marks it done, so for
+    these arguments a cut is a termination with that reward.
+    """
+    import jax.numpy as jnp
+
+    def gae(rewards, values, dones, last_value, gamma, lam):
+        next_values = jnp.concatenate([values[1:], last_value[None]], axis=0)
+        terminated = dones.astype(jnp.float32)
+        return learner(jnp, rewards=rewards, values=values, next_values=next_values,
+                       terminated=terminated, truncated=jnp.zeros_like(terminated),
+                       gamma=gamma, lam=lam)
+
+    return gae
+
+
+def gae_rollout_samples(learner: Callable) -> Callable:
+    """``algorithms.ppo.rollout_samples`` with the learner's ``gae``.
+
+    A rollout that records its cuts apart (``terminated``, ``truncated``, ``final_values`` = V of
+    the cut episode's last state, ``raw_rewards`` without γ·V folded in; see
+    chapters/labs/README.md) gives them to the learner as they are; today's rollout, which folds
+    the cut into the reward and ``dones``, goes through ``library_gae``.
+    """
+    import jax.numpy as jnp
+
+    from algorithms.common import policy as pi
+
+    folded = library_gae(learner)
+
+    def rollout_samples(params, batch, config, spec):
+        values, last_values, log_probs = pi.rollout_statistics(params, batch, spec)
+        if "truncated" in batch:
+            next_values = jnp.concatenate([values[1:], last_values[None]], axis=0)
+            truncated = batch["truncated"].astype(jnp.float32)
+            next_values = jnp.where(truncated > 0, batch["final_values"], next_values)
+            advantages, returns = learner(
+                jnp, rewards=batch["raw_rewards"], values=values, next_values=next_values,
+                terminated=batch["terminated"].astype(jnp.float32), truncated=truncated,
+                gamma=config.gamma, lam=config.gae_lambda)
+        else:
+            advantages, returns = folded(batch["rewards"], values, batch["dones"], last_values,
+                                         config.gamma, config.gae_lambda)
+        flat = lambda x: x.reshape((-1, *x.shape[2:]))  # noqa: E731  [T, N, ...] -> [T·N, ...]
+        samples = {"obs": flat(batch["obs"]), "actions": flat(batch["actions"]),
+                   "log_probs": flat(log_probs), "advantages": flat(advantages),
+                   "returns": flat(returns)}
+        return samples, flat(values)
+
+    return rollout_samples
+
+
+def _ppo_loss(learner: Callable) -> Callable:
+    """``algorithms.ppo.ppo_loss`` with the learner's loss; the diagnostics beside it (the KL
+    that ``target_kl`` reads among them) are the library's, so only the loss is the learner's."""
+    import jax.numpy as jnp
+
+    from algorithms import ppo
+    from algorithms.common import policy as pi
+
+    def ppo_loss(params, batch, config, spec):
+        dist = pi.distribution(params["policy"], batch["obs"], spec)
+        logp = pi.log_prob(dist, batch["actions"], spec)
+        values = pi.value(params["value"], batch["obs"])
+        entropy = pi.entropy(dist, spec)
+        loss = learner(jnp, logp_new=logp, logp_old=batch["log_probs"],
+                       advantages=batch["advantages"], values=values,
+                       returns=batch["returns"], entropy=entropy, eps=config.clip_eps,
+                       vf_coef=config.vf_coef, ent_coef=config.ent_coef)
+        log_ratio = logp - batch["log_probs"]
+        ratio = jnp.exp(log_ratio)
+        adv = batch["advantages"]
+        adv = (adv - adv.mean()) / (adv.std() + 1e-8)
+        aux = {"loss": loss,
+               "policy_loss": -ppo.clipped_surrogate(ratio, adv, config.clip_eps).mean(),
+               "value_loss": 0.5 * jnp.mean((values - batch["returns"]) ** 2),
+               "entropy": entropy.mean(),
+               "approx_kl": jnp.mean((ratio - 1.0) - log_ratio),
+               "clip_fraction": jnp.mean((jnp.abs(ratio - 1.0) > config.clip_eps)
+                                         .astype(jnp.float32))}
+        return loss, aux
+
+    return ppo_loss
+
+
+class _Acceptance:
+    """TRPO's acceptance test, as ``algorithms.trpo.acceptance`` builds it, that also carries
+    its parts (the surrogate, the KL, θ and δ) for the learner's line search."""
+
+    def __init__(self, surrogate, mean_kl, theta_old, delta):
+        self.surrogate, self.mean_kl, self.theta_old, self.delta = (surrogate, mean_kl,
+                                                                    theta_old, delta)
+        self.surrogate_old = surrogate(theta_old)
+
+    def __call__(self, theta):
+        return (self.mean_kl(theta) <= self.delta) & (self.surrogate(theta) > self.surrogate_old)
+
+
+def _line_search(learner: Callable) -> dict[tuple[str, str], Callable]:
+    import jax.numpy as jnp
+
+    def acceptance(surrogate, mean_kl, theta_old, delta):
+        return _Acceptance(surrogate, mean_kl, theta_old, delta)
+
+    def backtracking_line_search(accept, x, full_step, max_backtracks=10, shrink=0.5):
+        theta, backtracks, accepted = learner(
+            jnp, surrogate=accept.surrogate, kl=accept.mean_kl, theta=x, step=full_step,
+            delta=accept.delta, shrink=shrink, max_backtracks=max_backtracks)
+        return (jnp.asarray(theta, jnp.float32), jnp.asarray(backtracks).astype(jnp.int32),
+                jnp.asarray(accepted).astype(bool))
+
+    return {("algorithms.trpo", "acceptance"): acceptance,
+            ("algorithms.trpo", "backtracking_line_search"): backtracking_line_search}
+
+
+def _policy_gradient(module: types.ModuleType) -> dict[tuple[str, str], Callable]:
+    """REINFORCE's ``rollout_samples`` with the learner's reward-to-go (keeping V(s) beside
+    Ĝ), and its ``policy_gradient_loss`` with the learner's loss of log π, Ĝ and V."""
+    import jax.numpy as jnp
+
+    from algorithms.common import policy as pi
+
+    rtg, loss = module.reward_to_go, module.pg_loss
+
+    def rollout_samples(params, batch, config, spec):
+        values, last_values, _ = pi.rollout_statistics(params, batch, spec)
+        returns = rtg(jnp, rewards=batch["rewards"], dones=batch["dones"].astype(jnp.float32),
+                      last_value=last_values, gamma=config.gamma)
+        flat = lambda x: x.reshape((-1, *x.shape[2:]))  # noqa: E731  [T, N, ...] -> [T·N, ...]
+        return {"obs": flat(batch["obs"]), "actions": flat(batch["actions"]),
+                "advantages": flat(returns - values), "returns": flat(returns),
+                "values": flat(values)}
+
+    def policy_gradient_loss(policy_params, batch, spec):
+        dist = pi.distribution(policy_params, batch["obs"], spec)
+        return loss(jnp, logp=pi.log_prob(dist, batch["actions"], spec),
+                    returns=batch["returns"], values=batch["values"])
+
+    return {("algorithms.reinforce", "rollout_samples"): rollout_samples,
+            ("algorithms.reinforce", "policy_gradient_loss"): policy_gradient_loss}
 
 
 def adapters(lab_name: str, module: types.ModuleType) -> dict[tuple[str, str], Callable]:
@@ -46,18 +198,7 @@ def adapters(lab_name: str, module: types.ModuleType) -> dict[tuple[str, str], C
 
         return {("algorithms.ppo", "clipped_surrogate"): clipped_surrogate}
     if lab_name == "gae":
-        learner = module.gae
-
-        def gae(rewards, values, dones, last_value, gamma, lam):
-            # the rollout already added γ·V(final obs) to a time-limit cut's reward and marks it
-            # done, so for the library's arguments a cut is a termination with that reward
-            next_values = jnp.concatenate([values[1:], last_value[None]], axis=0)
-            terminated = dones.astype(jnp.float32)
-            return learner(jnp, rewards=rewards, values=values, next_values=next_values,
-                           terminated=terminated, truncated=jnp.zeros_like(terminated),
-                           gamma=gamma, lam=lam)
-
-        return {("algorithms.ppo", "gae"): gae}
+        return {("algorithms.ppo", "rollout_samples"): gae_rollout_samples(module.gae)}
     if lab_name == "td3-target":
         target, smoothing = module.td3_target, module.smoothed_target_action
 
@@ -74,14 +215,56 @@ def adapters(lab_name: str, module: types.ModuleType) -> dict[tuple[str, str], C
 
         return {("algorithms.td3", "td3_target"): td3_target,
                 ("algorithms.td3", "smoothed_target_action"): smoothed_target_action}
+    if lab_name == "ppo-loss":
+        return {("algorithms.ppo", "ppo_loss"): _ppo_loss(module.ppo_loss)}
+    if lab_name == "sac-alpha":
+        loss, target = module.alpha_loss, module.target_entropy
+
+        def alpha_loss(log_alpha, logp, target_entropy):
+            return loss(jnp, log_alpha=log_alpha, logp=logp, target_entropy=target_entropy)
+
+        def target_entropy(config, box):
+            if config.target_entropy is not None:
+                return config.target_entropy
+            return float(target(jnp, action_dim=int(box.dim)))
+
+        return {("algorithms.sac", "alpha_loss"): alpha_loss,
+                ("algorithms.sac", "target_entropy"): target_entropy}
+    if lab_name == "line-search":
+        return _line_search(module.line_search)
+    if lab_name == "policy-gradient":
+        return _policy_gradient(module)
+    if lab_name == "debug-ppo":
+        return {("algorithms.ppo", "update"): module.update}
+    if lab_name == "debug-gae":
+        return {("algorithms.ppo", "rollout_samples"): module.rollout_samples}
+    if lab_name == "debug-sac":
+        return {("algorithms.sac", "update_one"): module.update_one}
     raise KeyError(f"the {lab_name} lab does not train an agent")
 
 
-def install(lab_name: str, path: Path | str) -> list[str]:
+#: Config settings an adapter relies on: (lab, field, value, why).
+NEEDS = (
+    ("ppo-loss", "normalize_advantages", True, "your loss normalises the advantages itself"),
+    ("policy-gradient", "normalize_advantages", False,
+     "your loss takes Ĝ and V(s) and subtracts the baseline itself"),
+)
+
+
+def check_config(lab_name: str, config: Any) -> None:
+    """Raise ValueError if ``config`` is one this lab's adapters cannot train with."""
+    for name, key, value, why in NEEDS:
+        if name == lab_name and getattr(config, key) != value:
+            raise ValueError(f"the {lab_name} lab trains with {key}={value} ({why})")
+
+
+def install(lab_name: str, path: Path | str, config: Any = None) -> list[str]:
     """Put the learner's functions in place of the library's in this process; returns what was
     replaced (``algorithms.ppo.clipped_surrogate``, ...)."""
     import importlib
 
+    if config is not None:
+        check_config(lab_name, config)
     replaced = []
     for (module_name, name), function in adapters(lab_name, load_module(path)).items():
         target = importlib.import_module(module_name)
@@ -96,14 +279,17 @@ def install_for_run(spec: Any) -> None:
     """The worker's setup hook for a learner's run (``RunSpec.setup``): ``install`` the spec's lab
     file, or raise with the reason in words."""
     try:
-        install(spec.lab, spec.lab_file)
+        install(spec.lab, spec.lab_file, spec.config)
     except Exception as exc:  # the learner's file: anything can happen at its top level
         raise RuntimeError(f"your {spec.lab} lab file could not be put in place: "
                            f"{type(exc).__name__}: {exc}") from exc
 
 
 def env_of(lab: Lab) -> str:
-    """The env a lab's runs train on: its algorithm family's usual cart-pole."""
+    """The env a lab's runs train on: its own (``env`` in lab.toml), or its algorithm family's
+    usual cart-pole."""
+    if lab.env:
+        return lab.env
     from algorithms.interface import family_of
     from mini_envs.catalog import default_env
 
@@ -111,13 +297,15 @@ def env_of(lab: Lab) -> str:
 
 
 def specs(lab: Lab, path: Path, steps: int | None = None, seed: int = 0) -> list:
-    """[the library's run, the learner's run]: the same algorithm, env, Config and seed."""
+    """[the library's run, the learner's run]: the same algorithm, env, Config and seed; the
+    budget is ``steps``, else the lab's own (``steps`` in lab.toml), else the Config's."""
     from algorithms.config import parse_config
     from algorithms.rundir import new_run_dir
     from tutor.runs.spec import RunSpec
 
-    config = parse_config(lab.trains, [], steps=steps, seed=seed)
     env = env_of(lab)
+    config = parse_config(lab.trains, [], steps=steps if steps is not None else lab.steps,
+                          seed=seed, env_id=env)
     library = RunSpec(lab.trains, env, config, out=str(new_run_dir(lab.trains)),
                       label=f"{lab.trains} library s{seed}", experiment=f"lab-{lab.name}")
     yours = RunSpec(lab.trains, env, config, out=str(new_run_dir(lab.trains)),
@@ -126,28 +314,70 @@ def specs(lab: Lab, path: Path, steps: int | None = None, seed: int = 0) -> list
     return [library, yours]
 
 
+# --- the comparison ------------------------------------------------------------------------------
+
+
+def _mean(values: list[float]) -> float | None:
+    return sum(values) / len(values) if values else None
+
+
+def _eval_return(run: Any) -> float | None:
+    """The final deterministic evaluation's mean return of a run, if it has one."""
+    evaluation = getattr(run, "eval", None)
+    if isinstance(evaluation, dict) and isinstance(evaluation.get("mean_return"), int | float):
+        return float(evaluation["mean_return"])
+    return None
+
+
+def _num(x: float | None) -> str:
+    from calculators.derivation import fmt
+
+    return "-" if x is None else fmt(round(x, 1))
+
+
 @dataclass(frozen=True)
 class Comparison:
-    """Whether two runs' episode returns agree, episode by episode."""
+    """Where two runs' curves part, and what each returned."""
 
     episodes: int  # compared (the shorter run's count)
     first_difference: int | None  # index of the first episode whose return differs
     goal_steps: tuple[int | None, int | None]
     text: str
+    part_step: int | None = None  # the env step of that episode (the learner's run)
+    recent: tuple[float | None, float | None] = (None, None)  # mean of the last RECENT returns
+    final_eval: tuple[float | None, float | None] = (None, None)  # final evaluations' returns
 
     @property
     def equal(self) -> bool:
         return self.episodes > 0 and self.first_difference is None
 
+    @property
+    def gap(self) -> float | None:
+        """How much less the learner's run returned at its end: the final evaluations' gap, or
+        (without them) the last episodes' (positive: the library's did better)."""
+        for pair in (self.final_eval, self.recent):
+            if pair[0] is not None and pair[1] is not None:
+                return pair[0] - pair[1]
+        return None
 
-def compare(library: Any, yours: Any) -> Comparison:
-    """Compare two runs (their ``RunHistory``): the library's first, the learner's second."""
+
+def compare(library: Any, yours: Any, checks_pass: bool = False) -> Comparison:
+    """Compare two runs (their ``RunHistory``): the library's first, the learner's second.
+
+    The text says where the curves part (the episode, its step, both returns there) and where
+    each ended (the mean of the last episodes' returns, the final evaluation, the goal).
+    ``checks_pass``: every check of the learner's code passed, so a late parting can be laid to
+    float32 rounding; without it the text never says so.
+    """
     a, b = list(library.returns.ys), list(yours.returns.ys)
+    steps_b = list(getattr(yours.returns, "xs", []) or [])
     n = min(len(a), len(b))
     first = next((i for i in range(n) if a[i] != b[i]), None)
     if first is None and len(a) != len(b):
         first = n
     goals = (library.goal_step, yours.goal_step)
+    recent = (_mean(a[-RECENT:]), _mean(b[-RECENT:]))
+    final = (_eval_return(library), _eval_return(yours))
     goal_text = ""
     if library.threshold is not None:
         def reached(step: int | None) -> str:
@@ -155,31 +385,44 @@ def compare(library: Any, yours: Any) -> Comparison:
 
         goal_text = (f" Goal {library.threshold:g}: the library's {reached(goals[0])}, yours "
                      f"{reached(goals[1])}.")
+    ends = (f" Last {RECENT} episodes: the library's mean return {_num(recent[0])}, yours "
+            f"{_num(recent[1])}.")
+    if final[0] is not None or final[1] is not None:
+        ends += (f" Final evaluation: the library's {_num(final[0])}, yours "
+                 f"{_num(final[1])}.")
+    part_step = None
     if n == 0:
         text = "No episode finished in either run yet, so there are no curves to compare."
     elif first is None:
         text = (f"The curves match: all {n} episode returns are equal to the library's on the "
-                f"same seed.{goal_text}")
+                f"same seed.{ends}{goal_text}")
     else:
-        text = (f"The curves part at episode {first + 1} of {max(len(a), len(b))} (the library "
-                f"{a[first] if first < len(a) else '-'}, yours "
-                f"{b[first] if first < len(b) else '-'}).{goal_text}")
-        if first > 0:
-            text += (" If every check passes, the parting is float32 rounding: under jax.jit XLA "
-                     "fuses a·b + c into one rounding, so the same math in another order differs "
-                     "in the last bit, and training amplifies it.")
-    return Comparison(n, first, goals, text)
+        if first < len(steps_b):
+            part_step = int(steps_b[first])
+        where = f" (step {part_step:,})" if part_step is not None else ""
+        text = (f"The curves part at episode {first + 1} of {max(len(a), len(b))}{where}: the "
+                f"library's return {a[first] if first < len(a) else '-'}, yours "
+                f"{b[first] if first < len(b) else '-'}.{ends}{goal_text}")
+        if first > 0 and checks_pass:
+            text += (" Every check passes, so the parting is float32 rounding: under jax.jit "
+                     "XLA fuses a·b + c into one rounding, so the same math in another order "
+                     "differs in the last bit, and training amplifies it.")
+    return Comparison(n, first, goals, text, part_step, recent, final)
 
 
 def refuse_training(report) -> str:
     """Why the learner's code may not train (``""`` if it may): it does not run, a case raises or
-    runs out of time, it passes no check, or it fails under jax.numpy (which training needs)."""
+    runs out of time, it passes no check (a write lab), or it fails under jax.numpy (which
+    training needs). A debug lab's file trains as long as it runs: seeing the symptom is the
+    point."""
     name = report.lab.name
     if report.syntax or report.load_error:
         first = (report.syntax or report.load_error).splitlines()[0]
         return f"Refused: your file does not run ({first}). `tutor lab check {name}` shows more."
     if any(r.status in ("error", "timeout") for r in report.results):
         return f"Refused: some cases raise or run out of time. `tutor lab check {name}` shows them."
+    if report.lab.debug:
+        return ""
     if report.passed == 0:
         return (f"Refused: your code passes none of the {report.total} checks, so it cannot "
                 f"train anything yet. `tutor lab check {name}` says why.")
@@ -188,6 +431,23 @@ def refuse_training(report) -> str:
     return ""
 
 
-def verdict(runs: list) -> str:
+def quiet_notes(report) -> list[str]:
+    """Before training: for each mistake the checks found in the learner's code that does not
+    show in a training run at this scale, the lab's word on why (lab.toml ``[quiet]``)."""
+    found = []
+    for result in report.results:
+        if result.mistake and result.mistake not in found:
+            found.append(result.mistake)
+    return [f"Your code looks like “{report.lab.mistakes[key].split('. ')[0].rstrip('.')}”. "
+            f"At this scale that does not show in the curve: {report.lab.quiet[key]}"
+            for key in found if key in report.lab.quiet]
+
+
+def verdict(runs: list, checks_pass: bool = False) -> str:
     """The Train screen's last word on a lab's two runs (the library's first)."""
-    return compare(runs[0], runs[1]).text if len(runs) == 2 else ""
+    return compare(runs[0], runs[1], checks_pass).text if len(runs) == 2 else ""
+
+
+def verdict_for(report) -> Callable[[list], str]:
+    """``verdict`` with what the checks said about the learner's code bound in."""
+    return partial(verdict, checks_pass=bool(report.all_pass))

@@ -10,22 +10,22 @@ be assigned in place) and keep Python `if` away from arrays.
 
 def gae(xp, rewards, values, next_values, terminated, truncated,
         gamma, lam):
-    """Advantages Ât and value targets Ât + V(st), time first.
+    """Generalised advantage estimates over a rollout, and the critic's
+    targets, as PPO computes them before its epochs (chapter 4, "Where Â
+    comes from: advantages and GAE").
 
-    Each array has the shape [T] (one env) or [T, N] (N envs):
-    rewards      rt
-    values       V(st)
-    next_values  V(st+1), the state step t reached; after a time-
-                 limit cut, the episode's last state (not the next
-                 episode's first)
-    terminated   1.0 where st+1 is terminal, else 0.0
-    truncated    1.0 where the time limit cut the episode after t
-    gamma, lam   γ and λ (floats)
+    Each array has the shape [T] (one env) or [T, N] (N envs side by
+    side), time first:
+    rewards      the reward of step t
+    values       the critic's value of the state step t started from
+    next_values  the critic's value of the state step t reached; after a
+                 time-limit cut, the cut episode's last state (not the
+                 next episode's first)
+    terminated   1.0 where step t ended its episode for real, else 0.0
+    truncated    1.0 where the time limit cut the episode after step t
+    gamma, lam   the discount γ and GAE's λ (floats)
 
-      δt = rt + γ(1 − terminatedt)·V(st+1) − V(st)
-      Ât = δt + γλ(1 − terminatedt)(1 − truncatedt)·Ât+1
-      and Â after the last step is 0.
-
-    Returns (advantages, returns), both shaped like rewards.
+    Returns (advantages, returns), both shaped like rewards: Ât, and the
+    λ-returns the critic regresses on.
     """
     raise NotImplementedError("write gae")

@@ -1,18 +1,18 @@
 """Code lab `soft-target` (chapter 7): a categorical policy's entropy
 and SAC's soft target.
 
-`xp` is numpy in the checks (jax.numpy in the jax check): use xp.log,
-xp.sum, xp.where and xp.minimum.
+`xp` is numpy in the checks (jax.numpy in the jax check).
 
     tutor lab check soft-target        tutor lab hint soft-target
 """
 
 
 def entropy(xp, p):
-    """H = −Σᵢ pᵢ ln pᵢ in nats, over the last axis.
+    """The entropy of a categorical policy in nats, over the last axis
+    (chapter 7, "Entropy: how spread out a policy is").
 
     p  probabilities, shape [n] or [batch, n]; some may be exactly 0
-       (0·ln 0 counts as 0)
+       (such an action adds nothing)
 
     Returns one entropy per row: shape [] or [batch].
     """
@@ -20,12 +20,17 @@ def entropy(xp, p):
 
 
 def soft_target(xp, r, gamma, done, q1, q2, alpha, logp_next):
-    """For every sample, with a′ drawn from π(·|s′):
+    """SAC's target for both critics: TD3's cautious target with the
+    entropy bonus of the next step (chapter 7, "Soft actor-critic").
 
-        y = r + γ(1 − d)·(min(Q1′, Q2′)(s′, a′) − α log π(a′|s′))
+    r          rewards
+    done       1.0 where the episode ended at s′, else 0.0
+    q1, q2     the two target critics at (s′, a′), a′ freshly drawn from
+               the policy at s′
+    logp_next  log π(a′|s′) of that draw
+    gamma      the discount γ (a float)
+    alpha      the temperature α (a float)
 
-    r, done, q1, q2, logp_next  arrays, one value per sample
-                                (done is 1.0 where s′ ended it)
-    gamma, alpha                γ and the temperature α (floats)
+    The arrays hold one value per sample; returns one target per sample.
     """
     raise NotImplementedError("write soft_target")

@@ -29,6 +29,15 @@ class Case:
 
     ``expected`` and each mistake's value hold one entry per output of the function. ``jax``
     marks the cases also run under jax.numpy (ordinary ones: no edge of the float range).
+
+    A debug lab's case is a *scenario*: ``scenario`` names a function ("module:function") that
+    the sandbox calls with the learner's module and ``args``; it runs the learner's step on
+    inputs it builds there and returns what the step did (its outputs, and where they can only
+    be known in the sandbox, the expected value). ``at_least`` makes each expected number a
+    floor instead of a value to match (a training run's return); ``stage`` 2 runs only once every
+    stage-1 case passes; ``limit`` gives such a case more seconds than one call; ``hint`` is the
+    mistake whose hint a failure gets when no mistake model explains it; ``outputs`` names what a
+    scenario returns.
     """
 
     function: str
@@ -37,6 +46,13 @@ class Case:
     expected: tuple
     mistakes: dict[str, tuple] = field(default_factory=dict)
     jax: bool = False
+    scenario: str = ""
+    at_least: bool = False
+    stage: int = 1
+    limit: float | None = None
+    hint: str = ""
+    outputs: tuple[str, ...] = ()  # a scenario's outputs' names (a function's are in lab.toml)
+    tolerance: tuple[float, float] | None = None  # (relative, absolute), if not the runner's
 
 
 Model = Callable[[dict[str, Any]], Any]
@@ -93,6 +109,13 @@ def dot(u: Sequence[float], v: Sequence[float]) -> float:
 
 def matvec(m: Sequence[Sequence[float]], v: Sequence[float]) -> list[float]:
     return [dot(row, v) for row in m]
+
+
+def scenario(function: str, label: str, run: str, args: dict[str, Any] | None = None,
+             expected: tuple = (), **options: Any) -> Case:
+    """A debug lab's case: ``run`` ("module:function") is called in the sandbox with the learner's
+    module and ``args`` (see ``Case``)."""
+    return Case(function, label, dict(args or {}), tuple(expected), scenario=run, **options)
 
 
 def cases_for(lab_name: str) -> list[Case]:

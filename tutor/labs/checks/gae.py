@@ -87,7 +87,9 @@ def _random(i: int) -> dict:
 def _inputs() -> list[tuple[str, dict, bool]]:
     r6 = [1.0, 1.0, 0.0, 1.0, 0.0, 1.0]
     v6 = [0.6, 0.5, 0.4, 0.7, 0.3, 0.2]
-    nv6 = [0.5, 0.4, 0.0, 0.3, 0.2, 0.1]  # V(s3) follows step 2 unless step 2 ended the episode
+    # no episode ends: each step reaches the state the next one starts from, so next_values[t]
+    # is values[t+1] (and V of the state after the rollout's last step at the end)
+    nv6 = [0.5, 0.4, 0.7, 0.3, 0.2, 0.1]
     z6 = [0.0] * 6
 
     def at(i: int) -> list[float]:
@@ -106,14 +108,16 @@ def _inputs() -> list[tuple[str, dict, bool]]:
         ("λ = 1 (Monte Carlo minus V)", {"rewards": r6, "values": v6, "next_values": nv6,
                                          "terminated": z6, "truncated": z6, "gamma": 0.99,
                                          "lam": 1.0}, False),
-        ("terminated after step 2", {"rewards": r6, "values": v6, "next_values": nv6,
+        # a critic still gives the terminal state a value (0.9 here): it must not be used
+        ("terminated after step 2", {"rewards": r6, "values": v6,
+                                     "next_values": [0.5, 0.4, 0.9, 0.3, 0.2, 0.1],
                                      "terminated": at(2), "truncated": z6, "gamma": 0.99,
                                      "lam": 0.95}, False),
         ("time limit after step 2 (V of the cut state 2.5)",
          {"rewards": r6, "values": v6, "next_values": [0.5, 0.4, 2.5, 0.3, 0.2, 0.1],
           "terminated": z6, "truncated": at(2), "gamma": 0.99, "lam": 0.95}, False),
         ("terminated after step 1, cut after step 4",
-         {"rewards": r6, "values": v6, "next_values": [0.5, 0.0, 0.7, 0.3, 1.5, 0.1],
+         {"rewards": r6, "values": v6, "next_values": [0.5, 0.8, 0.7, 0.3, 1.5, 0.1],
           "terminated": at(1), "truncated": at(4), "gamma": 0.99, "lam": 0.95}, False),
     ]
     two = [_random(10 + j) for j in range(2)]

@@ -1,5 +1,6 @@
 """Cases of the `td3-target` lab: the README's and chapter 6's numbers, done = 1, γ = 0, noise past
-its clip, actions past the box, random batches. Expected values are ``calculators.td3_target``.
+its clip, noise past the box itself, actions past the box, random batches. Expected values are
+``calculators.td3_target``.
 """
 
 from __future__ import annotations
@@ -76,6 +77,11 @@ def _smoothing_inputs():
         ("noise past its clip (z = ±4)", {"mu_next": [0.0, 0.1], "z": [4.0, -4.0]} | box, False),
         ("actions past the box", {"mu_next": [0.9, -0.95, 0.6], "z": [2.0, -1.0, 2.2]} | box,
          False),
+        # σz = ±1.6 lies outside the box itself: clipping the noise to [low, high] instead of
+        # [−c, c] gives a third answer, apart from the right one and from no noise clip at all
+        ("noise beyond the box itself (σz = ±1.6)", {"mu_next": [-0.9, 0.8], "z": [4.0, -4.0],
+                                                     "sigma": 0.4, "c": 0.5, "low": -1.0,
+                                                     "high": 1.0}, False),
         ("a wider box, σ = 0.4, c = 0.3", {"mu_next": [1.5, -1.8, 0.2], "z": [1.0, -0.5, 3.0],
                                            "sigma": 0.4, "c": 0.3, "low": -2.0, "high": 2.0},
          False),

@@ -10,6 +10,7 @@ import re
 
 import pytest
 from rich.console import Console
+from textual import events
 from textual.widgets import Footer
 
 from algorithms.config import parse_config
@@ -252,11 +253,14 @@ async def test_the_clip_simulations_sliders_are_reached_by_tab_which_the_footer_
         await pilot.pause()
         assert "tab Next slider" in screen_lines(app)[-1]
         assert "| `tab` | the next slider" in help_markdown(app.screen)  # and ? lists it
-        eps = sim.query_one("#eps", Slider)
-        before = eps.value
-        await pilot.press("tab", "right")
+        eps, r = sim.query_one("#eps", Slider), sim.query_one("#r", Slider)
+        before = (r.value, eps.value)
+        # tab then → in one burst, as a terminal sends them (Pilot.press waits between keys)
+        app.post_message(events.Key("tab", "\t"))
+        app.post_message(events.Key("right", None))
         await pilot.pause()
-        assert app.focused is eps and eps.value == pytest.approx(before + 0.05)
+        assert app.focused is eps
+        assert (r.value, eps.value) == pytest.approx((before[0], before[1] + 0.05))
         assert any(r.lstrip("│ ").startswith(">      ε") for r in screen_lines(app))
         # from the last slider tab goes on to the next part, and the footer stops offering it
         assert "Next slider" not in screen_lines(app)[-1]

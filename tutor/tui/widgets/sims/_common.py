@@ -103,7 +103,10 @@ class SimBase(Interactive):
         sliders = list(self.query(Slider))
         active = self.active_slider()
         if active in sliders[:-1]:
-            sliders[sliders.index(active) + 1].focus()
+            # at once (Widget.focus would queue it): an arrow sent right after tab, in one
+            # burst, moves the slider reached, not the one left
+            self._active = sliders[sliders.index(active) + 1]
+            self.screen.set_focus(self._active)
 
     def on_descendant_focus(self, event) -> None:
         if isinstance(event.widget, Slider):

@@ -157,7 +157,7 @@ async def test_inspect_marks_the_row_enter_works_and_wraps_its_derivation(
         assert screen.probes, "the fake run's probe is read"
 
         def cursor_rows():
-            return [r for r in screen_lines(app) if r.lstrip(" ").startswith("▶")]
+            return [r for r in screen_lines(app) if r.rstrip(" ▁▂▃▄▅▆▇█").endswith("◀")]
 
         (row,) = cursor_rows()
         assert "1.5" in row  # the first sample: r = 1.5

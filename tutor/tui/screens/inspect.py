@@ -119,14 +119,15 @@ class InspectScreen(TutorScreen):
         head = len(lines) - len(shown.table.rows)
         workable = shown.row_derivation(self.row) is not None
         for i, (line, highlighted) in enumerate(lines):
-            # the row enter works carries ▶ and reverse video, so it shows without colour;
+            # the cursor row ends in ◀ (in the room the header's last column leaves, so nothing
+            # shifts) and is in reverse video where enter works it: both show without colour;
             # the rows the calculator sets apart are bold as well as coloured
             style = "bold" if i < head else (HIGHLIGHT_STYLE if highlighted else "")
             here = i - head == self.row
             if here and workable:
                 style = "reverse"
-            text.append("▶ " if here else "  ", style="bold")
-            text.append(line + "\n", style=style)
+            text.append(line, style=style)
+            text.append("  ◀\n" if here else "\n", style="bold")
         table_box.update(text)
         extra = Text()
         for table in shown.extra:

@@ -109,12 +109,17 @@ async def test_no_color_runs_browser_marks_the_cursor_row(progress_path, tmp_pat
     app = TutorApp(progress_path=progress_path)
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.pause()
+        # home's chapter list too: the highlighted row starts with ▶, the others with a space
+        await pilot.press("down")
+        await pilot.pause()
+        rows = screen_lines(app)
+        assert rows[1].startswith("  0 ") and rows[2].startswith("▶ 1 ") and rows[3].startswith("  2 ")
         await pilot.press("r")
         await pilot.pause()
 
         def marks():
             rows = screen_lines(app)
-            return {name: next(r for r in rows if name in r)[:6].strip("▊ ")
+            return {name: next(r for r in rows if name in r).split(name)[0].strip("▊ ")
                     for name in ("first run", "second run")}
 
         first = marks()
@@ -127,7 +132,7 @@ async def test_no_color_runs_browser_marks_the_cursor_row(progress_path, tmp_pat
             n for n in first if n not in cursor_on]
         await pilot.press("space")  # marked for a comparison: ● beside the cursor
         await pilot.pause()
-        assert any(m.startswith("▶●") for m in marks().values())
+        assert any(m == "▶ ●" for m in marks().values())
 
 
 def clip_probe() -> dict:

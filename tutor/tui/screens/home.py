@@ -6,11 +6,11 @@ from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.widgets import Footer, OptionList, Static
-from textual.widgets.option_list import Option
 
 from chapters.index import ChapterInfo, chapter_index
 from tutor.progress import parts_tried
 from tutor.tui.screens.base import TutorScreen
+from tutor.tui.widgets.cursor_list import CursorList
 
 
 def progress_cells(app, chapter: ChapterInfo) -> tuple[str, str, str]:
@@ -45,7 +45,7 @@ class HomeScreen(TutorScreen):
     def compose(self) -> ComposeResult:
         yield Static(" rl-tutor · advanced model-free RL: NPG, TRPO, PPO, DDPG, TD3, SAC",
                      id="title-bar")
-        yield OptionList(id="chapters")
+        yield CursorList(id="chapters")  # the cursor row starts with ▶: it shows without colour
         yield Static("", id="home-hint")
         yield Footer()
 
@@ -117,9 +117,7 @@ class HomeScreen(TutorScreen):
             self.refresh_list()
 
     def refresh_list(self) -> None:
-        options = self.query_one("#chapters", OptionList)
-        highlighted = options.highlighted
-        options.clear_options()
+        options = self.query_one("#chapters", CursorList)
         chapters = chapter_index()
         last = self.app.progress.last_chapter
         rows = []
@@ -132,19 +130,17 @@ class HomeScreen(TutorScreen):
             else:
                 line = Text.assemble(("● training: ", "bold yellow"), label,
                                      f" · {int(run.get('steps', 0)):,} steps")
-            rows.append(Option(line, id=f"run:{run['run_dir']}"))
+            rows.append((line, f"run:{run['run_dir']}"))
         if last is not None and 0 <= last < len(chapters):
-            rows.append(Option(Text.assemble(("▶ Continue: ", "bold"),
-                                             f"chapter {last} · {chapters[last].title}"),
-                               id="continue"))
+            rows.append((Text.assemble(("Continue: ", "bold"),
+                                       f"chapter {last} · {chapters[last].title}"), "continue"))
         for ch in chapters:
             read, sims, quiz = progress_cells(self.app, ch)
             title = ch.title if len(ch.title) <= 44 else ch.title[:43] + "…"
             line = Text.assemble((f"{ch.id} ", "bold"), f"{title:<45}", (f"{read:<7}", "green"),
                                  f"{sims:<9} ", (quiz, "cyan"))
-            rows.append(Option(line, id=f"chapter-{ch.id}"))
-        options.add_options(rows)
-        options.highlighted = highlighted if highlighted is not None else 0
+            rows.append((line, f"chapter-{ch.id}"))
+        options.set_rows(rows)
         options.focus()
         self._show_summary()
 

@@ -8,9 +8,9 @@ from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.widgets import Footer, OptionList, Static
-from textual.widgets.option_list import Option
 
 from tutor.tui.screens.base import TutorScreen
+from tutor.tui.widgets.cursor_list import CursorList
 
 
 def read_runs(root: Path | None = None) -> list[dict]:
@@ -45,11 +45,10 @@ class RunsScreen(TutorScreen):
         self.root = root
         self.marked: set[str] = set()
         self.runs: list[dict] = []
-        self._cursor_at: int | None = None  # the row drawn with the cursor glyph
 
     def compose(self) -> ComposeResult:
         yield Static(" Runs · enter opens, space marks, c compares the marked runs", id="title-bar")
-        yield OptionList(id="runs")
+        yield CursorList(id="runs")  # the cursor row starts with ▶: it shows without colour
         yield Static("", id="runs-hint")
         yield Footer()
 
@@ -58,33 +57,24 @@ class RunsScreen(TutorScreen):
         self.refresh_list()
 
     def refresh_list(self) -> None:
-        options = self.query_one("#runs", OptionList)
-        highlighted = options.highlighted
-        options.clear_options()
-        self._cursor_at = min(highlighted or 0, len(self.runs) - 1) if self.runs else None
-        for i, run in enumerate(self.runs):
-            options.add_option(Option(self.prompt(run, i == self._cursor_at), id=run["path"]))
+        options = self.query_one("#runs", CursorList)
+        options.set_rows([(self.prompt(run), run["path"]) for run in self.runs])
         if not self.runs:
             from algorithms.rundir import runs_root
 
             self.query_one("#runs-hint", Static).update(
                 f" No runs yet in {self.root or runs_root()}. Press n to start one.")
-        else:
-            options.highlighted = min(highlighted or 0, len(self.runs) - 1)
         options.focus()
 
-    #: the first column of a run's first line: the cursor (what enter opens) by a glyph, so it
-    #: shows without colour, then whether space marked it for a comparison
-    CURSOR, MARKED = "▶", "●"
-
-    def prompt(self, run: dict, cursor: bool) -> Text:
-        """A run's two lines: cursor and mark, its label; then its id, status, steps, returns."""
+    def prompt(self, run: dict) -> Text:
+        """A run's two lines: marked for a comparison (●) and its label; then its id, status,
+        steps and returns (the cursor's ▶ goes in front, CursorList's column)."""
         recent = run.get("recent_return")
         recent = recent if isinstance(recent, int | float) else None
         evaluation = run.get("eval") if isinstance(run.get("eval"), dict) else {}
         evaluation = evaluation.get("mean_return")
         evaluation = evaluation if isinstance(evaluation, int | float) else None
-        marks = (self.CURSOR if cursor else " ") + (self.MARKED if run["path"] in self.marked else " ")
+        mark = "● " if run["path"] in self.marked else "  "
         label = str(run.get("label") or run.get("algo") or run["name"])
         status = str(run.get("status", ""))
         details = [run["name"], status, f"{int(run.get('steps', 0)):,} steps"]
@@ -92,17 +82,8 @@ class RunsScreen(TutorScreen):
             details.append(f"return {recent:.1f}")
         if evaluation is not None:
             details.append(f"eval {evaluation:.1f}")
-        return Text.assemble((marks + " ", "bold"), (label, "bold"), "\n   ",
+        return Text.assemble((mark, "bold"), (label, "bold"), "\n  ",
                              (" · ".join(details), "dim" if status != "running" else "yellow"))
-
-    def on_option_list_option_highlighted(self, event: OptionList.OptionHighlighted) -> None:
-        # the cursor glyph follows the highlight: the row it left and the row it reached redrawn
-        options = event.option_list
-        for i in {self._cursor_at, event.option_index}:
-            if i is not None and 0 <= i < len(self.runs):
-                options.replace_option_prompt_at_index(
-                    i, self.prompt(self.runs[i], i == event.option_index))
-        self._cursor_at = event.option_index
 
     def _current(self) -> str | None:
         options = self.query_one("#runs", OptionList)

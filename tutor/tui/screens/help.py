@@ -39,6 +39,13 @@ Press `esc` or `q` to close this help.
 _GLOBAL = ("question_mark", "f1", "ctrl+q", "ctrl+p", "ctrl+c", "tab", "shift+tab")
 
 
+def _ours(node) -> set[str]:
+    """The actions the tutor's own classes bind on ``node`` (a subclass of a Textual widget,
+    such as CursorList, inherits the widget's cursor keys: those are not listed)."""
+    return {b.action for cls in type(node).__mro__ if cls.__module__.startswith("tutor.")
+            for b in cls.__dict__.get("BINDINGS", ()) if isinstance(b, Binding)}
+
+
 def screen_keys(screen: Screen) -> list[tuple[str, str]]:
     """(key, what it does) for every binding active on ``screen``, footer-hidden ones included."""
     rows = []
@@ -48,7 +55,7 @@ def screen_keys(screen: Screen) -> list[tuple[str, str]]:
         everywhere = key in _GLOBAL and active.node in (screen, screen.app)  # listed below
         if everywhere or not binding.description or binding.action in seen:
             continue
-        if not type(active.node).__module__.startswith("tutor.") or "copy" in binding.action:
+        if binding.action not in _ours(active.node) or "copy" in binding.action:
             continue  # a Textual widget's own cursor keys (up, down, page up, ...), copying
         seen.add(binding.action)
         keys = [k.strip() for k in binding.key.split(",")] if "," in binding.key else [key]

@@ -55,11 +55,6 @@ def hanging(part):
     return Padding(part[indent:], (0, 0, 0, indent))
 
 
-def kind_of(lab) -> str:
-    """"write" (write the functions) or "debug" (find the planted bug); older labs are "write"."""
-    return getattr(lab, "kind", "") or "write"
-
-
 class LabResults(VerticalScroll):
     """The checks pane: the last check's lines. Its keys show in the footer while it has focus."""
 
@@ -166,7 +161,7 @@ class LabScreen(TutorScreen):
     def lead_in(self) -> str:
         """The status line on opening: what to do, and how far you got before."""
         standing = self.standing()
-        if kind_of(self.lab) == "debug":
+        if self.lab.debug:
             ask = "Fix the bug."
         else:
             ask = f"Write {', '.join(f.signature() for f in self.lab.functions)}."
@@ -183,10 +178,10 @@ class LabScreen(TutorScreen):
         if lab.trains:
             keys.append("F8 train")
         keys += ["esc to the checks", "F1 every key"]
-        lead = (Text(f"The symptom: {lab.summary}", style="bold") if kind_of(lab) == "debug"
+        lead = (Text(f"The symptom: {lab.summary}", style="bold") if lab.debug
                 else Text(lab.summary))
         parts = [lead]
-        if kind_of(lab) == "debug":
+        if lab.debug:
             parts.append(Text("The code runs, but one line is wrong. Find it, fix it, F5 checks."
                               + (" F8 trains it beside the library's: the symptom, live."
                                  if lab.trains else ""), style="italic"))
@@ -300,7 +295,7 @@ class LabScreen(TutorScreen):
             return
         self.checking = True
         self._checked_text = self._disk_text
-        if kind_of(self.lab) == "debug":  # the step's cases, then a short training run
+        if self.lab.debug:  # the step's cases, then a short training run
             self.show_status("checking … (what the step computes, then a short run: it takes "
                              "a while; you can keep typing)", style="italic")
         else:
@@ -354,7 +349,7 @@ class LabScreen(TutorScreen):
             self.show_status(report.load_error + before, "bold red")
         elif report.solved:
             done = (f"✓ the bug is fixed: all {report.total} checks pass"
-                    if kind_of(self.lab) == "debug" else
+                    if self.lab.debug else
                     f"✓ all {report.total} checks pass, under jax.numpy too: solved")
             self.show_status(done + (" · F8 trains with it" if self.lab.trains else ""),
                              "bold green")
@@ -387,38 +382,23 @@ class LabScreen(TutorScreen):
 
     # --- hints and the solution ---------------------------------------------------------------
     def action_hint(self) -> None:
-        """The next rung of the ladder: the hints' words, then (if the lab has one) a worked case,
-        a calculator line and its derivation."""
+        """The next rung of the ladder (``tutor.labs.hints``, as ``tutor lab hint`` gives it):
+        the words, then the case worked by the calculator if the lab has one."""
+        from tutor.labs.hints import rung, rungs
+
         mine = self.app.progress.code_lab(self.lab.name)
-        hints = self.lab.hints
-        worked = getattr(self.lab, "worked", "")
-        rungs = len(hints) + (1 if worked else 0)
-        if mine.hints < rungs:
+        total = rungs(self.lab)
+        if mine.hints < total:
             mine.hints += 1
             self.app.save_progress()
-        shown = [Text(f"Hint {i + 1} of {rungs}: {h}", style="yellow")
-                 for i, h in enumerate(hints[:mine.hints])]
-        if worked and mine.hints > len(hints):
-            shown.append(Text(f"Hint {rungs} of {rungs}: a worked case, `tutor calc {worked}`:",
-                              style="yellow"))
-            shown.append(self._worked(worked))
-        if mine.hints >= rungs:
+        shown = [Text(f"Hint {n} of {total}: {rung(self.lab, n)}", style="yellow")
+                 for n in range(1, mine.hints + 1)]
+        if mine.hints >= total:
             shown.append(Text("That is every hint. F7 twice shows the reference solution.",
                               style="dim"))
         else:
             shown.append(Text("F6 again for the next one.", style="dim"))
         self.set_panel(shown)
-
-    @staticmethod
-    def _worked(line: str) -> Text:
-        from calculators.registry import calculator, parse_line
-        from tutor.tui.widgets.derivation_view import compact_text
-
-        try:
-            name, args = parse_line(line)
-            return compact_text(calculator(name).run(args))
-        except (KeyError, ValueError) as exc:  # a lab's packaging error: say it, keep the screen
-            return Text(f"(the worked case could not be computed: {exc})", style="dim")
 
     def action_solution(self) -> None:
         mine = self.app.progress.code_lab(self.lab.name)

@@ -30,7 +30,7 @@ class CodeLabCard(Interactive):
         yield Static(id="code-lab-text")
 
     def on_mount(self) -> None:
-        kind = "Debug lab" if getattr(self.lab, "kind", "") == "debug" else "Code lab"
+        kind = "Debug lab" if self.lab.debug else "Code lab"
         self.border_title = f"{kind}: {self.lab.title}"
         self.border_subtitle = "enter opens the editor"
         self.refresh_text()
@@ -50,8 +50,7 @@ class CodeLabCard(Interactive):
 
     def refresh_text(self) -> None:
         lab = self.lab
-        debug = getattr(lab, "kind", "") == "debug"
-        if debug:  # its summary is the symptom the learner is told
+        if lab.debug:  # its summary is the symptom the learner is told
             lines = [Text(f"The symptom: {lab.summary}"),
                      Text("Fix the bug: the code runs, but one line is wrong.", style="bold")]
         else:
@@ -62,7 +61,7 @@ class CodeLabCard(Interactive):
                           f"--edit, then tutor lab check {lab.name}", style="dim"))
         if lab.trains:
             lines.append(Text(f"Once it passes, it trains the cart-pole ({lab.trains}) in place "
-                              "of the library's " + ("step." if debug else "function."),
+                              "of the library's " + ("step." if lab.debug else "function."),
                               style="dim"))
         self.query_one("#code-lab-text", Static).update(Text("\n").join(lines))
 

@@ -2,6 +2,17 @@
 
     python bench/train_onpolicy.py                       # every row, seeds 0 1 2
     python bench/train_onpolicy.py --rows ppo-cartpole,sb3-ppo-cartpole --seeds 0
+    python bench/train_onpolicy.py --rows ppo-reacher,sac-reacher --eval-every 5000
+    python bench/train_onpolicy.py --rows ppo-reacher --ablation --eval-every 5000
+
+The reacher rows train with the settings tuned for the reacher (``algorithms/config/tuned.py``, as
+``tutor train ppo --env mini_envs/Reacher-v0`` does) and count success (fingertip within 2 cm at
+the episode's end, ``mini_envs.catalog``'s goal of 80%) instead of return; their final evaluation
+is over 100 episodes. The sac-reacher row runs ``bench/train_offpolicy.py``'s worker (its own
+settings, stopping at the goal, compiling cold), so PPO's wall time to the goal stands beside
+SAC's from the same invocation on the same machine. ``--ablation`` then trains ppo-reacher once
+per lever with that one setting put back to PPO's default (or a tried setting added), and prints
+what each lever bought.
 
 Each (row, seed) runs in a fresh worker process, one after another, so its wall time includes
 Python and JAX start-up and compilation. The speed row, ppo-cartpole, runs every seed twice: with
@@ -47,6 +58,10 @@ SOLVED = goal_of(CARTPOLE).value  # the cart-poles' goal in mini_envs/catalog.py
 # check on their slower methods, not a claim that they solve the env within the budget
 LOWER_BAR = 400
 
+REACHER_GOAL = goal_of(REACHER).value  # success rate 0.8
+FINAL_EPISODES = 10  # the final evaluation's episodes; the reacher rows use REACHER_FINAL_EPISODES
+REACHER_FINAL_EPISODES = 100
+
 ROWS: dict[str, dict] = {
     "ppo-cartpole": dict(algo="ppo", env=CARTPOLE, steps=100_000, goal=SOLVED, need=3),
     "trpo-cartpole": dict(algo="trpo", env=CARTPOLE, steps=150_000, goal=SOLVED, need=3),
@@ -56,29 +71,81 @@ ROWS: dict[str, dict] = {
         algo="reinforce", env=CARTPOLE, steps=150_000, goal=None, need=None, step_multiplier=10.0
     ),
     "ppo-continuous": dict(algo="ppo", env=CONTINUOUS, steps=200_000, goal=goal_of(CONTINUOUS).value, need=3),
-    "ppo-reacher": dict(
-        algo="ppo", env=REACHER, steps=500_000, goal=None, need=None, eval_every=50_000,
-        overrides=dict(normalize_obs=True, gamma=0.99, gae_lambda=0.95, num_steps=64,
-                       num_minibatches=8, learning_rate=3e-4, anneal_lr=False, init_log_std=-0.5),
-    ),
+    # steps=None: the budget tuned for the env (config/tuned.py); metric "success": the goal is a
+    # success rate, read from the evaluations' eval_success
+    "ppo-reacher": dict(algo="ppo", env=REACHER, steps=None, goal=REACHER_GOAL, metric="success", need=3),
+    "trpo-reacher": dict(algo="trpo", env=REACHER, steps=None, goal=REACHER_GOAL, metric="success", need=None),
+    "npg-reacher": dict(algo="npg", env=REACHER, steps=None, goal=REACHER_GOAL, metric="success", need=None),
+    "reinforce-reacher": dict(algo="reinforce", env=REACHER, steps=None, goal=REACHER_GOAL, metric="success",
+                              need=None),
+    # bench/train_offpolicy.py's row of the same name, run by its own worker (see run_worker)
+    "sac-reacher": dict(algo="sac", env=REACHER, steps=100_000, goal=REACHER_GOAL, metric="success",
+                        need=3, offpolicy=True),
     "sb3-ppo-cartpole": dict(algo="sb3-ppo", env=CARTPOLE, steps=100_000, goal=SOLVED, need=None),
+}
+for _row in ROWS.values():
+    _row.setdefault("metric", "return")
+
+#: ``--ablation``: ppo-reacher with one lever changed, name -> (Config changes, env variables).
+#: Each tuned setting goes back to PPO's default; the last rows add what was tried and not kept.
+ABLATIONS: dict[str, tuple[dict, dict]] = {
+    "the tuned settings": ({}, {}),
+    "SyncVectorEnv, not the batched env": ({}, {"RL_TUTOR_VECTOR_ENV": "sync"}),
+    "no log σ floor": (dict(log_std_floor=None), {}),
+    "γ = 0.98, PPO's default": (dict(gamma=0.98), {}),
+    "λ = 0.8, PPO's default": (dict(gae_lambda=0.8), {}),
+    "α = 1e-3, PPO's default": (dict(learning_rate=1e-3), {}),
+    "log σ starts at 0, PPO's default": (dict(init_log_std=0.0), {}),
+    "no observation normalisation": (dict(normalize_obs=False), {}),
+    "8 envs x 32 steps, PPO's default": (dict(num_envs=8, num_steps=32), {}),
+    "5 epochs of 2 minibatches": (dict(update_epochs=5, num_minibatches=2), {}),
+    "+ reward normalisation": (dict(normalize_rewards=True), {}),
+    "+ 128x128 networks": (dict(hidden_sizes=(128, 128)), {}),
+    "PPO's defaults (none of the above)": ("defaults", {}),
 }
 
 
 # --- workers (one process per row and seed) --------------------------------------------------------
-def evaluate(policy, env_id: str) -> dict:
+def evaluate(policy, env_id: str, episodes: int = EVAL_EPISODES) -> dict:
     import numpy as np
 
     from algorithms.common.evaluation import evaluate_policy
 
-    result = evaluate_policy(policy, env_id, EVAL_EPISODES, EVAL_SEED)
+    result = evaluate_policy(policy, env_id, episodes, EVAL_SEED)
     out = {"return": float(np.mean(result["returns"]))}
     if "successes" in result:
         out["success"] = float(np.mean(result["successes"]))
     return out
 
 
-def worker(row_name: str, seed: int, eval_every: int, stop_at_goal: bool = False) -> dict:
+def row_config(row_name: str, seed: int, eval_every: int, ablation: str | None = None):
+    """The Config a row trains with: the algorithm's defaults with the settings tuned for the
+    row's env (as ``tutor train ALGO --env ENV``), the row's own changes, and an ablation's."""
+    import dataclasses
+
+    from algorithms import interface
+    from algorithms.config import parse_config
+
+    row = ROWS[row_name]
+    module = interface.load_algorithm(row["algo"])
+    base = parse_config(row["algo"], env_id=row["env"])
+    overrides = dict(row.get("overrides", {}))
+    if ablation is not None:
+        changes = ABLATIONS[ablation][0]
+        if changes == "defaults":
+            base = dataclasses.replace(module.Config(), total_steps=base.total_steps)
+        else:
+            overrides.update(changes)
+    if "step_multiplier" in row:
+        overrides["learning_rate"] = module.Config().learning_rate * row["step_multiplier"]
+    return dataclasses.replace(
+        base, total_steps=row["steps"] or base.total_steps, seed=seed,
+        eval_every=row.get("eval_every", eval_every), eval_episodes=EVAL_EPISODES, **overrides,
+    )
+
+
+def worker(row_name: str, seed: int, eval_every: int, stop_at_goal: bool = False,
+           ablation: str | None = None) -> dict:
     import dataclasses
 
     import numpy as np
@@ -89,13 +156,7 @@ def worker(row_name: str, seed: int, eval_every: int, stop_at_goal: bool = False
     configure_jax()
     row = ROWS[row_name]
     module = interface.load_algorithm(row["algo"])
-    overrides = dict(row.get("overrides", {}))
-    if "step_multiplier" in row:
-        overrides["learning_rate"] = module.Config().learning_rate * row["step_multiplier"]
-    config = module.Config(
-        total_steps=row["steps"], seed=seed, eval_every=row.get("eval_every", eval_every),
-        eval_episodes=EVAL_EPISODES, **overrides,
-    )
+    config = row_config(row_name, seed, eval_every, ablation)
     evals, curve, returns = [], [], []
     eval_seconds = 0.0
     for event in module.train(config, row["env"]):
@@ -111,9 +172,10 @@ def worker(row_name: str, seed: int, eval_every: int, stop_at_goal: bool = False
                     "success": event.metrics.get("eval_success"),
                     "wall": time.perf_counter() - _T0 - eval_seconds,
                 })
-                if stop_at_goal and evals[-1]["return"] >= row["goal"]:
+                if stop_at_goal and evals[-1][row["metric"]] >= row["goal"]:
                     return {"evals": evals, "wall": time.perf_counter() - _T0}
-    final = evaluate(module.make_policy(event.params, row["env"], config), row["env"])
+    episodes = REACHER_FINAL_EPISODES if row["metric"] == "success" else FINAL_EPISODES
+    final = evaluate(module.make_policy(event.params, row["env"], config), row["env"], episodes)
     return {
         "config": dataclasses.asdict(config), "evals": evals, "curve": curve, "final": final,
         "wall": time.perf_counter() - _T0, "steps": event.step, "reason": event.reason,
@@ -185,9 +247,15 @@ def sb3_worker(row_name: str, seed: int, eval_every: int, stop_at_goal: bool = F
 
 
 # --- the driver ----------------------------------------------------------------------------------------
-def run_worker(row: str, seed: int, eval_every: int, cache: str, stop_at_goal: bool = False) -> dict:
+def run_worker(row: str, seed: int, eval_every: int, cache: str, stop_at_goal: bool = False,
+               ablation: str | None = None) -> dict:
     env = dict(os.environ, RL_TUTOR_JAX_CACHE=cache, PYTHONPATH=str(REPO))
+    if ROWS[row].get("offpolicy"):
+        return offpolicy_worker(row, seed, eval_every, env)
     command = [sys.executable, __file__, "--worker", row, str(seed), "--eval-every", str(eval_every)]
+    if ablation is not None:
+        env.update(ABLATIONS[ablation][1])
+        command += ["--ablation-worker", ablation]
     proc = subprocess.run(
         command + (["--stop-at-goal"] if stop_at_goal else []),
         capture_output=True, text=True, env=env, cwd=REPO,
@@ -197,10 +265,28 @@ def run_worker(row: str, seed: int, eval_every: int, cache: str, stop_at_goal: b
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
-def steps_to_goal(result: dict, goal: float) -> tuple[int | None, float | None]:
+def offpolicy_worker(row: str, seed: int, eval_every: int, env: dict) -> dict:
+    """bench/train_offpolicy.py's worker for the row of the same name, in its own process (no
+    compilation cache: it compiles cold, as in its own bench), its result in this bench's terms."""
+    command = [sys.executable, str(REPO / "bench" / "train_offpolicy.py"), "--worker", row,
+               str(seed), "--eval-every", str(eval_every)]
+    proc = subprocess.run(command, capture_output=True, text=True, env=env, cwd=REPO)
+    if proc.returncode != 0:
+        return {"error": proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else "failed"}
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    metric = ROWS[row]["metric"]
+    evals = [{"step": step, metric: score} for step, score in out["evals"]]
+    if out["steps_to_goal"] is not None:  # its worker records the wall time of the goal's eval only
+        evals[[e["step"] for e in evals].index(out["steps_to_goal"])]["wall"] = out["wall_to_goal"]
+    final = {metric: out["final_score"], "episodes": EVAL_EPISODES}
+    return {"evals": evals, "curve": [], "final": final, "wall": out["wall_train"],
+            "steps": out["evals"][-1][0] if out["evals"] else 0, "reason": "goal or budget"}
+
+
+def steps_to_goal(result: dict, goal: float, metric: str = "return") -> tuple[int | None, float | None]:
     for e in result["evals"]:
-        if e["return"] >= goal:
-            return e["step"], e["wall"]
+        if e[metric] is not None and e[metric] >= goal:
+            return e["step"], e.get("wall")
     return None, None
 
 
@@ -213,6 +299,20 @@ def sparkline(values: list[float], lo: float = 0.0, hi: float = 500.0, width: in
     return "".join(blocks[min(7, int((v - lo) / (hi - lo) * 8))] for v in picked)
 
 
+def budget(row_name: str) -> int:
+    """The row's env steps: its own, or the budget tuned for its env."""
+    row = ROWS[row_name]
+    if row["steps"] is not None:
+        return row["steps"]
+    from algorithms.config import parse_config
+
+    return parse_config(row["algo"], env_id=row["env"]).total_steps
+
+
+def goal_text(row: dict) -> str:
+    return f"{row['goal']:.0%}" if row["metric"] == "success" else f"{row['goal']:g}"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rows", default=",".join(ROWS), help="comma-separated row names")
@@ -223,13 +323,19 @@ def main() -> None:
         help="extra runs per seed for the speed ratio, each stopping at the goal (ours warm, "
              "ours cold, SB3, interleaved); the ratio uses each seed's median",
     )
+    parser.add_argument("--ablation", action="store_true",
+                        help="then train ppo-reacher once per lever of ABLATIONS, for every seed")
     parser.add_argument("--worker", nargs=2, metavar=("ROW", "SEED"))
+    parser.add_argument("--ablation-worker", metavar="NAME", help=argparse.SUPPRESS)
     parser.add_argument("--stop-at-goal", action="store_true")
     args = parser.parse_args()
     if args.worker:
         row, seed = args.worker[0], int(args.worker[1])
-        fn = sb3_worker if ROWS[row]["algo"] == "sb3-ppo" else worker
-        print(json.dumps(fn(row, seed, args.eval_every, args.stop_at_goal)))
+        if ROWS[row]["algo"] == "sb3-ppo":
+            result = sb3_worker(row, seed, args.eval_every, args.stop_at_goal)
+        else:
+            result = worker(row, seed, args.eval_every, args.stop_at_goal, args.ablation_worker)
+        print(json.dumps(result))
         return
 
     rows = [r.strip() for r in args.rows.split(",") if r.strip()]
@@ -243,7 +349,12 @@ def main() -> None:
     print("# JAX compilation cache: ppo-cartpole runs each seed twice, cold (a fresh cache) then "
           "warm (the cache that run filled); other rows share one cache, fresh for this "
           f"invocation ({shared_cache})")
-    print(f"{'row':20} {'seed':>4} {'goal':>5} {'budget':>8} {'steps to goal':>13} "
+    if any(ROWS[r]["metric"] == "success" for r in rows):
+        print(f"# reacher rows: goal = success rate (fingertip within 2 cm at the end) in a periodic "
+              f"evaluation of {EVAL_EPISODES} episodes; final eval = success over "
+              f"{REACHER_FINAL_EPISODES} episodes (the return in the note); sac-reacher = "
+              "bench/train_offpolicy.py's worker, which stops at the goal")
+    print(f"{'row':20} {'seed':>4} {'goal':>5} {'budget':>9} {'steps to goal':>13} "
           f"{'wall to goal':>12} {'final eval':>10} {'wall':>7}  note")
     summary: dict[str, list] = {}
     seed_caches: dict[int, str] = {}
@@ -261,22 +372,78 @@ def main() -> None:
                     cache = seed_caches[seed]  # the one its cold run filled
                 result = run_worker(row_name, seed, args.eval_every, cache)
                 summary.setdefault(name, []).append(result)
-                print_result(name, row, seed, result)
+                print_result(name, row, seed, result, budget(row_name))
             if row.get("step_multiplier"):
                 done = [r for r in summary[name] if "curve" in r]
                 print(f"{'':20} the collapse (rise, then the second half below half the peak): "
                       f"{sum(collapsed(r['curve']) for r in done)}/{len(done)} seeds")
-            if row.get("need"):
+            if row["goal"] is not None:
                 ok = sum(
                     1 for r in summary[name]
-                    if "evals" in r and steps_to_goal(r, row["goal"])[0] is not None
+                    if "evals" in r and steps_to_goal(r, row["goal"], row["metric"])[0] is not None
                 )
-                verdict = ("PASS" if ok >= row["need"] else "FAIL") if len(seeds) >= 3 else (
-                    "no verdict (the goal is stated for 3 seeds)")
-                print(f"{'':20} goal {row['goal']} within {row['steps']:,} steps: {ok}/{len(seeds)} "
-                      f"seeds (needs {row['need']}/3) -> {verdict}")
+                if row.get("need"):
+                    verdict = ("PASS" if ok >= row["need"] else "FAIL") if len(seeds) >= 3 else (
+                        "no verdict (the goal is stated for 3 seeds)")
+                    needs = f" (needs {row['need']}/3) -> {verdict}"
+                else:
+                    needs = " (reported, no bar)"
+                print(f"{'':20} goal {goal_text(row)} within {budget(row_name):,} steps: "
+                      f"{ok}/{len(seeds)} seeds{needs}")
     if "ppo-cartpole" in rows and "sb3-ppo-cartpole" in rows:
         speed(summary, seeds, seed_caches, args.eval_every, args.repeats)
+    if "ppo-reacher" in rows and "sac-reacher" in rows:
+        race(summary["ppo-reacher"], summary["sac-reacher"], seeds)
+    if args.ablation:
+        ablation(seeds, args.eval_every, shared_cache)
+
+
+def race(ppo: list[dict], sac: list[dict], seeds: list[int]) -> None:
+    """Chapter 1's claim on the reacher: every PPO seed reaches 80% success in less wall time
+    than SAC's median, both measured in this invocation."""
+    def walls(results):
+        return [steps_to_goal(r, REACHER_GOAL, "success")[1] if "evals" in r else None
+                for r in results]
+
+    ours, theirs = walls(ppo), walls(sac)
+    print(f"\n# wall time to {REACHER_GOAL:.0%} success on the reacher, this invocation "
+          "(start-up and compilation included, evaluations not)")
+    for label, values in (("ppo-reacher", ours), ("sac-reacher", theirs)):
+        cells = "  ".join(f"seed {s}: " + ("not reached" if w is None else f"{w:.1f} s")
+                          for s, w in zip(seeds, values, strict=True))
+        reached = [w for w in values if w is not None]
+        median = f"median {statistics.median(reached):.1f} s" if len(reached) == len(values) else "—"
+        print(f"{label:12} {cells}   {median}")
+    if None in theirs or not theirs:
+        print("no verdict: SAC did not reach the goal on every seed")
+        return
+    sac_median = statistics.median(theirs)
+    ok = all(w is not None and w < sac_median for w in ours)
+    slowest = max((w for w in ours if w is not None), default=None)
+    ratio = f"; PPO's slowest seed at {slowest / sac_median:.2f}x SAC's median" if slowest else ""
+    print(f"every PPO seed below SAC's median ({sac_median:.1f} s): {'PASS' if ok else 'FAIL'}{ratio}")
+
+
+def ablation(seeds: list[int], eval_every: int, cache: str) -> None:
+    """ppo-reacher with one lever at a time changed (ABLATIONS); one process per run as above."""
+    print(f"\n# ablation: ppo-reacher with one setting changed, seeds {seeds}; steps and wall "
+          f"time to the first evaluation with >= {REACHER_GOAL:.0%} success ({EVAL_EPISODES} "
+          f"episodes), final success over {REACHER_FINAL_EPISODES} episodes")
+    print(f"{'change':38} {'reached':>7}  {'steps to 80% (per seed)':>27}  "
+          f"{'wall to 80% s':>17}  {'final success':>17}  {'run wall s':>14}")
+    for name in ABLATIONS:
+        results = [run_worker("ppo-reacher", seed, eval_every, cache, ablation=name) for seed in seeds]
+        if any("error" in r for r in results):
+            print(f"{name:38} error: {next(r['error'] for r in results if 'error' in r)}", flush=True)
+            continue
+        hits = [steps_to_goal(r, REACHER_GOAL, "success") for r in results]
+        steps = ", ".join("—" if s is None else f"{s // 1000}k" for s, _ in hits)
+        walls = ", ".join("—" if w is None else f"{w:.0f}" for _, w in hits)
+        finals = ", ".join(f"{r['final']['success']:.0%}" for r in results)
+        runs = ", ".join(f"{r['wall']:.0f}" for r in results)
+        reached = sum(s is not None for s, _ in hits)
+        print(f"{name:38} {reached:>3}/{len(seeds):<3}  {steps:>27}  {walls:>17}  {finals:>17}  "
+              f"{runs:>14}", flush=True)
 
 
 def speed(summary: dict, seeds: list[int], caches: dict[int, str], eval_every: int,
@@ -340,12 +507,12 @@ def collapsed(curve: list[tuple[int, float]]) -> bool:
     return peak >= 2 * values[0] and max(values[half:]) < 0.5 * peak
 
 
-def print_result(name: str, row: dict, seed: int, result: dict) -> None:
+def print_result(name: str, row: dict, seed: int, result: dict, steps: int) -> None:
     if "missing" in result or "error" in result:
         print(f"{name:20} {seed:>4}  {result.get('missing') or result.get('error')}", flush=True)
         return
     goal = row["goal"]
-    reached, wall_goal = steps_to_goal(result, goal) if goal else (None, None)
+    reached, wall_goal = steps_to_goal(result, goal, row["metric"]) if goal else (None, None)
     final = result["final"]
     note = ""
     if row.get("step_multiplier"):
@@ -357,12 +524,20 @@ def print_result(name: str, row: dict, seed: int, result: dict) -> None:
                 f"peak {peak:.0f} at {peak_at:,} steps, then max {max(tail):.0f} / "
                 f"mean {sum(tail) / len(tail):.1f} over the second half  "
                 f"{sparkline(values)}")
-    if "success" in final:
-        note += f"success rate {final['success']:.0%}"
+    if row["metric"] == "success":
+        shown = f"{final['success']:.0%}"
+        if final.get("return") is not None:
+            note += f"return {final['return']:.2f}; "
+        curve = [f"{e['step'] // 1000}k {e['success']:.0%}" for e in result["evals"]]
+        note += "success by step: " + " ".join(curve[:: max(1, len(curve) // 8)])
+    else:
+        shown = f"{final['return']:.1f}"
+        if "success" in final:
+            note += f"success rate {final['success']:.0%}"
     print(
-        f"{name:20} {seed:>4} {goal or '-':>5} {row['steps']:>8,} "
+        f"{name:20} {seed:>4} {goal_text(row) if goal else '-':>5} {steps:>9,} "
         f"{(f'{reached:,}' if reached else ('-' if not goal else 'not reached')):>13} "
-        f"{(f'{wall_goal:.2f} s' if wall_goal else '-'):>12} {final['return']:>10.1f} "
+        f"{(f'{wall_goal:.2f} s' if wall_goal else '-'):>12} {shown:>10} "
         f"{result['wall']:>6.1f}s  {note}",
         flush=True,
     )

@@ -94,6 +94,8 @@ def test_defaults_are_valid_and_hashable(algo):
         ("npg", "cg_iters=0", "cg_iters", "≥ 1"),
         ("trpo", "delta=-0.01", "delta", "> 0"),
         ("ppo", "init_log_std=1000", "init_log_std", "in [-20, 2]"),
+        ("ppo", "log_std_floor=3", "log_std_floor", "in [-20, 2]"),
+        ("trpo", "normalize_rewards=sometimes", "normalize_rewards", "true or false"),
         ("reinforce", "optimizer=rmsprop", "optimizer", "one of sgd, adam"),
         ("td3", "policy_delay=0", "policy_delay", "≥ 1"),
     ],
@@ -145,3 +147,33 @@ def test_configs_import_without_jax_or_numpy():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO,
                          check=True, timeout=60)
     assert out.stdout.strip() == "[]"
+
+
+def test_the_tuned_settings_parse_apply_for_their_env_only_and_yield_to_a_set():
+    from algorithms.config.fields import STEPS
+    from algorithms.config.tuned import TUNED
+    from mini_envs.catalog import ENVS, envs_for
+
+    assert {("ppo", "mini_envs/Reacher-v0"), ("trpo", "mini_envs/Reacher-v0"),
+            ("npg", "mini_envs/Reacher-v0"), ("reinforce", "mini_envs/Reacher-v0")} <= set(TUNED)
+    for (algo, env_id), tuned in TUNED.items():
+        assert algo in ALGORITHMS and env_id in ENVS, (algo, env_id)
+        assert env_id in envs_for("on-policy" if algo in ("reinforce", "npg", "trpo", "ppo") else "off-policy")
+        config, default = parse_config(algo, env_id=env_id), parse_config(algo)
+        hints = {f.name: f for f in describe_fields(config_class(algo))}
+        for key, text in tuned.items():
+            assert key in hints, (algo, key)
+            assert value_to_text(getattr(config, key)) == value_to_text(
+                parse_config(algo, [f"{key}={text}"]).__getattribute__(key)), (algo, key)
+            assert getattr(config, key) != getattr(default, key), f"{algo} {key}: tuned = default"
+        assert STEPS.contains(config.total_steps)
+        # without the env, or for another env, the defaults; a --set wins over the tuned value
+        assert parse_config(algo, env_id="mini_envs/CartPole-v0") == default
+        key = next(iter(tuned))
+        other = another_value(hints[key])
+        if other == getattr(config, key):
+            other = getattr(default, key)
+        overridden = parse_config(algo, [f"{key}={value_to_text(other)}"], env_id=env_id)
+        assert getattr(overridden, key) == other
+        assert dataclasses.replace(overridden, **{key: getattr(config, key)}) == config
+

@@ -7,13 +7,14 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import mini_envs  # noqa: F401
+import mini_envs
 from algorithms.common.envs import VECTOR_ENV_VARIABLE, make_vector_env
 from mini_envs.catalog import CARTPOLE, REACHER
 from mini_envs.reacher_vector import ReacherVectorEnv
 
 
 def reference(num_envs: int, **kwargs) -> gym.vector.SyncVectorEnv:
+    mini_envs.register()
     return gym.vector.SyncVectorEnv([lambda: gym.make(REACHER, **kwargs) for _ in range(num_envs)],
                                     autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
 

@@ -222,3 +222,83 @@ def test_probing_changes_nothing_the_run_learns(algo):
         params.append(events[-1].params)
     for name, value in params[1].items():
         np.testing.assert_array_equal(params[0][name], value, err_msg=name)
+
+
+# --- the reacher: the settings tuned for it and the parts they use ------------------------------
+REACHER = "mini_envs/Reacher-v0"
+
+
+def reacher_config(algo: str, **changes):
+    import dataclasses
+
+    from algorithms.config import parse_config
+
+    return dataclasses.replace(parse_config(algo, env_id=REACHER), eval_every=0, probe_every=0,
+                               **changes)
+
+
+def test_ppo_with_the_reacher_settings_gets_the_arm_far_closer_than_doing_nothing():
+    # 10 updates of 64 envs x 50 steps; doing nothing leaves the fingertip where it started
+    from algorithms import ppo
+
+    config = reacher_config("ppo", total_steps=32_000)
+    finished = list(ppo.train(config, REACHER))[-1]
+    learned = deterministic_return(ppo, config, REACHER, finished, episodes=20)
+    zero_torque = np.mean(evaluate_policy(lambda obs: np.zeros((len(obs), 2), np.float32),
+                                          REACHER, 20, seed=1234)["returns"])
+    assert learned >= zero_torque + 2.0, (learned, zero_torque)
+
+
+def test_a_run_on_the_batched_reacher_is_the_run_on_sync_vector_env(monkeypatch):
+    from algorithms import ppo
+    from algorithms.common.envs import VECTOR_ENV_VARIABLE
+
+    config = reacher_config("ppo", total_steps=400, num_envs=4, hidden_sizes=(8,),
+                            num_minibatches=2)
+    runs = []
+    for mode in ("", "sync"):
+        monkeypatch.setenv(VECTOR_ENV_VARIABLE, mode)
+        events = list(ppo.train(config, REACHER))
+        runs.append(([(e.step, e.episode_return, e.info) for e in events if isinstance(e, EpisodeEvent)],
+                     events[-1].params))
+    assert runs[0][0] == runs[1][0] and len(runs[0][0]) == 8  # two rollouts of 4 whole episodes
+    for name, value in runs[1][1].items():
+        np.testing.assert_array_equal(runs[0][1][name], value, err_msg=name)
+
+
+def test_below_its_floor_the_policy_explores_at_exactly_the_floors_entropy():
+    # log σ starts at −1.5, under the floor −0.5: every update's policy has the entropy of
+    # σ = e^−0.5 in each of the 2 action dimensions, H = 2 (½ ln 2πe + log σ)
+    from algorithms import ppo
+
+    config = reacher_config("ppo", total_steps=1_000, num_envs=4, hidden_sizes=(8,),
+                            num_minibatches=2, init_log_std=-1.5, log_std_floor=-0.5)
+    updates = [e for e in ppo.train(config, REACHER) if isinstance(e, UpdateEvent)]
+    expected = 2 * (0.5 * math.log(2 * math.pi * math.e) - 0.5)
+    assert len(updates) == 5
+    for event in updates:
+        assert event.metrics["entropy"] == pytest.approx(expected, abs=1e-5)
+
+
+def test_reward_normalisation_scales_the_rollouts_rewards_not_the_returns_reported():
+    # the cart-pole pays 1 per step: the rollout keeps 1 / std of the discounted return so far,
+    # the finished episodes report their length, as without normalisation
+    from algorithms.common.rollout import RolloutCollector
+
+    spec = pi.ActionSpec(True, 2)
+    rollouts = []
+    for scaled in (False, True):
+        collector = RolloutCollector(CARTPOLE, 4, seed=0, gamma=0.9, normalize_rewards=scaled)
+        params = {"policy": pi.init_policy(np.random.default_rng(0), 4, spec, (8,)),
+                  "value": pi.init_value(np.random.default_rng(0), 4, (8,))}
+        params = jax.device_get(params)
+        rollouts.append(collector.collect(lambda p, o: pi.host_distribution(p, o, spec),
+                                          pi.host_value, params, np.random.default_rng(0), 200))
+        collector.close()
+    (plain, plain_episodes), (scaled, scaled_episodes) = rollouts
+    assert [(e.episode_return, e.length) for e in plain_episodes] == \
+        [(e.episode_return, e.length) for e in scaled_episodes]
+    assert all(e.episode_return == e.length for e in scaled_episodes) and len(scaled_episodes) > 4
+    np.testing.assert_array_equal(plain.rewards, 1.0)  # a fall is terminal: no bootstrap added
+    # G ← 0.9 G + 1 climbs towards 10 within an episode: its std is near 2, so are the rewards' 1/std
+    assert 0.2 < scaled.rewards[50:].min() and scaled.rewards[50:].max() < 1.0

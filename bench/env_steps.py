@@ -16,6 +16,13 @@ two long runs made at different moments.
 It prints steps/s per env and path, then the ratios behind the goals in bench/RESULTS.md (our
 CartPole-v0 >= 1.0x CartPole-v1, the reacher's step time <= 2.0x our cart-pole's) on each path and
 each env's fast-path speed-up over its public path.
+
+    python bench/env_steps.py --vector 8 64   # the reacher as the on-policy rollouts step it
+
+``--vector N ...`` times the reacher as a vector env of N sub-envs instead: SyncVectorEnv over
+`gymnasium.make` (what the rollouts stepped before) against `mini_envs.reacher_vector`'s batched
+env (what they step now, bit for bit the same numbers), in env steps (N per vector step) per second
+of CPU time, interleaved rounds, both on the fast physics path.
 """
 
 from __future__ import annotations
@@ -84,6 +91,46 @@ def steps_per_second(env: gym.Env, actions: list, seed: int) -> float:
     return len(actions) / (time.process_time() - start)
 
 
+def vector_rates(num_envs: int, rounds: int, steps: int, seed: int) -> dict[str, list[float]]:
+    """Env steps per CPU second of the reacher's two vector envs at ``num_envs`` sub-envs; each
+    round runs ``steps`` env steps (rounded to whole vector steps) of each, alternating."""
+    from mini_envs.reacher_vector import ReacherVectorEnv
+
+    envs = {
+        "SyncVectorEnv": gym.vector.SyncVectorEnv([lambda: gym.make(REACHER) for _ in range(num_envs)],
+                                                  autoreset_mode=gym.vector.AutoresetMode.SAME_STEP),
+        "ReacherVectorEnv": ReacherVectorEnv(num_envs),
+    }
+    count = max(1, steps // num_envs)
+    rng = np.random.default_rng(seed)
+    actions = list(rng.uniform(-1, 1, size=(count, num_envs, 2)).astype(np.float32))
+    rates: dict[str, list[float]] = {name: [] for name in envs}
+    for round_index in range(rounds + 1):  # round 0 warms up
+        for name, env in (envs.items() if round_index % 2 else reversed(envs.items())):
+            env.reset(seed=seed + round_index)
+            start = time.process_time()
+            for action in actions:
+                env.step(action)
+            if round_index:
+                rates[name].append(count * num_envs / (time.process_time() - start))
+    for env in envs.values():
+        env.close()
+    return rates
+
+
+def vector_main(sizes: list[int], rounds: int, steps: int, seed: int) -> None:
+    print(f"python {platform.python_version()}, gymnasium {gym.__version__}, pymunk {pymunk.version}, "
+          f"numpy {np.__version__}; {REACHER} as a vector env, {rounds} rounds x {steps} env steps "
+          "of uniformly random actions per vector env, fast physics path; env steps per CPU second")
+    print(f"{'sub-envs':>8} {'SyncVectorEnv median':>21} {'ReacherVectorEnv median':>24} {'ratio':>7}")
+    for n in sizes:
+        rates = vector_rates(n, rounds, steps, seed)
+        ratio = statistics.median(b / a for a, b in zip(rates["SyncVectorEnv"], rates["ReacherVectorEnv"],
+                                                         strict=True))
+        print(f"{n:>8} {statistics.median(rates['SyncVectorEnv']):>21,.0f} "
+              f"{statistics.median(rates['ReacherVectorEnv']):>24,.0f} {ratio:>6.2f}x")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=9)
@@ -92,7 +139,12 @@ def main() -> None:
     parser.add_argument(
         "--unwrapped", action="store_true", help="time env.unwrapped (the loop still ends episodes at the step limit)"
     )
+    parser.add_argument("--vector", type=int, nargs="+", metavar="N",
+                        help="time the reacher's vector envs at these numbers of sub-envs instead")
     args = parser.parse_args()
+    if args.vector:
+        vector_main(args.vector, args.rounds, args.steps, args.seed)
+        return
 
     # name -> (label, env); "cartpole/fast" is our CartPole-v0 on the fast path
     made = {"gymnasium": (GYM_CARTPOLE, gym.make(GYM_CARTPOLE))}

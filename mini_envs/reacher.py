@@ -230,10 +230,7 @@ class ReacherEnv(gym.Env):
             raise ValueError(f"action {action!r} contains NaN; the reacher torques must be numbers (clipped to [-1, 1])")
         a1 = 1.0 if a1 > 1.0 else (-1.0 if a1 < -1.0 else a1)
         a2 = 1.0 if a2 > 1.0 else (-1.0 if a2 < -1.0 else a2)
-        # Each motor gets |τ| as its force limit and -sign(τ)·MOTOR_RATE as its unreachable target speed.
-        limit1, rate1 = MAX_TORQUE * abs(a1), (-MOTOR_RATE if a1 > 0.0 else MOTOR_RATE)
-        limit2, rate2 = MAX_TORQUE * abs(a2), (-MOTOR_RATE if a2 > 0.0 else MOTOR_RATE)
-        state = self._drive(limit1, rate1, limit2, rate2)
+        state = self._drive(*motor_commands(a1, a2))
         self._steps += 1
         obs, distance = self._observe(*state)
         reward = -distance - self.control_cost_weight * (a1 * a1 + a2 * a2)
@@ -322,6 +319,13 @@ class ReacherEnv(gym.Env):
 
     def close(self) -> None:
         self._space = self._fast = None
+
+
+def motor_commands(a1: float, a2: float) -> tuple[float, float, float, float]:
+    """The motors' settings for clipped actions a₁, a₂: each motor gets |τ| as its force limit and
+    -sign(τ)·MOTOR_RATE as its unreachable target speed (limit₁, rate₁, limit₂, rate₂)."""
+    return (MAX_TORQUE * abs(a1), -MOTOR_RATE if a1 > 0.0 else MOTOR_RATE,
+            MAX_TORQUE * abs(a2), -MOTOR_RATE if a2 > 0.0 else MOTOR_RATE)
 
 
 def observation_values(q1: float, w1: float, phi: float, w2: float, centre,

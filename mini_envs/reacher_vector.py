@@ -28,13 +28,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from mini_envs.catalog import ENVS, REACHER
-from mini_envs.reacher import (
-    MAX_TORQUE,
-    MOTOR_RATE,
-    SUCCESS_DISTANCE,
-    ReacherEnv,
-    observation_values,
-)
+from mini_envs.reacher import SUCCESS_DISTANCE, ReacherEnv, motor_commands, observation_values
 
 
 class ReacherVectorEnv(gym.vector.VectorEnv):
@@ -85,17 +79,16 @@ class ReacherVectorEnv(gym.vector.VectorEnv):
         a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
         if np.isnan(a).any():
             raise ValueError("actions contain NaN; the reacher torques must be numbers (clipped to [-1, 1])")
-        a = np.clip(a, -1.0, 1.0)  # as ReacherEnv.step clips, ±inf to ±1
-        # as ReacherEnv.step: |τ| as each motor's force limit, -sign(τ)·MOTOR_RATE as its target speed
-        limits = (MAX_TORQUE * np.abs(a)).tolist()
-        rates = np.where(a > 0.0, -MOTOR_RATE, MOTOR_RATE).tolist()
+        weight = self.control_cost_weight
         rows = []
-        for env, (limit1, limit2), (rate1, rate2) in zip(self.envs, limits, rates, strict=True):
-            values, distance = observation_values(*env._drive(limit1, rate1, limit2, rate2), env._target)
-            rows.append((*values, distance))
+        for env, (a1, a2) in zip(self.envs, a.tolist(), strict=True):
+            # ReacherEnv.step's own arithmetic, in the same order, so every bit agrees
+            a1 = 1.0 if a1 > 1.0 else (-1.0 if a1 < -1.0 else a1)
+            a2 = 1.0 if a2 > 1.0 else (-1.0 if a2 < -1.0 else a2)
+            values, distance = observation_values(*env._drive(*motor_commands(a1, a2)), env._target)
+            rows.append((*values, distance, -distance - weight * (a1 * a1 + a2 * a2)))
         rows = np.array(rows)
-        obs, distance = rows[:, :-1].astype(np.float32), rows[:, -1]
-        reward = -distance - self.control_cost_weight * (a[:, 0] * a[:, 0] + a[:, 1] * a[:, 1])
+        obs, distance, reward = rows[:, :-2].astype(np.float32), rows[:, -2].copy(), rows[:, -1].copy()
         self._elapsed += 1
         truncated = self._elapsed >= self.max_episode_steps
         terminated = np.zeros(self.num_envs, bool)
@@ -105,11 +98,10 @@ class ReacherVectorEnv(gym.vector.VectorEnv):
             final_obs = np.full(self.num_envs, None, dtype=object)
             for i in done:
                 final_obs[i] = obs[i].copy()
-            mask = truncated.copy()
             infos = {
-                "final_obs": final_obs, "_final_obs": mask,
+                "final_obs": final_obs, "_final_obs": truncated.copy(),
                 "final_info": self._infos(np.where(truncated, distance, 0.0), truncated),
-                "_final_info": mask.copy(),
+                "_final_info": truncated.copy(),
                 **infos,
             }
             for i in done:
@@ -122,13 +114,12 @@ class ReacherVectorEnv(gym.vector.VectorEnv):
     @staticmethod
     def _infos(distance: np.ndarray, mask: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """The ``distance`` and ``is_success`` infos with their masks, as SyncVectorEnv merges them."""
-        present = np.ones(len(distance), bool) if mask is None else mask
-        return {
-            "distance": np.where(present, distance, 0.0),
-            "_distance": present.copy(),
-            "is_success": (distance < SUCCESS_DISTANCE) & present,
-            "_is_success": present.copy(),
-        }
+        if mask is None:
+            everywhere = np.ones(len(distance), bool)
+            return {"distance": distance, "_distance": everywhere,
+                    "is_success": distance < SUCCESS_DISTANCE, "_is_success": everywhere.copy()}
+        return {"distance": distance, "_distance": mask.copy(),
+                "is_success": (distance < SUCCESS_DISTANCE) & mask, "_is_success": mask.copy()}
 
     def close_extras(self, **kwargs: Any) -> None:
         for env in self.envs:

@@ -38,6 +38,7 @@ _T0 = time.perf_counter()  # before any heavy import: wall times include start-u
 
 import argparse  # noqa: E402
 import json  # noqa: E402
+import math  # noqa: E402
 import os  # noqa: E402
 import statistics  # noqa: E402
 import subprocess  # noqa: E402
@@ -358,8 +359,23 @@ def main() -> None:
           f"{'wall to goal':>12} {'final eval':>10} {'wall':>7}  note")
     summary: dict[str, list] = {}
     seed_caches: dict[int, str] = {}
+    # the race's two rows run seed by seed in turn (ppo, sac, ppo, sac, ...), so a change in the
+    # shared machine's load falls on both; their lines print once both are done
+    racing = "ppo-reacher" in rows and "sac-reacher" in rows
     for row_name in rows:
         row = ROWS[row_name]
+        if racing and row_name == "sac-reacher":
+            continue
+        if racing and row_name == "ppo-reacher":
+            for seed in seeds:
+                for name in ("ppo-reacher", "sac-reacher"):
+                    summary.setdefault(name, []).append(
+                        run_worker(name, seed, args.eval_every, shared_cache))
+            for name in ("ppo-reacher", "sac-reacher"):
+                for seed, result in zip(seeds, summary[name], strict=True):
+                    print_result(name, ROWS[name], seed, result, budget(name))
+                print_verdict(name, summary[name], seeds)
+            continue
         labels = ["cold", "warm"] if row_name == "ppo-cartpole" else [None]
         for label in labels:
             name = f"{row_name} {label}" if label else row_name
@@ -377,25 +393,30 @@ def main() -> None:
                 done = [r for r in summary[name] if "curve" in r]
                 print(f"{'':20} the collapse (rise, then the second half below half the peak): "
                       f"{sum(collapsed(r['curve']) for r in done)}/{len(done)} seeds")
-            if row["goal"] is not None:
-                ok = sum(
-                    1 for r in summary[name]
-                    if "evals" in r and steps_to_goal(r, row["goal"], row["metric"])[0] is not None
-                )
-                if row.get("need"):
-                    verdict = ("PASS" if ok >= row["need"] else "FAIL") if len(seeds) >= 3 else (
-                        "no verdict (the goal is stated for 3 seeds)")
-                    needs = f" (needs {row['need']}/3) -> {verdict}"
-                else:
-                    needs = " (reported, no bar)"
-                print(f"{'':20} goal {goal_text(row)} within {budget(row_name):,} steps: "
-                      f"{ok}/{len(seeds)} seeds{needs}")
+            print_verdict(row_name, summary[name], seeds)
     if "ppo-cartpole" in rows and "sb3-ppo-cartpole" in rows:
         speed(summary, seeds, seed_caches, args.eval_every, args.repeats)
     if "ppo-reacher" in rows and "sac-reacher" in rows:
         race(summary["ppo-reacher"], summary["sac-reacher"], seeds)
     if args.ablation:
         ablation(seeds, args.eval_every, shared_cache)
+
+
+def print_verdict(row_name: str, results: list[dict], seeds: list[int]) -> None:
+    """The row's goal line: on how many seeds an evaluation reached the goal, against its bar."""
+    row = ROWS[row_name]
+    if row["goal"] is None:
+        return
+    ok = sum(1 for r in results
+             if "evals" in r and steps_to_goal(r, row["goal"], row["metric"])[0] is not None)
+    if row.get("need"):
+        verdict = ("PASS" if ok >= row["need"] else "FAIL") if len(seeds) >= 3 else (
+            "no verdict (the goal is stated for 3 seeds)")
+        needs = f" (needs {row['need']}/3) -> {verdict}"
+    else:
+        needs = " (reported, no bar)"
+    print(f"{'':20} goal {goal_text(row)} within {budget(row_name):,} steps: "
+          f"{ok}/{len(seeds)} seeds{needs}", flush=True)
 
 
 def race(ppo: list[dict], sac: list[dict], seeds: list[int]) -> None:
@@ -414,10 +435,13 @@ def race(ppo: list[dict], sac: list[dict], seeds: list[int]) -> None:
         reached = [w for w in values if w is not None]
         median = f"median {statistics.median(reached):.1f} s" if len(reached) == len(values) else "—"
         print(f"{label:12} {cells}   {median}")
-    if None in theirs or not theirs:
-        print("no verdict: SAC did not reach the goal on every seed")
+    if not theirs:
         return
-    sac_median = statistics.median(theirs)
+    # a SAC seed that never reached the goal counts as later than any that did
+    sac_median = statistics.median(math.inf if w is None else w for w in theirs)
+    if math.isinf(sac_median):
+        print("no verdict: SAC reached the goal on fewer than half of the seeds")
+        return
     ok = all(w is not None and w < sac_median for w in ours)
     slowest = max((w for w in ours if w is not None), default=None)
     ratio = f"; PPO's slowest seed at {slowest / sac_median:.2f}x SAC's median" if slowest else ""

@@ -1,6 +1,7 @@
 """NPG's knobs (chapter 2): the KL budget δ the natural step is scaled to, and conjugate gradient.
 
-The defaults reach 400+ on the cart-pole within 200k steps.
+The defaults reach 400+ on the cart-pole within 200k steps; on the reacher ``config/tuned.py``
+adds the settings it needs there (bench/RESULTS.md, section train_onpolicy).
 """
 
 from __future__ import annotations

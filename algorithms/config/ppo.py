@@ -1,7 +1,9 @@
 """PPO's knobs (chapters 4 and 5): the clipped surrogate's ε, GAE's γ and λ, and the SGD around them.
 
 With the defaults the cart-pole reaches 475 well inside the 100k-step budget (4-12k steps on the
-bench seeds, bench/RESULTS.md).
+bench seeds, bench/RESULTS.md). On the reacher ``config/tuned.py`` adds its settings (normalised
+observations, γ 0.95, 64 envs x 50 steps, α 2e-3, a floor under log σ), with which PPO reaches 80%
+success in 150-250k steps, well before SAC in wall time.
 """
 
 from __future__ import annotations

@@ -6,7 +6,9 @@ rise, then a policy that drops the pole in about 9 steps for the rest of the run
 sweep (bench/RESULTS.md, section experiments): with 250 steps per env and V_φ's step 1e-3, α = 0.3
 fell off the cliff itself on seed 8 and ×10 collapsed on 3 seeds of 5; 500 steps per env alone
 made ×10 collapse on 5 of 5, but then α = 0.3 itself ended near 9 on 2 of 5; a V_φ learning three
-times faster kept α = 0.3 working.
+times faster kept α = 0.3 working. On the reacher ``config/tuned.py`` switches to Adam on
+normalised advantages (with the family's reacher settings): SGD on the raw Ĝ − V is the cart-pole's
+lesson, not a way to hold a fingertip within 2 cm.
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
 """TRPO's knobs (chapter 3): NPG's δ and CG, plus the backtracking line search that enforces KL ≤ δ.
 
-The defaults reach 475+ on the cart-pole within 150k steps.
+The defaults reach 475+ on the cart-pole within 150k steps; on the reacher ``config/tuned.py``
+adds the settings it needs there (bench/RESULTS.md, section train_onpolicy).
 """
 
 from __future__ import annotations

@@ -80,13 +80,14 @@ def test_best_npz_holds_the_best_periodic_evaluations_parameters(saved_run):
     assert [e["step"] for e in evals] == [2048, 4096, 6144, 8192]
     returns = [e["metrics"]["eval_return"] for e in evals]
     best = max(range(len(evals)), key=lambda i: (returns[i], -i))  # the first of the best
-    assert state.best_eval == {"step": evals[best]["step"], "mean_return": returns[best]}
+    assert state.best_eval == {"step": evals[best]["step"], "mean_return": returns[best],
+                               "metric": "return", "value": returns[best]}
     # evaluated again on the same seeds, the saved parameters give that same mean return
     again = trainer.evaluate_run(rundir.load_run(run_dir), episodes=5, which="best")
     assert again["mean_return"] == pytest.approx(returns[best])
     result = CliRunner().invoke(app, ["eval", str(run_dir), "--episodes", "5"])
     assert result.exit_code == 0, result.output
-    assert f"best.npz, from the evaluation at step {evals[best]['step']:,}" in result.output
+    assert f"best.npz, the evaluation at step {evals[best]['step']:,}" in result.output
 
 
 def test_eval_render_draws_the_episode_in_the_terminal(saved_run):

@@ -280,13 +280,17 @@ async def test_every_footer_in_chapters_with_simulations_fits_80_columns(progres
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.pause()
         cut = []
-        for chapter_id in (0, 3, 4, 6, 7, 8):
+        # the chapters whose parts have the most keys: the trust region (s, b, r), the two
+        # sliders of the clip curve, the actor step, the quadrant map; a slider's footer is its
+        # simulation's with the same ← → (one group), and every question's is the same
+        for chapter_id in (3, 4, 6, 8):
             app.open_chapter(chapter_id)
             await pilot.pause()
             screen = app.screen
             assert footer_fits(app), chapter_id
-            parts = [*screen.query(Interactive), *screen.query(Slider),
-                     *list(screen.query(QuizQuestion))[:1]]
+            parts = [*screen.query(Interactive), *list(screen.query(Slider))[:1]]
+            if chapter_id == 8:
+                parts.append(screen.query(QuizQuestion).first())
             for part in parts:
                 part.focus()
                 await pilot.pause()

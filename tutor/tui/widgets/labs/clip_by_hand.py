@@ -211,6 +211,9 @@ class ClipByHandLab(LabBase):
         self.draw(self.saved.seed)
         self.right = {(i, c) for i, c in self.saved.right if 0 <= i < len(self.rows) and c in CELLS}
         self.index = self.saved.row if 0 <= self.saved.row < len(self.rows) else 0
+        if self.row_solved():  # left off having solved it: on to the next open row
+            self.index = next((i for i in range(len(self.rows)) if not self.row_solved(i)),
+                              self.index)
 
     def remember(self) -> None:
         if self.saved is not None:

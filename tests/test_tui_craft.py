@@ -337,12 +337,18 @@ async def test_a_long_lab_title_and_a_lab_verdict_are_shown_whole(progress_path,
 
 # --- q in a chapter goes home; on home, q right after coming back asks first -----------------------
 async def test_esc_q_from_a_chapter_does_not_quit_and_q_again_does(progress_path):
-    app = TutorApp(start_chapter=4, progress_path=progress_path)
+    app = TutorApp(progress_path=progress_path)
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.pause()
+        await pilot.press("down", "down", "down", "down", "enter")
+        await pilot.pause()
+        assert isinstance(app.screen, ChapterScreen) and app.screen.chapter.id == 4
         await pilot.press("escape", "q")  # home, then the q meant for the chapter
         await pilot.pause()
         assert isinstance(app.screen, HomeScreen) and app.return_code is None
+        # back home the cursor is still on chapter 4's row, though "continue" came in above
+        chapters = app.screen.query_one("#chapters")
+        assert chapters.get_option_at_index(chapters.highlighted).id == "chapter-4"
         await pilot.press("enter", "q", "q")  # into a chapter, q home, q asks
         await pilot.pause()
         assert isinstance(app.screen, HomeScreen) and app.return_code is None

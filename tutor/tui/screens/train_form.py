@@ -53,7 +53,9 @@ class TrainFormScreen(TutorScreen):
                 tooltip="start training with these settings"),
         Binding("escape", "app.go_home", "Home", id="train.form.home"),
         Binding("f2", "runs", "Runs", id="train.form.runs", tooltip="the runs browser"),
-        Binding("question_mark", "app.show_help_screen", "Help", id="train.form.help"),
+        # F1, not ?: the form's boxes take ? as text, and the footer should name a key that
+        # works wherever the focus is (? still opens the help from the radio sets)
+        Binding("f1", "app.show_help_screen", "Help", id="train.form.help"),
     ]
 
     def __init__(self, algo: str = "ppo", env_id: str | None = None) -> None:

@@ -29,12 +29,18 @@ class CursorList(OptionList):
         self._cursor_at: int | None = None  # the row drawn with the cursor
 
     def set_rows(self, rows: Sequence[tuple[Text, str | None]]) -> None:
-        """Replace every option with ``(prompt, id)`` rows; the highlight keeps its place (or
-        the last row's, when the list got shorter)."""
+        """Replace every option with ``(prompt, id)`` rows; the highlight stays on the option it
+        was on (by id: a row added above does not move it), else keeps its place (or the last
+        row's, when the list got shorter)."""
         highlighted = self.highlighted
+        was_on = self.get_option_at_index(highlighted).id if highlighted is not None else None
+        ids = [option_id for _, option_id in rows]
         self.clear_options()
         self._prompts = [prompt for prompt, _ in rows]
-        at = min(highlighted or 0, len(rows) - 1) if rows else None
+        if was_on is not None and was_on in ids:
+            at = ids.index(was_on)
+        else:
+            at = min(highlighted or 0, len(rows) - 1) if rows else None
         self._cursor_at = at
         self.add_options([Option(self._drawn(i, i == at), id=option_id)
                           for i, (_, option_id) in enumerate(rows)])

@@ -412,9 +412,6 @@ async def test_a_hand_lab_touched_counts_as_tried(progress_path):
     assert json.loads(progress_path.read_text())["chapters"]["5"]["labs"] == {lab.slug: []}
 
 
-@pytest.mark.xfail(strict=True, reason="tutor/cli/main.py's progress command still prints "
-                   "len(sims); it should print progress.parts_tried (the change is in the report "
-                   "of issue 21's terminal craft: the CLI is another engineer's file)")
 def test_tutor_progress_counts_tried_parts_as_home_does(progress_path, monkeypatch):
     from typer.testing import CliRunner
 

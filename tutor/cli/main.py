@@ -205,19 +205,23 @@ def progress(
         print(f"Your code lab files in {labs_dir()} are kept; `tutor lab reset NAME` starts "
               "one over.")
         return
+    from chapters.index import chapter_index
     from chapters.loader import load_chapters
 
     saved = store.Progress.load(path)
     if saved.notice:
         print(saved.notice)
     print(f"Progress file: {path}")
+    # "N/M tried" counts as the home screen does: simulations moved and hand labs touched
+    parts = {info.id: info.parts for info in chapter_index()}
     for ch in load_chapters():
         mine = saved.chapters.get(ch.id)
         if mine is None:
             continue
         right, total = mine.score(ch.question_count)
-        print(f"  {ch.id} {ch.title}: {'read' if mine.read else 'opened'}, "
-              f"{len(mine.sims)} simulation(s) tried, quiz {right}/{total}")
+        tried = f", {store.parts_tried(mine)}/{parts[ch.id]} tried" if parts.get(ch.id) else ""
+        print(f"  {ch.id} {ch.title}: {'read' if mine.read else 'opened'}{tried}, "
+              f"quiz {right}/{total}")
     solved = [name for name, lab in sorted(saved.code_labs.items()) if lab.solved]
     if saved.code_labs:
         from tutor.labs.catalog import ORDER

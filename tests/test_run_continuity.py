@@ -172,3 +172,15 @@ def test_labels_name_one_run_each(runs_dir):
     assert labels == ["ppo library s0", "ppo library s0 (2)", "ppo library s0 (3)"]
     assert rundir.resolve_run("ppo library s0 (2)") == runs_dir / "b"
     assert rundir.resolve_run("ppo library s0") == runs_dir / "a"
+
+
+def test_the_train_title_fits_its_two_rows_with_fifteen_runs():
+    histories = []
+    for i in range(15):
+        histories.append(rundir.RunHistory(rundir.RunState(
+            "ppo", CARTPOLE, f"/tmp/r{i}", label=f"PPO ε = 0.{i % 9 + 1} s{i}")))
+    screen = TrainScreen(histories, "PPO with ε = 0.1, 0.2 and 0.4")
+    title = screen.title_text()
+    assert len(title) <= TrainScreen.TITLE_ROOM and "▶PPO ε = 0.1 s0 (run 1 of 15" in title
+    few = TrainScreen(histories[:2], "two").title_text()
+    assert "▶PPO ε = 0.1 s0 · PPO ε = 0.2 s1" in few

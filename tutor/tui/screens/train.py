@@ -180,11 +180,24 @@ class TrainScreen(TutorScreen):
             self.query_one("#chart-return", ChartView).redraw()
             self.query_one("#chart-panel", ChartView).redraw()
 
+    #: The title bar's room: two rows of 80 columns.
+    TITLE_ROOM = 2 * 80 - 2
+
     def _update_status(self) -> None:
+        self.query_one("#title-bar", Static).update(self.title_text())
+        self.query_one("#train-status", Static).update(self.status_text())
+
+    def title_text(self) -> str:
+        """Every run's name, the selected one marked ▶; when they do not fit the title's two
+        rows (a seed group of fifteen), the selected one and where it stands among them."""
+        head = f" Train · {self.heading + ' · ' if self.heading else ''}"
+        titles = self.titles()
         names = " · ".join(("▶" if i == self.selected else "") + title
-                           for i, title in enumerate(self.titles()))
-        self.query_one("#title-bar", Static).update(
-            f" Train · {self.heading + ' · ' if self.heading else ''}{names}")
+                           for i, title in enumerate(titles))
+        if len(head) + len(names) <= self.TITLE_ROOM:
+            return head + names
+        return (f"{head}▶{titles[self.selected]} (run {self.selected + 1} of {len(titles)}; "
+                "[ ] the others)")
         self.query_one("#train-status", Static).update(self.status_text())
 
     def status_text(self) -> Text:

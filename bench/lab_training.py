@@ -1,60 +1,128 @@
-"""Train with your code, at full length: each trainable lab's reference solution in place of the
-library's function, beside the library's own run on the same seed, to the bench goal.
+"""Train with your code, and with each named mistake: where each parts from the library's curve.
 
-    python bench/lab_training.py                     # clip, gae and td3-target, seed 0
-    python bench/lab_training.py --labs clip --seeds 0 1 2
+For every lab that trains, at the lab's own budget, env and seed (what `tutor lab train NAME`
+runs): the library's run, the reference solution in place of the library's functions, and one
+run per named mistake, each from the learner-style wrong file of tests/lab_mistakes.py (a debug
+lab's planted file and its wrong fixes). All runs of a lab share one seed and Config and go
+through the run queue side by side (`tutor.runs.queue`, one process per core), each learner run
+installed as `tutor lab train` installs it (RunSpec.setup).
 
-For each pair it prints both runs' status, the step at which the deterministic evaluation first
-reached 475, and whether every episode return of the learner's run equals the library's (the
-check the Train screen's status line gives). The goal: both reach 475 (PPO on
-mini_envs/CartPole-v0, TD3 on mini_envs/CartPoleContinuous-v0) with equal curves.
+    python bench/lab_training.py                         # every trainable lab, every mistake
+    python bench/lab_training.py --labs clip debug-sac   # some labs
+    python bench/lab_training.py --reference-only        # the reference solutions only
+
+It prints one row per run (markdown): where its episode returns first differ from the
+library's (episode and step), the mean return of the last 10 episodes and of the final
+deterministic evaluation, both beside the library's, the gap (the library's final evaluation
+minus the run's), and the verdict: a mistake *shows* when its run ends at least 10% of the env's
+goal below the library's (final evaluation or last 10 episodes), or fails, or misses a goal the
+library reaches, or reaches it at least 1.5 times later; otherwise it does not show at this scale
+(and its lab says why in lab.toml's [quiet]). The reference rows say whether the curves are equal
+episode for episode.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import sys
 import tempfile
 import time
 from pathlib import Path
 
+HERE = Path(__file__).resolve().parent
+
+
+def verdict(lab, name: str, result, library, yours) -> str:
+    """What the row says: equal / parts, for the reference; shows / does not show, for a mistake.
+
+    A mistake shows when its run fails, or ends at least 10% of the env's goal below the
+    library's (in the final evaluation or in the last 10 episodes), or misses the goal the
+    library reaches, or reaches it at least 1.5 times later. A run that parts and ends higher by
+    as much on both counts is said so: on one seed a mistake can happen to help.
+    """
+    if yours.status in ("error", "nan", "interrupted"):
+        return f"**shows**: the run ended with {yours.status}"
+    if name == "reference":
+        return "equal curves" if result.equal else "parts (float32 rounding)"
+    goal = library.goal.value if library.goal is not None else None
+    margin = 0.1 * goal if goal is not None else 0.0
+    gaps = [lib - run for lib, run in (result.final_eval, result.recent)
+            if lib is not None and run is not None]
+    reasons = []
+    if any(gap >= margin for gap in gaps):
+        reasons.append("ends lower")
+    lib_goal, your_goal = result.goal_steps
+    if lib_goal is not None and your_goal is None:
+        reasons.append("never reaches the goal")
+    elif lib_goal is not None and your_goal is not None and your_goal >= 1.5 * lib_goal:
+        reasons.append("reaches the goal later")
+    if reasons:
+        return "**shows**: " + ", ".join(reasons)
+    quiet = " (lab says why)" if name in lab.quiet else " (**not in [quiet]**)"
+    if result.equal:
+        return "equal curves" + quiet
+    if gaps and all(gap <= -margin for gap in gaps):
+        return "parts, ends higher on this seed" + quiet
+    return "parts, ends alike" + quiet
+
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--labs", nargs="+", default=["clip", "gae", "td3-target"])
-    parser.add_argument("--seeds", nargs="+", type=int, default=[0])
-    parser.add_argument("--steps", type=int, default=None, help="default: each Config's budget")
+    parser.add_argument("--labs", nargs="+", default=None)
+    parser.add_argument("--reference-only", action="store_true")
+    parser.add_argument("--seed", type=int, default=None, help="default: each lab's own")
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp(prefix="rl-tutor-lab-bench-"))
     os.environ.setdefault("RL_TUTOR_RUNS", str(work / "runs"))
     os.environ.setdefault("RL_TUTOR_JAX_CACHE", str(work / "jax"))
+    sys.path.insert(0, str(HERE.parent / "tests"))
 
-    from algorithms import rundir
-    from tutor.cli.lab import train_headless
+    from lab_mistakes import DEBUG_WRONG, WRONG
+
     from tutor.labs import training
-    from tutor.labs.catalog import lab
+    from tutor.labs.catalog import labs
+    from tutor.runs.headless import follow
+    from tutor.runs.queue import RunQueue
 
-    ok = True
-    for name in args.labs:
-        for seed in args.seeds:
-            the_lab = lab(name)
-            path = work / "labs" / the_lab.file_name
+    names = args.labs or [n for n, lab in labs().items() if lab.trains]
+    print(f"# python bench/lab_training.py {' '.join(sys.argv[1:])}".rstrip())
+    print("| lab | run | parts at (episode, step) | last 10 episodes: library / run | final "
+          "evaluation: library / run | gap | verdict |")
+    print("|---|---|---|---|---|---|---|")
+    for name in names:
+        lab = labs()[name]
+        seed = lab.seed if args.seed is None else args.seed
+        library = training.library_spec(lab, seed=seed)
+        runs = [("reference", lab.solution())]
+        if not args.reference_only:
+            runs += (DEBUG_WRONG if lab.debug else WRONG).get(name, [])
+        specs = [library]
+        for label, text in runs:
+            path = work / "labs" / f"{name}-{label}" / lab.file_name
             path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(the_lab.solution(), encoding="utf-8")
-            specs = training.specs(the_lab, path, steps=args.steps, seed=seed)
-            print(f"== {name}, seed {seed}: {specs[0].algo} on {specs[0].env_id}, "
-                  f"{specs[0].config.total_steps:,} steps each", flush=True)
-            started = time.monotonic()
-            code = train_headless(specs)
-
-            runs = [rundir.read_history(Path(s.out)) for s in specs]
-            result = training.compare(*runs)
-            reached = all(r.goal_step is not None for r in runs)
-            ok &= code == 0 and result.equal and reached
-            print(f"   {'PASS' if code == 0 and result.equal and reached else 'FAIL'}: "
-                  f"both reach the goal: {reached}; equal curves: {result.equal} "
-                  f"({result.episodes} episodes); {time.monotonic() - started:.0f} s", flush=True)
-    raise SystemExit(0 if ok else 1)
+            path.write_text(text, encoding="utf-8")
+            specs.append(training.learner_spec(lab, path, library, label))
+        started = time.monotonic()
+        queue = RunQueue()
+        sessions = queue.submit(specs)
+        follow(queue, sessions)
+        wall = time.monotonic() - started
+        base = sessions[0].data
+        for (label, _), session in zip(runs, sessions[1:], strict=True):
+            data = session.data
+            result = training.compare(base, data)
+            first = ("none" if result.first_difference is None else
+                     f"{result.first_difference + 1}, {result.part_step:,}"
+                     if result.part_step is not None else f"{result.first_difference + 1}")
+            recent = " / ".join(training._num(x) for x in result.recent)
+            final = " / ".join(training._num(x) for x in result.final_eval)
+            gap = training._num(result.gap)
+            print(f"| {name} | {label} | {first} | {recent} | {final} | {gap} | "
+                  f"{verdict(lab, label, result, base, data)} |", flush=True)
+        print(f"| {name} | (library: {library.algo} on {library.env_id}, "
+              f"{library.config.total_steps:,} steps, seed {seed}; {len(specs)} runs in "
+              f"{wall:.0f} s) | | | | | |", flush=True)
 
 
 if __name__ == "__main__":

@@ -582,12 +582,31 @@ def polyak_update(xp, target, online, tau):
 #: The debug labs: the planted file (the template), and wrong fixes of the fixed file.
 DEBUG_WRONG = {
     "debug-ppo": [
-        ("every_minibatch", _fixed(
-            "debug-ppo", "        minibatch = jax.tree.map(lambda x: x[indices], samples)\n",
-            "        minibatch = jax.tree.map(lambda x: x[indices], samples)\n"
-            "        dist = ppo.pi.distribution(params[\"policy\"], minibatch[\"obs\"], spec)\n"
-            "        minibatch = dict(minibatch, log_probs=ppo.pi.log_prob(\n"
-            "            dist, minibatch[\"actions\"], spec))\n")),
+        ("every_epoch", _fixed(
+            "debug-ppo", """    def minibatch_step(carry, indices):
+        params, opt_state = carry
+        minibatch = jax.tree.map(lambda x: x[indices], samples)
+""", """    def minibatch_step(carry, indices):
+        params, opt_state, current = carry
+        minibatch = jax.tree.map(lambda x: x[indices], current)
+""").replace("""        params = optax.apply_updates(params, updates)
+        return (params, opt_state), aux
+
+    def epoch(carry, permutation):
+        return jax.lax.scan(minibatch_step, carry,
+                            permutation.reshape(config.num_minibatches, -1))
+""", """        params = optax.apply_updates(params, updates)
+        return (params, opt_state, current), aux
+
+    def epoch(carry, permutation):
+        params, opt_state = carry
+        dist = ppo.pi.distribution(params["policy"], samples["obs"], spec)
+        current = dict(samples, log_probs=ppo.pi.log_prob(dist, samples["actions"], spec))
+        (params, opt_state, _), aux = jax.lax.scan(
+            minibatch_step, (params, opt_state, current),
+            permutation.reshape(config.num_minibatches, -1))
+        return (params, opt_state), aux
+""")),
         ("one_epoch", _fixed("debug-ppo", 'batch["shuffles"])', 'batch["shuffles"][:1])')),
     ],
     "debug-gae": [

@@ -368,3 +368,17 @@ def test_the_checks_fixed_in_review():
              and c.mistakes["clip_noise_to_box"] != c.expected
              and c.mistakes["clip_noise_to_box"] != c.mistakes["noise_not_clipped"]]
     assert named
+
+
+def test_every_named_mistake_of_a_lab_that_trains_has_a_file_to_train():
+    """bench/lab_training.py trains each named mistake beside the library (bench/RESULTS.md):
+    each has a learner-style file; a mistake that does not show says why in [quiet]."""
+    from lab_mistakes import DEBUG_WRONG
+
+    for name, lab in LABS.items():
+        if not lab.trains:
+            continue
+        files = {m for m, _ in (DEBUG_WRONG if lab.debug else WRONG)[name]}
+        assert set(lab.mistakes) - {"shape", "non_finite"} == files, name
+        assert set(lab.quiet) <= files, name
+        assert all(len(why) > 40 for why in lab.quiet.values()), name

@@ -117,3 +117,145 @@ def test_the_verdict_says_where_two_curves_part_in_returns():
     shorter = compare(run([10.0, 20.0]), run([10.0]))
     assert shorter.first_difference == 1 and not shorter.equal
     assert not compare(run([]), run([])).equal
+
+
+# --- the labs added in issue 22: the reference solutions in place compute the library's numbers
+
+
+def _cartpole_batch(seed=0, t=16, n=4):
+    """A PPO state and a random [T, N] rollout of the cart-pole's shapes."""
+    from algorithms.common import policy as pi
+    from algorithms.config import parse_config
+    from mini_envs.catalog import CARTPOLE
+
+    obs_dim, spec = pi.spaces_of_env(CARTPOLE)
+    config = parse_config("ppo", [], seed=seed)
+    state = ppo.init_state(config, np.random.default_rng(seed), obs_dim, spec)
+    rng = np.random.default_rng(seed + 1)
+    batch = {"obs": rng.normal(size=(t, n, obs_dim)), "actions": rng.integers(0, 2, (t, n)),
+             "rewards": np.ones((t, n)), "dones": (rng.random((t, n)) < 0.1).astype(float),
+             "last_obs": rng.normal(size=(n, obs_dim))}
+    batch = {k: jnp.asarray(v, jnp.int32 if k == "actions" else jnp.float32)
+             for k, v in batch.items()}
+    return config, spec, state, batch
+
+
+def _install(name, tmp_path, monkeypatch):
+    """The reference solution put in place, the library's functions kept to compare."""
+    import importlib
+
+    path = tmp_path / lab(name).file_name
+    path.write_text(lab(name).solution())
+    functions = training.adapters(name, training.load_module(path))
+    originals = {}
+    for (module_name, fn), new in functions.items():
+        module = importlib.import_module(module_name)
+        originals[fn] = getattr(module, fn)
+        monkeypatch.setattr(module, fn, new)
+    return originals
+
+
+def test_reference_ppo_loss_is_the_librarys_loss_and_gradient(tmp_path, monkeypatch):
+    config, spec, state, batch = _cartpole_batch()
+    samples, _ = ppo.rollout_samples(state[0], batch, config, spec)
+    library = _install("ppo-loss", tmp_path, monkeypatch)["ppo_loss"]
+    grad = lambda f: jax.jit(jax.value_and_grad(lambda p: f(p, samples, config, spec)[0]))  # noqa: E731
+    (mine, g_mine), (want, g_want) = grad(ppo.ppo_loss)(state[0]), grad(library)(state[0])
+    assert np.array_equal(mine, want)
+    assert all(np.array_equal(a, b) for a, b in zip(jax.tree.leaves(g_mine),
+                                                   jax.tree.leaves(g_want), strict=True))
+    aux_mine, aux_want = ppo.ppo_loss(state[0], samples, config, spec)[1], library(
+        state[0], samples, config, spec)[1]
+    assert set(aux_mine) == set(aux_want)
+    assert all(np.allclose(aux_mine[k], aux_want[k], rtol=1e-6) for k in aux_want)
+
+
+def test_reference_alpha_loss_and_target_entropy_are_the_librarys(tmp_path, monkeypatch):
+    from algorithms import sac
+    from algorithms.common.offpolicy import ActionBox
+    from algorithms.config import parse_config
+
+    library = _install("sac-alpha", tmp_path, monkeypatch)
+    config, box = parse_config("sac", []), ActionBox((-1.0, -1.0), (1.0, 1.0))
+    assert sac.target_entropy(config, box) == library["target_entropy"](config, box) == -2.0
+    logp = jnp.asarray(np.random.default_rng(3).normal(size=256), jnp.float32)
+    mine = jax.jit(jax.value_and_grad(sac.alpha_loss))(jnp.float32(-1.3), logp, -2.0)
+    want = jax.jit(jax.value_and_grad(library["alpha_loss"]))(jnp.float32(-1.3), logp, -2.0)
+    assert np.array_equal(mine[0], want[0]) and np.array_equal(mine[1], want[1])
+
+
+def test_reference_line_search_takes_the_librarys_step(tmp_path, monkeypatch):
+    from algorithms import trpo
+
+    library = _install("line-search", tmp_path, monkeypatch)
+    f = jnp.asarray([[4.0, 0.0], [0.0, 0.5]], jnp.float32)
+
+    def problem(growth):
+        theta0 = jnp.asarray([0.3, -0.2], jnp.float32)
+        surrogate = lambda th: jnp.sum(th - theta0) - 0.05 * jnp.sum((th - theta0) ** 2)  # noqa: E731
+        q = lambda th: 0.5 * (th - theta0) @ f @ (th - theta0)  # noqa: E731
+        kl = lambda th: q(th) * (1 + growth * jnp.sqrt(2 * q(th)))  # noqa: E731
+        return surrogate, kl, theta0
+
+    for growth in (0.0, 3.0, 40.0):  # accepted at once, after a backtrack, after several
+        surrogate, kl, theta0 = problem(growth)
+        step = jnp.asarray([0.03, 0.24], jnp.float32)
+
+        def search(accept_fn, search_fn, s=surrogate, k=kl, t=theta0, st=step):
+            return jax.jit(lambda: search_fn(accept_fn(s, k, t, 0.02), t, st, 10, 0.5))()
+
+        mine = search(trpo.acceptance, trpo.backtracking_line_search)
+        want = search(library["acceptance"], library["backtracking_line_search"])
+        for a, b in zip(mine, want, strict=True):
+            assert np.array_equal(a, b), growth
+    # the record TRPO's probe keeps runs the library's test, which the replacement still is
+    surrogate, kl, theta0 = problem(3.0)
+    test = trpo.acceptance(surrogate, kl, theta0, 0.02)
+    assert bool(test(theta0 + 0.5 * jnp.asarray([0.03, 0.24]))) and not bool(
+        test(theta0 + jnp.asarray([0.03, 0.24])))
+
+
+def test_reference_reward_to_go_and_loss_are_reinforces(tmp_path, monkeypatch):
+    from algorithms import reinforce
+    from algorithms.config import parse_config
+
+    _, spec, state, batch = _cartpole_batch(seed=4)
+    config = parse_config("reinforce", [])
+    assert not config.normalize_advantages
+    library = _install("policy-gradient", tmp_path, monkeypatch)
+    mine = jax.jit(lambda: reinforce.rollout_samples(state[0], batch, config, spec))()
+    want = jax.jit(lambda: library["rollout_samples"](state[0], batch, config, spec))()
+    # jax unrolls the learner's Python loop where the library scans: XLA fuses the two
+    # differently, and a return may differ in its last bit (so these curves part by rounding)
+    for key in ("returns", "advantages"):
+        assert np.allclose(mine[key], want[key], rtol=1e-6, atol=1e-6), key
+        assert np.max(np.abs(mine[key] - want[key])) <= 4 * np.finfo(np.float32).eps * np.max(
+            np.abs(want[key]))
+    assert np.array_equal(mine["obs"], want["obs"])
+    # given the same samples, the loss and its gradient are the library's bit for bit
+    same = dict(want, values=want["returns"] - want["advantages"])
+    grad = lambda f, s: jax.jit(jax.value_and_grad(lambda p: f(p, s, spec)))(state[0]["policy"])  # noqa: E731
+    (l1, g1), (l2, g2) = grad(reinforce.policy_gradient_loss, same), grad(
+        library["policy_gradient_loss"], dict(want, advantages=same["returns"] - same["values"]))
+    assert np.array_equal(l1, l2)
+    assert all(np.array_equal(a, b) for a, b in zip(jax.tree.leaves(g1), jax.tree.leaves(g2),
+                                                   strict=True))
+    with pytest.raises(ValueError, match="normalize_advantages=False"):
+        training.check_config("policy-gradient", parse_config(
+            "reinforce", ["normalize_advantages=true"]))
+
+
+def test_before_training_a_mistake_that_does_not_show_is_said_so(tmp_path):
+    from lab_mistakes import WRONG
+
+    from tutor.labs import runner
+
+    text = dict(WRONG["clip"])["fixed_eps"]
+    path = tmp_path / "clip.py"
+    path.write_text(text)
+    report = runner.run(lab("clip"), path, jax="never", in_process=True)
+    notes = training.quiet_notes(report)
+    assert len(notes) == 1 and lab("clip").quiet["fixed_eps"] in notes[0]
+    assert notes[0].startswith("Your code looks like “Your band does not follow ε")
+    path.write_text(dict(WRONG["clip"])["no_min"])  # a mistake that shows: no note
+    assert training.quiet_notes(runner.run(lab("clip"), path, jax="never", in_process=True)) == []

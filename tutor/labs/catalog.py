@@ -65,6 +65,7 @@ class Lab:
     env: str = ""  # the env its runs train on ("" = the algorithm family's usual cart-pole)
     steps: int | None = None  # the budget of `tutor lab train` (None: the Config's)
     seed: int = 0  # the seed `tutor lab train` uses when none is given
+    settings: tuple[str, ...] = ()  # Config settings both runs train with ("num_steps=32")
 
     @property
     def debug(self) -> bool:
@@ -119,7 +120,7 @@ def _read(name: str) -> Lab:
                    tuple(data["hints"]["ladder"]), dict(data.get("mistakes", {})),
                    data.get("trains", ""), kind, data["hints"].get("worked", ""), quiet,
                    data.get("env", ""), int(steps) if steps is not None else None,
-                   int(data.get("seed", 0)))
+                   int(data.get("seed", 0)), tuple(data.get("settings", ())))
     except (OSError, KeyError, tomllib.TOMLDecodeError) as exc:
         raise LabError(f"lab {name}: {exc.__class__.__name__}: {exc}") from exc
 

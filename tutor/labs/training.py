@@ -299,19 +299,33 @@ def env_of(lab: Lab) -> str:
 def specs(lab: Lab, path: Path, steps: int | None = None, seed: int = 0) -> list:
     """[the library's run, the learner's run]: the same algorithm, env, Config and seed; the
     budget is ``steps``, else the lab's own (``steps`` in lab.toml), else the Config's."""
+    library = library_spec(lab, steps, seed)
+    return [library, learner_spec(lab, path, library, f"your {lab.name}")]
+
+
+def library_spec(lab: Lab, steps: int | None = None, seed: int = 0):
+    """The library's own run for ``lab``: its algorithm on its env, the lab's budget."""
     from algorithms.config import parse_config
     from algorithms.rundir import new_run_dir
     from tutor.runs.spec import RunSpec
 
     env = env_of(lab)
-    config = parse_config(lab.trains, [], steps=steps if steps is not None else lab.steps,
-                          seed=seed, env_id=env)
-    library = RunSpec(lab.trains, env, config, out=str(new_run_dir(lab.trains)),
-                      label=f"{lab.trains} library s{seed}", experiment=f"lab-{lab.name}")
-    yours = RunSpec(lab.trains, env, config, out=str(new_run_dir(lab.trains)),
-                    label=f"{lab.trains} your {lab.name} s{seed}", experiment=f"lab-{lab.name}",
-                    lab=lab.name, lab_file=str(path), setup="tutor.labs.training:install_for_run")
-    return [library, yours]
+    config = parse_config(lab.trains, lab.settings,
+                          steps=steps if steps is not None else lab.steps, seed=seed, env_id=env)
+    return RunSpec(lab.trains, env, config, out=str(new_run_dir(lab.trains)),
+                   label=f"{lab.trains} library s{config.seed}", experiment=f"lab-{lab.name}")
+
+
+def learner_spec(lab: Lab, path: Path, library: Any, label: str):
+    """A run like ``library`` (same algorithm, env, Config, seed) with the file at ``path`` in
+    place of the library's functions; ``label`` names it ("your clip")."""
+    from algorithms.rundir import new_run_dir
+    from tutor.runs.spec import RunSpec
+
+    return RunSpec(lab.trains, library.env_id, library.config, out=str(new_run_dir(lab.trains)),
+                   label=f"{lab.trains} {label} s{library.config.seed}",
+                   experiment=f"lab-{lab.name}", lab=lab.name, lab_file=str(path),
+                   setup="tutor.labs.training:install_for_run")
 
 
 # --- the comparison ------------------------------------------------------------------------------

@@ -1,10 +1,10 @@
 """Debug lab `debug-ppo`: the fixed file.
 
-The planted line brought log π of the samples "up to date" with the policy at the start of every
-epoch. Then each epoch's ratios start at 1 again: the clip, which should hold the policy near the
-one that collected the rollout over all the epochs, holds it only near where the last epoch left
-it, and K epochs can move it K times as far. The ratio's denominator is the rollout's policy,
-fixed for the whole update.
+The planted lines brought log π of each minibatch "up to date" with the policy before its step.
+Then every ratio is exactly 1 when its gradient is taken, the clip never acts, and each of the
+K·(minibatches) steps is a plain policy-gradient step on reused data: the policy runs off the
+cliff of chapter 0. The ratio's denominator is the policy that collected the rollout, fixed for
+the whole update.
 """
 
 from functools import partial

@@ -36,24 +36,21 @@ def update(state, batch, config, spec):
     loss_and_grad = jax.value_and_grad(ppo.ppo_loss, has_aux=True)
 
     def minibatch_step(carry, indices):
-        params, opt_state, samples = carry
+        params, opt_state = carry
         minibatch = jax.tree.map(lambda x: x[indices], samples)
+        # the policy has moved since the rollout: bring log π of these
+        # samples up to date with it
+        dist = pi.distribution(params["policy"], minibatch["obs"], spec)
+        minibatch["log_probs"] = pi.log_prob(dist, minibatch["actions"], spec)
         (_, aux), grads = loss_and_grad(params, minibatch, config, spec)
         aux["grad_norm"] = optax.tree.norm(grads)
         updates, opt_state = optimizer.update(grads, opt_state, params)
         params = optax.apply_updates(params, updates)
-        return (params, opt_state, samples), aux
+        return (params, opt_state), aux
 
     def epoch(carry, permutation):
-        params, opt_state = carry
-        # each epoch starts from the policy the last one left: bring log π of
-        # the samples up to date with it
-        dist = pi.distribution(params["policy"], samples["obs"], spec)
-        current = dict(samples, log_probs=pi.log_prob(dist, samples["actions"], spec))
-        (params, opt_state, _), aux = jax.lax.scan(
-            minibatch_step, (params, opt_state, current),
-            permutation.reshape(config.num_minibatches, -1))
-        return (params, opt_state), aux
+        return jax.lax.scan(minibatch_step, carry,
+                            permutation.reshape(config.num_minibatches, -1))
 
     (params, opt_state), aux = jax.lax.scan(epoch, (params, opt_state),
                                             batch["shuffles"])

@@ -86,7 +86,7 @@ def one_update(learner, seed: int = 0, warmup: int = 0) -> dict:
                            spec)
     out = {"value": list(yours), "expected": list(library)}
     if not close(list(yours), list(library), 1e-4, 1e-7):
-        slips = {"planted": _variant("epoch"), "every_minibatch": _variant("minibatch"),
+        slips = {"planted": _variant("minibatch"), "every_epoch": _variant("epoch"),
                  "one_epoch": _variant("never", epochs=1)}
         out["mistakes"] = {key: list(policy_shift(state, update(state, batch, config, spec)[0],
                                                   batch, config, spec))

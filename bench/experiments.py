@@ -241,6 +241,19 @@ def measure_quadrants(runs: list[Recorded]) -> Measures:
     return m
 
 
+def measure_race(runs: list[Recorded]) -> Measures:
+    m: Measures = {}
+    for rec in runs:
+        name = rec.data.title.split(" ")[0]
+        reached = ex.goal_reached(rec.data)
+        m[f"{name} steps to 80%"] = int(reached[0]) if reached else None
+        m[f"{name} seconds to 80%"] = reached[1] if reached else None
+        success = rec.metric("eval_success")
+        m[f"{name} best success"] = max(success, default=None)
+        m[f"{name} run seconds"] = rec.data.wall_time
+    return m
+
+
 #: With γ = 0.99 and +1 per step, no cart-pole return from a start state can exceed this.
 BEST_POSSIBLE = (1 - 0.99 ** 500) / (1 - 0.99)
 #: SAC's default target entropy −dim(A): the continuous cart-pole has one action dimension.
@@ -291,6 +304,14 @@ CLAIMS: dict[str, list[Claim]] = {
         Claim("both reach 475 in a periodic evaluation",
               lambda m: m["fixed first eval ≥ 475 at"] is not None
               and m["auto first eval ≥ 475 at"] is not None),
+    ],
+    "race": [
+        Claim("both reach 80% success in a periodic evaluation",
+              lambda m: None not in (m["PPO seconds to 80%"], m["SAC seconds to 80%"])),
+        Claim("SAC needs fewer env steps to get there",
+              lambda m: m["SAC steps to 80%"] < m["PPO steps to 80%"]),
+        Claim("PPO gets there sooner in wall-clock seconds",
+              lambda m: m["PPO seconds to 80%"] < m["SAC seconds to 80%"]),
     ],
     "quadrants": [
         Claim("all three reach 475 within the budget (moving average of training returns)",
@@ -351,7 +372,7 @@ ACROSS: dict[str, list[AcrossSeeds]] = {
 MEASURES: dict[str, Callable[[list[Recorded]], Measures]] = {
     "cliff": measure_cliff, "trpo-vs-ppo": measure_kl, "ppo-eps": measure_eps,
     "ddpg-vs-td3": measure_overestimation, "sac-alpha": measure_entropy,
-    "quadrants": measure_quadrants,
+    "quadrants": measure_quadrants, "race": measure_race,
 }
 
 

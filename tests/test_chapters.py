@@ -144,7 +144,8 @@ def test_every_experiment_builds_a_valid_config_and_shows_its_command():
             settings = [words[i + 1] for i, w in enumerate(words) if w == "--set"]
             steps = int(words[words.index("--steps") + 1]) if "--steps" in words else None
             assert words[2] == run.algo and words[words.index("--env") + 1] == run.env, name
-            assert parse_config(run.algo, settings, steps=steps) == run.config(), name
+            # the command applies the settings tuned for its env, as `tutor train --env` does
+            assert parse_config(run.algo, settings, steps=steps, env_id=run.env) == run.config(), name
 
 
 # --- fair written questions -----------------------------------------------------------------------

@@ -126,3 +126,23 @@ def test_a_missing_run_leaves_the_others_described():
                                         (1_200_000, "1.2M")])
 def test_steps_text(step, text):
     assert steps_text(step) == text
+
+
+def test_the_race_says_who_reached_80_percent_first_in_seconds():
+    from mini_envs.catalog import REACHER
+
+    def run(title, seconds_per_step, reach_at, steps):
+        data = RunHistory(RunState("ppo", REACHER, "", label=title))
+        for step in range(1000, steps + 1, 1000):
+            success = 0.9 if step >= reach_at else 0.3
+            data.add({"kind": "update", "step": step, "wall_time": step * seconds_per_step,
+                      "metrics": {"eval_success": success, "eval_return": -5.0}})
+        return data
+
+    ppo = run("PPO (on-policy, 64 arms at once)", 0.0002, 160_000, 300_000)  # 32 s to 80%
+    sac = run("SAC (off-policy, replay)", 0.003, 35_000, 60_000)  # 105 s to 80%
+    line = outcome("race", [ppo, sac])
+    assert line == ("PPO reached 80% success in 32 s (160k steps); SAC reached 80% success in "
+                    "105 s (35k steps); PPO first, 3.3× sooner.")
+    late = run("SAC (off-policy, replay)", 0.003, 10**9, 60_000)
+    assert "SAC did not reach 80% success in 60k steps (best 30%)" in outcome("race", [ppo, late])

@@ -8,9 +8,10 @@ what the runs show on every seed ``bench/experiments.py`` checks (0-4; bench/RES
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
-from mini_envs.catalog import CARTPOLE
+from mini_envs.catalog import CARTPOLE, REACHER
 from mini_envs.catalog import CARTPOLE_CONTINUOUS as CARTPOLE_CONT
 
 
@@ -51,6 +52,8 @@ class Experiment:
     #: seeds each run is trained on side by side; with more than one, the Train screen draws each
     #: run's seeds as their spread, so one lucky seed cannot carry the lesson
     seeds: tuple[int, ...] = (0,)
+    #: the charts' x axis starts in wall-clock seconds instead of env steps (`k` switches)
+    by_time: bool = False
 
     def commands(self) -> list[str]:
         if len(self.seeds) == 1:
@@ -120,6 +123,16 @@ EXPERIMENTS: dict[str, Experiment] = {
         (Run("sac", CARTPOLE_CONT, None, {"autotune_alpha": "false", "alpha": "0.2"},
              "SAC, α = 0.2 fixed"),
          Run("sac", CARTPOLE_CONT, label="SAC, automatic α")),
+    ),
+    "race": Experiment(
+        "PPO against SAC on the reacher, in seconds",
+        "Side by side, one CPU each, charted in wall-clock seconds: SAC needs far fewer env "
+        "steps to reach 80% success, yet PPO, stepping 64 arms at once, gets there sooner on "
+        "the clock.",
+        (Run("ppo", REACHER, 300_000, label="PPO (on-policy, 64 arms at once)"),
+         Run("sac", REACHER, 60_000, {"gamma": "0.95", "hidden_sizes": "128,128"},
+             "SAC (off-policy, replay)")),
+        by_time=True,
     ),
     "quadrants": Experiment(
         "one algorithm per filled quadrant, same env and budget",
@@ -305,8 +318,45 @@ def _quadrants(experiment: Experiment, runs: list) -> list[str]:
     return parts
 
 
+def goal_reached(run) -> tuple[float, float] | None:
+    """(env step, wall-clock second) of the first evaluation that reached the run's goal."""
+    goal = getattr(run, "goal", None)
+    if goal is None:
+        return None
+    series = run.metrics.get(goal.eval_metric)
+    if series is None:
+        return None
+    for x, y in zip(series.xs, series.ys, strict=True):
+        if y >= goal.value:
+            return x, run.seconds_at_step.get(x, math.nan)
+    return None
+
+
+def _race(experiment: Experiment, runs: list) -> list[str]:
+    parts, seconds = [], []
+    for d, run in zip(experiment.runs, runs, strict=False):
+        name = run.title.split(" (")[0]
+        reached = goal_reached(run)
+        goal = run.goal
+        if reached is None:
+            series = run.metrics.get(goal.eval_metric) if goal is not None else None
+            best = max(series.ys, default=None) if series is not None else None
+            words = f"{goal.value:.0%} success" if goal is not None else "the goal"
+            parts.append(f"{name} did not reach {words} in {steps_text(d.steps or 0)} steps"
+                         + (f" (best {best:.0%})" if best is not None else ""))
+            continue
+        step, second = reached
+        seconds.append((second, name))
+        parts.append(f"{name} reached {run.goal.value:.0%} success in {second:.0f} s "
+                     f"({steps_text(step)} steps)")
+    if len(seconds) == 2:
+        (first, winner), (later, _) = sorted(seconds)
+        parts.append(f"{winner} first, {later / max(first, 1e-9):.1f}× sooner")
+    return parts
+
+
 _OUTCOMES = {"cliff": _cliff, "trpo-vs-ppo": _kl, "ppo-eps": _kl, "ddpg-vs-td3": _overestimation,
-             "sac-alpha": _entropy, "quadrants": _quadrants}
+             "sac-alpha": _entropy, "quadrants": _quadrants, "race": _race}
 
 
 def outcome(name: str, runs: list) -> str:

@@ -156,13 +156,14 @@ class TutorApp(App):
         self._remember_chapter_position()
         self._replace_top(TrainFormScreen(algo))
 
-    def start_training(self, specs: list, title: str = "", verdict=None) -> list:
+    def start_training(self, specs: list, title: str = "", verdict=None,
+                       by_time: bool = False) -> list:
         """Queue one run per spec (``self.runs`` starts them as CPUs free up) and show them
         live; ``verdict(runs)``, if given, is the status line's last word once every run has
         ended."""
         self.warmer.started(specs)
         started = self.runs.submit(specs)
-        self.open_sessions(started, title, verdict)
+        self.open_sessions(started, title, verdict, by_time)
         return started
 
     #: Seconds between looks at the runs this app follows, wherever the learner is.
@@ -193,7 +194,7 @@ class TutorApp(App):
         if any(s.running for s in ours):
             # started from this app: all its runs, finished, training and queued, in their order
             self.notify(f"“{experiment.title}” is training already: here it is.", timeout=4)
-            self.open_sessions(ours, experiment.title, verdict)
+            self.open_sessions(ours, experiment.title, verdict, experiment.by_time)
             return
         batch = batches.load(name)
         if batch is not None and not batch.complete():
@@ -204,21 +205,22 @@ class TutorApp(App):
             if pending:
                 from tutor.tui.screens.resume import ResumeBatchScreen
 
-                self.open_sessions(sessions, experiment.title, verdict)
+                self.open_sessions(sessions, experiment.title, verdict, experiment.by_time)
                 self.push_screen(ResumeBatchScreen(experiment.title, batch),
                                  partial(self._resume_batch, name, batch))
                 return
             if any(s.running for s in sessions):
                 self.notify(f"“{experiment.title}” is training already: here it is.", timeout=4)
-                self.open_sessions(sessions, experiment.title, verdict)
+                self.open_sessions(sessions, experiment.title, verdict, experiment.by_time)
                 return
         left = [self.session_for(d) for d in self._left_running(name)]
         if left:  # left running by a tutor from before experiments kept their batch
             self.notify(f"“{experiment.title}” is training already: here it is.", timeout=4)
-            self.open_sessions(left, experiment.title, verdict)
+            self.open_sessions(left, experiment.title, verdict, experiment.by_time)
             return
         specs = experiment.specs(name)
-        self._experiments[name] = self.start_training(specs, experiment.title, verdict=verdict)
+        self._experiments[name] = self.start_training(specs, experiment.title, verdict=verdict,
+                                                      by_time=experiment.by_time)
         try:
             batches.save(name, self._experiments[name])
         except OSError as exc:
@@ -254,7 +256,7 @@ class TutorApp(App):
             self.notify(f"Could not record the experiment's runs: {exc}", severity="warning",
                         timeout=5)
         self.open_sessions(ordered, EXPERIMENTS[name].title,
-                           partial(self._experiment_outcome, name))
+                           partial(self._experiment_outcome, name), EXPERIMENTS[name].by_time)
 
     @staticmethod
     def _experiment_outcome(name: str, runs: list) -> str:
@@ -272,11 +274,12 @@ class TutorApp(App):
             return ""
         return said if seeds == 1 else f"seed {experiment.seeds[0]}: {said} (all {seeds} seeds: v)"
 
-    def open_sessions(self, sessions: list, title: str = "", verdict=None) -> None:
+    def open_sessions(self, sessions: list, title: str = "", verdict=None,
+                      by_time: bool = False) -> None:
         from tutor.tui.screens.train import TrainScreen
 
         self._remember_chapter_position()
-        self._replace_top(TrainScreen(list(sessions), title, verdict=verdict))
+        self._replace_top(TrainScreen(list(sessions), title, verdict=verdict, by_time=by_time))
 
     def open_recorded(self, run_dirs: list, title: str = "") -> None:
         """Show runs: a live one re-attached (charts moving, its controls working), a finished

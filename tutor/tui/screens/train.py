@@ -66,7 +66,7 @@ class TrainScreen(TutorScreen):
     SEED_VIEWS = ("seeds", "compare", "charts", "env")  # several seeds of one setting
 
     def __init__(self, entries: list[TrainingSession | RunHistory], title: str = "",
-                 verdict=None) -> None:
+                 verdict=None, by_time: bool = False) -> None:
         super().__init__()
         self.entries = entries
         self.heading = title
@@ -76,7 +76,7 @@ class TrainScreen(TutorScreen):
         self.view = ("seeds" if self.is_seed_group() else
                      "compare" if len(entries) > 1 else "charts")
         self.panel_index = 0
-        self.by_time = False
+        self.by_time = by_time
         self._seen: tuple = ()
         # the checkpoint each session had at the last look: a new one is announced
         self._saved = {id(e): e.saved for e in entries if isinstance(e, TrainingSession)}

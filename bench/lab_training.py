@@ -17,8 +17,9 @@ deterministic evaluation, both beside the library's, the gap (the library's fina
 minus the run's), and the verdict: a mistake *shows* when its run ends at least 10% of the env's
 goal below the library's (final evaluation or last 10 episodes), or fails, or misses a goal the
 library reaches, or reaches it at least 1.5 times later; otherwise it does not show at this scale
-(and its lab says why in lab.toml's [quiet]). The reference rows say whether the curves are equal
-episode for episode.
+(and its lab says why in lab.toml's [quiet]); a mistake whose returns equal the reference
+solution's, episode for episode, never changed a decision of the run. The reference rows say
+whether the curves are equal to the library's episode for episode.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 
 
-def verdict(lab, name: str, result, library, yours) -> str:
+def verdict(lab, name: str, result, library, yours, reference=None) -> str:
     """What the row says: equal / parts, for the reference; shows / does not show, for a mistake.
 
     A mistake shows when its run fails, or ends at least 10% of the env's goal below the
@@ -60,6 +61,8 @@ def verdict(lab, name: str, result, library, yours) -> str:
     if reasons:
         return "**shows**: " + ", ".join(reasons)
     quiet = " (lab says why)" if name in lab.quiet else " (**not in [quiet]**)"
+    if reference is not None and reference.equal:
+        return "the reference's curve, episode for episode" + quiet
     if result.equal:
         return "equal curves" + quiet
     if gaps and all(gap <= -margin for gap in gaps):
@@ -108,10 +111,11 @@ def main() -> None:
         sessions = queue.submit(specs)
         follow(queue, sessions)
         wall = time.monotonic() - started
-        base = sessions[0].data
+        base, reference = sessions[0].data, sessions[1].data
         for (label, _), session in zip(runs, sessions[1:], strict=True):
             data = session.data
             result = training.compare(base, data)
+            same = training.compare(reference, data) if label != "reference" else None
             first = ("none" if result.first_difference is None else
                      f"{result.first_difference + 1}, {result.part_step:,}"
                      if result.part_step is not None else f"{result.first_difference + 1}")
@@ -119,7 +123,7 @@ def main() -> None:
             final = " / ".join(training._num(x) for x in result.final_eval)
             gap = training._num(result.gap)
             print(f"| {name} | {label} | {first} | {recent} | {final} | {gap} | "
-                  f"{verdict(lab, label, result, base, data)} |", flush=True)
+                  f"{verdict(lab, label, result, base, data, same)} |", flush=True)
         print(f"| {name} | (library: {library.algo} on {library.env_id}, "
               f"{library.config.total_steps:,} steps, seed {seed}; {len(specs)} runs in "
               f"{wall:.0f} s) | | | | | |", flush=True)

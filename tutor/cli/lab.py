@@ -281,7 +281,8 @@ def train(
         raise InputError("NAME", f"the {lab.name} lab does not train an agent; these do: "
                          f"{trainable}")
     report = runner.run(lab, jax="always", stage2=False)
-    _record(lab, report)
+    if not any(r.status == "skipped" and r.case.stage != 1 for r in report.results):
+        _record(lab, report)  # (a debug lab's training stage, skipped here, would count as failed)
     refusal = training.refuse_training(report)
     if refusal:
         _print_lines([("fail", f"✗ {refusal}")])

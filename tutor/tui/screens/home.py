@@ -112,9 +112,16 @@ class HomeScreen(TutorScreen):
             runs.append({"run_dir": str(queued[0].run_dir), "name": queued[0].run_dir.name,
                          "waiting": len(queued), "label": queued[0].data.title})
         keys = [(r["run_dir"], r.get("steps")) for r in runs]
+        first_look, self._looked = not getattr(self, "_looked", False), True
         if keys != [(r["run_dir"], r.get("steps")) for r in self.active]:
+            options = self.query_one("#chapters", CursorList)
+            untouched = options.highlighted in (None, 0)
             self.active = runs
             self.refresh_list()
+            if first_look and untouched and runs:
+                # the tutor just opened on runs left training: the cursor starts on the first,
+                # so Enter watches it (later, a row added above keeps the cursor where it is)
+                options.highlighted = 0
 
     def refresh_list(self) -> None:
         options = self.query_one("#chapters", CursorList)

@@ -5,7 +5,7 @@ The chapter's problem, θ being the policy that collected the rollout (``theta_o
     maximise_θ′ L(θ′) = E_t[π_θ′(a_t|s_t) / π_θ(a_t|s_t) · Â_t]   subject to  KL̄(θ, θ′) ≤ δ.
 
 NPG's Δ = √(2δ / xᵀFx) x (x ≈ F⁻¹g) satisfies the constraint only to second order, so TRPO tries
-θ′ = θ + βʲΔ for j = 0, 1, ... and accepts the first candidate whose *measured* mean KL is ≤ δ
+θ′ = θ + cʲΔ for j = 0, 1, ... and accepts the first candidate whose *measured* mean KL is ≤ δ
 and whose surrogate improves on L(θ); if none does, the policy stays put. ``backtracks`` = j.
 
 Pseudo-code:
@@ -13,7 +13,7 @@ Pseudo-code:
         collect a rollout with π_θk; Â, R̂ by GAE with V_φk
         Δ = natural step (as NPG)
         for j = 0 .. max_backtracks−1:
-            θ' = θk + βʲΔ;  if KL̄(θk, θ') ≤ δ and L(θ') > L(θk): θk+1 = θ'; stop
+            θ' = θk + cʲΔ;  if KL̄(θk, θ') ≤ δ and L(θ') > L(θk): θk+1 = θ'; stop
         fit V_φ to R̂
 """
 
@@ -44,7 +44,7 @@ from algorithms.npg import (
 
 
 def line_search_record(acceptable, surrogate, mean_kl, theta_old, step, config: Config) -> dict:
-    """Every candidate θ + βʲΔ the line search may try, j = 0 .. max_backtracks − 1: its measured
+    """Every candidate θ + cʲΔ the line search may try, j = 0 .. max_backtracks − 1: its measured
     mean KL, its surrogate improvement and whether it is acceptable (the search takes the first
     acceptable one, so this record and the search agree by construction)."""
     fractions = config.backtrack_coef ** jnp.arange(config.max_backtracks)

@@ -3,10 +3,10 @@ F x = g with only products F·v, and the backtracking line search that keeps a s
 trust region.
 
 Conjugate gradient runs in the 40-digit decimals of ``natural_gradient`` (a Fisher of 1e−200 is
-as good as one of 1). The line search tries θ + βʲΔ for j = 0, 1, ... and keeps the first
+as good as one of 1). The line search tries θ + cʲΔ for j = 0, 1, ... and keeps the first
 candidate whose measured KL is at most δ *and* whose surrogate rose; each candidate's KL and
 gain are given (``line_search``) or come from a model of one step direction
-(``line_search_model``: the gain β·s − ½β²h of a surrogate that bends down, a KL that is
+(``line_search_model``: the gain f·s − ½f²h of a surrogate that bends down, a KL that is
 quadratic near θ and grows faster further out).
 """
 
@@ -142,7 +142,7 @@ def first_acceptable(kls: Sequence[float], gains: Sequence[float], delta: float)
 
 def line_search(fractions: Sequence[float], kls: Sequence[float], gains: Sequence[float],
                 delta: float) -> Derivation:
-    """The backtracking line search over given candidates θ + βʲΔ: each one's fraction βʲ,
+    """The backtracking line search over given candidates θ + cʲΔ: each one's fraction cʲ,
     measured KL and surrogate gain L(θ′) − L(θ), the verdict, and the one taken."""
     delta = checks.positive("delta", delta)
     rows, values = [], []
@@ -160,7 +160,7 @@ def line_search(fractions: Sequence[float], kls: Sequence[float], gains: Sequenc
             break  # the search stopped at the one it took: one untried row says so
         rows.append((str(j), fmt(fraction), fmt(kl), fmt(gain), verdict))
         values.append((j, fraction, kl, gain, verdict))
-    table = Table("each candidate θ + βʲΔ", ("j", "βʲ", "KL̄", "gain", "verdict"), tuple(rows),
+    table = Table("each candidate θ + cʲΔ", ("j", "cʲ", "KL̄", "gain", "verdict"), tuple(rows),
                   tuple(values), highlight=(taken,) if taken is not None else ())
     steps = (
         Step("delta", "the trust region", "KL̄(θ, θ′) ≤ δ", "", delta),
@@ -168,7 +168,7 @@ def line_search(fractions: Sequence[float], kls: Sequence[float], gains: Sequenc
              taken is not None),
         Step("backtracks", "candidates rejected before it", "j", "",
              taken if taken is not None else len(kls)),
-        Step("fraction", "the fraction of the step taken", "βʲ (0: θ stays)", "",
+        Step("fraction", "the fraction of the step taken", "cʲ (0: θ stays)", "",
              fractions[taken] if taken is not None else 0.0),
     )
     if taken is None:
@@ -180,7 +180,7 @@ def line_search(fractions: Sequence[float], kls: Sequence[float], gains: Sequenc
             why.append("a longer one broke the KL limit")
         if any(k <= delta and g <= 0 for k, g in zip(kls[:taken], gains[:taken], strict=True)):
             why.append("a longer one did not raise the surrogate")
-        meaning = (f"Candidate {taken} (βʲ = {fmt(fractions[taken])}) is taken"
+        meaning = (f"Candidate {taken} (cʲ = {fmt(fractions[taken])}) is taken"
                    + (f": {' and '.join(why)}." if why else ": the full step passes both tests."))
     inputs = {"delta": delta, "candidates": len(kls)}
     return Derivation("line-search", "TRPO's backtracking line search", inputs, steps,
@@ -191,7 +191,7 @@ def line_search_model(slope: float, curvature: float, kl: float, delta: float,
                       growth: float = 0.0, shrink: float = 0.5,
                       backtracks: float = 10) -> Derivation:
     """The line search along one step Δ whose full-step first-order gain is ``slope`` (gᵀΔ) and
-    whose quadratic KL is ``kl`` (½ΔᵀFΔ): candidate j, a fraction f = βʲ of the step, gains
+    whose quadratic KL is ``kl`` (½ΔᵀFΔ): candidate j, a fraction f = cʲ of the step, gains
     f·slope − ½f²·curvature and has KL f²·kl·(1 + growth·f) (growth > 0: the true KL outgrows
     the quadratic model far out, which is why the test must measure it)."""
     slope = checks.finite("slope", slope)
@@ -202,7 +202,7 @@ def line_search_model(slope: float, curvature: float, kl: float, delta: float,
         raise checks.CalcInputError("growth", f"must be ≥ 0 (got {growth:g})")
     shrink = checks.finite("shrink", shrink)
     if not 0 < shrink < 1:
-        raise checks.CalcInputError("shrink", f"β must lie in (0, 1) (got {shrink:g})")
+        raise checks.CalcInputError("shrink", f"c must lie in (0, 1) (got {shrink:g})")
     count = whole("backtracks", backtracks, 1, MAX_BACKTRACKS)
     sources = {"slope": slope, "curvature": curvature, "kl": kl, "growth": growth}
     fractions = [shrink ** j for j in range(count)]

@@ -440,7 +440,7 @@ _EPS = Input("eps", FLOAT, "Clip range ε in (0, 1).", 0.2)
 _GAMMA = Input("gamma", FLOAT, "Discount γ in [0, 1].", 0.99)
 _TEMPERATURE = Input("temperature", FLOAT, "Softmax temperature T > 0.", 1.0)
 _BITS = Input("bits", FLAG, "Report in bits instead of nats.")
-_DONE = Input("done", FLAG, "The episode ended at s′ (no bootstrap).")
+_DONE = Input("done", FLAG, "s′ is terminal: no bootstrap (a time-limit cut is not terminal).")
 
 _ALL = (
     Calculator(
@@ -605,7 +605,7 @@ _ALL = (
          Input("kl", FLOAT, "Quadratic KL ½ΔᵀFΔ of the full step, > 0.", required=True),
          Input("delta", FLOAT, "KL budget δ > 0.", 0.02),
          Input("growth", FLOAT, "Extra KL far out, ≥ 0: KL(f) = f²·kl·(1 + growth·f).", 0.0),
-         Input("shrink", FLOAT, "Shrink factor β in (0, 1).", 0.5),
+         Input("shrink", FLOAT, "Shrink factor c in (0, 1).", 0.5),
          Input("backtracks", FLOAT, "Candidates to try, a whole number from 1 to 50.", 10)),
         _line_search, ("line-search slope=0.1 curvature=0.05 kl=0.02 growth=0.5 delta=0.02",),
     ),

@@ -60,7 +60,7 @@ def td3_target(r: float, gamma: float, q1: float, q2: float, done: bool = False,
              gap),
     ]
     if done:
-        meaning = "The episode ended at s′: nothing is bootstrapped, the target is the reward alone."
+        meaning = "s′ is terminal (done = 1): nothing is bootstrapped, the target is the reward alone."
     else:
         meaning = (f"Taking the smaller critic lowers the target by {fmt(gap)}: an error "
                    "that makes one critic too optimistic is not copied into the target.")
@@ -92,7 +92,7 @@ def sac_target(r: float, gamma: float, q1: float, q2: float, alpha: float, logp:
              f"{fmt(r)} + {fmtp(gamma)} × {fmtp(not_done)} × {fmtp(soft)}", target),
     )
     if done:
-        meaning = "The episode ended at s′: the target is the reward alone, with no entropy bonus."
+        meaning = "s′ is terminal (done = 1): the target is the reward alone, with no entropy bonus."
     else:
         sign = "raises" if bonus > 0 else "lowers"
         meaning = (f"The entropy term {sign} the target by γ·{fmt(abs(bonus))}: a next action the "

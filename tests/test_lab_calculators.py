@@ -43,7 +43,7 @@ def test_cg_iterate_k_is_the_best_point_of_its_krylov_space(seed):
     (0.1, 0.05, 5.0, 0.02), (-0.1, 0.0, 0.01, 0.02)])
 def test_the_line_search_takes_the_longest_step_its_bounds_allow(slope, curvature, kl, delta):
     """Without extra KL growth a fraction f passes when f²·kl ≤ δ and f·slope − ½f²·h > 0, i.e.
-    f ≤ √(δ/kl) and (h = 0 or f < 2·slope/h) with slope > 0: the search takes the largest βʲ
+    f ≤ √(δ/kl) and (h = 0 or f < 2·slope/h) with slope > 0: the search takes the largest cʲ
     below both bounds."""
     d = line_search_model(slope, curvature, kl, delta, shrink=0.5, backtracks=10)
     bound = math.sqrt(delta / kl)

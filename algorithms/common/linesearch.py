@@ -1,4 +1,4 @@
-"""Backtracking line search: try x + βʲ·step for j = 0, 1, ... until a step is acceptable."""
+"""Backtracking line search: try x + cʲ·step for j = 0, 1, ... until a step is acceptable."""
 
 from __future__ import annotations
 

@@ -33,9 +33,9 @@ class Config:
     seed: int = seed()
     delta: float = knob(0.02, "the trust region: an accepted step has measured mean KL ≤ δ",
                         symbol="δ", chapter=3, domain=POSITIVE)
-    max_backtracks: int = knob(10, "candidates θ + βʲΔ the line search tries, j = 0, 1, ...",
+    max_backtracks: int = knob(10, "candidates θ + cʲΔ the line search tries, j = 0, 1, ...",
                                chapter=3, domain=COUNT)
-    backtrack_coef: float = knob(0.5, "the line search's shrink factor", symbol="β", chapter=3,
+    backtrack_coef: float = knob(0.5, "the line search's shrink factor", symbol="c", chapter=3,
                                  domain=OPEN_UNIT)
     num_envs: int = onpolicy.num_envs()
     num_steps: int = onpolicy.num_steps(128)

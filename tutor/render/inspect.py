@@ -213,12 +213,12 @@ def _natural(name: str, config: Any, probe: dict, head: str, box) -> ProbeView:
             verdict = ("taken" if j == taken else "acceptable" if ok else
                        "rejected: KL > δ" if kl > config.delta else "rejected: no improvement")
             rows.append((j, f, kl, gain, verdict))
-        extra = (_table("the line search: θ + βʲΔ until KL ≤ δ and the surrogate improves",
-                        ("j", "βʲ", "mean KL", "improvement", "verdict"), rows,
+        extra = (_table("the line search: θ + cʲΔ until KL ≤ δ and the surrogate improves",
+                        ("j", "cʲ", "mean KL", "improvement", "verdict"), rows,
                         highlight=[taken] if taken is not None else []),)
         notes.append("no candidate passed: the policy stayed put" if taken is None else
                      f"backtracked {taken} time{'s' if taken != 1 else ''}: "
-                     f"step βʲΔ with βʲ = {fmt(rows[taken][1])}")
+                     f"step cʲΔ with cʲ = {fmt(rows[taken][1])}")
     return ProbeView(f"{name}'s step on this update's batch", table, (None, None),
                      tuple(notes), extra)
 

@@ -3,7 +3,7 @@
 
 def line_search(xp, surrogate, kl, theta, step, delta, shrink,
                 max_backtracks):
-    """θ′ = θ + βʲΔ for the first j with KL̄(θ, θ′) ≤ δ and L(θ′) > L(θ)."""
+    """θ′ = θ + cʲΔ for the first j with KL̄(θ, θ′) ≤ δ and L(θ′) > L(θ)."""
     base = surrogate(theta)
     # walk from the shortest candidate to the full step: each one that passes replaces what
     # is kept, so the first (longest) passing one is what remains (no `break` under jax.jit)

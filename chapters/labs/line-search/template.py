@@ -24,7 +24,7 @@ def line_search(xp, surrogate, kl, theta, step, delta, shrink,
     theta           the current parameters (an array)
     step            the full proposed step (shaped like theta)
     delta           the KL budget δ (a float); a KL equal to δ is allowed
-    shrink          the factor β in (0, 1) between one candidate's
+    shrink          the factor c in (0, 1) between one candidate's
                     fraction of the step and the next one's (a float)
     max_backtracks  how many candidates to try at most, the full step
                     first (an int)

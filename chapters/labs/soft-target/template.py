@@ -24,7 +24,8 @@ def soft_target(xp, r, gamma, done, q1, q2, alpha, logp_next):
     entropy bonus of the next step (chapter 7, "Soft actor-critic").
 
     r          rewards
-    done       1.0 where the episode ended at s′, else 0.0
+    done       1.0 where s′ is terminal, else 0.0 (a time-limit cut
+               keeps 0.0: s′ still had a future)
     q1, q2     the two target critics at (s′, a′), a′ freshly drawn from
                the policy at s′
     logp_next  log π(a′|s′) of that draw

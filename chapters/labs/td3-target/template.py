@@ -31,7 +31,8 @@ def td3_target(xp, r, gamma, done, q1, q2):
 
     r       rewards (an array)
     gamma   the discount γ (a float)
-    done    1.0 where the episode ended at s′, else 0.0 (an array)
+    done    1.0 where s′ is terminal, else 0.0 (an array; a time-limit
+            cut keeps 0.0: s′ still had a future)
     q1, q2  the two target critics at (s′, the smoothed action)
 
     Returns one target per sample, shaped like r.

@@ -16,7 +16,8 @@ def critic_loss(xp, q1, q2, r, gamma, done, q1_next, q2_next,
     q1, q2                          the two online critics at (s, a): the
                                     values being trained
     r                               rewards
-    done                            1.0 where the episode ended at s′
+    done                            1.0 where s′ is terminal (a time-limit
+                                    cut keeps 0.0)
     gamma                           the discount γ (a float)
     q1_next, q2_next                the two online critics at (s′, a′)
     q1_next_target, q2_next_target  the two target critics at (s′, a′)

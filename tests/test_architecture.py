@@ -100,9 +100,9 @@ def _layer(module: str) -> int:
     best = None
     for i, prefixes in enumerate(LAYERS):
         for prefix in prefixes:
-            if module == prefix or module.startswith(prefix + "."):
-                if best is None or len(prefix) > best[1]:
-                    best = (i, len(prefix))
+            inside = module == prefix or module.startswith(prefix + ".")
+            if inside and (best is None or len(prefix) > best[1]):
+                best = (i, len(prefix))
     assert best is not None, f"{module} is in no layer"
     return best[0]
 
@@ -186,7 +186,7 @@ def module_table() -> str:
     """Every module of the tree: its lines (``wc -l``) and its one job (its docstring's first
     line), package by package."""
     rows = ["| module | lines | its job |", "|---|---:|---|"]
-    for module, path in sorted(MODULES.items(), key=lambda kv: str(kv[1])):
+    for _module, path in sorted(MODULES.items(), key=lambda kv: str(kv[1])):
         text = path.read_text(encoding="utf-8")
         doc = ast.get_docstring(ast.parse(text)) or ""
         if path.name == "__init__.py" and not doc:

@@ -43,7 +43,7 @@ def transcripts(path: Path):
         if "<!-- unchecked:" in above:
             continue
         command, output = None, []
-        for n, line in enumerate(body):
+        for _n, line in enumerate(body):
             if line.startswith("$ tutor "):
                 if command is not None:
                     yield start + 1, command, output

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from algorithms.rundir import RunHistory, RunState
 from tutor.runs.experiments import (
     EXPERIMENTS,
     collapsed,
@@ -12,7 +13,6 @@ from tutor.runs.experiments import (
     smoothed,
     steps_text,
 )
-from algorithms.rundir import RunHistory, RunState
 
 
 def make_run(title: str, returns: list[tuple[int, float]], metrics=None,

@@ -24,7 +24,7 @@ def test_a_balanced_pole_is_cut_at_100_steps_and_the_physics_is_the_cart_poles()
     obs_s, _ = short.reset(seed=3)
     obs_f, _ = full.reset(seed=3)
     assert np.array_equal(obs_s, obs_f)
-    for t in range(1, 101):
+    for t in range(1, 101):  # noqa: B007 (t is the step the loop ended on)
         # push toward the side the pole leans: it stays up, so only the time limit ends it
         action = int(obs_s[2] + 0.5 * obs_s[3] > 0)
         obs_s, _, terminated, truncated, _ = short.step(action)

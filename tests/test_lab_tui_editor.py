@@ -9,7 +9,7 @@ from textual.widgets._footer import FooterKey
 from tutor.labs import files
 from tutor.labs.catalog import lab
 from tutor.tui.app import TutorApp
-from tutor.tui.screens.lab import LabResults, LabScreen
+from tutor.tui.screens.lab import LabResults
 from tutor.tui.widgets.code_editor import code_part, next_indent
 
 SIZE = (80, 24)

@@ -301,4 +301,4 @@ def test_reward_normalisation_scales_the_rollouts_rewards_not_the_returns_report
     assert all(e.episode_return == e.length for e in scaled_episodes) and len(scaled_episodes) > 4
     np.testing.assert_array_equal(plain.rewards, 1.0)  # a fall is terminal: no bootstrap added
     # G ← 0.9 G + 1 climbs towards 10 within an episode: its std is near 2, so are the rewards' 1/std
-    assert 0.2 < scaled.rewards[50:].min() and scaled.rewards[50:].max() < 1.0
+    assert scaled.rewards[50:].min() > 0.2 and scaled.rewards[50:].max() < 1.0

@@ -18,6 +18,7 @@ queue, and runs a non-priority binding only once the key has bubbled back up to 
 from __future__ import annotations
 
 import asyncio
+import contextlib
 
 from textual import events
 from textual.binding import NoBinding
@@ -32,10 +33,8 @@ async def keys_handled(widget: Widget) -> None:
     done = asyncio.Event()
     if not widget.is_attached or not widget.call_later(done.set):
         return
-    try:
+    with contextlib.suppress(TimeoutError):
         await asyncio.wait_for(done.wait(), LIMIT_SECONDS)
-    except TimeoutError:
-        pass
 
 
 async def run_own_binding(widget: Widget, event: events.Key) -> bool:

@@ -30,13 +30,18 @@ _ENTRY_POINTS = {
     CARTPOLE_SHORT: "mini_envs.cartpole:CartPoleEnv",
 }
 
+#: Envs with a batched vector env of their own (many copies stepped in one object, bit for bit the
+#: SyncVectorEnv of the single env without its per-copy Python): module:class, imported when used.
+VECTOR_ENTRY_POINTS = {
+    REACHER: "mini_envs.reacher_vector:ReacherVectorEnv",
+}
+
 _REGISTRATIONS = tuple(
     dict(id=env_id, entry_point=_ENTRY_POINTS[env_id],
          max_episode_steps=ENVS[env_id].max_episode_steps,
          reward_threshold=ENVS[env_id].reward_threshold)
     for env_id in REGISTERED
 )
-
 
 
 def register() -> None:
@@ -51,4 +56,4 @@ def register() -> None:
 if "gymnasium" in sys.modules:
     register()
 
-__all__ = ["ENV_IDS", "register"]
+__all__ = ["ENV_IDS", "VECTOR_ENTRY_POINTS", "register"]

@@ -219,3 +219,32 @@ if __name__ == "__main__":
         path.write_text(f"{head}{TABLE_START}\n{module_table()}\n{TABLE_END}{tail}",
                         encoding="utf-8")
     print(" -> ".join(longest_chain()), f"({len(longest_chain())} floors)")
+
+
+def _docstrings(tree: ast.AST) -> set[int]:
+    """ids of the string constants that are docstrings (a module's, a class's, a function's)."""
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                found.add(id(body[0].value))
+    return found
+
+
+def test_no_env_id_is_typed_outside_the_catalog():
+    """mini_envs.catalog is the one list of our envs: code names them through its constants (a
+    docstring may mention one, as prose)."""
+    import re
+
+    env_id = re.compile(r"mini_envs/\w+-v\d")
+    typed = []
+    for module, path in MODULES.items():
+        if module == "mini_envs.catalog":
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        prose = _docstrings(tree)
+        typed += [f"{path.relative_to(ROOT)}:{node.lineno}" for node in ast.walk(tree)
+                  if isinstance(node, ast.Constant) and isinstance(node.value, str)
+                  and id(node) not in prose and env_id.search(node.value)]
+    assert typed == []

@@ -30,9 +30,6 @@ def make_env(env_id: str, **kwargs: Any):
     return gym.make(env_id, **kwargs)
 
 
-#: Envs with a batched vector env of their own, bit for bit the SyncVectorEnv below without its
-#: per-env Python (``mini_envs.reacher_vector``); module:class, imported only when used.
-BATCHED = {"mini_envs/Reacher-v0": "mini_envs.reacher_vector:ReacherVectorEnv"}
 
 #: Set to "sync" to step every env through SyncVectorEnv (the reference, for comparisons).
 VECTOR_ENV_VARIABLE = "RL_TUTOR_VECTOR_ENV"
@@ -40,7 +37,8 @@ VECTOR_ENV_VARIABLE = "RL_TUTOR_VECTOR_ENV"
 
 def make_vector_env(env_id: str, num_envs: int, **kwargs: Any):
     """A vector env whose finished sub-envs reset in the same step (final obs in info): the env's
-    batched one if it has one (``BATCHED``), else SyncVectorEnv over ``gymnasium.make(env_id)``."""
+    batched one if it has one (``mini_envs.VECTOR_ENTRY_POINTS``), else SyncVectorEnv over
+    ``gymnasium.make(env_id)``."""
     import importlib
     import os
 
@@ -49,7 +47,7 @@ def make_vector_env(env_id: str, num_envs: int, **kwargs: Any):
     import mini_envs
 
     mini_envs.register()
-    batched = BATCHED.get(env_id)
+    batched = mini_envs.VECTOR_ENTRY_POINTS.get(env_id)
     if batched and os.environ.get(VECTOR_ENV_VARIABLE, "") != "sync" and not kwargs.get("render_mode"):
         module, name = batched.split(":")
         return getattr(importlib.import_module(module), name)(num_envs, **kwargs)

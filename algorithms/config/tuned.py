@@ -6,12 +6,11 @@ another env gets these on top, from the CLI (``tutor train ppo --env mini_envs/R
 Train form and the experiments alike (``parse_config(..., env_id=...)``). Each setting is a
 ``--set`` text, so it is checked by the Config's own rules, and a learner's ``--set`` wins over it.
 
-Standard library only.
 """
 
 from __future__ import annotations
 
-_REACHER = "mini_envs/Reacher-v0"  # mini_envs.catalog.REACHER (this module stays import-free)
+from mini_envs.catalog import REACHER as _REACHER
 
 #: What every on-policy algorithm needs on the reacher (bench/RESULTS.md, section train_onpolicy,
 #: has the ablation): normalised observations (angles, metres and rad/s differ by 10-100x);

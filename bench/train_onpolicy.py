@@ -247,6 +247,69 @@ def sb3_worker(row_name: str, seed: int, eval_every: int, stop_at_goal: bool = F
             "np": np.__version__}
 
 
+#: Seconds the form-start row spends on the Train form before pressing F5 (issue 23: a learner
+#: reads the form for a few seconds; the background compile has that long).
+FORM_SECONDS = 5.0
+
+
+def form_worker(seed: int, eval_every: int, seconds: float = FORM_SECONDS) -> dict:
+    """The learner's first run from the Train form, with an empty compilation cache: open the
+    tutor, press t, set the seed and the bench's evaluation (every ``eval_every`` steps, as the
+    other rows), stay on the form ``seconds``, press F5. The wall time counts from F5 (the
+    training process's start-up included) to the evaluation that reaches 475, minus the time
+    spent evaluating, read from the run's own metrics.jsonl as the Train screen reads it."""
+    import asyncio
+
+    async def go() -> dict:
+        from algorithms.rundir.layout import METRICS
+        from tutor.runs.warmup import spec_key
+        from tutor.tui.app import TutorApp
+
+        home = Path(tempfile.mkdtemp(prefix="rl-tutor-bench-form-"))
+        app = TutorApp(progress_path=home / "progress.json")
+        async with app.run_test(size=(80, 24)) as pilot:
+            await pilot.press("t")
+            await pilot.pause()
+            form = app.screen
+            form.query_one("#steps").value = str(ROWS["ppo-cartpole"]["steps"])
+            form.query_one("#seed").value = str(seed)
+            form.query_one("#knob-eval_every").value = str(eval_every)
+            form.query_one("#knob-eval_episodes").value = str(EVAL_EPISODES)
+            await pilot.pause(seconds)
+            compiled = spec_key(form.spec()) in app.warmer.done
+            await pilot.press("f5")
+            pressed = time.perf_counter()
+            await pilot.pause()
+            session = app.screen.entries[0]
+            metrics, offset, eval_seconds, evals = session.run_dir / METRICS, 0, 0.0, []
+            try:
+                while time.perf_counter() - pressed < 600:
+                    await pilot.pause(0.05)
+                    if not metrics.exists():
+                        continue
+                    with open(metrics, encoding="utf-8") as f:
+                        f.seek(offset)
+                        chunk = f.read()
+                    complete = chunk[:chunk.rfind("\n") + 1]
+                    offset += len(complete.encode("utf-8"))
+                    for line in complete.splitlines():
+                        event = json.loads(line)
+                        found = event.get("metrics") or {}
+                        if event.get("kind") != "update" or "eval_return" not in found:
+                            continue
+                        eval_seconds += found.get("eval_seconds", 0.0)
+                        evals.append({"step": event["step"], "return": found["eval_return"],
+                                      "wall": time.perf_counter() - pressed - eval_seconds})
+                    if (evals and evals[-1]["return"] >= SOLVED) or not session.running:
+                        break
+            finally:
+                session.kill()
+        return {"evals": evals, "compiled_before_f5": compiled,
+                "wall": time.perf_counter() - pressed}
+
+    return asyncio.run(go())
+
+
 # --- the driver ----------------------------------------------------------------------------------------
 def run_worker(row: str, seed: int, eval_every: int, cache: str, stop_at_goal: bool = False,
                ablation: str | None = None) -> dict:
@@ -261,6 +324,18 @@ def run_worker(row: str, seed: int, eval_every: int, cache: str, stop_at_goal: b
         command + (["--stop-at-goal"] if stop_at_goal else []),
         capture_output=True, text=True, env=env, cwd=REPO,
     )
+    if proc.returncode != 0:
+        return {"error": proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else "failed"}
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def run_form_worker(seed: int, eval_every: int) -> dict:
+    """form_worker in a fresh process with an empty compilation cache and its own runs folder."""
+    env = dict(os.environ, RL_TUTOR_JAX_CACHE=tempfile.mkdtemp(prefix=f"rl-tutor-bench-jax-{seed}-"),
+               RL_TUTOR_RUNS=tempfile.mkdtemp(prefix="rl-tutor-bench-runs-"), RL_TUTOR_WARMUP="1",
+               PYTHONPATH=str(REPO))
+    proc = subprocess.run([sys.executable, __file__, "--form-worker", str(seed), "--eval-every",
+                           str(eval_every)], capture_output=True, text=True, env=env, cwd=REPO)
     if proc.returncode != 0:
         return {"error": proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else "failed"}
     return json.loads(proc.stdout.strip().splitlines()[-1])
@@ -329,7 +404,11 @@ def main() -> None:
     parser.add_argument("--worker", nargs=2, metavar=("ROW", "SEED"))
     parser.add_argument("--ablation-worker", metavar="NAME", help=argparse.SUPPRESS)
     parser.add_argument("--stop-at-goal", action="store_true")
+    parser.add_argument("--form-worker", type=int, metavar="SEED", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.form_worker is not None:
+        print(json.dumps(form_worker(args.form_worker, args.eval_every)))
+        return
     if args.worker:
         row, seed = args.worker[0], int(args.worker[1])
         if ROWS[row]["algo"] == "sb3-ppo":
@@ -476,16 +555,27 @@ def speed(summary: dict, seeds: list[int], caches: dict[int, str], eval_every: i
     more runs of each kind that stop at the goal, interleaved (the order alternates by round),
     and the ratio compares per-seed medians: mean over seeds of ours / mean over seeds of SB3's."""
     kinds = {"ours warm": "ppo-cartpole warm", "ours cold": "ppo-cartpole cold",
-             "SB3": "sb3-ppo-cartpole"}
+             f"ours, form {FORM_SECONDS:g} s": None, "SB3": "sb3-ppo-cartpole"}
+    form_kind = f"ours, form {FORM_SECONDS:g} s"
     walls = {kind: {seed: [] for seed in seeds} for kind in kinds}
     for kind, name in kinds.items():
         for seed, result in zip(seeds, summary.get(name, []), strict=False):
             if "evals" in result:
                 walls[kind][seed].append(steps_to_goal(result, SOLVED)[1])
-    for round_ in range(repeats):
+    not_warm = []  # form runs whose background compile had not finished when F5 was pressed
+    for round_ in range(repeats + 1):
         for seed in seeds:
             order = list(kinds) if round_ % 2 else list(reversed(kinds))
             for kind in order:
+                if kind == form_kind:
+                    result = run_form_worker(seed, eval_every)
+                    if "evals" in result:
+                        walls[kind][seed].append(steps_to_goal(result, SOLVED)[1])
+                        if not result["compiled_before_f5"]:
+                            not_warm.append(seed)
+                    continue
+                if round_ == repeats:
+                    continue  # the table's run was the first of the others
                 row = "sb3-ppo-cartpole" if kind == "SB3" else "ppo-cartpole"
                 cache = (tempfile.mkdtemp(prefix=f"rl-tutor-bench-jax-{seed}-") if kind == "ours cold"
                          else caches.get(seed, ""))
@@ -494,6 +584,10 @@ def speed(summary: dict, seeds: list[int], caches: dict[int, str], eval_every: i
                     walls[kind][seed].append(steps_to_goal(result, SOLVED)[1])
     print(f"\n# speed: wall to 475 per run (the first from the table above, then {repeats} more "
           "that stop at the goal), per-seed median after the arrow")
+    print(f"# '{form_kind}': the tutor's Train form opened with an empty compilation cache, "
+          f"{FORM_SECONDS:g} s on it (the background compile's time), then F5; counted from F5. "
+          f"{repeats + 1} runs per seed; background compile unfinished at F5 in "
+          f"{len(not_warm)} of them")
     print(f"{'seed':>4}  " + "  ".join(f"{kind:>28}" for kind in kinds))
     medians: dict[str, list[float]] = {kind: [] for kind in kinds}
     for seed in seeds:
@@ -507,16 +601,19 @@ def speed(summary: dict, seeds: list[int], caches: dict[int, str], eval_every: i
                 cells.append("missing or not reached")
         print(f"{seed:>4}  " + "  ".join(f"{c:>28}" for c in cells))
     theirs = medians["SB3"]
-    # issue 12's goals: at most 0.25x SB3's wall time with a warm cache, 0.5x on a first run
-    for kind, label, goal in (("ours warm", "warm", 0.25), ("ours cold", "cold", 0.5)):
+    # issue 23's goals: at most 0.2x SB3's wall time with a warm cache, 0.3x for the first run
+    # from the form after 5 s on it, 0.5x for a first run from the CLI (an empty cache)
+    for kind, label, goal in (("ours warm", "warm cache", 0.2),
+                              (form_kind, f"empty cache, {FORM_SECONDS:g} s on the form", 0.3),
+                              ("ours cold", "empty cache, from the CLI", 0.5)):
         ours = medians[kind]
         if len(ours) == len(theirs) == len(seeds):
             ratio = (sum(ours) / len(ours)) / (sum(theirs) / len(theirs))
-            print(f"speed, {label} cache: our PPO reaches 475 in {ratio:.2f}x SB3 PPO's wall time "
+            print(f"speed, {label}: our PPO reaches 475 in {ratio:.2f}x SB3 PPO's wall time "
                   f"(per-seed medians, mean over seeds; goal ≤ {goal}) -> "
                   f"{'PASS' if ratio <= goal else 'FAIL'}")
         else:
-            print(f"speed, {label} cache: no ratio (a run did not reach 475 or SB3 is missing)")
+            print(f"speed, {label}: no ratio (a run did not reach 475 or SB3 is missing)")
 
 
 def collapsed(curve: list[tuple[int, float]]) -> bool:

@@ -1,7 +1,9 @@
 """The debug labs: each hands over a whole algorithm step with one planted bug. The planted file
-(the template) runs but fails its behavioural checks with the planted bug's hint, and so does
-each typical wrong fix with its own; the fixed file passes them and its short training run
-reaches the env's goal (475 on the cart-pole) on the lab's seed; the CLI says the same."""
+(the template) runs but fails its behavioural checks, and the report says the symptom is still
+there without naming the line (the explanation would give the bug away; it comes once the step
+is fixed); each typical wrong fix fails with its own hint; the fixed file passes them and its
+short training run reaches the env's goal (475 on the cart-pole) on the lab's seed; the CLI says
+the same."""
 
 import pytest
 from lab_mistakes import DEBUG_WRONG
@@ -46,7 +48,11 @@ def test_the_planted_bug_and_each_wrong_fix_fail_with_their_own_hint(name, mista
     assert not any(r.status in ("error", "timeout") for r in report.results), [
         r.problem for r in report.results]
     shown = "\n".join(line for _, line in report_lines(report))
-    assert f"hint: {lab(name).mistakes[mistake]}" in shown
+    if mistake == "planted":  # the symptom, not the line
+        assert lab(name).mistakes["planted"] not in shown
+        assert "still the symptom the lab describes" in shown and f"tutor lab hint {name}" in shown
+    else:
+        assert f"hint: {lab(name).mistakes[mistake]}" in shown
     assert report.main_mistake() == mistake
     # the training stage waits for the small cases
     assert report.results[-1].status == "skipped" and report.results[-1].case.stage == 2
@@ -62,6 +68,8 @@ def test_the_fixed_file_passes_and_trains_to_its_goal(name, tmp_path):
     assert training.case.stage == 2 and training.case.at_least
     assert training.received[0] >= 475.0 == training.case.expected[0]
     assert "the final policy returns" in training.note
+    shown = "\n".join(line for _, line in report_lines(report))
+    assert f"What was wrong: {lab(name).mistakes['planted']}" in shown  # now it is told
 
 
 @pytest.mark.parametrize("name", DEBUG)
@@ -71,7 +79,8 @@ def test_the_planted_file_through_the_cli(name, tmp_path, monkeypatch):
     files.ensure(lab(name))  # the template: the planted file, as `tutor lab open` makes it
     out = CliRunner().invoke(app, ["lab", "check", name, "--quick"])
     assert out.exit_code == 1
-    assert f"hint: {lab(name).mistakes['planted']}" in out.output
+    assert lab(name).mistakes["planted"] not in out.output
+    assert "the bug is still there" in out.output
     assert "The short training run is left" not in out.output  # the small cases fail first
     listed = CliRunner().invoke(app, ["lab", "list"]).output
     row = next(line for line in listed.splitlines() if line.split()[:1] == [name])

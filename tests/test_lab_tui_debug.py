@@ -53,7 +53,8 @@ async def test_a_debug_lab_from_its_symptom_to_the_fixed_line(home):
 
         status = await check(pilot, screen)  # the file as handed over: the planted bug
         assert status.startswith("✗ 0 of 3 checks pass")
-        assert f"hint: {debug.mistakes['planted']}" in screen.panel_text()
+        assert "still the symptom the lab describes; F6 walks toward the line" in screen.panel_text()
+        assert debug.mistakes["planted"] not in screen.panel_text()  # found, not told
 
         # the hints, as `tutor lab hint` gives them: the words, then a case the calculator works
         await pilot.press("f6", "f6", "f6")

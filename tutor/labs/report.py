@@ -3,6 +3,11 @@
 Each line is (style, text); the styles are ``pass``, ``fail``, ``hint``, ``detail``, ``head``
 and ``note``. One line per case; a failing case adds what was expected and what came back, and
 the hint for the mistake it looks like (each hint once).
+
+A debug lab's planted bug is the exception: its explanation names the line to fix, and the lab is
+to find it from the symptom, so while the file still shows the planted behaviour the report says
+so and points to the hint ladder; the explanation comes once the step is fixed ("what was
+wrong"). A wrong fix (another named mistake) gets its own hint as in a write lab.
 """
 
 from __future__ import annotations
@@ -12,10 +17,22 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from tutor.labs.runner import Report
 
+#: A debug lab's mistake that is the bug it hands over (lab.toml ``[mistakes] planted``).
+PLANTED = "planted"
+
 MARK = {"pass": "✓", "fail": "✗", "todo": "·", "error": "✗", "timeout": "✗", "skipped": "-"}
 
 
-def report_lines(report: Report, details: bool = True) -> list[tuple[str, str]]:
+def how_to(lab_name: str, action: str, keys: bool) -> str:
+    """How the learner asks for ``action`` ("hint" or "train"): a command, or the lab screen's key."""
+    if keys:
+        return {"hint": "F6", "train": "F8"}[action]
+    return f"`tutor lab {action} {lab_name}`"
+
+
+def report_lines(report: Report, details: bool = True,
+                 keys: bool = False) -> list[tuple[str, str]]:
+    """The report as (style, text) lines; ``keys``: name the lab screen's keys, not commands."""
     out: list[tuple[str, str]] = []
     if report.syntax:
         out.append(("fail", f"✗ {report.path.name}: {report.syntax.splitlines()[0]}"))
@@ -55,26 +72,33 @@ def report_lines(report: Report, details: bool = True) -> list[tuple[str, str]]:
         if result.printed:
             printed = " ".join(result.printed.split())
             out.append(("detail", f"    it printed: {printed[:120]}"))
-        if result.hint:
+        if result.hint and report.lab.debug and result.mistake == PLANTED:
+            if PLANTED not in shown_hints:
+                shown_hints.add(PLANTED)
+                out.append(("hint", "    hint: still the symptom the lab describes; "
+                                    f"{how_to(report.lab.name, 'hint', keys)} walks toward the line"))
+        elif result.hint:
             key = result.mistake or result.hint
             if key in shown_hints:
                 out.append(("hint", "    hint: the same mistake as above"))
             else:
                 shown_hints.add(key)
                 out.append(("hint", f"    hint: {result.hint}"))
-    out += summary_lines(report)
+    out += summary_lines(report, keys)
     return out
 
 
-def summary_lines(report: Report) -> list[tuple[str, str]]:
+def summary_lines(report: Report, keys: bool = False) -> list[tuple[str, str]]:
     lab = report.lab
     passed, total = report.passed, report.total
     todo = sum(r.status == "todo" for r in report.results)
     out: list[tuple[str, str]] = []
     if report.all_pass and lab.debug:
         out.append(("pass", f"All {total} checks pass: the step behaves and trains. Lab solved."))
+        if lab.mistakes.get(PLANTED):
+            out.append(("note", f"What was wrong: {lab.mistakes[PLANTED]}"))
         if lab.trains:
-            out.append(("note", f"Next: `tutor lab train {lab.name}` trains with your step "
+            out.append(("note", f"Next: {how_to(lab.name, 'train', keys)} trains with your step "
                         f"beside the library's ({lab.trains}, same seed): the symptom is gone."))
         return out
     if report.all_pass:
@@ -82,7 +106,7 @@ def summary_lines(report: Report) -> list[tuple[str, str]]:
             out.append(("pass", f"All {total} checks pass, and the code runs under jax.numpy "
                         "too. Lab solved."))
             if lab.trains:
-                out.append(("note", f"Next: `tutor lab train {lab.name}` trains with your code "
+                out.append(("note", f"Next: {how_to(lab.name, 'train', keys)} trains with your code "
                             f"beside the library's ({lab.trains}, same seed)."))
         elif report.jax.status == "fail":
             out.append(("fail", f"All {total} checks pass under numpy, but not under "
@@ -102,8 +126,11 @@ def summary_lines(report: Report) -> list[tuple[str, str]]:
         out.append(("note", "The short training run is left: it runs when you check without "
                     "--quick."))
     mistake = report.main_mistake()
-    if mistake:
+    if mistake == PLANTED and lab.debug:
+        out.append(("hint", "The step still does what the lab's symptom says: the bug is still "
+                    "there."))
+    elif mistake:
         first = lab.mistakes.get(mistake, mistake).split(". ")[0].rstrip(".")
         out.append(("hint", f"Most failures look like one mistake: {first}."))
-    out.append(("note", f"`tutor lab hint {lab.name}` gives the next hint."))
+    out.append(("note", f"{how_to(lab.name, 'hint', keys)} gives the next hint."))
     return out

@@ -335,7 +335,8 @@ class LabScreen(TutorScreen):
             return
         from tutor.labs.report import report_lines
 
-        parts = [Text(text, style=STYLES.get(style, "")) for style, text in report_lines(report)]
+        parts = [Text(text, style=STYLES.get(style, ""))
+                 for style, text in report_lines(report, keys=True)]
         self.set_panel(parts)
         mine = self.app.progress.code_lab(self.lab.name)
         solved_before = mine.solved

@@ -259,3 +259,16 @@ def test_before_training_a_mistake_that_does_not_show_is_said_so(tmp_path):
     assert notes[0].startswith("Your code looks like “Your band does not follow ε")
     path.write_text(dict(WRONG["clip"])["no_min"])  # a mistake that shows: no note
     assert training.quiet_notes(runner.run(lab("clip"), path, jax="never", in_process=True)) == []
+
+
+def test_the_gae_labs_run_hands_the_learner_its_cuts(tmp_path, monkeypatch):
+    # install (the learner's worker) makes the rollout keep the cuts apart, so a GAE that
+    # mistakes a cut for a termination computes other targets in training, not only in the checks
+    from algorithms.common.rollout import RolloutCollector
+
+    monkeypatch.setattr(RolloutCollector, "record_cuts", False)
+    monkeypatch.setattr(ppo, "rollout_samples", ppo.rollout_samples)  # undone after the test
+    path = tmp_path / "gae.py"
+    path.write_text(lab("gae").solution())
+    assert training.install("gae", path) == ["algorithms.ppo.rollout_samples"]
+    assert RolloutCollector.record_cuts

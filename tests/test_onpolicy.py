@@ -302,3 +302,26 @@ def test_reward_normalisation_scales_the_rollouts_rewards_not_the_returns_report
     np.testing.assert_array_equal(plain.rewards, 1.0)  # a fall is terminal: no bootstrap added
     # G ← 0.9 G + 1 climbs towards 10 within an episode: its std is near 2, so are the rewards' 1/std
     assert scaled.rewards[50:].min() > 0.2 and scaled.rewards[50:].max() < 1.0
+
+
+def test_a_rollout_that_records_cuts_keeps_them_apart_and_folds_them_the_same(monkeypatch):
+    # the gae lab's run: every reacher episode is cut at 50 steps (it has no terminal state);
+    # the raw rewards plus γ·V(final obs) at the cuts are the folded rewards the library uses
+    from algorithms.common.rollout import RolloutCollector
+    from mini_envs.catalog import REACHER
+
+    monkeypatch.setattr(RolloutCollector, "record_cuts", True)
+    collector = RolloutCollector(REACHER, 2, seed=0, gamma=0.9)
+    obs_dim, spec = collector.obs_dim, collector.spec
+    params = jax.device_get({"policy": pi.init_policy(np.random.default_rng(0), obs_dim, spec, (8,)),
+                             "value": pi.init_value(np.random.default_rng(0), obs_dim, (8,))})
+    rollout, _ = collector.collect(lambda p, o: pi.host_distribution(p, o, spec), pi.host_value,
+                                   params, np.random.default_rng(0), 120)
+    collector.close()
+    np.testing.assert_array_equal(rollout.truncated[[49, 99]], 1.0)  # the cuts, in both envs
+    assert rollout.truncated.sum() == 4 and rollout.terminated.sum() == 0
+    np.testing.assert_array_equal(rollout.dones, rollout.truncated)
+    assert np.all(rollout.final_values[rollout.truncated == 0] == 0)
+    assert np.all(rollout.final_values[rollout.truncated == 1] != 0)
+    np.testing.assert_allclose(rollout.raw_rewards + 0.9 * rollout.final_values, rollout.rewards,
+                               rtol=1e-6)

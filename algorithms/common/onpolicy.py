@@ -68,7 +68,7 @@ def run_on_policy(
                 lambda params, obs: host_distribution(params, obs, spec), host_value,
                 jax.device_get(state[0]), rng, config.num_steps,
             )
-            batch = dict(vars(rollout))
+            batch = {key: value for key, value in vars(rollout).items() if value is not None}
             batch["shuffles"] = np.stack(
                 [rng.permutation(batch_size) for _ in range(num_shuffles)]).astype(np.int32)
             batch = jax.device_put(batch)

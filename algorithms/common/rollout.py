@@ -29,6 +29,12 @@ class Rollout:
     rewards: np.ndarray  # scaled if normalize_rewards; includes γ·V(final obs) on truncated steps
     dones: np.ndarray  # terminated or truncated
     last_obs: np.ndarray  # s_T, for the bootstrap V(s_T)
+    # kept apart only when the collector's ``record_cuts`` is set (the gae lab's run: the
+    # learner's GAE must tell a time-limit cut from a termination itself); None otherwise
+    raw_rewards: np.ndarray | None = None  # the rewards without γ·V(final obs) folded in
+    terminated: np.ndarray | None = None  # 1 where s_{t+1} is terminal
+    truncated: np.ndarray | None = None  # 1 where the time limit cut a live episode
+    final_values: np.ndarray | None = None  # V(final obs) where cut, else 0
 
 
 @dataclass
@@ -48,7 +54,14 @@ class RolloutCollector:
     keeps) normalised observations; with ``normalize_rewards`` the rollout keeps rewards divided
     by the running std of the discounted return (``normalize.RewardScaler``), while the finished
     episodes' returns are always the env's own.
+
+    A time-limit cut is folded into the rollout (r ← r + γ·V(final obs), done = 1), which is what
+    the library's GAE expects; with ``record_cuts`` the rollout also keeps the raw rewards, the
+    terminations, the cuts and V(final obs) apart (the gae lab trains a learner's GAE on them).
     """
+
+    #: Keep the cuts apart too (see the class docstring); the gae lab's run sets it.
+    record_cuts = False
 
     def __init__(
         self,
@@ -96,6 +109,8 @@ class RolloutCollector:
         act_buf = np.zeros((num_steps, n, *act_shape), np.int32 if spec.discrete else np.float32)
         rew_buf = np.zeros((num_steps, n), np.float32)
         done_buf = np.zeros((num_steps, n), np.float32)
+        cuts = {key: np.zeros((num_steps, n), np.float32) for key in
+                ("raw_rewards", "terminated", "truncated", "final_values")} if self.record_cuts else {}
         episodes: list[FinishedEpisode] = []
         obs = self._prepare(self.raw_obs, update_stats=self.steps == 0)
         for t in range(num_steps):
@@ -114,9 +129,14 @@ class RolloutCollector:
             if self.reward_scaler is not None:
                 reward = self.reward_scaler(reward, done)
             cut = np.logical_and(truncated, np.logical_not(terminated))
+            if cuts:
+                cuts["raw_rewards"][t], cuts["terminated"][t], cuts["truncated"][t] = (
+                    reward, terminated, cut)
             if cut.any():
                 final = np.where(cut[:, None], _final_obs(info, raw_next, n), raw_next)
                 final_v = np.asarray(value_fn(params, self._prepare(final, update_stats=False)))
+                if cuts:
+                    cuts["final_values"][t] = np.where(cut, final_v, 0.0)
                 # a time limit is not a terminal state: r_t ← r_t + γ V(s_final)
                 reward = reward + self.gamma * np.where(cut, final_v, 0.0)
             rew_buf[t], done_buf[t] = reward, done
@@ -133,7 +153,7 @@ class RolloutCollector:
                 self.episode_lengths[i] = 0
             self.raw_obs = raw_next
             obs = self._prepare(raw_next, update_stats=True)
-        return Rollout(obs_buf, act_buf, rew_buf, done_buf, obs.copy()), episodes
+        return Rollout(obs_buf, act_buf, rew_buf, done_buf, obs.copy(), **cuts), episodes
 
     def close(self) -> None:
         self.envs.close()

@@ -62,10 +62,10 @@ def library_gae(learner: Callable) -> Callable:
 def gae_rollout_samples(learner: Callable) -> Callable:
     """``algorithms.ppo.rollout_samples`` with the learner's ``gae``.
 
-    A rollout that records its cuts apart (``terminated``, ``truncated``, ``final_values`` = V of
-    the cut episode's last state, ``raw_rewards`` without γ·V folded in; see
-    chapters/labs/README.md) gives them to the learner as they are; today's rollout, which folds
-    the cut into the reward and ``dones``, goes through ``library_gae``.
+    The lab's run records its cuts apart (``RolloutCollector.record_cuts``, set by ``install``:
+    ``terminated``, ``truncated``, ``final_values`` = V of the cut episode's last state,
+    ``raw_rewards`` without γ·V folded in) and gives them to the learner as they are; a rollout
+    that folds the cut into the reward and ``dones`` goes through ``library_gae``.
     """
     import jax.numpy as jnp
 
@@ -265,6 +265,11 @@ def install(lab_name: str, path: Path | str, config: Any = None) -> list[str]:
 
     if config is not None:
         check_config(lab_name, config)
+    if lab_name == "gae":
+        from algorithms.common.rollout import RolloutCollector
+
+        # the learner's GAE tells a cut from a termination itself: the rollout keeps them apart
+        RolloutCollector.record_cuts = True
     replaced = []
     for (module_name, name), function in adapters(lab_name, load_module(path)).items():
         target = importlib.import_module(module_name)

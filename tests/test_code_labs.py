@@ -382,3 +382,13 @@ def test_every_named_mistake_of_a_lab_that_trains_has_a_file_to_train():
         assert set(lab.mistakes) - {"shape", "non_finite"} == files, name
         assert set(lab.quiet) <= files, name
         assert all(len(why) > 40 for why in lab.quiet.values()), name
+
+
+def test_a_difference_past_the_printed_part_is_named_by_position():
+    # 32 advantages print as their first 8: a wrong last one must not read "expected X, got X"
+    expected = [1.0] * 32
+    got = [1.0] * 31 + [2.5]
+    text = runner.hidden_difference(expected, got)
+    assert text == "; they differ at 1 of 32 positions (counting from 0): [31] expected 1, got 2.5"
+    assert runner.hidden_difference(expected, expected) == ""
+    assert runner.hidden_difference([1.0, 2.0], [1.0, 3.0]) == ""  # printed whole already

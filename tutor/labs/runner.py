@@ -195,7 +195,8 @@ def judge(lab: Lab, case: Case, event: dict[str, Any]) -> CaseResult:
             problems.append(f"{label}expected at least {show(expected)}, got {show(got)}")
         elif not case.at_least and not close(expected, got, *(case.tolerance or ())):
             problems.append(f"{label}expected {show(expected)}, got {show(got)}"
-                            + difference(expected, got))
+                            + (hidden_difference(expected, got, case.tolerance)
+                               or difference(expected, got)))
     note = event.get("note", "")
     if not problems:
         return CaseResult(case, "pass", received, printed=printed, note=note)
@@ -225,6 +226,26 @@ def at_least(floor: Any, got: Any) -> bool:
     return all(_number(g) >= _number(f) for f, g in zip(flat(floor), flat(got), strict=True)
                if not math.isnan(_number(f))) and all(not math.isnan(_number(g))
                                                       for g in flat(got))
+
+
+def hidden_difference(expected: Any, got: Any, tolerance: tuple | None = None,
+                      most: int = 3) -> str:
+    """For values too long to print whole: the positions (in reading order) where they really
+    differ, each with both values, so a difference past the printed part is not hidden."""
+    e_flat, g_flat = flat(expected), flat(got)
+    if len(e_flat) <= 8 or len(e_flat) != len(g_flat):
+        return ""
+    from calculators.derivation import fmt
+
+    tol = tolerance or (REL_TOL, ABS_TOL)
+    bad = [i for i, (e, g) in enumerate(zip(e_flat, g_flat, strict=True)) if not close(e, g, *tol)]
+    if not bad:
+        return ""
+    where = "; ".join(f"[{i}] expected {fmt(_number(e_flat[i]))}, got {fmt(_number(g_flat[i]))}"
+                      for i in bad[:most])
+    more = f"; … {len(bad) - most} more" if len(bad) > most else ""
+    return (f"; they differ at {len(bad)} of {len(e_flat)} positions (counting from 0): "
+            f"{where}{more}")
 
 
 def difference(expected: Any, got: Any) -> str:

@@ -10,7 +10,7 @@ from lab_mistakes import DEBUG_WRONG
 from typer.testing import CliRunner
 
 from tutor.cli.main import app
-from tutor.labs import files, runner
+from tutor.labs import runner
 from tutor.labs.catalog import ORDER, lab
 from tutor.labs.report import report_lines
 
@@ -76,7 +76,9 @@ def test_the_fixed_file_passes_and_trains_to_its_goal(name, tmp_path):
 def test_the_planted_file_through_the_cli(name, tmp_path, monkeypatch):
     monkeypatch.setenv("RL_TUTOR_LABS", str(tmp_path / "labs"))
     monkeypatch.setenv("XDG_STATE_HOME", str(tmp_path / "state"))
-    files.ensure(lab(name))  # the template: the planted file, as `tutor lab open` makes it
+    opened = CliRunner().invoke(app, ["lab", "open", name])  # makes the planted file
+    assert opened.exit_code == 0 and opened.stdout.strip().endswith(lab(name).file_name)
+    assert f"The symptom: {lab(name).summary}" in opened.stderr  # told the symptom, not the line
     out = CliRunner().invoke(app, ["lab", "check", name, "--quick"])
     assert out.exit_code == 1
     assert lab(name).mistakes["planted"] not in out.output

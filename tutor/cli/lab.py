@@ -110,11 +110,14 @@ def open_lab(
     name: str = typer.Argument(..., help="The lab, e.g. clip (tutor lab list names them all)."),
     edit: bool = typer.Option(False, "--edit", "-e", help="Open the file in $VISUAL or $EDITOR."),
 ) -> None:
-    """Print the path of your file for the lab (made from its template the first time)."""
+    """Print the path of your file for the lab (made from its template the first time); a debug
+    lab's symptom goes to stderr, so `$EDITOR $(tutor lab open NAME)` still works."""
     from tutor.labs import files
 
     lab = _lab(name)
     path = files.ensure(lab)
+    if lab.debug:
+        print(f"The symptom: {lab.summary}", file=sys.stderr)
     if not edit:
         print(path)
         return

@@ -51,7 +51,8 @@ ROWS: dict[str, Row] = {
     "td3-cartpole": Row("td3", CARTPOLE, 40_000, 3),
     "ddpg-cartpole": Row("ddpg", CARTPOLE, 50_000, 2),
     # γ = 0.95 (a 1-second episode without terminal states) and 128x128 networks on the reacher,
-    # chosen from seed-0 trials of SAC only; the trials and the 64x64 rows are in bench/RESULTS.md
+    # chosen from seed-0 trials of SAC only; the trials and the 64x64 rows are in bench/RESULTS.md;
+    # the same as algorithms/config/tuned.py's (what the Train form and `tutor train` use there)
     "sac-reacher": Row("sac", REACHER, 100_000, 3, {"gamma": 0.95, "hidden_sizes": (128, 128)}),
     "td3-reacher": Row("td3", REACHER, 100_000, 3, {"gamma": 0.95, "hidden_sizes": (128, 128)}),
     "sac-pendulum": Row("sac", PENDULUM, 20_000, 3, full_budget=True),

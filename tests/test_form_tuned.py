@@ -1,5 +1,5 @@
 """The Train form's defaults on the reacher are the settings the benches tuned for it
-(algorithms/config/tuned.py), for every on-policy algorithm, and a box the learner edited keeps
+(algorithms/config/tuned.py), for every algorithm tuned there, and a box the learner edited keeps
 their text when the env changes."""
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from tutor.tui.app import TutorApp
 from tutor.tui.screens.train_form import TrainFormScreen
 
 
-@pytest.mark.parametrize("algo", ["ppo", "trpo", "npg", "reinforce"])
+@pytest.mark.parametrize("algo", ["ppo", "trpo", "npg", "reinforce", "sac", "td3"])
 async def test_the_forms_reacher_defaults_are_the_tuned_ones(algo, tmp_path, monkeypatch):
     monkeypatch.setenv("RL_TUTOR_RUNS", str(tmp_path / "runs"))
     app = TutorApp(progress_path=tmp_path / "p.json")

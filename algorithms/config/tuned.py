@@ -28,6 +28,8 @@ _REACHER_ON_POLICY = {
     "log_std_floor": "-0.5",
 }
 
+_REACHER_OFF_POLICY = {"gamma": "0.95", "hidden_sizes": "128,128", "total_steps": "100000"}
+
 #: (algorithm, env id) -> knob -> value, as ``--set`` would write it.
 TUNED: dict[tuple[str, str], dict[str, str]] = {
     # 80% success at 150-250k steps on held-out seeds 100-103; α = 2e-3 (1e-3, 3e-4: slower);
@@ -64,6 +66,11 @@ TUNED: dict[tuple[str, str], dict[str, str]] = {
         "value_epochs": "10",
         "total_steps": "1500000",
     },
+    # SAC and TD3: γ = 0.95 for the 50-step episode and 128x128 networks (chosen from seed-0
+    # trials of SAC; bench/train_offpolicy.py's sac-reacher and td3-reacher rows train with them:
+    # 80% success at 25-60k steps on seeds 0-4)
+    ("sac", _REACHER): _REACHER_OFF_POLICY,
+    ("td3", _REACHER): _REACHER_OFF_POLICY,
 }
 
 

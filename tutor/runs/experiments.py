@@ -130,8 +130,7 @@ EXPERIMENTS: dict[str, Experiment] = {
         "steps to reach 80% success, yet PPO, stepping 64 arms at once, gets there sooner on "
         "the clock.",
         (Run("ppo", REACHER, 300_000, label="PPO (on-policy, 64 arms at once)"),
-         Run("sac", REACHER, 60_000, {"gamma": "0.95", "hidden_sizes": "128,128"},
-             "SAC (off-policy, replay)")),
+         Run("sac", REACHER, 60_000, label="SAC (off-policy, replay)")),
         by_time=True,
     ),
     "quadrants": Experiment(

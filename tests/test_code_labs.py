@@ -13,7 +13,7 @@ from lab_mistakes import WRONG
 
 from calculators.registry import calculator, parse_line
 from chapters.loader import load_chapters
-from tutor.labs import runner
+from tutor.labs import judge, runner
 from tutor.labs.catalog import LAB_KINDS, ORDER, labs
 from tutor.labs.checks import cases_for
 from tutor.labs.hints import rung, rungs
@@ -214,7 +214,7 @@ def test_cases_cover_lecture_edges_and_random(name):
     labels = " ".join(c.label for c in cases)
     assert "random 1" in labels and any(c.jax for c in cases)
     # expected values are plain numbers from the calculators, never typed into the checks
-    assert all(runner.finite(c.expected) or name in ("ratio-kl",) for c in cases)
+    assert all(judge.finite(c.expected) or name in ("ratio-kl",) for c in cases)
     assert repr(cases) == repr(cases_for(name))  # seeded: the same every run (nan included)
 
 
@@ -292,10 +292,10 @@ def test_python_and_if_min_on_an_array_get_a_hint_not_numpy_s_error(name, text, 
     report = check_text(LABS[name], tmp_path, text)
     errors = [r for r in report.results if r.status == "error"]
     assert errors and all("truth value of an array" in r.problem for r in errors)
-    assert errors[0].hint == runner.TRUTH_VALUE_ADVICE
+    assert errors[0].hint == judge.TRUTH_VALUE_ADVICE
     shown = "\n".join(line for _, line in report_lines(report))
-    assert f"hint: {runner.TRUTH_VALUE_ADVICE}" in shown
-    assert all(word in runner.TRUTH_VALUE_ADVICE for word in (
+    assert f"hint: {judge.TRUTH_VALUE_ADVICE}" in shown
+    assert all(word in judge.TRUTH_VALUE_ADVICE for word in (
         "xp.logical_and", "xp.where", "xp.minimum", f"`{named}`"))
 
 
@@ -388,7 +388,7 @@ def test_a_difference_past_the_printed_part_is_named_by_position():
     # 32 advantages print as their first 8: a wrong last one must not read "expected X, got X"
     expected = [1.0] * 32
     got = [1.0] * 31 + [2.5]
-    text = runner.hidden_difference(expected, got)
+    text = judge.hidden_difference(expected, got)
     assert text == "; they differ at 1 of 32 positions (counting from 0): [31] expected 1, got 2.5"
-    assert runner.hidden_difference(expected, expected) == ""
-    assert runner.hidden_difference([1.0, 2.0], [1.0, 3.0]) == ""  # printed whole already
+    assert judge.hidden_difference(expected, expected) == ""
+    assert judge.hidden_difference([1.0, 2.0], [1.0, 3.0]) == ""  # printed whole already

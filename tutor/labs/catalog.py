@@ -23,9 +23,6 @@ ORDER = ("npg-step", "policy-gradient", "ratio-kl", "cg", "line-search", "gae", 
 KINDS = ("array", "float", "int", "function", "object")
 #: The two kinds of lab.
 LAB_KINDS = ("write", "debug")
-#: How a parameter is shown: the chapters' symbols.
-SYMBOLS = {"eps": "ε", "gamma": "γ", "lam": "λ", "delta": "δ", "alpha": "α", "sigma": "σ",
-           "mu": "μ", "log_std": "log σ", "mu_next": "μ′", "logp_next": "log π′"}
 
 
 class LabError(ValueError):

@@ -15,7 +15,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from tutor.labs.runner import Report
+    from tutor.labs.judge import Report
 
 #: A debug lab's mistake that is the bug it hands over (lab.toml ``[mistakes] planted``).
 PLANTED = "planted"

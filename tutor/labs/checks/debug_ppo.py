@@ -77,7 +77,7 @@ def one_update(learner, seed: int = 0, warmup: int = 0) -> dict:
     """How far the learner's update and the library's move the policy on one rollout."""
     from algorithms import ppo
     from tutor.labs.checks.harness import policy_shift, ppo_inputs
-    from tutor.labs.runner import close
+    from tutor.labs.judge import close
 
     config, spec, state, batch = ppo_inputs(seed, warmup)
     yours = policy_shift(state, learner.update(state, batch, config, spec)[0], batch, config,

@@ -305,7 +305,7 @@ class LabScreen(TutorScreen):
 
     @staticmethod
     def _limit() -> float:
-        from tutor.labs.runner import time_limit
+        from tutor.labs.judge import time_limit
 
         return time_limit()
 

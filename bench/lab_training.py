@@ -83,7 +83,7 @@ def main() -> None:
 
     from lab_mistakes import DEBUG_WRONG, WRONG
 
-    from tutor.labs import training
+    from tutor.labs import comparison, training
     from tutor.labs.catalog import labs
     from tutor.runs.headless import follow
     from tutor.runs.queue import RunQueue
@@ -114,14 +114,14 @@ def main() -> None:
         base, reference = sessions[0].data, sessions[1].data
         for (label, _), session in zip(runs, sessions[1:], strict=True):
             data = session.data
-            result = training.compare(base, data)
-            same = training.compare(reference, data) if label != "reference" else None
+            result = comparison.compare(base, data)
+            same = comparison.compare(reference, data) if label != "reference" else None
             first = ("none" if result.first_difference is None else
                      f"{result.first_difference + 1}, {result.part_step:,}"
                      if result.part_step is not None else f"{result.first_difference + 1}")
-            recent = " / ".join(training._num(x) for x in result.recent)
-            final = " / ".join(training._num(x) for x in result.final_eval)
-            gap = training._num(result.gap)
+            recent = " / ".join(comparison.number_text(x) for x in result.recent)
+            final = " / ".join(comparison.number_text(x) for x in result.final_eval)
+            gap = comparison.number_text(result.gap)
             print(f"| {name} | {label} | {first} | {recent} | {final} | {gap} | "
                   f"{verdict(lab, label, result, base, data, same)} |", flush=True)
         print(f"| {name} | (library: {library.algo} on {library.env_id}, "

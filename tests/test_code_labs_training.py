@@ -13,7 +13,7 @@ import pytest
 
 from algorithms import ppo, td3
 from algorithms.common import gae as gae_module
-from tutor.labs import training
+from tutor.labs import comparison, training
 from tutor.labs.catalog import lab
 
 
@@ -89,7 +89,7 @@ def test_training_with_the_reference_clip_draws_the_librarys_curve(tmp_path):
 def test_the_verdict_says_where_two_curves_part_in_returns():
     from types import SimpleNamespace
 
-    from tutor.labs.training import compare
+    from tutor.labs.comparison import compare
 
     def run(returns, goal_step=None, final=None):
         steps = [100.0 * (i + 1) for i in range(len(returns))]
@@ -254,11 +254,11 @@ def test_before_training_a_mistake_that_does_not_show_is_said_so(tmp_path):
     path = tmp_path / "clip.py"
     path.write_text(text)
     report = runner.run(lab("clip"), path, jax="never", in_process=True)
-    notes = training.quiet_notes(report)
+    notes = comparison.quiet_notes(report)
     assert len(notes) == 1 and lab("clip").quiet["fixed_eps"] in notes[0]
     assert notes[0].startswith("Your code looks like “Your band does not follow ε")
     path.write_text(dict(WRONG["clip"])["no_min"])  # a mistake that shows: no note
-    assert training.quiet_notes(runner.run(lab("clip"), path, jax="never", in_process=True)) == []
+    assert comparison.quiet_notes(runner.run(lab("clip"), path, jax="never", in_process=True)) == []
 
 
 def test_the_gae_labs_run_hands_the_learner_its_cuts(tmp_path, monkeypatch):

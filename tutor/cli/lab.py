@@ -275,7 +275,7 @@ def train(
     """Train with your function (or, in a debug lab, your step) in place of the library's, beside
     a run of the library's own on the same seed. The checks run first; code that passes none is
     refused (a debug lab's file trains as long as it runs: its symptom is the point)."""
-    from tutor.labs import files, runner, training
+    from tutor.labs import comparison, files, runner, training
     from tutor.labs.catalog import labs
 
     lab = _lab(name)
@@ -286,7 +286,7 @@ def train(
     report = runner.run(lab, jax="always", stage2=False)
     if not any(r.status == "skipped" and r.case.stage != 1 for r in report.results):
         _record(lab, report)  # (a debug lab's training stage, skipped here, would count as failed)
-    refusal = training.refuse_training(report)
+    refusal = comparison.refuse_training(report)
     if refusal:
         _print_lines([("fail", f"✗ {refusal}")])
         raise typer.Exit(1)
@@ -294,7 +294,7 @@ def train(
     if failing:
         print(f"Warning: {failing} of {report.total} checks fail; training anyway shows what "
               "that does to learning.")
-    for note in training.quiet_notes(report):
+    for note in comparison.quiet_notes(report):
         print(f"Note: {note}")
     path = files.path_of(lab)
     try:
@@ -305,7 +305,7 @@ def train(
         from tutor.tui.app import run_training_app
 
         run_training_app(specs, title=f"{lab.name}: library vs yours",
-                         verdict=training.verdict_for(report))
+                         verdict=comparison.verdict_for(report))
         return
     raise typer.Exit(train_headless(specs))
 
@@ -313,7 +313,7 @@ def train(
 def train_headless(specs: list) -> int:
     """Run both specs side by side through the run queue; print the comparison. Returns the exit
     code: 0 when both runs finish, 1 when one fails."""
-    from tutor.labs.training import compare
+    from tutor.labs.comparison import compare
     from tutor.runs.headless import follow
     from tutor.runs.queue import RunQueue
 

@@ -485,16 +485,16 @@ class LabScreen(TutorScreen):
         self.run_check(jax="always", then_train=True)
 
     def _train_after(self, report) -> None:
-        from tutor.labs import training
+        from tutor.labs import comparison, training
 
-        refusal = training.refuse_training(report)
+        refusal = comparison.refuse_training(report)
         if refusal:
             self.show_status(refusal, "bold red")
             self.notify(refusal, severity="error", timeout=8)
             return
         specs = training.specs(self.lab, self.path)
         self.app.start_training(specs, f"{self.lab.name}: library vs yours",
-                                verdict=training.verdict)
+                                verdict=comparison.verdict)
 
     # --- leaving ------------------------------------------------------------------------------
     def action_edit(self) -> None:

@@ -245,3 +245,20 @@ def ddpg_run_with_q(config, q_value):
 
     return run_off_policy(config, "Pendulum-v1", init_state=ddpg.init_state, update=ddpg.update,
                           probe=ddpg.probe, act=ddpg.act, q_value=q_value, export=ddpg.export)
+
+
+def test_tutor_train_sac_without_env_trains_on_the_continuous_cart_pole(tmp_path):
+    # catalog.default_env("off-policy"): the discrete cart-pole, the global default, is refused
+    from algorithms import rundir
+    from mini_envs.catalog import CARTPOLE_CONTINUOUS
+
+    out = tmp_path / "run"
+    proc = subprocess.run(
+        [sys.executable, "-m", "tutor", "train", "sac", "--steps", "1200", "--set",
+         "warmup_steps=1000", "--set", "hidden_sizes=16,16", "--headless", "--out", str(out)],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert f"sac on {CARTPOLE_CONTINUOUS}" in proc.stdout
+    summary = rundir.read_summary(out)
+    assert summary["env_id"] == CARTPOLE_CONTINUOUS and summary["status"] == "budget"

@@ -115,8 +115,7 @@ async def test_failure_modes_each_one_message_and_the_screen_answers(home):
     async with app.run_test(size=SIZE) as pilot:
         screen = app.screen
         await pilot.press("f5")
-        await pilot.pause(0.2)
-        assert screen.checking
+        assert await wait_for(pilot, lambda: screen.checking)  # (the loop runs for 1 s)
         # the loop runs in the sandbox; here keys still work: type at the end of the file
         screen.editor.cursor_location = (screen.editor.document.line_count - 1, 0)
         await pilot.press(*"# still typing")

@@ -2,6 +2,8 @@
 indentation kept on Enter, Tab and shift+tab, long lines wrapped inside the scrollbar, esc to
 the checks and back, the checks pane's keys in the footer, and keys sent in one burst."""
 
+import time
+
 import pytest
 from textual import events
 from textual.widgets._footer import FooterKey
@@ -104,10 +106,10 @@ async def test_checks_pane_keys_are_in_its_footer(home):
         keys = footer(app)
         assert keys["Leave editor"] == "esc" and keys["Train"] == "f8" and "Scroll" not in keys
         await pilot.press("f5")
-        start = screen.status
-        while screen.checking or screen.status == start:
-            await pilot.pause(0.1)
-        assert screen.status.startswith("✗ 11 of 16")
+        deadline = time.monotonic() + 60
+        while (screen.checking or not screen.status.startswith("✗")) and time.monotonic() < deadline:
+            await pilot.pause(0.1)  # (the check may start and end before or after this line)
+        assert screen.status.startswith("✗ 11 of 16"), screen.status
         await pilot.press("escape")
         await pilot.pause()
         side = screen.query_one(LabResults)

@@ -3,6 +3,7 @@ JAX's persistent cache, and the run the form then starts loads every program fro
 
 from __future__ import annotations
 
+import json
 import time
 
 import pytest
@@ -41,6 +42,11 @@ async def test_the_run_the_form_starts_finds_its_programs_compiled(fresh):
         await pilot.pause(0.5)
         wanted = spec_key(form.spec())
         assert await wait_for(pilot, lambda: wanted in app.warmer.done), "never compiled"
+        # another seed and another evaluation change no compiled program: nothing to compile again
+        form.query_one("#seed").value = "3"
+        form.query_one("#knob-eval_every").value = "256"
+        await pilot.pause(0.5)
+        assert spec_key(form.spec()) == wanted and not app.warmer.running
         await pilot.press("f5")
         await pilot.pause()
         screen = app.screen
@@ -50,6 +56,8 @@ async def test_the_run_the_form_starts_finds_its_programs_compiled(fresh):
         summary = rundir.read_summary(session.run_dir)
         assert summary["status"] == "budget", summary.get("message")
         assert summary["compile_cache"]["misses"] == 0 and summary["compile_cache"]["hits"] > 0
+        recorded = json.loads((session.run_dir / "config.json").read_text(encoding="utf-8"))
+        assert recorded["config"]["seed"] == 3 and recorded["config"]["eval_every"] == 256
 
 
 def test_the_warmer_gives_way_to_training_and_waits_for_the_settings_to_settle(monkeypatch):

@@ -127,8 +127,8 @@ def sb3_worker(seed: int) -> dict:
 
 def cost_worker(name: str, calls: int = 40) -> dict:
     """What the row's compiled update costs, by XLA's own count: the FLOPs of one gradient update
-    (``cost_analysis`` of the jitted ``update`` as the loop calls it, divided by the updates it
-    fuses), the seconds one update takes alone (``calls`` timed calls on random batches, after a
+    (``cost_analysis`` of the algorithm's ``update_one`` compiled alone), the seconds one update
+    takes alone (``calls`` timed calls on random batches, after a
     warm-up call), and the CPU's float32 peak two ways: on paper (cores x clock x 32 FLOPs per
     cycle: two 256-bit FMA units, as AVX2 cores since Intel's Haswell and AMD's Zen 2 have) and
     as XLA reaches it on a 1024x1024 matmul."""
@@ -159,9 +159,13 @@ def cost_worker(name: str, calls: int = 40) -> dict:
     fused = max(1, round(config.update_every * config.updates_per_step))
     batches = jax.device_put(buffer.sample(config.batch_size, fused))
     compiled = module.update.lower(state, batches, config, box).compile()
-    analysis = compiled.cost_analysis()
+    # one gradient update alone (``update_one``, what the fused call scans over): XLA counts a
+    # loop's body once, whatever its trip count, so the fused program's count is not per call
+    one = jax.jit(module.update_one, static_argnames=("config", "box"))
+    single = jax.tree.map(lambda x: x[0], batches)
+    analysis = one.lower(state, single, config, box).compile().cost_analysis()
     analysis = analysis[0] if isinstance(analysis, list | tuple) else analysis
-    flops = float(analysis["flops"]) / fused
+    flops = float(analysis["flops"])
     jax.block_until_ready(compiled(state, batches))
     start = time.perf_counter()
     for _ in range(calls):
@@ -216,9 +220,14 @@ def main() -> None:
     parser.add_argument("--worker", nargs=2, metavar=("ROW", "SEED"), help=argparse.SUPPRESS)
     parser.add_argument("--sb3-worker", type=int, metavar="SEED", help=argparse.SUPPRESS)
     parser.add_argument("--cost-worker", metavar="ROW", help=argparse.SUPPRESS)
+    parser.add_argument("--cost-only", action="store_true",
+                        help="only XLA's cost analysis of sac-pendulum-256's update, timed alone")
     args = parser.parse_args()
     if args.cost_worker:
         print(json.dumps(cost_worker(args.cost_worker)))
+        return
+    if args.cost_only:
+        cost_line([])
         return
     settings = [kv for kv in args.set if kv]
     if args.worker:
@@ -305,19 +314,20 @@ def cost_line(results: list[dict]) -> None:
     row = ROWS["sac-pendulum-256"]
     updates = gradient_updates(row)
     flops, peak, reached = cost["flops_per_update"], cost["paper_peak"], cost["matmul_rate"]
-    run_rate = flops * updates / (sum(r["wall_train"] for r in results) / len(results))
     alone_rate = flops / cost["seconds_per_update_alone"]
-    print(f"\n# XLA's cost analysis of sac-pendulum-256's compiled update: {flops / 1e9:.3f} GFLOP "
-          f"per gradient update ({cost['fused']} fused per call)")
+    print(f"\n# XLA's cost analysis of sac-pendulum-256's gradient update (update_one compiled "
+          f"alone): {flops / 1e9:.3f} GFLOP; the loop fuses {cost['fused']} per call")
     print(f"# float32 peak: on paper {peak / 1e9:.0f} GFLOP/s ({cost['cores']} cores x "
           f"{cost['mhz']:.0f} MHz x 32 FLOPs/cycle, two 256-bit FMA units); XLA on a 1024x1024 "
           f"matmul {reached / 1e9:.0f} GFLOP/s")
     print(f"the update alone: {cost['seconds_per_update_alone'] * 1e3:.2f} ms, "
           f"{alone_rate / 1e9:.0f} GFLOP/s = {alone_rate / peak:.0%} of the paper peak, "
           f"{alone_rate / reached:.0%} of the matmul's")
-    print(f"the whole run ({updates:,} updates in the train wall time, start-up, compilation and "
-          f"acting included): {run_rate / 1e9:.0f} GFLOP/s = {run_rate / peak:.0%} of the paper "
-          f"peak, {run_rate / reached:.0%} of the matmul's")
+    if results:
+        run_rate = flops * updates / (sum(r["wall_train"] for r in results) / len(results))
+        print(f"the whole run ({updates:,} updates in the train wall time, start-up, compilation "
+              f"and acting included): {run_rate / 1e9:.0f} GFLOP/s = {run_rate / peak:.0%} of the "
+              f"paper peak, {run_rate / reached:.0%} of the matmul's")
 
 
 def gradient_updates(row: Row) -> int:

@@ -392,3 +392,16 @@ def test_a_difference_past_the_printed_part_is_named_by_position():
     assert text == "; they differ at 1 of 32 positions (counting from 0): [31] expected 1, got 2.5"
     assert judge.hidden_difference(expected, expected) == ""
     assert judge.hidden_difference([1.0, 2.0], [1.0, 3.0]) == ""  # printed whole already
+
+
+def test_every_lab_has_its_card_in_its_chapter():
+    # a lab not placed in a chapter is reachable from the CLI only: the TUI's learner never meets it
+    from chapters.loader import load_chapters
+
+    placed = {}
+    for chapter in load_chapters():
+        for block in chapter.blocks:
+            if block.kind == "code":
+                assert block.text not in placed, f"{block.text} is placed twice"
+                placed[block.text] = chapter.id
+    assert placed == {name: lab.chapter for name, lab in labs().items()}

@@ -32,7 +32,10 @@ class JumpProvider(Provider):
                     entries.append((f"{kind}: {block.text} (chapter {ch.id})", ch.title,
                                     partial(app.open_chapter, ch.id, focus=block.text)))
                 elif block.kind == "code":
-                    entries.append((f"Code lab: {block.text} (chapter {ch.id})", ch.title,
+                    from tutor.labs.catalog import lab
+
+                    kind = "Debug lab" if lab(block.text).debug else "Code lab"
+                    entries.append((f"{kind}: {block.text} (chapter {ch.id})", ch.title,
                                     partial(app.open_lab, block.text)))
         for name, example in EXAMPLES.items():
             entries.append((f"Calculator: {name}", example, partial(app.open_calculator, name)))

@@ -95,6 +95,11 @@ def test_the_warmer_gives_way_to_training_and_waits_for_the_settings_to_settle(m
     queue.live = ["a", "b"]  # a second run starts: the compile makes way
     warmer.tend()
     assert not warmer.running
+    # the settings the form opens on compile at once, without waiting for them to settle
+    queue.live = []
+    warmer.want(default_spec(), at_once=True)
+    warmer.tend()
+    assert len(started) == 2 and warmer.running
 
 
 class _Alive:

@@ -2,10 +2,10 @@
 a background process at the lowest CPU priority, before the run is started, so the run that
 follows loads them instead of compiling (its first update comes seconds sooner).
 
-``Warmer`` is the UI's side: the Train form asks for the run it describes (``want``), a second
-after the last change of its algorithm, env or knobs the warmer starts ``python -m
-tutor.runs.warmup SPEC`` for it (unless every CPU trains already), and the app's timer
-``tend``-s it. ``main`` is that process: ``algorithms.trainer.compile_run`` goes as far as the
+``Warmer`` is the UI's side: the Train form asks for the run it describes (``want``): at once
+for the settings it opens on, and a second after the last change of its algorithm, env or knobs
+for the others, the warmer starts ``python -m tutor.runs.warmup SPEC`` for it (unless every CPU
+trains already), and the app's timer ``tend``-s it. ``main`` is that process: ``algorithms.trainer.compile_run`` goes as far as the
 first update and stops, writing nothing but the cache. The home screen warms the default PPO run
 on the cart-pole once per version of the algorithms' code.
 """
@@ -70,16 +70,18 @@ class Warmer:
         self._since = 0.0
         self.on_done = None  # called with the spec key when a compile ends well (tests, markers)
 
-    def want(self, spec: RunSpec, marker: Path | None = None) -> None:
+    def want(self, spec: RunSpec, marker: Path | None = None, at_once: bool = False) -> None:
         """The learner is looking at this run: compile it once the settings stay put (then
-        touch ``marker``, if given)."""
+        touch ``marker``, if given). ``at_once``: no waiting for the settings to settle (the
+        form just opened on them: the run most learners start)."""
         if os.environ.get(ENV_VARIABLE, "1") == "0":
             return
         key = spec_key(spec)
         if key in self.done or (key == self.key and self.running):
             self._wanted = None
             return
-        self._wanted, self._since = (key, spec, marker), time.monotonic()
+        self._wanted = (key, spec, marker)
+        self._since = time.monotonic() - (DEBOUNCE_SECONDS if at_once else 0.0)
 
     def want_default(self) -> None:
         """The default PPO run on the cart-pole, once per version of the algorithms' code."""

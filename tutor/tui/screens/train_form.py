@@ -88,7 +88,7 @@ class TrainFormScreen(TutorScreen):
 
     def on_mount(self) -> None:
         self.show_knobs()
-        self.call_after_refresh(self.warm)
+        self.call_after_refresh(self.warm, True)
 
     def show_summary(self) -> None:
         # the choice in words too, with the budget: what F5 will start
@@ -173,9 +173,10 @@ class TrainFormScreen(TutorScreen):
         config = self.config()
         return RunSpec(self.algo, self.env_id, config, out=str(new_run_dir(self.algo)))
 
-    def warm(self) -> None:
+    def warm(self, at_once: bool = False) -> None:
         """Ask the app to compile the run the form describes while the learner reads on (a
-        seed range compiles its first seed's: the same program)."""
+        seed range compiles its first seed's: the same program); ``at_once`` for the settings
+        the form opens on."""
         warmer = getattr(self.app, "warmer", None)
         if warmer is None:
             return
@@ -193,7 +194,7 @@ class TrainFormScreen(TutorScreen):
                 config = self.config()
         except (ConfigError, ValueError):
             return  # half-typed: nothing to compile yet
-        warmer.want(RunSpec(self.algo, self.env_id, config, out=""))
+        warmer.want(RunSpec(self.algo, self.env_id, config, out=""), at_once=at_once)
 
     def specs(self) -> list[RunSpec]:
         """One spec, or one per seed when the seed box holds several (0-4, 0,2,5): a seed

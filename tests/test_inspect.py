@@ -170,8 +170,12 @@ async def test_i_in_a_live_ppo_run_walks_two_updates(tmp_path, monkeypatch):
             start = time.monotonic()
             while len(rundir.read_probes(session.run_dir)) < 3 and time.monotonic() - start < 120:
                 await pilot.pause(0.3)
-            await pilot.press("i")
-            await pilot.pause()
+            for _ in range(30):  # the Train screen reads the probes a moment after the file has them
+                await pilot.press("i")
+                await pilot.pause()
+                if isinstance(app.screen, InspectScreen):
+                    break
+                await pilot.pause(0.3)
             screen = app.screen
             assert isinstance(screen, InspectScreen)
             latest = screen.probes[screen.current]["update"]

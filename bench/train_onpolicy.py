@@ -261,7 +261,7 @@ def form_worker(seed: int, eval_every: int, seconds: float = FORM_SECONDS) -> di
     import asyncio
 
     async def go() -> dict:
-        from algorithms.rundir.layout import METRICS
+        from algorithms.rundir import read_new_events
         from tutor.runs.warmup import spec_key
         from tutor.tui.app import TutorApp
 
@@ -281,19 +281,12 @@ def form_worker(seed: int, eval_every: int, seconds: float = FORM_SECONDS) -> di
             pressed = time.perf_counter()
             await pilot.pause()
             session = app.screen.entries[0]
-            metrics, offset, eval_seconds, evals = session.run_dir / METRICS, 0, 0.0, []
+            offset, eval_seconds, evals = 0, 0.0, []
             try:
                 while time.perf_counter() - pressed < 600:
                     await pilot.pause(0.05)
-                    if not metrics.exists():
-                        continue
-                    with open(metrics, encoding="utf-8") as f:
-                        f.seek(offset)
-                        chunk = f.read()
-                    complete = chunk[:chunk.rfind("\n") + 1]
-                    offset += len(complete.encode("utf-8"))
-                    for line in complete.splitlines():
-                        event = json.loads(line)
+                    events, offset = read_new_events(session.run_dir, offset)
+                    for event in events:
                         found = event.get("metrics") or {}
                         if event.get("kind") != "update" or "eval_return" not in found:
                             continue

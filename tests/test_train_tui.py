@@ -103,7 +103,10 @@ async def test_a_killed_training_process_reads_as_interrupted_and_the_ui_goes_on
         session.process.kill()
         assert await wait_for(pilot, lambda: screen.data().status == "interrupted", timeout=30)
         assert "without a final status" in screen.data().message
-        assert "interrupted" in str(screen.query_one("#train-status").render())
+        # the status line follows on the screen's next tick
+        assert await wait_for(
+            pilot, lambda: "interrupted" in str(screen.query_one("#train-status").render()),
+            timeout=10)
         assert session.process.poll() is not None
         # the runs browser says the same of it: no process, no final status
         from algorithms import rundir

@@ -198,7 +198,6 @@ class TrainScreen(TutorScreen):
             return head + names
         return (f"{head}▶{titles[self.selected]} (run {self.selected + 1} of {len(titles)}; "
                 "[ ] the others)")
-        self.query_one("#train-status", Static).update(self.status_text())
 
     def status_text(self) -> Text:
         """The selected run's status line: what is happening now, in words."""

@@ -9,6 +9,7 @@ import time
 
 import numpy as np
 import pytest
+from on_demand import OnDemand
 from typer.testing import CliRunner
 
 from algorithms import rundir, trainer
@@ -23,21 +24,27 @@ OFF_POLICY_TINY = ["hidden_sizes=32,32", "warmup_steps=200", "batch_size=32", "u
                    "probe_every=2"]
 
 
+RUNS = {
+    "ppo": (CARTPOLE, ["num_steps=64", "hidden_sizes=16,16", "probe_every=2"], 2048),
+    "trpo": (CARTPOLE, ["num_steps=64", "hidden_sizes=16,16", "probe_every=2"], 2048),
+    "td3": (CONTINUOUS, OFF_POLICY_TINY, 400),
+    "sac": (CONTINUOUS, OFF_POLICY_TINY, 400),
+}
+
+
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     root = tmp_path_factory.mktemp("runs")
-    out = {}
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setenv("RL_TUTOR_JAX_CACHE", str(root.parent / "jax-cache-shared"))
-        for algo, env, settings, steps in (
-                ("ppo", CARTPOLE, ["num_steps=64", "hidden_sizes=16,16", "probe_every=2"], 2048),
-                ("trpo", CARTPOLE, ["num_steps=64", "hidden_sizes=16,16", "probe_every=2"], 2048),
-                ("td3", CONTINUOUS, OFF_POLICY_TINY, 400),
-                ("sac", CONTINUOUS, OFF_POLICY_TINY, 400)):
-            config = parse_config(algo, settings, steps=steps)
+
+    def train(algo):
+        env, settings, steps = RUNS[algo]
+        config = parse_config(algo, settings, steps=steps)
+        with pytest.MonkeyPatch.context() as patch:
+            patch.setenv("RL_TUTOR_JAX_CACHE", str(root.parent / "jax-cache-shared"))
             trainer.train_run(algo, env, config, root / algo, eval_episodes=1)
-            out[algo] = (root / algo, config)
-    return out
+        return root / algo, config
+
+    return OnDemand(train)
 
 
 @pytest.mark.parametrize("algo", ["ppo", "td3", "sac"])

@@ -11,6 +11,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from on_demand import OnDemand
 
 import calculators
 from algorithms.common import policy as pi
@@ -91,23 +92,19 @@ def test_ppo_policy_loss_and_clip_fraction_on_a_batch_match_the_calculator(eps):
     assert float(aux["approx_kl"]) == pytest.approx(np.mean(ratios - 1 - np.log(ratios)), rel=1e-4)
 
 
-def test_a_config_given_lists_from_python_holds_tuples_and_trains():
-    from algorithms import ppo
-
-    config = PPOConfig(total_steps=512, hidden_sizes=[8, 8])
-    assert config.hidden_sizes == (8, 8) and hash(config)
-    events = list(ppo.train(config, "mini_envs/CartPole-v0"))
-    assert events[-1].kind == "finished" and events[-1].reason == "budget"
-
-
 def test_equal_configs_share_one_compiled_update():
     # the update is jitted with the Config as a static argument: a second run with an equal
-    # Config (the same knobs) traces nothing new, a changed knob compiles its own program
+    # Config (the same knobs) traces nothing new, a changed knob compiles its own program.
+    # A Config given a list from Python holds a tuple, so it hashes and equals the tuple's.
     from algorithms import ppo
 
-    config = PPOConfig(total_steps=512, num_envs=2, num_steps=64, hidden_sizes=(8,))
-    list(ppo.train(config, CARTPOLE))
+    given = PPOConfig(total_steps=512, num_envs=2, num_steps=64, hidden_sizes=[8])
+    assert given.hidden_sizes == (8,) and hash(given)
+    events = list(ppo.train(given, CARTPOLE))
+    assert events[-1].kind == "finished" and events[-1].reason == "budget"
     size = ppo.update._cache_size()
+    config = PPOConfig(total_steps=512, num_envs=2, num_steps=64, hidden_sizes=(8,))
+    assert config == given
     list(ppo.train(config, CARTPOLE))
     assert ppo.update._cache_size() == size
     list(ppo.train(PPOConfig(**{**vars(config), "clip_eps": 0.1}), CARTPOLE))
@@ -125,7 +122,7 @@ BUDGETS = {
 
 @pytest.fixture(scope="module")
 def cartpole_runs():
-    return {algo: run(algo, CARTPOLE, **budget) for algo, budget in BUDGETS.items()}
+    return OnDemand(lambda algo: run(algo, CARTPOLE, **BUDGETS[algo]))
 
 
 @pytest.mark.parametrize("algo", list(BUDGETS))

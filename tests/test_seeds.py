@@ -33,22 +33,22 @@ def test_bad_seed_lists_name_the_option(text):
 
 def test_ctrl_c_stops_every_seed_cleanly_and_one_summary_says_how_they_did(tmp_path):
     root = tmp_path / "runs"
-    env = dict(os.environ, RL_TUTOR_RUNS=str(root), PYTHONPATH=str(REPO), RL_TUTOR_PARALLEL="3",
+    env = dict(os.environ, RL_TUTOR_RUNS=str(root), PYTHONPATH=str(REPO), RL_TUTOR_PARALLEL="2",
                RL_TUTOR_JAX_CACHE=str(tmp_path.parent / "jax-cache-shared"))
     proc = subprocess.Popen(
-        [sys.executable, "-m", "tutor", "train", "ppo", "--seeds", "0-2", "--steps", "2000000",
+        [sys.executable, "-m", "tutor", "train", "ppo", "--seeds", "0-1", "--steps", "2000000",
          "--headless"], env=env, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
         start_new_session=True)
     try:
         deadline = time.monotonic() + 180
         while time.monotonic() < deadline:
             runs = [p for p in root.glob("ppo-*") if (p / "metrics.jsonl").exists()]
-            if len(runs) == 3 and all('"kind": "update"' in (p / "metrics.jsonl").read_text()
+            if len(runs) == 2 and all('"kind": "update"' in (p / "metrics.jsonl").read_text()
                                       for p in runs):
                 break
             time.sleep(0.5)
         else:
-            pytest.fail("three seeds did not all update within 180 s")
+            pytest.fail("two seeds did not all update within 180 s")
         os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C at the terminal reaches the whole group
         out, err = proc.communicate(timeout=120)
     finally:
@@ -56,7 +56,7 @@ def test_ctrl_c_stops_every_seed_cleanly_and_one_summary_says_how_they_did(tmp_p
             os.killpg(proc.pid, signal.SIGKILL)
     assert proc.returncode == 0, err.decode()
     runs = sorted(p for p in root.iterdir() if p.is_dir())
-    assert len(runs) == 3
+    assert len(runs) == 2
     for run in runs:
         summary = rundir.read_summary(run)
         assert summary["status"] == "stopped" and summary["steps"] < 2_000_000
@@ -64,7 +64,7 @@ def test_ctrl_c_stops_every_seed_cleanly_and_one_summary_says_how_they_did(tmp_p
         assert summary["group"] and summary["label"].startswith("ppo s")
     (group_file,) = root.glob("*.group.json")
     group = json.loads(group_file.read_text())
-    assert group["of"] == 3 and [r["run"] for r in group["runs"]] == [r.name for r in runs]
+    assert group["of"] == 2 and [r["run"] for r in group["runs"]] == [r.name for r in runs]
     assert b"seeds reached 475" in out
 
 

@@ -74,6 +74,7 @@ def train_run(
     ``label`` names the run for people (default ``rundir.run_label``); ``on_start(writer)`` is
     called once the run directory exists.
     """
+    from algorithms.common import executables
     from algorithms.common.jax_setup import cache_counts, configure_jax
 
     configure_jax()
@@ -124,7 +125,7 @@ def train_run(
         message = f"{where} failed: {_one_line(exc)}"
         writer.close("error", message)
         raise TrainingFailed(message) from exc
-    writer.state.compile_cache = cache_counts()
+    writer.state.compile_cache = {**cache_counts(), **executables.counts()}
     writer.close(final.reason, final.message)
     return writer.state
 

@@ -93,22 +93,27 @@ def test_ppo_policy_loss_and_clip_fraction_on_a_batch_match_the_calculator(eps):
 
 
 def test_equal_configs_share_one_compiled_update():
-    # the update is jitted with the Config as a static argument: a second run with an equal
-    # Config (the same knobs) traces nothing new, a changed knob compiles its own program.
-    # A Config given a list from Python holds a tuple, so it hashes and equals the tuple's.
+    # the update is compiled per static Config: a second run with an equal Config (the same
+    # knobs) prepares nothing new, a changed knob compiles its own program (common.executables
+    # records each program it prepares). A Config given a list from Python holds a tuple, so it
+    # hashes and equals the tuple's.
     from algorithms import ppo
+    from algorithms.common.executables import SOURCES
+
+    def prepared():
+        return len(SOURCES.get("algorithms.ppo.update", []))
 
     given = PPOConfig(total_steps=512, num_envs=2, num_steps=64, hidden_sizes=[8])
     assert given.hidden_sizes == (8,) and hash(given)
     events = list(ppo.train(given, CARTPOLE))
     assert events[-1].kind == "finished" and events[-1].reason == "budget"
-    size = ppo.update._cache_size()
+    size = prepared()
     config = PPOConfig(total_steps=512, num_envs=2, num_steps=64, hidden_sizes=(8,))
     assert config == given
     list(ppo.train(config, CARTPOLE))
-    assert ppo.update._cache_size() == size
+    assert prepared() == size
     list(ppo.train(PPOConfig(**{**vars(config), "clip_eps": 0.1}), CARTPOLE))
-    assert ppo.update._cache_size() == size + 1
+    assert prepared() == size + 1
 
 
 # --- learning on our cart-pole ---------------------------------------------------------------------

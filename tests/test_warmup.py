@@ -55,7 +55,9 @@ async def test_the_run_the_form_starts_finds_its_programs_compiled(fresh):
         assert await wait_for(pilot, lambda: not session.running)
         summary = rundir.read_summary(session.run_dir)
         assert summary["status"] == "budget", summary.get("message")
-        assert summary["compile_cache"]["misses"] == 0 and summary["compile_cache"]["hits"] > 0
+        # nothing compiled: the update and its probe load whole from the background's files
+        assert summary["compile_cache"]["misses"] == 0 and summary["compile_cache"]["saved"] == 0
+        assert summary["compile_cache"]["loaded"] >= 2
         recorded = json.loads((session.run_dir / "config.json").read_text(encoding="utf-8"))
         assert recorded["config"]["seed"] == 3 and recorded["config"]["eval_every"] == 256
 

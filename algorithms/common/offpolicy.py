@@ -44,6 +44,7 @@ import jax
 import numpy as np
 
 from algorithms.common.envs import make_env
+from algorithms.common.executables import on_disk
 from algorithms.common.loop import LoopRecorder, host_metrics, nan_message, non_finite
 from algorithms.common.normalize import RunningMeanStd, from_params, statistics_params
 from algorithms.common.replay import ReplayBuffer
@@ -103,6 +104,8 @@ def run_off_policy(
     export: Callable[[Any], dict[str, np.ndarray]],
 ) -> Iterator[Event]:
     """Train with the algorithm's functions (see the module docstring); yields interface events."""
+    # the compiled programs from disk on a warm start (common.executables)
+    update, probe, q_value = on_disk(update), on_disk(probe), on_disk(q_value)
     record = LoopRecorder(config, env_id)
     env = make_env(env_id)
     try:

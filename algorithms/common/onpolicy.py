@@ -23,6 +23,7 @@ from typing import Any
 import jax
 import numpy as np
 
+from algorithms.common.executables import on_disk
 from algorithms.common.loop import LoopRecorder, host_metrics, nan_message, non_finite
 from algorithms.common.normalize import statistics_params
 from algorithms.common.params_io import flatten_params
@@ -46,6 +47,8 @@ def run_on_policy(
     probe: Callable[[Any, Any, dict, Any, ActionSpec], dict] | None = None,
 ) -> Iterator[Event]:
     """Train with the algorithm's ``init_state`` and ``update`` (see the module docstring)."""
+    update = on_disk(update)  # the compiled update from disk on a warm start (common.executables)
+    probe = on_disk(probe) if probe is not None else None
     record = LoopRecorder(config, env_id)
     collector = RolloutCollector(env_id, config.num_envs, config.seed, config.gamma,
                                  config.normalize_obs, config.normalize_rewards)

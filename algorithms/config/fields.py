@@ -88,15 +88,18 @@ class Knob:
     symbol: str = ""  # how the chapters write it (ε, γ, ...)
     chapter: int | None = None  # where it is explained
     domain: Domain = ANY_FINITE  # for tuples: the rule of each item
+    #: False for a knob that never reaches a compiled program (only the host-side loop reads it):
+    #: runs that differ in such knobs alone share their compiled programs (``program_part``)
+    program: bool = True
 
     def rule(self) -> str:
         return self.domain.describe()
 
 
 def knob(default: Any, doc: str, *, symbol: str = "", chapter: int | None = None,
-         domain: Domain = ANY_FINITE) -> Any:
+         domain: Domain = ANY_FINITE, program: bool = True) -> Any:
     """A dataclass field with its default and the knob's documentation and domain."""
-    meta = {"knob": Knob(doc, symbol, chapter, domain)}
+    meta = {"knob": Knob(doc, symbol, chapter, domain, program)}
     return dataclasses.field(default=default, metadata=meta)
 
 
@@ -108,21 +111,23 @@ def total_steps(default: int) -> Any:
 def seed() -> Any:
     """The seed field every Config has."""
     return knob(0, "seeds the networks, the action sampling, the envs and the minibatches: "
-                "the same seed gives the same run", domain=NON_NEGATIVE_INT)
+                "the same seed gives the same run", domain=NON_NEGATIVE_INT, program=False)
 
 
 def eval_every(default: int) -> Any:
     return knob(default, "a deterministic evaluation every this many env steps (0: never); the "
-                "best one's parameters are kept as best.npz", domain=NON_NEGATIVE_INT)
+                "best one's parameters are kept as best.npz", domain=NON_NEGATIVE_INT,
+                program=False)
 
 
 def eval_episodes() -> Any:
-    return knob(10, "episodes per periodic evaluation", domain=COUNT)
+    return knob(10, "episodes per periodic evaluation", domain=COUNT, program=False)
 
 
 def probe_every() -> Any:
     return knob(10, "keep a probe of every this many updates: the chapter's per-sample table on "
-                "the update's own batch (tutor inspect; 0: none)", domain=NON_NEGATIVE_INT)
+                "the update's own batch (tutor inspect; 0: none)", domain=NON_NEGATIVE_INT,
+                program=False)
 
 
 def probe_samples() -> Any:
@@ -146,6 +151,14 @@ def normalize_obs() -> Any:
 
 def knob_of(field: dataclasses.Field) -> Knob:
     return field.metadata.get("knob") or Knob(doc="")
+
+
+def program_part(config: Any) -> Any:
+    """``config`` with every knob that never reaches a compiled program (``Knob.program`` False:
+    the seed, the evaluation and probe cadences) put back to its default: what decides the
+    programs a run compiles (tests/test_executables.py lowers every algorithm to check it)."""
+    neutral = {f.name: f.default for f in dataclasses.fields(config) if not knob_of(f).program}
+    return dataclasses.replace(config, **neutral)
 
 
 def check_fields(config: Any) -> None:

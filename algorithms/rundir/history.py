@@ -52,7 +52,8 @@ class RunState:
     finished: str = ""
     pid: int = 0  # the training process, so a reader can tell a dead "running" run
     checkpoint: dict[str, Any] | None = None  # {"step", "request"} of the last checkpoint.npz
-    #: the training process's compilations: {"hits", "misses"} of JAX's persistent cache
+    #: the training process's compilations: {"hits", "misses"} of JAX's persistent cache, and
+    #: {"loaded", "saved"}: whole programs read from and written to common.executables' files
     compile_cache: dict[str, int] | None = None
 
 

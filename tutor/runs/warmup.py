@@ -34,19 +34,15 @@ ENV_VARIABLE = "RL_TUTOR_WARMUP"
 NICENESS = 19
 
 
-#: Knobs that never reach a compiled program: the seed only seeds host-side generators and the
-#: initial parameters (arrays, not constants), and the periodic evaluation runs on the host. A
-#: learner who changes only these on the form keeps the compile that is under way.
-PROGRAM_NEUTRAL = ("seed", "eval_every", "eval_episodes")
-
-
 def spec_key(spec: Any) -> str:
-    """What decides the compiled programs: the algorithm, the env and every knob but the
-    ``PROGRAM_NEUTRAL`` ones."""
+    """What decides the compiled programs: the algorithm, the env and every knob that reaches
+    them (``program_part``: not the seed, nor the evaluation and probe cadences, so a learner
+    who changes only those on the form keeps the compile under way)."""
     from algorithms.config import config_to_dict
+    from algorithms.config.fields import program_part
 
-    knobs = {k: v for k, v in config_to_dict(spec.config).items() if k not in PROGRAM_NEUTRAL}
-    return json.dumps([spec.algo, spec.env_id, knobs], sort_keys=True)
+    return json.dumps([spec.algo, spec.env_id, config_to_dict(program_part(spec.config))],
+                      sort_keys=True)
 
 
 def code_version() -> str:

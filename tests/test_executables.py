@@ -27,6 +27,7 @@ TINY_TD3 = ["hidden_sizes=8", "batch_size=16", "warmup_steps=50", "update_every=
 @pytest.fixture
 def cache(tmp_path, monkeypatch):
     monkeypatch.setenv("RL_TUTOR_JAX_CACHE", str(tmp_path / "jax"))
+    monkeypatch.setenv(executables.ENV_VARIABLE, "1")  # the suite runs with it off (conftest)
     monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "data"))  # this test's own key
     executables._secret.cache_clear()
     executables.on_disk.cache_clear()
@@ -72,6 +73,10 @@ def test_a_warm_run_loads_what_the_cold_one_saved_and_learns_the_same(
     warm = train(algo, env_id, settings, steps)
     assert sources(update) == ["saved", "loaded"]
     same(cold, warm)
+    for path in cache.glob(f"{update}-*.exe"):  # pruned, or an edit to the code: compiled
+        path.unlink()  # afresh (JAX's cache kept no copy, which would not serialize) and saved
+    same(cold, train(algo, env_id, settings, steps))
+    assert sources(update)[-1] == "saved"
     monkeypatch.setenv(executables.ENV_VARIABLE, "0")  # off: the plain jax.jit call
     same(cold, train(algo, env_id, settings, steps))
     assert sources(update)[-1] == "jit"

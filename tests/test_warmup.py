@@ -19,6 +19,8 @@ def fresh(tmp_path, monkeypatch):
     monkeypatch.setenv("RL_TUTOR_WARMUP", "1")
     monkeypatch.setenv("RL_TUTOR_RUNS", str(tmp_path / "runs"))
     monkeypatch.setenv("RL_TUTOR_JAX_CACHE", str(tmp_path / "jax"))  # empty: nothing compiled
+    monkeypatch.setenv("RL_TUTOR_EXECUTABLE_CACHE", "1")  # whole programs too (conftest: off)
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "data"))  # the executables' own key
     monkeypatch.setattr(TutorApp, "WARM_DEFAULT_AFTER", 3600.0)
     monkeypatch.setattr("tutor.runs.warmup.DEBOUNCE_SECONDS", 0.2)
     return tmp_path

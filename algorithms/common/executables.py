@@ -22,17 +22,18 @@ Both training loops wrap the functions they are given (``on_disk(update)``, and 
 all seven algorithms use it in the same way and none of their files mentions it.
 
 On a miss the function is lowered and compiled with one XLA option restated at the value
-``XLA_FLAGS`` already gives it (``FRESH``: the same machine code, another key in JAX's cache):
-an executable JAX loaded from its own cache does not serialize back into a working one on the CPU
-(jax 0.10.2: it loads, then fails with "Function ... not found"), so the saved one must be freshly
-compiled. If JAX's cache served it anyway, nothing is saved.
+``XLA_FLAGS`` already gives it (``FRESH_OPTION``: the same machine code under another key in
+JAX's cache, where that compile is not written): an executable JAX loaded from its own cache does
+not serialize back into a working one on the CPU (jax 0.10.2: it loads, then fails with
+"Function ... not found"), so the saved one must be freshly compiled. If JAX's cache served it
+anyway, nothing is saved.
 
 A file is a MAGIC line, an HMAC-SHA256 of the rest and the rest: the pickled executable. Loading
 an executable runs machine code, and unpickling runs Python, so a file is unpickled only when its
 HMAC checks out under this user's key (``key_path()``, made on first use, readable by its owner
 only): a file someone else wrote, a truncated one or a garbled one is deleted unread and the
-function compiles as usual. Files are written to a temporary name and renamed, the ``MAX_FILES``
-most recently used are kept, and ``RL_TUTOR_EXECUTABLE_CACHE=0`` turns the whole cache off.
+function compiles as usual. Files are written to a temporary name and renamed, the most
+recently used are kept up to ``MAX_BYTES`` in all, and ``RL_TUTOR_EXECUTABLE_CACHE=0`` turns the whole cache off.
 Results are bit for bit those of the plain ``jax.jit`` call (tests/test_executables.py).
 """
 
@@ -63,7 +64,7 @@ from algorithms.config.fields import program_part
 
 ENV_VARIABLE = "RL_TUTOR_EXECUTABLE_CACHE"
 MAGIC = b"rl-tutor executable 1\n"
-MAX_FILES = 64
+MAX_BYTES = 256 * 2**20  # PPO's cart-pole update is 0.55 MB, its probe 0.22 MB
 #: The XLA option restated on a miss, so the compile is a fresh one (see the module docstring).
 FRESH_OPTION = "xla_llvm_disable_expensive_passes"
 #: What each wrapped function did, per signature, in this process ("loaded", "saved", "unsaved",
@@ -155,6 +156,21 @@ def _static_text(value) -> str:
     return repr(value)
 
 
+@contextlib.contextmanager
+def _not_into_jax_cache():
+    """JAX's cache keeps no copy of the fresh compile: a later miss of our file (an edit to the
+    code, a file pruned) then compiles afresh again, instead of loading JAX's copy, which would
+    not serialize. Only JAX's writes are held back (its option is read at write time), and only
+    for this one compile."""
+    option = "jax_persistent_cache_min_compile_time_secs"
+    before = getattr(jax.config, option)
+    jax.config.update(option, float("inf"))
+    try:
+        yield
+    finally:
+        jax.config.update(option, before)
+
+
 def _fresh_options() -> dict[str, Any]:
     found = re.search(rf"--{FRESH_OPTION}=(\w+)", os.environ.get("XLA_FLAGS", ""))
     return {FRESH_OPTION: (found.group(1) if found else "false").lower() in ("true", "1")}
@@ -200,7 +216,9 @@ class OnDisk:
             self._record("loaded")
             return self._checked(loaded, path, static)
         hits = cache_counts()["hits"]
-        compiled = self.jitted.lower(*args).compile(compiler_options=_fresh_options())
+        lowered = self.jitted.lower(*args)
+        with _not_into_jax_cache():
+            compiled = lowered.compile(compiler_options=_fresh_options())
         if cache_counts()["hits"] > hits:  # JAX's cache served it: it would not serialize back
             self._record("unsaved")
         else:
@@ -273,14 +291,17 @@ def _save(path: Path, key: str, secret: bytes, compiled) -> bool:
 
 
 def _prune(folder: Path) -> None:
-    def used(path: Path) -> float:
-        try:
-            return path.stat().st_mtime
-        except OSError:  # another process removed it meanwhile
-            return 0.0
-
-    for old in sorted(folder.glob("*.exe"), key=used, reverse=True)[MAX_FILES:]:
-        _remove(old)
+    """Delete the least recently used files beyond ``MAX_BYTES`` in all."""
+    files = []
+    for path in folder.glob("*.exe"):
+        with contextlib.suppress(OSError):  # another process may remove one meanwhile
+            info = path.stat()
+            files.append((info.st_mtime, info.st_size, path))
+    kept = 0
+    for _, size, path in sorted(files, key=lambda f: f[0], reverse=True):
+        kept += size
+        if kept > MAX_BYTES:
+            _remove(path)
 
 
 def _remove(path: Path) -> None:

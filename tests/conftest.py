@@ -2,6 +2,7 @@
 
 import os
 
+import pytest
 from hypothesis import settings
 
 # The 2-core CI machine is shared with other work; a per-example deadline only measures that.
@@ -22,3 +23,16 @@ def pytest_configure(config):
     import mini_envs
 
     mini_envs.register()
+
+
+@pytest.fixture(scope="session", autouse=True)
+def one_jax_cache_per_worker():
+    """Every compile in a test worker goes through the tutor's persistent cache (its user cache
+    directory, as for a learner's runs; ``RL_TUTOR_JAX_CACHE`` moves it): a program compiled
+    once, by any test of any earlier run, loads from disk. Before, whether a worker used the
+    cache at all depended on which test it happened to run first, and the suite took 5 to 8
+    minutes. The training processes the tests start use the same cache (they inherit no
+    ``RL_TUTOR_JAX_CACHE``); only the tests about the cache give theirs an empty one."""
+    from algorithms.common.jax_setup import configure_jax
+
+    configure_jax()

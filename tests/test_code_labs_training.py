@@ -73,8 +73,7 @@ def test_install_replaces_the_library_function_in_its_module(tmp_path, monkeypat
 @pytest.mark.slow
 def test_training_with_the_reference_clip_draws_the_librarys_curve(tmp_path):
     env = dict(os.environ, RL_TUTOR_LABS=str(tmp_path / "labs"), RL_TUTOR_RUNS=str(tmp_path / "r"),
-               XDG_STATE_HOME=str(tmp_path / "state"), PYTHONPATH=os.pathsep.join(sys.path),
-               RL_TUTOR_JAX_CACHE=str(tmp_path.parent / "jax-cache-shared"))
+               XDG_STATE_HOME=str(tmp_path / "state"), PYTHONPATH=os.pathsep.join(sys.path))
     (tmp_path / "labs").mkdir()
     (tmp_path / "labs" / "clip.py").write_text(lab("clip").solution())
     out = subprocess.run([sys.executable, "-m", "tutor", "lab", "train", "clip", "--steps",

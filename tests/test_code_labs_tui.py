@@ -183,7 +183,6 @@ async def test_f8_with_the_reference_trains_both_runs_and_says_the_curves_match(
     from tutor.labs import training
     from tutor.tui.screens.train import TrainScreen
 
-    monkeypatch.setenv("RL_TUTOR_JAX_CACHE", str(home.parent / "jax-cache-shared"))
     monkeypatch.setattr(training, "specs", partial(training.specs, steps=2048))  # a short budget
     files.write(lab("clip"), lab("clip").solution())
     app = make(home)

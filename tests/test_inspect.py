@@ -39,9 +39,7 @@ def runs(tmp_path_factory):
     def train(algo):
         env, settings, steps = RUNS[algo]
         config = parse_config(algo, settings, steps=steps)
-        with pytest.MonkeyPatch.context() as patch:
-            patch.setenv("RL_TUTOR_JAX_CACHE", str(root.parent / "jax-cache-shared"))
-            trainer.train_run(algo, env, config, root / algo, eval_episodes=1)
+        trainer.train_run(algo, env, config, root / algo, eval_episodes=1)
         return root / algo, config
 
     return OnDemand(train)
@@ -167,7 +165,6 @@ async def test_i_in_a_live_ppo_run_walks_two_updates(tmp_path, monkeypatch):
     from tutor.tui.screens.inspect import InspectScreen
 
     monkeypatch.setenv("RL_TUTOR_RUNS", str(tmp_path / "runs"))
-    monkeypatch.setenv("RL_TUTOR_JAX_CACHE", str(tmp_path.parent / "jax-cache-shared"))
     config = parse_config("ppo", ["probe_every=1"], steps=400_000)
     spec = RunSpec("ppo", CARTPOLE, config, out=str(new_run_dir("ppo")))
     app = TutorApp(progress_path=tmp_path / "p.json")

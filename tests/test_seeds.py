@@ -33,8 +33,7 @@ def test_bad_seed_lists_name_the_option(text):
 
 def test_ctrl_c_stops_every_seed_cleanly_and_one_summary_says_how_they_did(tmp_path):
     root = tmp_path / "runs"
-    env = dict(os.environ, RL_TUTOR_RUNS=str(root), PYTHONPATH=str(REPO), RL_TUTOR_PARALLEL="2",
-               RL_TUTOR_JAX_CACHE=str(tmp_path.parent / "jax-cache-shared"))
+    env = dict(os.environ, RL_TUTOR_RUNS=str(root), PYTHONPATH=str(REPO), RL_TUTOR_PARALLEL="2")
     proc = subprocess.Popen(
         [sys.executable, "-m", "tutor", "train", "ppo", "--seeds", "0-1", "--steps", "2000000",
          "--headless"], env=env, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,

@@ -2,17 +2,10 @@
 
 import time
 
-import pytest
-
 from algorithms.config import parse_config
 from algorithms.rundir import read_history
 from tutor.runs.session import TrainingSession
 from tutor.runs.spec import RunSpec
-
-
-@pytest.fixture(autouse=True)
-def shared_cache(tmp_path, monkeypatch):
-    monkeypatch.setenv("RL_TUTOR_JAX_CACHE", str(tmp_path.parent / "jax-cache-shared"))
 
 
 def run_to_end(session: TrainingSession, timeout: float = 240.0) -> list[str]:

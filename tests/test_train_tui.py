@@ -17,7 +17,6 @@ RUN_FILES = {"config.json", "metrics.jsonl", "params.npz", "summary.json"}
 def runs_dir(tmp_path, monkeypatch):
     root = tmp_path / "runs"
     monkeypatch.setenv("RL_TUTOR_RUNS", str(root))
-    monkeypatch.setenv("RL_TUTOR_JAX_CACHE", str(tmp_path.parent / "jax-cache-shared"))
     return root
 
 

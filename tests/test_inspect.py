@@ -196,3 +196,20 @@ async def test_i_in_a_live_ppo_run_walks_two_updates(tmp_path, monkeypatch):
             assert "PPO clipped objective" in screen.query_one("#inspect-derivation").plain()
         finally:
             session.kill()
+
+
+def test_inspect_stays_on_its_update_when_the_writer_thins_old_probes(tmp_path, monkeypatch):
+    # with probe_every=1 the writer keeps its bound by dropping old probes; the screen walked
+    # back to one must not be left pointing past the end of the shorter list
+    from algorithms import rundir as rd
+    from tutor.tui.screens.inspect import InspectScreen
+
+    screen = InspectScreen(tmp_path)
+    monkeypatch.setattr(screen, "redraw", lambda: None)
+    files = iter([[{"update": u} for u in range(1, 11)],
+                  [{"update": u} for u in (2, 4, 6, 8, 10, 11)]])
+    monkeypatch.setattr(rd, "read_probes", lambda run_dir: next(files))
+    screen.refresh_probes()
+    screen.index = 8  # walked back to update 9
+    screen.refresh_probes()
+    assert screen.probes[screen.current]["update"] == 8  # the nearest kept before it

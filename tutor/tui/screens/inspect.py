@@ -82,6 +82,12 @@ class InspectScreen(TutorScreen):
 
         probes = rundir.read_probes(self.run_dir)
         if len(probes) != len(self.probes) or not self.probes:
+            if self.index >= 0 and self.probes:
+                # the writer thins old probes once there are too many: stay on the update shown
+                # (or the nearest kept before it), not on a position that may be gone
+                shown = self.probes[min(self.index, len(self.probes) - 1)].get("update", 0)
+                kept = [i for i, p in enumerate(probes) if p.get("update", 0) <= shown]
+                self.index = kept[-1] if kept else 0
             self.probes = probes
             self.redraw()
 

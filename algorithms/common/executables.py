@@ -59,7 +59,7 @@ from typing import Any
 import jax
 import numpy as np
 
-from algorithms.common.jax_setup import cache_counts, cache_directory
+from algorithms.common.jax_setup import cache_counts, cache_directory, code_hash
 from algorithms.config.fields import program_part
 
 ENV_VARIABLE = "RL_TUTOR_EXECUTABLE_CACHE"
@@ -120,19 +120,9 @@ def _environment() -> str:
         "jax_enable_x64", "jax_default_matmul_precision", "jax_numpy_dtype_promotion",
         "jax_default_prng_impl", "jax_debug_nans", "jax_debug_infs", "jax_enable_checks")]
     device = jax.devices()[0]
-    return repr((MAGIC, _code_hash(), sys.version_info[:3], versions, options,
+    return repr((MAGIC, code_hash(), sys.version_info[:3], versions, options,
                  os.environ.get("XLA_FLAGS", ""), device.platform, device.device_kind,
                  platform.machine(), _cpu_flags()))
-
-
-def _code_hash() -> str:
-    """SHA-256 over the names and contents of every ``.py`` file of the ``algorithms`` package."""
-    package = Path(__file__).resolve().parents[1]
-    code = hashlib.sha256()
-    for path in sorted(package.rglob("*.py")):
-        code.update(path.relative_to(package).as_posix().encode() + b"\0")
-        code.update(path.read_bytes() + b"\0")
-    return code.hexdigest()
 
 
 def _cpu_flags() -> str:

@@ -18,6 +18,8 @@ many it had to compile (misses); the trainer writes them into summary.json.
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import os
 from pathlib import Path
 
@@ -41,6 +43,18 @@ def cache_directory() -> Path:
 
     env = os.environ.get("RL_TUTOR_JAX_CACHE")
     return Path(env) if env else Path(platformdirs.user_cache_dir("rl-tutor")) / "jax"
+
+
+@functools.cache
+def code_hash() -> str:
+    """SHA-256 over the names and contents of every ``.py`` file of the ``algorithms`` package:
+    what compiled programs are valid for (the executables' key, the warm-up's marker)."""
+    package = Path(__file__).resolve().parents[1]
+    code = hashlib.sha256()
+    for path in sorted(package.rglob("*.py")):
+        code.update(path.relative_to(package).as_posix().encode() + b"\0")
+        code.update(path.read_bytes() + b"\0")
+    return code.hexdigest()
 
 
 _COUNTS = {"hits": 0, "misses": 0}

@@ -13,7 +13,6 @@ on the cart-pole once per version of the algorithms' code.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import json
 import os
 import subprocess
@@ -47,11 +46,9 @@ def spec_key(spec: Any) -> str:
 
 def code_version() -> str:
     """A digest of the algorithms' source: a new version compiles new programs."""
-    root = Path(__file__).resolve().parents[2] / "algorithms"
-    digest = hashlib.sha1()
-    for path in sorted(root.rglob("*.py")):
-        digest.update(path.read_bytes())
-    return digest.hexdigest()[:12]
+    from algorithms.common.jax_setup import code_hash
+
+    return code_hash()[:12]
 
 
 class Warmer:

@@ -17,12 +17,14 @@ It prints steps/s per env and path, then the ratios behind the goals in bench/RE
 CartPole-v0 >= 1.0x CartPole-v1, the reacher's step time <= 2.0x our cart-pole's) on each path and
 each env's fast-path speed-up over its public path.
 
-    python bench/env_steps.py --vector 8 64   # the reacher as the on-policy rollouts step it
+    python bench/env_steps.py --vector 8 64   # the cart-pole and the reacher as the rollouts step them
 
-``--vector N ...`` times the reacher as a vector env of N sub-envs instead: SyncVectorEnv over
-`gymnasium.make` (what the rollouts stepped before) against `mini_envs.reacher_vector`'s batched
-env (what they step now, bit for bit the same numbers), in env steps (N per vector step) per second
-of CPU time, interleaved rounds, both on the fast physics path.
+``--vector N ...`` times the vector envs of N sub-envs instead (``--vector-envs`` picks the env
+ids, the cart-pole and the reacher by default): SyncVectorEnv over `gymnasium.make` (what the
+rollouts stepped before) against the batched env `make_vector_env` picks
+(`mini_envs.cartpole_vector`, `mini_envs.reacher_vector`: what they step now, bit for bit the same
+numbers), in env steps (N per vector step) per second of CPU time, interleaved rounds, both on the
+fast physics path.
 """
 
 from __future__ import annotations
@@ -91,19 +93,24 @@ def steps_per_second(env: gym.Env, actions: list, seed: int) -> float:
     return len(actions) / (time.process_time() - start)
 
 
-def vector_rates(num_envs: int, rounds: int, steps: int, seed: int) -> dict[str, list[float]]:
-    """Env steps per CPU second of the reacher's two vector envs at ``num_envs`` sub-envs; each
-    round runs ``steps`` env steps (rounded to whole vector steps) of each, alternating."""
-    from mini_envs.reacher_vector import ReacherVectorEnv
+def vector_rates(env_id: str, num_envs: int, rounds: int, steps: int, seed: int) -> dict[str, list[float]]:
+    """Env steps per CPU second of an env's two vector envs at ``num_envs`` sub-envs: SyncVectorEnv
+    over ``gymnasium.make`` and the batched one ``make_vector_env`` picks; each round runs ``steps``
+    env steps (rounded to whole vector steps) of each, alternating."""
+    import os
 
+    from algorithms.common.envs import VECTOR_ENV_VARIABLE, make_vector_env
+
+    os.environ.pop(VECTOR_ENV_VARIABLE, None)
     envs = {
-        "SyncVectorEnv": gym.vector.SyncVectorEnv([lambda: gym.make(REACHER) for _ in range(num_envs)],
+        "SyncVectorEnv": gym.vector.SyncVectorEnv([lambda: gym.make(env_id) for _ in range(num_envs)],
                                                   autoreset_mode=gym.vector.AutoresetMode.SAME_STEP),
-        "ReacherVectorEnv": ReacherVectorEnv(num_envs),
+        "batched": make_vector_env(env_id, num_envs),
     }
     count = max(1, steps // num_envs)
-    rng = np.random.default_rng(seed)
-    actions = list(rng.uniform(-1, 1, size=(count, num_envs, 2)).astype(np.float32))
+    space = envs["batched"].action_space
+    space.seed(seed)
+    actions = [space.sample() for _ in range(count)]  # uniformly random, drawn beforehand
     rates: dict[str, list[float]] = {name: [] for name in envs}
     for round_index in range(rounds + 1):  # round 0 warms up
         for name, env in (envs.items() if round_index % 2 else reversed(envs.items())):
@@ -118,17 +125,18 @@ def vector_rates(num_envs: int, rounds: int, steps: int, seed: int) -> dict[str,
     return rates
 
 
-def vector_main(sizes: list[int], rounds: int, steps: int, seed: int) -> None:
+def vector_main(env_ids: list[str], sizes: list[int], rounds: int, steps: int, seed: int) -> None:
     print(f"python {platform.python_version()}, gymnasium {gym.__version__}, pymunk {pymunk.version}, "
-          f"numpy {np.__version__}; {REACHER} as a vector env, {rounds} rounds x {steps} env steps "
+          f"numpy {np.__version__}; vector envs, {rounds} rounds x {steps} env steps "
           "of uniformly random actions per vector env, fast physics path; env steps per CPU second")
-    print(f"{'sub-envs':>8} {'SyncVectorEnv median':>21} {'ReacherVectorEnv median':>24} {'ratio':>7}")
-    for n in sizes:
-        rates = vector_rates(n, rounds, steps, seed)
-        ratio = statistics.median(b / a for a, b in zip(rates["SyncVectorEnv"], rates["ReacherVectorEnv"],
-                                                         strict=True))
-        print(f"{n:>8} {statistics.median(rates['SyncVectorEnv']):>21,.0f} "
-              f"{statistics.median(rates['ReacherVectorEnv']):>24,.0f} {ratio:>6.2f}x")
+    print(f"{'env':26} {'sub-envs':>8} {'SyncVectorEnv median':>21} {'batched median':>15} {'ratio':>7}")
+    for env_id in env_ids:
+        for n in sizes:
+            rates = vector_rates(env_id, n, rounds, steps, seed)
+            ratio = statistics.median(b / a for a, b in zip(rates["SyncVectorEnv"], rates["batched"],
+                                                             strict=True))
+            print(f"{env_id:26} {n:>8} {statistics.median(rates['SyncVectorEnv']):>21,.0f} "
+                  f"{statistics.median(rates['batched']):>15,.0f} {ratio:>6.2f}x")
 
 
 def main() -> None:
@@ -140,10 +148,12 @@ def main() -> None:
         "--unwrapped", action="store_true", help="time env.unwrapped (the loop still ends episodes at the step limit)"
     )
     parser.add_argument("--vector", type=int, nargs="+", metavar="N",
-                        help="time the reacher's vector envs at these numbers of sub-envs instead")
+                        help="time the vector envs at these numbers of sub-envs instead")
+    parser.add_argument("--vector-envs", default=f"{CARTPOLE},{REACHER}",
+                        help="with --vector: the env ids, comma-separated")
     args = parser.parse_args()
     if args.vector:
-        vector_main(args.vector, args.rounds, args.steps, args.seed)
+        vector_main(args.vector_envs.split(","), args.vector, args.rounds, args.steps, args.seed)
         return
 
     # name -> (label, env); "cartpole/fast" is our CartPole-v0 on the fast path

@@ -33,7 +33,10 @@ _ENTRY_POINTS = {
 #: Envs with a batched vector env of their own (many copies stepped in one object, bit for bit the
 #: SyncVectorEnv of the single env without its per-copy Python): module:class, imported when used.
 VECTOR_ENTRY_POINTS = {
+    CARTPOLE: "mini_envs.cartpole_vector:CartPoleVectorEnv",
+    CARTPOLE_CONTINUOUS: "mini_envs.cartpole_vector:CartPoleContinuousVectorEnv",
     REACHER: "mini_envs.reacher_vector:ReacherVectorEnv",
+    CARTPOLE_SHORT: "mini_envs.cartpole_vector:CartPoleVectorEnv",
 }
 
 _REGISTRATIONS = tuple(

@@ -38,7 +38,7 @@ VECTOR_ENV_VARIABLE = "RL_TUTOR_VECTOR_ENV"
 def make_vector_env(env_id: str, num_envs: int, **kwargs: Any):
     """A vector env whose finished sub-envs reset in the same step (final obs in info): the env's
     batched one if it has one (``mini_envs.VECTOR_ENTRY_POINTS``), else SyncVectorEnv over
-    ``gymnasium.make(env_id)``."""
+    ``gymnasium.make(env_id)``. The batched one gets the registration's step limit."""
     import importlib
     import os
 
@@ -50,7 +50,10 @@ def make_vector_env(env_id: str, num_envs: int, **kwargs: Any):
     batched = mini_envs.VECTOR_ENTRY_POINTS.get(env_id)
     if batched and os.environ.get(VECTOR_ENV_VARIABLE, "") != "sync" and not kwargs.get("render_mode"):
         module, name = batched.split(":")
-        return getattr(importlib.import_module(module), name)(num_envs, **kwargs)
+        from mini_envs.catalog import ENVS
+
+        return getattr(importlib.import_module(module), name)(
+            num_envs, max_episode_steps=ENVS[env_id].max_episode_steps, **kwargs)
     return gym.vector.SyncVectorEnv(
         [lambda: gym.make(env_id, **kwargs) for _ in range(num_envs)],
         autoreset_mode=gym.vector.AutoresetMode.SAME_STEP,

@@ -153,8 +153,9 @@ OFF_TINY = ["hidden_sizes=8", "batch_size=8", "warmup_steps=20", "update_every=2
 
 @pytest.mark.parametrize("algo", ["reinforce", "npg", "trpo", "ppo", "ddpg", "td3", "sac"])
 def test_the_knobs_said_not_to_reach_a_program_do_not(monkeypatch, algo):
-    """``program_part`` drops the seed and the evaluation and probe cadences from the key of a
-    compiled program; here is the proof that the lowered update is the same without them."""
+    """``program_part`` drops the seed, the evaluation and probe cadences and (but for PPO) the
+    budget from the key of a compiled program; here is the proof that the lowered update is the
+    same without them, and that PPO's budget does reach its update (the annealed α)."""
     from algorithms.config.fields import knob_of
 
     env_id = CARTPOLE if algo in ("reinforce", "npg", "trpo", "ppo") else CONTINUOUS
@@ -163,10 +164,14 @@ def test_the_knobs_said_not_to_reach_a_program_do_not(monkeypatch, algo):
     *dynamic, config, spec = args
     neutral = [f.name for f in dataclasses.fields(config) if not knob_of(f).program]
     assert set(neutral) >= {"seed", "eval_every", "eval_episodes", "probe_every"}
+    assert ("total_steps" in neutral) == (algo != "ppo")
     other = dataclasses.replace(config, **{name: getattr(config, name) + 7 for name in neutral})
     assert other != config and program_part(other) == program_part(config)
-    assert update.lower(*dynamic, other, spec).as_text() == \
-        update.lower(*dynamic, config, spec).as_text()
+    program = update.lower(*dynamic, config, spec).as_text()
+    assert update.lower(*dynamic, other, spec).as_text() == program
+    if algo == "ppo":
+        longer = dataclasses.replace(config, total_steps=2 * config.total_steps)
+        assert update.lower(*dynamic, longer, spec).as_text() != program
 
 
 @settings(max_examples=60)

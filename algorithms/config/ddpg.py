@@ -85,7 +85,7 @@ def exploration_noise(default: float) -> float:
 
 @dataclass(frozen=True)
 class Config:
-    total_steps: int = total_steps(50_000)
+    total_steps: int = total_steps(50_000, program=False)
     seed: int = seed()
     tau: float = tau()
     exploration_noise: float = exploration_noise(0.1)

@@ -103,9 +103,11 @@ def knob(default: Any, doc: str, *, symbol: str = "", chapter: int | None = None
     return dataclasses.field(default=default, metadata=meta)
 
 
-def total_steps(default: int) -> Any:
-    """The budget field every Config has."""
-    return knob(default, "env steps to train for, over all envs together", domain=STEPS)
+def total_steps(default: int, program: bool = True) -> Any:
+    """The budget field every Config has. ``program=False`` where only the loop reads it (every
+    algorithm but PPO, whose annealed α decays over the run's steps inside its update)."""
+    return knob(default, "env steps to train for, over all envs together", domain=STEPS,
+                program=program)
 
 
 def seed() -> Any:
@@ -155,8 +157,9 @@ def knob_of(field: dataclasses.Field) -> Knob:
 
 def program_part(config: Any) -> Any:
     """``config`` with every knob that never reaches a compiled program (``Knob.program`` False:
-    the seed, the evaluation and probe cadences) put back to its default: what decides the
-    programs a run compiles (tests/test_executables.py lowers every algorithm to check it)."""
+    the seed, the evaluation and probe cadences, and the budget where only the loop reads it) put
+    back to its default: what decides the programs a run compiles (tests/test_executables.py
+    lowers every algorithm to check it)."""
     neutral = {f.name: f.default for f in dataclasses.fields(config) if not knob_of(f).program}
     return dataclasses.replace(config, **neutral)
 

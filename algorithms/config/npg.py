@@ -27,7 +27,7 @@ from algorithms.config.fields import (
 
 @dataclass(frozen=True)
 class Config:
-    total_steps: int = total_steps(200_000)
+    total_steps: int = total_steps(200_000, program=False)
     seed: int = seed()
     delta: float = knob(0.02, "the KL budget: each step Δ is scaled so that ½ΔᵀFΔ = δ",
                         symbol="δ", chapter=2, domain=POSITIVE)

@@ -35,7 +35,7 @@ from algorithms.config.fields import (
 
 @dataclass(frozen=True)
 class Config:
-    total_steps: int = total_steps(300_000)
+    total_steps: int = total_steps(300_000, program=False)
     seed: int = seed()
     learning_rate: float = knob(0.3, "the hand-set step size; ×10 (3.0) shows the collapse",
                                 symbol="α", chapter=0, domain=POSITIVE)

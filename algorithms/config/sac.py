@@ -27,7 +27,7 @@ from algorithms.config.fields import (
 
 @dataclass(frozen=True)
 class Config:
-    total_steps: int = total_steps(30_000)
+    total_steps: int = total_steps(30_000, program=False)
     seed: int = seed()
     autotune_alpha: bool = knob(True, "learn α so that the policy's entropy approaches the "
                                 "target; false holds α fixed", chapter=7)

@@ -29,7 +29,7 @@ from algorithms.config.fields import (
 class Config:
     # 40k, not 30k: with acting on numpy's random stream, seed 0 needs 34k steps to reach 475
     # (seeds 0-6: 12-34k; bench/RESULTS.md)
-    total_steps: int = total_steps(40_000)
+    total_steps: int = total_steps(40_000, program=False)
     seed: int = seed()
     twin_critics: bool = knob(True, "patch 1: bootstrap from the smaller of two critics, "
                               "min(Q′₁, Q′₂)", chapter=6)

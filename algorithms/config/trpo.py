@@ -29,7 +29,7 @@ from algorithms.config.fields import (
 
 @dataclass(frozen=True)
 class Config:
-    total_steps: int = total_steps(150_000)
+    total_steps: int = total_steps(150_000, program=False)
     seed: int = seed()
     delta: float = knob(0.02, "the trust region: an accepted step has measured mean KL ≤ δ",
                         symbol="δ", chapter=3, domain=POSITIVE)

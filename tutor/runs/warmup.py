@@ -35,8 +35,9 @@ NICENESS = 19
 
 def spec_key(spec: Any) -> str:
     """What decides the compiled programs: the algorithm, the env and every knob that reaches
-    them (``program_part``: not the seed, nor the evaluation and probe cadences, so a learner
-    who changes only those on the form keeps the compile under way)."""
+    them (``program_part``: not the seed, nor the evaluation and probe cadences, nor the budget
+    of an algorithm whose programs never see it, so a learner who changes only those on the form
+    keeps the compile under way)."""
     from algorithms.config import config_to_dict
     from algorithms.config.fields import program_part
 

@@ -9,12 +9,22 @@ Stored as JSON in the XDG state directory (``$XDG_STATE_HOME/rl-tutor/progress.j
 atomically (a temp file in the same folder, then ``os.replace``), so a crash mid-write never leaves
 a half file. A file that cannot be read or parsed is moved aside to ``progress.json.corrupt-N``
 with a one-line notice, and the tutor starts fresh.
+
+Two tutors open at once (two terminals, or `tutor lab check` beside the TUI) do not overwrite each
+other: ``save`` merges three ways, under a lock, what this process loaded or last saved (the
+base), what it holds now and what the file holds now. What only one side changed keeps that
+change; where both changed the same value this process's wins, except the lists of things done
+(simulations tried, tasks solved, cells answered right), which take both sides' entries, and the
+hints seen, which keep the larger count. The merged result is what is written, and what this
+process holds afterwards (in the same records the screens were handed).
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -164,6 +174,8 @@ class Progress:
     quiz_seed: int = field(default_factory=lambda: new_seed())
     code_labs: dict[str, CodeLabProgress] = field(default_factory=dict)
     hand_labs: dict[str, HandLabProgress] = field(default_factory=dict)  # by the lab's slug
+    #: the file's JSON as this process last read or wrote it ({} for none): the merge's base
+    _base: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     # --- loading and saving -------------------------------------------------------------------
     @classmethod
@@ -176,28 +188,9 @@ class Progress:
         if not path.exists():
             return cls(path)
         try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-            if not isinstance(data, dict) or data.get("version") != VERSION:
-                raise ValueError("unknown format")
-            chapters = {}
-            for key, value in data.get("chapters", {}).items():
-                chapters[int(key)] = ChapterProgress(
-                    read=bool(value.get("read", False)),
-                    sims=[str(s) for s in value.get("sims", [])],
-                    labs={str(k): [str(t) for t in v] for k, v in value.get("labs", {}).items()},
-                    quiz={str(k): int(v) for k, v in value.get("quiz", {}).items()},
-                    quiz_correct={str(k): bool(v) for k, v in value.get("quiz_correct", {}).items()},
-                    attempts={str(k): int(v) for k, v in value.get("attempts", {}).items()},
-                    scroll=float(value.get("scroll", 0.0)),
-                )
-            code_labs = {str(k): _code_lab(v) for k, v in data.get("code_labs", {}).items()}
-            hand_labs = {str(k): h for k, v in data.get("hand_labs", {}).items()
-                         if (h := _hand_lab(v)) is not None}
-            last = data.get("last_chapter")
-            seed = data.get("quiz_seed")
-            return cls(path, chapters, int(last) if last is not None else None,
-                       quiz_seed=new_seed() if seed is None else int(seed), code_labs=code_labs,
-                       hand_labs=hand_labs)
+            progress = cls.from_dict(path, json.loads(path.read_text(encoding="utf-8")))
+            progress._base = json.loads(json.dumps(progress.to_dict()))  # a copy, not the live lists
+            return progress
         except (OSError, ValueError, TypeError, AttributeError) as exc:
             aside = _aside_name(path)
             try:
@@ -208,16 +201,38 @@ class Progress:
             reason = exc.__class__.__name__
             return cls(path, notice=f"Progress file was unreadable ({reason}); {where}. Starting fresh.")
 
+    @classmethod
+    def from_dict(cls, path: Path, data: Any) -> Progress:
+        """The progress a saved file's JSON holds (ValueError, TypeError or AttributeError if it
+        is not one)."""
+        if not isinstance(data, dict) or data.get("version") != VERSION:
+            raise ValueError("unknown format")
+        chapters = {}
+        for key, value in data.get("chapters", {}).items():
+            chapters[int(key)] = ChapterProgress(
+                read=bool(value.get("read", False)),
+                sims=[str(s) for s in value.get("sims", [])],
+                labs={str(k): [str(t) for t in v] for k, v in value.get("labs", {}).items()},
+                quiz={str(k): int(v) for k, v in value.get("quiz", {}).items()},
+                quiz_correct={str(k): bool(v) for k, v in value.get("quiz_correct", {}).items()},
+                attempts={str(k): int(v) for k, v in value.get("attempts", {}).items()},
+                scroll=float(value.get("scroll", 0.0)),
+            )
+        code_labs = {str(k): _code_lab(v) for k, v in data.get("code_labs", {}).items()}
+        hand_labs = {str(k): h for k, v in data.get("hand_labs", {}).items()
+                     if (h := _hand_lab(v)) is not None}
+        last = data.get("last_chapter")
+        seed = data.get("quiz_seed")
+        return cls(path, chapters, int(last) if last is not None else None,
+                   quiz_seed=new_seed() if seed is None else int(seed), code_labs=code_labs,
+                   hand_labs=hand_labs)
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "version": VERSION,
             "last_chapter": self.last_chapter,
             "quiz_seed": self.quiz_seed,
-            "chapters": {
-                str(k): {"read": c.read, "sims": c.sims, "labs": c.labs, "quiz": c.quiz,
-                         "quiz_correct": c.quiz_correct, "attempts": c.attempts, "scroll": c.scroll}
-                for k, c in sorted(self.chapters.items())
-            },
+            "chapters": {str(k): _chapter_dict(c) for k, c in sorted(self.chapters.items())},
             "code_labs": {k: _code_lab_dict(c) for k, c in sorted(self.code_labs.items())},
             "hand_labs": {k: {"seed": h.seed, "right": [list(x) for x in sorted(h.right)],
                               "row": h.row}
@@ -225,8 +240,40 @@ class Progress:
         }
 
     def save(self) -> None:
-        if self.writable:
-            atomic_write_text(self.path, json.dumps(self.to_dict(), indent=1) + "\n")
+        """Write the progress, merged with what another tutor saved meanwhile (module docstring)."""
+        if not self.writable:
+            return
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        with _locked(self.path):
+            ours = self.to_dict()
+            theirs = self._on_disk()
+            merged = ours if theirs is None else {**merge3(self._base, ours, theirs), "version": VERSION}
+            if merged != ours:
+                self._take(Progress.from_dict(self.path, merged))
+                merged = self.to_dict()
+            text = json.dumps(merged, indent=1) + "\n"
+            atomic_write_text(self.path, text)
+            self._base = json.loads(text)  # a copy: to_dict's lists are the live ones
+
+    def _on_disk(self) -> dict[str, Any] | None:
+        """The file's progress as saved now, if another process changed it since this one last
+        read or wrote it; None when it did not, or when it cannot be read (this process's then
+        stands, as it would have without the merge)."""
+        try:
+            data = json.loads(self.path.read_text(encoding="utf-8"))
+            Progress.from_dict(self.path, data)  # only a file that loads is merged
+        except FileNotFoundError:
+            return {} if self._base else None  # reset meanwhile: what this process changed stays
+        except (OSError, ValueError, TypeError, AttributeError):
+            return None
+        return None if data == self._base else data
+
+    def _take(self, other: Progress) -> None:
+        """Hold ``other``'s progress, in place: the screens keep the chapters' and labs' records
+        (and their lists) they were handed, and those stay the ones saved."""
+        self.last_chapter, self.quiz_seed = other.last_chapter, other.quiz_seed
+        for name in ("chapters", "code_labs", "hand_labs"):
+            _refresh(getattr(self, name), getattr(other, name))
 
     # --- updates ------------------------------------------------------------------------------
     def chapter(self, chapter_id: int) -> ChapterProgress:
@@ -275,6 +322,101 @@ class Progress:
             ch.attempts[question_id] = attempt
 
 
+def _refresh(old: Any, new: Any) -> Any:
+    """``old`` made equal to ``new`` keeping the identity of every record, dict and list that
+    both have (dataclass fields, dict entries and list contents are updated in place); returns
+    what to hold: ``old`` where it could be updated, else ``new``."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        for key in [k for k in old if k not in new]:
+            del old[key]
+        for key, value in new.items():
+            old[key] = _refresh(old[key], value) if key in old else value
+        return old
+    if isinstance(old, list) and isinstance(new, list):
+        old[:] = new
+        return old
+    if type(old) is type(new) and hasattr(old, "__dataclass_fields__"):
+        for name in old.__dataclass_fields__:
+            setattr(old, name, _refresh(getattr(old, name), getattr(new, name)))
+        return old
+    return new
+
+
+#: The lists that record things done, which a merge unites (the last key of their path).
+_UNITED = ("sims", "right")
+#: Counts that only grow (hints seen, solutions asked for): a merge keeps the larger.
+_GROWING = ("hints", "solution_asks")
+_MISSING = object()
+
+
+def merge3(base: Any, ours: Any, theirs: Any, path: tuple[str, ...] = ()) -> Any:
+    """Three-way merge of two saved progress dicts that both started from ``base``: a side's
+    change stands where the other side left a value as it was; where both changed one, ours
+    stands, but the lists of things done (simulations, a lab's solved tasks, a hand lab's right
+    cells) are united and the growing counts keep the larger. A record one side made since the
+    base is merged against a fresh record's values; a dict one side does not have counts as
+    emptied (a reset). ``_MISSING`` stands for a key a dict does not have."""
+    if ours == theirs or theirs == base:
+        return ours
+    if ours == base:
+        return theirs
+    if isinstance(ours, dict) or isinstance(theirs, dict):
+        if not all(isinstance(x, dict) or x is _MISSING for x in (ours, theirs)):
+            return ours
+        ours, theirs = ours if ours is not _MISSING else {}, theirs if theirs is not _MISSING else {}
+        if (len(path) == 2 and path[0] == "hand_labs" and ours and theirs
+                and ours.get("seed") != theirs.get("seed")):
+            # two draws of the lab's rows: keep the one worked further, cells and all
+            return ours if len(ours.get("right", [])) >= len(theirs.get("right", [])) else theirs
+        if not isinstance(base, dict):
+            base = _fresh_record(path)
+        merged = {}
+        for key in [*ours, *(k for k in theirs if k not in ours)]:
+            value = merge3(base.get(key, _MISSING), ours.get(key, _MISSING),
+                           theirs.get(key, _MISSING), (*path, key))
+            if value is not _MISSING:
+                merged[key] = value
+        return merged
+    if isinstance(ours, list) and isinstance(theirs, list) and _is_done_list(path):
+        return theirs + [x for x in ours if x not in theirs]
+    if (path and path[-1] in _GROWING and isinstance(ours, int) and isinstance(theirs, int)):
+        return max(ours, theirs)
+    return ours
+
+
+def _fresh_record(path: tuple[str, ...]) -> dict[str, Any]:
+    """What a record at ``path`` holds when it is made (a chapter's or a code lab's), as saved;
+    {} elsewhere."""
+    if len(path) == 2 and path[0] == "chapters":
+        return _chapter_dict(ChapterProgress())
+    if len(path) == 2 and path[0] == "code_labs":
+        return _code_lab_dict(CodeLabProgress())
+    return {}
+
+
+def _is_done_list(path: tuple[str, ...]) -> bool:
+    """Whether ``path`` names a list of things done: a chapter's ``sims``, a lab's solved tasks
+    (``chapters/N/labs/SLUG``), a hand lab's ``right``."""
+    return bool(path) and (path[-1] in _UNITED or (len(path) >= 2 and path[-2] == "labs"))
+
+
+@contextlib.contextmanager
+def _locked(path: Path) -> Iterator[None]:
+    """Hold an exclusive lock on ``path``'s lock file (``progress.json.lock``) where the
+    platform has ``fcntl``; elsewhere the merge runs unlocked."""
+    try:
+        import fcntl
+    except ImportError:  # Windows: no advisory locks here
+        yield
+        return
+    with open(path.with_name(path.name + ".lock"), "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
 def _code_lab(data: dict) -> CodeLabProgress:
     """A code lab's record as saved; a file from before ``last`` existed loads with none."""
     last = data.get("last")
@@ -295,6 +437,11 @@ def _hand_lab(data: dict) -> HandLabProgress | None:
                                int(data.get("row", 0)))
     except (KeyError, TypeError, ValueError, AttributeError):
         return None
+
+
+def _chapter_dict(c: ChapterProgress) -> dict[str, Any]:
+    return {"read": c.read, "sims": c.sims, "labs": c.labs, "quiz": c.quiz,
+            "quiz_correct": c.quiz_correct, "attempts": c.attempts, "scroll": c.scroll}
 
 
 def _code_lab_dict(c: CodeLabProgress) -> dict[str, Any]:

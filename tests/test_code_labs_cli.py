@@ -169,6 +169,7 @@ def test_train_refuses_code_that_passes_no_check_and_labs_that_do_not_train(home
     refused = tutor("lab", "train", "clip", "--headless")
     assert refused.exit_code == 1
     assert "Refused: your code passes none of the 16 checks" in refused.output
+    assert "`tutor lab check clip` says why" in refused.output
     write("td3-target", "def td3_target(xp, r, gamma, done, q1, q2):\n    return r * 0 - 1\n\n\n"
                         "def smoothed_target_action(xp, mu_next, z, sigma, c, low, high):\n"
                         "    return mu_next * 0 + 7\n")

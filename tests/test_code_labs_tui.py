@@ -170,6 +170,8 @@ async def test_from_the_chapter_and_back_and_train_refused(home):
         await pilot.press("f8")  # the template passes no check: training is refused
         await settle(pilot, screen)
         assert screen.status.startswith("Refused: your code passes none of the 16 checks")
+        assert "The report on this screen says why" in screen.status
+        assert "tutor lab" not in screen.status  # the screen's own words, not the command line's
         assert app.screen is screen and not app.running_sessions()
         await pilot.press("escape", "escape")
         await pilot.pause()

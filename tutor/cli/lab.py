@@ -146,7 +146,7 @@ def _check(lab, numpy_only: bool, quick: bool = False):
 
     if lab.debug and not quick:
         print("The checks run your step in the sandbox, then a short training run with it "
-              "(half a minute or so).", flush=True)
+              f"({lab.check_wait}).", flush=True)
     report = runner.run(lab, jax="never" if numpy_only else "auto", stage2=not quick)
     _print_lines(report_lines(report))
     _record(lab, report)

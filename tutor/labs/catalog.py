@@ -69,6 +69,18 @@ class Lab:
         return self.kind == "debug"
 
     @property
+    def check_wait(self) -> str:
+        """How long a debug lab's check takes, its short training run included, in words: the
+        on-policy ones train a cart-pole PPO in seconds, the off-policy ones a SAC in about half
+        a minute (measured with `tutor lab check` on this project's 2-core machine: 4–10 s and
+        26–29 s, with and without a warm compilation cache)."""
+        from algorithms.interface import family_of
+
+        if self.trains and family_of(self.trains) == "off-policy":
+            return "about half a minute"
+        return "several seconds"
+
+    @property
     def ladder_length(self) -> int:
         """Rungs before the solution: the words, and the worked case if there is one."""
         return len(self.hints) + (1 if self.worked else 0)

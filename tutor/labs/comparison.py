@@ -108,22 +108,23 @@ def compare(library: Any, yours: Any, checks_pass: bool = False) -> Comparison:
     return Comparison(n, first, goals, text, part_step, recent, final)
 
 
-def refuse_training(report) -> str:
+def refuse_training(report, check: str | None = None) -> str:
     """Why the learner's code may not train (``""`` if it may): it does not run, a case raises or
     runs out of time, it passes no check (a write lab), or it fails under jax.numpy (which
     training needs). A debug lab's file trains as long as it runs: seeing the symptom is the
-    point."""
-    name = report.lab.name
+    point. ``check`` names how to check the lab where the learner is (the command line's
+    `tutor lab check NAME` by default; the lab screen passes its key)."""
+    check = check or f"`tutor lab check {report.lab.name}`"
     if report.syntax or report.load_error:
         first = (report.syntax or report.load_error).splitlines()[0]
-        return f"Refused: your file does not run ({first}). `tutor lab check {name}` shows more."
+        return f"Refused: your file does not run ({first}). {check} shows more."
     if any(r.status in ("error", "timeout") for r in report.results):
-        return f"Refused: some cases raise or run out of time. `tutor lab check {name}` shows them."
+        return f"Refused: some cases raise or run out of time. {check} shows them."
     if report.lab.debug:
         return ""
     if report.passed == 0:
         return (f"Refused: your code passes none of the {report.total} checks, so it cannot "
-                f"train anything yet. `tutor lab check {name}` says why.")
+                f"train anything yet. {check} says why.")
     if report.jax.status == "fail":
         return f"Refused: it does not run under jax.numpy, which training needs: {report.jax.message}"
     return ""

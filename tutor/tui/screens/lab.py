@@ -296,8 +296,8 @@ class LabScreen(TutorScreen):
         self.checking = True
         self._checked_text = self._disk_text
         if self.lab.debug:  # the step's cases, then a short training run
-            self.show_status("checking … (what the step computes, then a short run: it takes "
-                             "a while; you can keep typing)", style="italic")
+            self.show_status(f"checking … (what the step computes, then a short run: "
+                             f"{self.lab.check_wait}; you can keep typing)", style="italic")
         else:
             self.show_status(f"checking … (the sandbox stops a call after "
                              f"{self._limit():g} s; you can keep typing)", style="italic")
@@ -487,7 +487,7 @@ class LabScreen(TutorScreen):
     def _train_after(self, report) -> None:
         from tutor.labs import comparison, training
 
-        refusal = comparison.refuse_training(report)
+        refusal = comparison.refuse_training(report, check="The report on this screen")
         if refusal:
             self.show_status(refusal, "bold red")
             self.notify(refusal, severity="error", timeout=8)

@@ -187,3 +187,47 @@ def test_fuzz_no_file_but_one_this_user_signed_is_unpickled(tmp_path_factory, da
     finally:
         pickle.loads = real_loads
     assert unpickled == [] and not path.exists()
+
+
+def test_a_learners_code_in_place_neither_loads_nor_saves_a_program(cache, monkeypatch, tmp_path):
+    """A lab swaps the learner's function in where the library's update looks it up: the key
+    cannot see that, so the learner's run must not load the library's program (it would train
+    the library's code) nor save its own under the library's key (the next library run would
+    train the learner's)."""
+    import jax
+
+    from algorithms import ppo
+    from tutor.labs import training
+    from tutor.labs.catalog import lab
+
+    monkeypatch.setattr(executables, "_BYPASSED", [])
+    library = train("ppo", CARTPOLE, TINY_PPO, 512)
+    assert executables.counts() == {"loaded": 0, "saved": 2}  # the update and its probe
+    path = tmp_path / "debug_gae.py"
+    path.write_text(lab("debug-gae").template())  # the planted bug: a different update
+    real = ppo.rollout_samples
+    try:
+        training.install("debug-gae", path)  # what the learner's worker does before training
+        jax.clear_caches()
+        assert not executables.enabled()
+        learner = train("ppo", CARTPOLE, TINY_PPO, 512)
+        assert executables.counts() == {"loaded": 0, "saved": 2}  # nothing loaded, nothing saved
+        assert any(not np.array_equal(learner[0][k], library[0][k]) for k in library[0])
+    finally:
+        ppo.rollout_samples = real
+        executables._BYPASSED.clear()
+        jax.clear_caches()
+    again = train("ppo", CARTPOLE, TINY_PPO, 512)  # the library's program, from disk
+    assert executables.counts() == {"loaded": 2, "saved": 2}
+    same(again, library)
+
+
+def test_a_labs_check_with_its_functions_in_place_bypasses_the_cache(monkeypatch):
+    from tutor.labs.checks.harness import replaced
+
+    monkeypatch.setattr(executables, "_BYPASSED", [])
+    monkeypatch.setenv(executables.ENV_VARIABLE, "1")
+    assert executables.enabled()
+    with replaced({}, clear=False):
+        assert not executables.enabled()
+    assert not executables.enabled()  # for the rest of the process: its traces may be stale

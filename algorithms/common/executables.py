@@ -21,6 +21,13 @@ of what decides the program, read without tracing:
 Both training loops wrap the functions they are given (``on_disk(update)``, and the probes), so
 all seven algorithms use it in the same way and none of their files mentions it.
 
+The key cannot see a function swapped into an algorithm's module (a lab puts the learner's
+``rollout_samples`` where ``algorithms.ppo.update`` looks it up when traced, or hands over a whole
+``update`` of its own): the program would be saved under the library's key, or the learner's
+run would load the library's program, or an earlier version of the learner's file. So whatever
+puts other code in place calls ``bypass()`` first, and from then on this process runs every
+wrapped function as the plain jit (JAX's own cache, keyed by the lowered program, still serves).
+
 On a miss the function is lowered and compiled with one XLA option restated at the value
 ``XLA_FLAGS`` already gives it (``FRESH_OPTION``: the same machine code under another key in
 JAX's cache, where that compile is not written): an executable JAX loaded from its own cache does
@@ -78,8 +85,17 @@ def counts() -> dict[str, int]:
     return {"loaded": made.count("loaded"), "saved": made.count("saved")}
 
 
+_BYPASSED: list[str] = []  # why this process bypasses the cache (empty: it does not)
+
+
+def bypass(reason: str) -> None:
+    """Run every wrapped function as the plain jit from now on in this process, because other
+    code than ``algorithms/``'s is in place (``reason`` says what; see the module docstring)."""
+    _BYPASSED.append(reason)
+
+
 def enabled() -> bool:
-    return os.environ.get(ENV_VARIABLE, "1") != "0"
+    return not _BYPASSED and os.environ.get(ENV_VARIABLE, "1") != "0"
 
 
 def directory() -> Path:
@@ -177,6 +193,8 @@ class OnDisk:
         self._calls: dict[tuple, Callable] = {}
 
     def __call__(self, *args):
+        if _BYPASSED:  # other code in place: not even what this process compiled before it
+            return self.jitted(*args)
         dynamic, static = args[:-self.statics], args[-self.statics:]
         leaves, tree = jax.tree_util.tree_flatten(dynamic)
         signature = (static, tree, tuple(_leaf(x) for x in leaves))

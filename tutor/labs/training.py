@@ -258,8 +258,12 @@ def install(lab_name: str, path: Path | str, config: Any = None) -> list[str]:
     replaced (``algorithms.ppo.clipped_surrogate``, ...)."""
     import importlib
 
+    from algorithms.common import executables
+
     if config is not None:
         check_config(lab_name, config)
+    # the compiled programs on disk are keyed by the library's names: none may be used or saved
+    executables.bypass(f"the {lab_name} lab's code is in place")
     if lab_name == "gae":
         from algorithms.common.rollout import RolloutCollector
 

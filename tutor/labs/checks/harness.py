@@ -94,6 +94,9 @@ def replaced(functions: dict[tuple[str, str], Any], clear: bool = True) -> Itera
     """
     import jax
 
+    from algorithms.common import executables
+
+    executables.bypass("a lab's check has its functions in place")  # see executables' docstring
     old = {}
     if clear:
         jax.clear_caches()

@@ -20,6 +20,10 @@ library reaches, or reaches it at least 1.5 times later; otherwise it does not s
 (and its lab says why in lab.toml's [quiet]); a mistake whose returns equal the reference
 solution's, episode for episode, never changed a decision of the run. The reference rows say
 whether the curves are equal to the library's episode for episode.
+
+After the table, each figure a debug lab's summary tells the learner (lab.toml's [[symptom]],
+`tutor.labs.symptoms`) is measured on that lab's runs, the planted file's and the library's, and
+said to hold or not.
 """
 
 from __future__ import annotations
@@ -83,12 +87,13 @@ def main() -> None:
 
     from lab_mistakes import DEBUG_WRONG, WRONG
 
-    from tutor.labs import comparison, training
+    from tutor.labs import comparison, symptoms, training
     from tutor.labs.catalog import labs
     from tutor.runs.headless import follow
     from tutor.runs.queue import RunQueue
 
     names = args.labs or [n for n, lab in labs().items() if lab.trains]
+    told: list[str] = []
     print(f"# python bench/lab_training.py {' '.join(sys.argv[1:])}".rstrip())
     print("| lab | run | parts at (episode, step) | last 10 episodes: library / run | final "
           "evaluation: library / run | gap | verdict |")
@@ -124,9 +129,19 @@ def main() -> None:
             gap = comparison.number_text(result.gap)
             print(f"| {name} | {label} | {first} | {recent} | {final} | {gap} | "
                   f"{verdict(lab, label, result, base, data, same)} |", flush=True)
+        planted = dict(zip((label for label, _ in runs), sessions[1:], strict=True)).get("planted")
+        for claim in lab.symptom if planted is not None else ():
+            run = planted.data if claim.run == "yours" else base
+            value = symptoms.measure(claim, run, library.config)
+            shown = "none" if value is None else comparison.number_text(value)
+            told.append(f"- {name}, “{claim.says}” ({claim.run}, {claim.measure}): {shown}, "
+                        f"claimed {claim.range_text()} -> {'holds' if claim.holds(value) else 'FAILS'}")
         print(f"| {name} | (library: {library.algo} on {library.env_id}, "
               f"{library.config.total_steps:,} steps, seed {seed}; {len(specs)} runs in "
               f"{wall:.0f} s) | | | | | |", flush=True)
+    if told:
+        print("\nThe debug labs' symptoms, figure by figure, on the runs above:")
+        print("\n".join(told))
 
 
 if __name__ == "__main__":

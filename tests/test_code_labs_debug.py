@@ -5,6 +5,8 @@ is fixed); each typical wrong fix fails with its own hint; the fixed file passes
 short training run reaches the env's goal (475 on the cart-pole) on the lab's seed; the CLI says
 the same."""
 
+import re
+
 import pytest
 from lab_mistakes import DEBUG_WRONG
 from typer.testing import CliRunner
@@ -87,3 +89,37 @@ def test_the_planted_file_through_the_cli(name, tmp_path, monkeypatch):
     listed = CliRunner().invoke(app, ["lab", "list"]).output
     row = next(line for line in listed.splitlines() if line.split()[:1] == [name])
     assert row.split()[1] == "debug" and "checks pass" in row
+
+
+FIGURE = re.compile(r"\d[\d,.]*\d|\d")
+
+
+@pytest.mark.parametrize("name", DEBUG)
+def test_every_figure_of_a_symptom_is_a_claim_and_its_settings_hold(name):
+    """A debug lab's summary tells figures from training runs: each is a [[symptom]] claim that
+    bench/lab_training.py checks on the lab's own runs; the claims on its Config hold here."""
+    from tutor.labs import symptoms, training
+
+    the_lab = lab(name)
+    claims = the_lab.symptom
+    assert any(c.run == "yours" and c.measure != "setting" for c in claims)
+    for claim in claims:
+        assert claim.says in the_lab.summary, claim.says
+    told = "".join(c.says for c in claims)
+    for figure in FIGURE.findall(the_lab.summary):
+        assert figure in told, f"{name}: {figure!r} in the summary has no [[symptom]] claim"
+    config = training.library_spec(the_lab, seed=the_lab.seed).config
+    for claim in (c for c in claims if c.measure == "setting"):
+        value = symptoms.measure(claim, config=config)
+        assert claim.holds(value), (claim.says, value)
+
+
+def test_a_symptom_entry_that_is_wrong_is_refused_with_its_place():
+    from tutor.labs.catalog import parse_claims as parse
+
+    with pytest.raises(ValueError, match="symptom.. 2: measure 'best'"):
+        parse([{"says": "x", "measure": "last"}, {"says": "y", "measure": "best"}])
+    with pytest.raises(ValueError, match="needs at"):
+        parse([{"says": "x", "measure": "reached"}])
+    with pytest.raises(ValueError, match="unexpected keyword"):
+        parse([{"says": "x", "measure": "last", "mx": 3}])

@@ -9,10 +9,12 @@ Standard library only: ``tutor lab list`` reads this and nothing heavier.
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
+from typing import Any
 
 #: The labs in the order the chapters reach them.
 ORDER = ("npg-step", "policy-gradient", "ratio-kl", "cg", "line-search", "gae", "debug-gae",
@@ -63,6 +65,8 @@ class Lab:
     steps: int | None = None  # the budget of `tutor lab train` (None: the Config's)
     seed: int = 0  # the seed `tutor lab train` uses when none is given
     settings: tuple[str, ...] = ()  # Config settings both runs train with ("num_steps=32")
+    #: a debug lab's summary, figure by figure (lab.toml's [[symptom]]; ``tutor.labs.symptoms``)
+    symptom: tuple[Claim, ...] = ()
 
     @property
     def debug(self) -> bool:
@@ -106,6 +110,56 @@ class Lab:
         return self.name.replace("-", "_") + ".py"
 
 
+#: What a [[symptom]] claim can measure (``tutor.labs.symptoms`` says how) and on which run.
+MEASURES = ("peak", "last", "final", "reached", "metric", "setting")
+RUNS = ("yours", "library")
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One figure of a debug lab's summary: the phrase, which run, what is measured, the range."""
+
+    says: str
+    measure: str
+    run: str = "yours"  # the planted file's run, or the library's
+    min: float = -math.inf
+    max: float = math.inf
+    before: int | None = None  # peak: only episodes that end by this step
+    at: float | None = None  # reached: the mean return to reach
+    metric: str = ""  # metric: its name
+    setting: str = ""  # setting: the Config field
+
+    def holds(self, value: float | None) -> bool:
+        return value is not None and self.min <= value <= self.max
+
+    def range_text(self) -> str:
+        if self.min == -math.inf:
+            return f"at most {self.max:g}"
+        if self.max == math.inf:
+            return f"at least {self.min:g}"
+        return f"{self.min:g} to {self.max:g}"
+
+
+def parse_claims(entries: list[dict[str, Any]]) -> tuple[Claim, ...]:
+    """lab.toml's ``[[symptom]]`` entries as claims (ValueError naming the entry if one is wrong)."""
+    claims = []
+    for i, entry in enumerate(entries):
+        try:
+            claim = Claim(**entry)
+        except TypeError as exc:
+            raise ValueError(f"[[symptom]] {i + 1}: {exc}") from exc
+        if claim.measure not in MEASURES:
+            raise ValueError(f"[[symptom]] {i + 1}: measure {claim.measure!r} is not one of {MEASURES}")
+        if claim.run not in RUNS:
+            raise ValueError(f"[[symptom]] {i + 1}: run {claim.run!r} is not one of {RUNS}")
+        if claim.measure == "reached" and claim.at is None:
+            raise ValueError(f"[[symptom]] {i + 1}: measure 'reached' needs at")
+        if claim.measure in ("metric", "setting") and not (claim.metric or claim.setting):
+            raise ValueError(f"[[symptom]] {i + 1}: measure {claim.measure!r} needs its name")
+        claims.append(claim)
+    return tuple(claims)
+
+
 def _read(name: str) -> Lab:
     folder = resources.files("chapters") / "labs" / name
     try:
@@ -125,11 +179,15 @@ def _read(name: str) -> Lab:
         if unknown:
             raise LabError(f"lab {name}: [quiet] names no mistake {sorted(unknown)[0]!r}")
         steps = data.get("steps")
+        try:
+            symptom = parse_claims(list(data.get("symptom", [])))
+        except ValueError as exc:
+            raise LabError(f"lab {name}: {exc}") from exc
         return Lab(name, data["title"], int(data["chapter"]), data["summary"], tuple(functions),
                    tuple(data["hints"]["ladder"]), dict(data.get("mistakes", {})),
                    data.get("trains", ""), kind, data["hints"].get("worked", ""), quiet,
                    data.get("env", ""), int(steps) if steps is not None else None,
-                   int(data.get("seed", 0)), tuple(data.get("settings", ())))
+                   int(data.get("seed", 0)), tuple(data.get("settings", ())), symptom)
     except (OSError, KeyError, tomllib.TOMLDecodeError) as exc:
         raise LabError(f"lab {name}: {exc.__class__.__name__}: {exc}") from exc
 

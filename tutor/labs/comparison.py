@@ -19,7 +19,7 @@ def _mean(values: list[float]) -> float | None:
     return sum(values) / len(values) if values else None
 
 
-def _eval_return(run: Any) -> float | None:
+def final_return(run: Any) -> float | None:
     """The final deterministic evaluation's mean return of a run, if it has one."""
     evaluation = getattr(run, "eval", None)
     if isinstance(evaluation, dict) and isinstance(evaluation.get("mean_return"), int | float):
@@ -75,7 +75,7 @@ def compare(library: Any, yours: Any, checks_pass: bool = False) -> Comparison:
         first = n
     goals = (library.goal_step, yours.goal_step)
     recent = (_mean(a[-RECENT:]), _mean(b[-RECENT:]))
-    final = (_eval_return(library), _eval_return(yours))
+    final = (final_return(library), final_return(yours))
     goal_text = ""
     if library.threshold is not None:
         def reached(step: int | None) -> str:

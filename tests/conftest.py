@@ -36,3 +36,16 @@ def one_jax_cache_per_worker():
     from algorithms.common.jax_setup import configure_jax
 
     configure_jax()
+
+
+@pytest.fixture(autouse=True)
+def no_bypass_left_behind():
+    """A test that puts a lab's code in place in this process (``training.install``, a check's
+    ``harness.replaced``) stands for a learner's worker or sandbox, where the executables cache
+    stays bypassed for good; the next test is another process and starts without it."""
+    yield
+    import sys
+
+    executables = sys.modules.get("algorithms.common.executables")
+    if executables is not None:
+        executables._BYPASSED.clear()

@@ -28,6 +28,7 @@ from gymnasium.error import InvalidAction, ResetNeeded
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
+from mini_envs._vector import sub_env_seeds
 from mini_envs.cartpole import FORCE_MAG, CartPoleContinuousEnv, CartPoleEnv
 from mini_envs.catalog import CARTPOLE, CARTPOLE_CONTINUOUS, ENVS
 
@@ -58,16 +59,7 @@ class CartPoleVectorEnv(gym.vector.VectorEnv):
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         """Reset every sub-env (sub-env i seeded ``seed + i`` for an int seed, as SyncVectorEnv)."""
-        if seed is None:
-            seeds: list[int | None] = [None] * self.num_envs
-        elif isinstance(seed, int):
-            seeds = [seed + i for i in range(self.num_envs)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"{len(seeds)} seeds for {self.num_envs} envs")
-        if options is not None and "reset_mask" in options:
-            raise NotImplementedError(f"{type(self).__name__} resets all its envs at once (no reset_mask)")
+        seeds = sub_env_seeds(seed, self.num_envs, options, type(self).__name__)
         obs = np.zeros((self.num_envs, *self.single_observation_space.shape), np.float32)
         for i, (env, single_seed) in enumerate(zip(self.envs, seeds, strict=True)):
             obs[i], _ = env.reset(seed=single_seed, options=options)

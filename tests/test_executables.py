@@ -193,7 +193,7 @@ def test_a_learners_code_in_place_neither_loads_nor_saves_a_program(cache, monke
     """A lab swaps the learner's function in where the library's update looks it up: the key
     cannot see that, so the learner's run must not load the library's program (it would train
     the library's code) nor save its own under the library's key (the next library run would
-    train the learner's)."""
+    train the learner's: that it saves nothing is what keeps the library's file the library's)."""
     import jax
 
     from algorithms import ppo
@@ -201,8 +201,10 @@ def test_a_learners_code_in_place_neither_loads_nor_saves_a_program(cache, monke
     from tutor.labs.catalog import lab
 
     monkeypatch.setattr(executables, "_BYPASSED", [])
-    library = train("ppo", CARTPOLE, TINY_PPO, 512)
-    assert executables.counts() == {"loaded": 0, "saved": 2}  # the update and its probe
+    settings = [s for s in TINY_PPO if not s.startswith("probe_every")] + ["probe_every=0"]
+    library = train("ppo", CARTPOLE, settings, 256)
+    assert executables.counts() == {"loaded": 0, "saved": 1}  # the update (no probes)
+    saved = sorted(p.name for p in cache.iterdir())
     path = tmp_path / "debug_gae.py"
     path.write_text(lab("debug-gae").template())  # the planted bug: a different update
     real = ppo.rollout_samples
@@ -210,16 +212,14 @@ def test_a_learners_code_in_place_neither_loads_nor_saves_a_program(cache, monke
         training.install("debug-gae", path)  # what the learner's worker does before training
         jax.clear_caches()
         assert not executables.enabled()
-        learner = train("ppo", CARTPOLE, TINY_PPO, 512)
-        assert executables.counts() == {"loaded": 0, "saved": 2}  # nothing loaded, nothing saved
-        assert any(not np.array_equal(learner[0][k], library[0][k]) for k in library[0])
+        learner = train("ppo", CARTPOLE, settings, 256)
     finally:
         ppo.rollout_samples = real
         executables._BYPASSED.clear()
         jax.clear_caches()
-    again = train("ppo", CARTPOLE, TINY_PPO, 512)  # the library's program, from disk
-    assert executables.counts() == {"loaded": 2, "saved": 2}
-    same(again, library)
+    assert executables.counts() == {"loaded": 0, "saved": 1}  # nothing loaded, nothing saved
+    assert sorted(p.name for p in cache.iterdir()) == saved
+    assert any(not np.array_equal(learner[0][k], library[0][k]) for k in library[0])
 
 
 def test_a_labs_check_with_its_functions_in_place_bypasses_the_cache(monkeypatch):

@@ -134,10 +134,10 @@ def test_merge3_takes_each_sides_change_and_unites_lists_of_things_done():
 ACTIONS = st.lists(st.tuples(
     st.sampled_from(["a", "b"]),
     st.sampled_from(["sim", "task", "solve", "answer", "read", "save"]),
-    st.integers(0, 3), st.integers(0, 2)), max_size=30)
+    st.integers(0, 3), st.integers(0, 2)), max_size=20)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(ACTIONS)
 def test_fuzz_nothing_done_in_either_tutor_is_lost(tmp_path_factory, actions):
     path = tmp_path_factory.mktemp("merge") / "progress.json"

@@ -267,3 +267,20 @@ def test_a_killed_run_reads_as_interrupted(tmp_path):
     summary["pid"] = 2**22 + 12345  # no such process
     (run_dir / "summary.json").write_text(json.dumps(summary))
     assert rundir.read_summary(run_dir)["status"] == "interrupted"
+
+
+def test_a_run_whose_pid_a_later_process_took_reads_as_interrupted(tmp_path):
+    # after a reboot (or a wrap of the pid counter) the pid a "running" run recorded can belong
+    # to another process: one that began after the run did is not the run's
+    run_dir = tmp_path / "reused"
+    writer = rundir.RunWriter(run_dir, "ppo", CARTPOLE, parse_config("ppo"))
+    writer.metrics_file.close()
+    assert rundir.read_summary(run_dir)["status"] == "running"  # this process: the run's own
+    summary = json.loads((run_dir / "summary.json").read_text())
+    summary["started"] = "2001-01-01T00:00:00+00:00"  # long before this process began
+    (run_dir / "summary.json").write_text(json.dumps(summary))
+    if rundir.process_start(os.getpid()) is None:
+        pytest.skip("no /proc here: the pid alone decides")
+    assert rundir.read_summary(run_dir)["status"] == "interrupted"
+    for unknown in (None, "not a time"):  # an old summary, a damaged one: the pid decides
+        assert rundir.process_alive(os.getpid(), unknown)

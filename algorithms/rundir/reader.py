@@ -146,15 +146,24 @@ def read_summary(run_dir: Path) -> dict[str, Any]:
         if not isinstance(value, int | float) or isinstance(value, bool):
             raise RunDirError(f"{run_dir}/{SUMMARY}", f"{key!r} is {value!r}, not a number")
         summary[key] = kind(value)
-    if summary.get("status") == "running" and not process_alive(summary.get("pid")):
+    if summary.get("status") == "running" and not process_alive(summary.get("pid"),
+                                                                summary.get("started")):
         summary["status"] = "interrupted"
         summary["message"] = summary.get("message") or "the training process ended without a final status"
     return summary
 
 
-def process_alive(pid: Any) -> bool:
-    """Whether the process ``pid`` lives (True when the pid is unknown: a run written before runs
-    recorded their process may be running)."""
+#: Seconds a process may seem to have begun after its run's ``started`` and still be the run's:
+#: ``started`` is written to the second after the process began, the boot time to the second.
+STARTED_SLACK = 2.0
+
+
+def process_alive(pid: Any, started: Any = None) -> bool:
+    """Whether the run's process ``pid`` lives (True when the pid is unknown: a run written before
+    runs recorded their process may be running). With ``started`` (summary.json's ISO time), a
+    process of that pid that began after the run did is another one, the pid reused (after a
+    reboot, say), so the run's is gone; where the start cannot be read (no ``/proc``) the pid alone
+    decides."""
     if not isinstance(pid, int) or pid <= 0:
         return True
     try:
@@ -162,8 +171,30 @@ def process_alive(pid: Any) -> bool:
     except ProcessLookupError:
         return False
     except PermissionError:
-        return True
-    return True
+        pass  # someone else's process: it may still be a reused pid
+    began, run_began = process_start(pid), _timestamp(started)
+    return began is None or run_began is None or began <= run_began + STARTED_SLACK
+
+
+def process_start(pid: int) -> float | None:
+    """When process ``pid`` began, in seconds since the epoch (Linux ``/proc``; None elsewhere)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        ticks = int(fields[19])  # field 22, starttime: clock ticks after boot
+        with open("/proc/stat", encoding="ascii") as stat:
+            boot = next(int(line.split()[1]) for line in stat if line.startswith("btime"))
+        return boot + ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError, StopIteration):
+        return None
+
+
+def _timestamp(text: Any) -> float | None:
+    from datetime import datetime
+
+    try:
+        return datetime.fromisoformat(str(text)).timestamp() if text else None
+    except ValueError:
+        return None
 
 
 def load_run(name: str | Path, root: Path | None = None) -> LoadedRun:

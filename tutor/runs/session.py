@@ -139,7 +139,7 @@ class TrainingSession:
         from algorithms.rundir import process_alive
 
         pid = self.pid or self._summary_pid()
-        if pid and process_alive(pid):
+        if pid and process_alive(pid, self.follower.summary.get("started")):
             with contextlib.suppress(OSError):
                 os.kill(pid, signal.SIGKILL)
         if self.process is not None:
@@ -215,7 +215,7 @@ class TrainingSession:
         from algorithms.rundir import process_alive
 
         pid = self.pid or self._summary_pid()
-        return bool(pid) and process_alive(pid)
+        return bool(pid) and process_alive(pid, self.follower.summary.get("started"))
 
     def elapsed(self) -> float:
         return time.monotonic() - self.started_at

@@ -249,8 +249,11 @@ class Progress:
             theirs = self._on_disk()
             merged = ours if theirs is None else {**merge3(self._base, ours, theirs), "version": VERSION}
             if merged != ours:
-                self._take(Progress.from_dict(self.path, merged))
-                merged = self.to_dict()
+                try:
+                    self._take(Progress.from_dict(self.path, merged))
+                    merged = self.to_dict()
+                except (ValueError, TypeError, AttributeError):  # never expected: keep ours whole
+                    merged = ours
             text = json.dumps(merged, indent=1) + "\n"
             atomic_write_text(self.path, text)
             self._base = json.loads(text)  # a copy: to_dict's lists are the live ones

@@ -89,6 +89,29 @@ REGISTERED: tuple[str, ...] = tuple(env_id for env_id, info in ENVS.items() if i
 SHORT_NAMES: dict[str, str] = {ENVS[env_id].short: env_id for env_id in OURS}
 
 
+def resolve(name: str) -> str:
+    """The env id for what a user typed: one of our short names, in any case, gives its id
+    (``reacher`` -> ``mini_envs/Reacher-v0``); anything else is taken as an id, as it is."""
+    return SHORT_NAMES.get(name.strip().lower(), name)
+
+
+def closest(name: str) -> str | None:
+    """The id of the env in this list nearest to ``name``, a mistyped id or short name
+    (``Reacher-v0``, ``cartpol``, ``mini_envs/reacher-v1``), or None if none is near."""
+    import difflib
+
+    spellings: dict[str, str] = {}
+    for env_id, info in ENVS.items():
+        if not info.listed:
+            continue
+        base = env_id.rpartition("/")[2]
+        for text in (env_id, base, base.rpartition("-v")[0], info.short):
+            if text:
+                spellings.setdefault(text.lower(), env_id)
+    found = difflib.get_close_matches(name.strip().lower(), list(spellings), n=1, cutoff=0.75)
+    return spellings[found[0]] if found else None
+
+
 def goal_of(env_id: str) -> Goal | None:
     info = ENVS.get(env_id)
     return info.goal if info else None

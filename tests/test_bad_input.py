@@ -171,6 +171,12 @@ def test_a_progress_json_that_is_a_directory_is_refused_and_left_alone(tmp_path)
     (["train", "ppo", "--set", "seed=-5", "--headless"], ["seed", "≥ 0"]),
     (["envs", "show", "cartpole", "--seed", "-1"], ["--seed"]),
     (["train", "ppo", "--env", "CarRacing-v3", "--headless"], ["--env", "CarRacing-v3"]),
+    # a mistyped id of ours is answered with ours, not with Gymnasium's MuJoCo Reacher-v5
+    (["train", "sac", "--env", "Reacher-v0", "--headless"],
+     ["--env", "'Reacher-v0'", "did you mean mini_envs/Reacher-v0?"]),
+    # a short name is our env's id: here one SAC cannot take
+    (["train", "sac", "--env", "cartpole", "--headless"],
+     ["--env", "sac cannot train on mini_envs/CartPole-v0"]),
     (["train", "ppo", "--env", "LunarLander-v3", "--headless"], ["--env", "LunarLander-v3"]),
     (["eval", "good", "--fps", "nan", "--render"], ["--fps"]),
     (["eval", "good", "--params", "middle"], ["--params"]),
@@ -209,7 +215,8 @@ def commands(draw):
             args += ["--seed", draw(numbers)]
         if draw(st.booleans()):
             args += ["--env", draw(st.sampled_from(["mini_envs/CartPole-v0", "NoSuch-v0", "",
-                                                    "mini_envs/Reacher-v0", "../x"]))]
+                                                    "mini_envs/Reacher-v0", "../x", "reacher",
+                                                    "Reacher-v0", " CARTPOLE "]))]
         return args
     if kind == "eval":
         return ["eval", draw(st.one_of(words, st.sampled_from(["good", "/", "/dev/null", ".."]))),
@@ -222,7 +229,8 @@ def commands(draw):
         # a valid episode count plays that many episodes: keep the valid ones to a few
         episodes = draw(st.one_of(st.sampled_from(["1", "2"]), numbers.filter(
             lambda t: not t.strip().isdigit() or int(t) > 10**6 or int(t) == 0)))
-        return ["envs", "show", draw(st.sampled_from(["cartpole", "reacher", "nosuch"])),
+        return ["envs", "show", draw(st.sampled_from(["cartpole", "reacher", "nosuch",
+                                                      "mini_envs/Reacher-v0", "Pendulum-v1"])),
                 "--episodes", episodes, "--seed", draw(numbers), "--fps", draw(numbers),
                 "--no-animate"]
     return ["progress"]

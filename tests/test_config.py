@@ -139,6 +139,27 @@ def test_knobs_lists_every_field_with_its_symbol_rule_and_chapter():
         assert f"\n{field.name}" in "\n" + result.output
 
 
+def test_knobs_for_an_env_show_the_defaults_a_run_there_starts_from():
+    from algorithms.config import parse_config, value_to_text
+    from mini_envs.catalog import REACHER
+
+    result = CliRunner().invoke(app, ["train", "ppo", "--env", "reacher", "--knobs"])
+    assert result.exit_code == 0, result.output
+    tuned = parse_config("ppo", env_id=REACHER)  # what `tutor train ppo --env reacher` trains with
+    general = config_class("ppo")()
+    lines = result.output.splitlines()
+    assert lines[0].startswith(f"# ppo on {REACHER}: ")
+    for field in describe_fields(config_class("ppo")):
+        line = next(line for line in lines if line.split(" ", 1)[0] == field.name)
+        value = value_to_text(getattr(tuned, field.name))
+        if getattr(tuned, field.name) != getattr(general, field.name):
+            assert f"= {value} *  (default {field.default_text()})" in line, line
+        else:
+            assert f"= {value}  [" in line, line
+    plain = CliRunner().invoke(app, ["train", "ppo", "--knobs"]).output
+    assert "*" not in plain and "learning_rate (α) = 0.001  [" in plain
+
+
 def test_configs_import_without_jax_or_numpy():
     code = ("import sys; from algorithms.config import parse_config, config_class; "
             "[config_class(a)() for a in ('reinforce','npg','trpo','ppo','ddpg','td3','sac')]; "

@@ -7,6 +7,8 @@ import subprocess
 import sys
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 import tutor.cli.envs as envs_cli
@@ -53,7 +55,9 @@ def test_show_is_reproducible_with_a_seed():
 @pytest.mark.parametrize(
     "args,message",
     [
-        (["show", "carpole"], "ENV: must be one of cartpole, cartpole-continuous, reacher"),
+        (["show", "carpole"], "ENV: must be one of cartpole, cartpole-continuous, reacher or their "
+                              "ids (got 'carpole'); did you mean mini_envs/CartPole-v0?"),
+        (["show", "Pendulum-v1"], "ENV: must be one of cartpole"),  # Gymnasium's, not ours
         (["show", "cartpole", "--policy", "greedy"], "--policy: must be one of random, zero"),
         (["show", "cartpole", "--episodes", "0"], "--episodes: must be in [1, 100,000]"),
         (["show", "cartpole", "--seed", "-1"], "--seed: must be a whole number in [0, "),
@@ -126,3 +130,31 @@ def test_a_real_sigint_stops_a_running_show():
         process.kill()
     assert process.returncode == 130
     assert "stopped in episode" in out and err == "tutor: error: interrupted by Ctrl-C\n"
+
+
+def test_show_takes_an_id_or_a_short_name_in_any_case():
+    by_id = runner.invoke(app, ["envs", "show", "mini_envs/Reacher-v0", "--no-animate"])
+    by_name = runner.invoke(app, ["envs", "show", "Reacher", "--no-animate"])
+    assert by_id.exit_code == by_name.exit_code == 0, by_id.output + by_name.output
+    assert by_id.output == by_name.output and "final distance" in by_id.output
+
+
+def test_a_short_name_resolves_and_a_near_miss_finds_our_id():
+    from mini_envs.catalog import CARTPOLE_CONTINUOUS, PENDULUM, REACHER, closest, resolve
+
+    assert resolve("reacher") == resolve(" Reacher ") == REACHER
+    assert resolve("Reacher-v0") == "Reacher-v0"  # not a short name: taken as an id, as typed
+    assert closest("Reacher-v0") == closest("mini_envs/reacher-v1") == REACHER
+    assert closest("cartpole-continous") == CARTPOLE_CONTINUOUS
+    assert closest("Pendulum-v0") == PENDULUM
+    assert closest("Hopper-v4") is None and closest("") is None
+
+
+@settings(max_examples=200, deadline=None)
+@given(text=st.text(max_size=30))
+def test_fuzz_resolve_and_closest_take_any_text(text):
+    from mini_envs.catalog import ENVS, closest, resolve
+
+    assert isinstance(resolve(text), str)
+    near = closest(text)
+    assert near is None or (near in ENVS and ENVS[near].listed)

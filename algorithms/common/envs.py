@@ -91,13 +91,17 @@ def check_env(algo: str, env_id: str) -> None:
 
     import mini_envs
     from algorithms.interface import family_of
+    from mini_envs.catalog import closest
 
     mini_envs.register()
 
     try:
         gym.spec(env_id)
     except gym.error.Error as exc:
-        raise EnvError(f"unknown environment {env_id!r} ({exc}); `tutor envs` lists ours") from None
+        # our nearest spelling first: Gymnasium's own hint names envs this machine lacks (MuJoCo's)
+        near = closest(env_id)
+        hint = f"did you mean {near}?" if near else f"Gymnasium says: {exc}"
+        raise EnvError(f"unknown environment {env_id!r}; {hint} (`tutor envs` lists ours)") from None
     try:
         env = gym.make(env_id)
     except (gym.error.Error, ImportError) as exc:  # e.g. Box2D not installed: DependencyNotInstalled

@@ -127,7 +127,7 @@ def _episode_line(index: int, name: str, total: float, steps: int, terminated: b
 
 @app.command()
 def show(
-    env_name: str = typer.Argument(..., metavar="ENV", help="cartpole, cartpole-continuous or reacher."),
+    env_name: str = typer.Argument(..., metavar="ENV", help="cartpole, cartpole-continuous or reacher, or its id."),
     policy: str = typer.Option(
         "random",
         "--policy",
@@ -144,10 +144,16 @@ def show(
     """Play ENV in the terminal with ansi frames and print each episode's return. Ctrl-C stops."""
     import math
 
-    name = env_name.lower()
+    from mini_envs.catalog import closest, resolve
+
     names = _names()
-    if name not in names:
-        raise _input_error("ENV", f"must be one of {', '.join(names)} (got {env_name!r})")
+    env_id = resolve(env_name)  # a short name, in any case, or one of our ids as it is
+    if env_id not in names.values():
+        near = closest(env_name)
+        hint = f"; did you mean {near}?" if near in names.values() else ""
+        raise _input_error("ENV", f"must be one of {', '.join(names)} or their ids "
+                           f"(got {env_name!r}){hint}")
+    name = next(short for short, known in names.items() if known == env_id)
     if policy not in POLICIES:
         raise _input_error("--policy", f"must be one of {', '.join(POLICIES)}")
     if not 1 <= episodes <= MAX_EPISODES:
@@ -166,7 +172,7 @@ def show(
 
     mini_envs.register()
 
-    env = gym.make(names[name], render_mode="ansi")
+    env = gym.make(env_id, render_mode="ansi")
     delay = 1.0 / (fps or env.metadata["render_fps"])
     live = animate and _is_terminal()
     screen = _Screen() if live else None

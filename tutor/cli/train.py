@@ -37,21 +37,37 @@ def _why_not(root: Path, exc: OSError) -> str:
     return exc.strerror or str(exc)
 
 
-def _print_knobs(algo: str) -> None:
-    from algorithms.config import config_class, describe_fields
+def _print_knobs(algo: str, env: str | None = None) -> None:
+    """ALGO's knobs with their defaults; with ``env``, the defaults a run there starts from (the
+    settings tuned for it, ``config.tuned``, each marked with the general default it replaces)."""
+    from algorithms.config import config_class, describe_fields, value_to_text
+    from algorithms.config.tuned import tuned_settings
 
+    tuned = dict(pair.split("=", 1) for pair in tuned_settings(algo, env))
+    if tuned:
+        print(f"# {algo} on {env}: {len(tuned)} knobs tuned for it (bench/RESULTS.md), marked *")
     for f in describe_fields(config_class(algo)):
         symbol = f" ({f.knob.symbol})" if f.knob.symbol else ""
         rule = "" if f.type_name == "bool" else f"; {f.knob.rule()}"
         chapter = f"; chapter {f.knob.chapter}" if f.knob.chapter is not None else ""
-        print(f"{f.name}{symbol} = {f.default_text()}  [{f.type_name}{rule}{chapter}]")
+        value = f.default_text()
+        if f.name in tuned:
+            value = f"{value_to_text(_parsed(algo, f.name, tuned[f.name]))} *  (default {value})"
+        print(f"{f.name}{symbol} = {value}  [{f.type_name}{rule}{chapter}]")
         print(f"    {f.knob.doc}")
+
+
+def _parsed(algo: str, name: str, text: str):
+    """A tuned setting's value as the Config holds it (so it prints as a default does)."""
+    from algorithms.config import parse_config
+
+    return getattr(parse_config(algo, [f"{name}={text}"]), name)
 
 
 @app.command("train")
 def train(
     algo: str = typer.Argument(..., help="reinforce, npg, trpo, ppo, ddpg, td3 or sac."),
-    env: str | None = typer.Option(None, "--env", help="A Gymnasium env id (`tutor envs` lists ours; default: the cart-pole the algorithm's actions fit, discrete for reinforce, npg, trpo and ppo, continuous for ddpg, td3 and sac)."),
+    env: str | None = typer.Option(None, "--env", help="A Gymnasium env id, or one of our short names: cartpole, cartpole-continuous, reacher (`tutor envs` lists them; default: the cart-pole the algorithm's actions fit, discrete for reinforce, npg, trpo and ppo, continuous for ddpg, td3 and sac)."),
     steps: int | None = typer.Option(None, "--steps", click_type=ascii_int(), help="Env steps to train for (default: the config's total_steps)."),
     seed: int | None = typer.Option(None, "--seed", click_type=ascii_int(), help="Seed of the networks, sampling and envs (≥ 0)."),
     seeds: str | None = typer.Option(None, "--seeds", help="Several seeds side by side, e.g. 0-4 or 0,2,5: one run each, in parallel processes (at most one per CPU at a time, or RL_TUTOR_PARALLEL), and a summary of how many reached the goal."),
@@ -71,14 +87,15 @@ def train(
     from algorithms.common.envs import EnvError, check_env
     from algorithms.config import ConfigError, config_class, parse_config
     from algorithms.interface import family_of
-    from mini_envs.catalog import default_env
+    from mini_envs.catalog import default_env, resolve
     from tutor.runs.spec import RunSpec
 
+    env = resolve(env) if env is not None else None  # `reacher` and the other short names
     try:
-        if knobs:
-            _print_knobs(algo)
-            return
         config_class(algo)  # an unknown ALGO is named before anything else
+        if knobs:
+            _print_knobs(algo, env)
+            return
         if env is None:
             env = default_env(family_of(algo))
         config = parse_config(algo, settings, steps=steps, seed=seed, env_id=env)

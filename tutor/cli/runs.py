@@ -167,8 +167,9 @@ def inspect(
     as_json: bool = typer.Option(False, "--json", help="The probe, its table and the row derivations as JSON."),
     root: str | None = typer.Option(None, "--root", callback=_root_option, help="Where runs live (default: the user data dir)."),
 ) -> None:
-    """The chapter's table filled with one update's own samples (its probe), worked by the
-    calculators; works on a finished run and on one still training."""
+    """One update's own samples (its probe) as the chapter's table, worked by the calculators.
+
+    Works on a finished run and on one still training."""
     import json as json_module
 
     from rich.console import Console

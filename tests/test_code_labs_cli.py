@@ -35,7 +35,15 @@ def write(name, text):
     return files.write(lab(name), text)
 
 
-def test_list_open_and_bad_names(home):
+def _listed_at(monkeypatch, columns):
+    """`tutor lab list` as a terminal ``columns`` wide shows it."""
+    import tutor.cli.lab as lab_cli
+
+    monkeypatch.setattr(lab_cli, "_terminal_width", lambda: columns)
+    return tutor("lab", "list").output.splitlines()
+
+
+def test_list_open_and_bad_names(home, monkeypatch):
     out = tutor("lab", "list")
     assert out.exit_code == 0
     rows = [line.split() for line in out.output.splitlines()[1:len(ORDER) + 1]]
@@ -45,6 +53,11 @@ def test_list_open_and_bad_names(home):
     assert sum(kind == "debug" for kind in kinds.values()) >= 3
     assert kinds["debug-ppo"] == "debug" and kinds["clip"] == "write"
     assert all(row[2:4] == ["ch", str(lab(row[0]).chapter)] for row in rows)
+    narrow = _listed_at(monkeypatch, 80)
+    assert max(len(line) for line in narrow[1:]) <= 80  # the first names the folder, as long as it is
+    for name in ORDER:  # each lab's row, then its title under it where the row is too long
+        row = next(i for i, line in enumerate(narrow) if line.split()[:1] == [name])
+        assert lab(name).title in narrow[row] or narrow[row + 1].strip() == lab(name).title
     opened = tutor("lab", "open", "clip")
     path = home / "labs" / "clip.py"
     assert opened.exit_code == 0 and opened.output.strip() == str(path)

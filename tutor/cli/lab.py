@@ -14,6 +14,7 @@ Only typer and the standard library load here: the checks run in a sandbox proce
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 import time
@@ -87,6 +88,11 @@ def standing(lab, saved) -> str:
     return mine.status(text, started=text is not None and text != lab.template())
 
 
+def _terminal_width() -> int | None:
+    """The terminal's width in columns, or None when stdout is not a terminal."""
+    return shutil.get_terminal_size().columns if sys.stdout.isatty() else None
+
+
 @app.command("list")
 def list_labs() -> None:
     """Every code lab in the order the chapters reach them, its kind (write the functions, or
@@ -95,13 +101,20 @@ def list_labs() -> None:
     from tutor.labs.catalog import labs
 
     saved = _progress()
+    # on a terminal narrower than a row, the title goes on a line of its own under it, rather
+    # than wrapping at the edge; piped, a lab keeps one line (for grep)
+    width = _terminal_width()
     print(f"Code labs (your files are in {files.labs_dir()}):")
     for lab in labs().values():
         trains = f"  trains {lab.trains}" if lab.trains else ""
-        print(f"  {lab.name:<16} {lab.kind:<6} ch {lab.chapter}  {standing(lab, saved):<24}  "
-              f"{lab.title}{trains}")
-    print("write: write the functions the stubs describe; debug: a whole step runs but learns "
-          "badly, find the one wrong line.")
+        head = f"  {lab.name:<16} {lab.kind:<6} ch {lab.chapter}  {standing(lab, saved):<24}"
+        if width is None or len(f"{head}  {lab.title}{trains}") <= width:
+            print(f"{head}  {lab.title}{trains}")
+        else:
+            print(f"{head}{trains}" if trains else head.rstrip())
+            print(f"      {lab.title}")
+    print("write: write the functions the stubs describe.\n"
+          "debug: a whole step runs but learns badly; find the one wrong line.")
     print("Start one: tutor lab open NAME --edit, then tutor lab check NAME")
 
 

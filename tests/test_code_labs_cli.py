@@ -14,6 +14,7 @@ from typer.testing import CliRunner
 from tutor.cli.main import app
 from tutor.labs import files
 from tutor.labs.catalog import ORDER, lab
+from tutor.labs.checks import cases_for
 
 
 @pytest.fixture
@@ -219,3 +220,24 @@ def test_watch_checks_again_when_the_file_changes(home):
     assert text.count("── checking clip.py") == 2
     assert "hint: You clipped the advantage" in text
     assert "hint: You returned the clipped term alone" in text
+
+
+def test_an_unwritten_function_is_one_line_and_a_terminal_gets_whole_words(home, monkeypatch):
+    piped = tutor("lab", "check", "clip", "--numpy-only")
+    assert piped.exit_code == 1
+    lines = piped.output.splitlines()
+    for function in ("clipped_surrogate", "zero_gradient"):
+        mine = [line for line in lines if function in line and "not written yet" in line]
+        cases = sum(c.function == function for c in cases_for("clip"))
+        assert mine == [f"· {function}: not written yet (the body still raises "
+                        f"NotImplementedError); its {cases} checks wait for it"]
+    narrow = _listed_check_at(monkeypatch, 50)  # a word longer than that (the path) stays whole
+    assert all(len(line) <= 50 or len(line.split()) == 1 for line in narrow), narrow
+    assert " ".join(" ".join(narrow).split()) == " ".join(" ".join(lines).split())
+
+
+def _listed_check_at(monkeypatch, columns):
+    import tutor.cli.lab as lab_cli
+
+    monkeypatch.setattr(lab_cli, "_terminal_width", lambda: columns)
+    return tutor("lab", "check", "clip", "--numpy-only").output.splitlines()

@@ -53,11 +53,32 @@ def _console():
 
 
 def _print_lines(lines: list[tuple[str, str]]) -> None:
+    """The report's lines; on a terminal, wrapped at its width between words, each wrapped line
+    indented under the text it continues (piped, each stays one line)."""
+    import textwrap
+
     from rich.text import Text
 
     console = _console()
+    width = _terminal_width()
+
+    def wrapped(line: str) -> str:
+        if width is None or len(line) <= width:
+            return line
+        body = line.lstrip(" ")
+        lead = len(line) - len(body)
+        return "\n".join(textwrap.wrap(body, width=max(20, width - 1), initial_indent=" " * lead,
+                                       subsequent_indent=" " * min(lead + 2, width // 2),
+                                       break_on_hyphens=False, break_long_words=False))
+
     for style, text in lines:
+        text = "\n".join(wrapped(line) for line in text.split("\n"))
         console.print(Text(text, style=STYLES.get(style, "")))
+
+
+def _say(text: str) -> None:
+    """One paragraph, wrapped at a terminal's width as the report's lines are."""
+    _print_lines([("", text)])
 
 
 def _progress():
@@ -231,8 +252,8 @@ def hint(
         mine.solution_asks += 1
         _save(saved)
         if mine.solution_asks < 2:
-            print(f"The reference solution gives the lab away. Sure? Ask once more "
-                  f"(tutor lab hint {lab.name} --solution) to see it; your file stays as it is.")
+            _say(f"The reference solution gives the lab away. Sure? Ask once more "
+                 f"(tutor lab hint {lab.name} --solution) to see it; your file stays as it is.")
             return
         what = "the fixed file" if lab.debug else "the reference solution"
         print(f"# {what} of `{lab.name}` (your file is unchanged)\n")
@@ -242,21 +263,21 @@ def hint(
 
     total = rungs(lab)
     if mine.hints >= total:
-        print(f"That was the last hint ({total} of {total}). Again: "
-              + " ".join(f"{i + 1}. {lab.hints[i]}" for i in range(len(lab.hints)))
-              + (f" {total}. `tutor calc` works a case: "
-                 f"{lab.worked}." if lab.worked else ""))
-        print(f"The {'fixed file' if lab.debug else 'reference solution'}: tutor lab hint "
-              f"{lab.name} --solution (asked twice).")
+        _say(f"That was the last hint ({total} of {total}). Again: "
+             + " ".join(f"{i + 1}. {lab.hints[i]}" for i in range(len(lab.hints)))
+             + (f" {total}. `tutor calc` works a case: "
+                f"{lab.worked}." if lab.worked else ""))
+        _say(f"The {'fixed file' if lab.debug else 'reference solution'}: tutor lab hint "
+             f"{lab.name} --solution (asked twice).")
         return
     mine.hints += 1
     _save(saved)
-    print(f"Hint {mine.hints} of {total}: {rung(lab, mine.hints)}")
+    _say(f"Hint {mine.hints} of {total}: {rung(lab, mine.hints)}")
     if mine.hints < total:
-        print(f"(tutor lab hint {lab.name} again for the next one)")
+        _say(f"(tutor lab hint {lab.name} again for the next one)")
     else:
-        print(f"(the last hint; the {'fixed file' if lab.debug else 'reference solution'}: "
-              f"tutor lab hint {lab.name} --solution, asked twice)")
+        _say(f"(the last hint; the {'fixed file' if lab.debug else 'reference solution'}: "
+             f"tutor lab hint {lab.name} --solution, asked twice)")
 
 
 @app.command("reset")

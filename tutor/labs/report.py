@@ -46,8 +46,18 @@ def report_lines(report: Report, details: bool = True,
         return out
     shown_hints: set[str] = set()
     last_problem = ("", "")
+    # a function not written yet gets one line, not one per case, all saying the same
+    unwritten = {f for f in {r.case.function for r in report.results}
+                 if all(r.status == "todo" for r in report.results if r.case.function == f)}
     for result in report.results:
         case = result.case
+        if case.function in unwritten:
+            cases = sum(r.case.function == case.function for r in report.results)
+            if result is next(r for r in report.results if r.case.function == case.function):
+                waiting = "its check waits" if cases == 1 else f"its {cases} checks wait"
+                out.append(("note", f"{MARK['todo']} {case.function}: {result.problem}; "
+                                    f"{waiting} for it"))
+            continue
         head = f"{MARK[result.status]} {case.function} · {case.label}"
         if result.passed:
             out.append(("pass", head))

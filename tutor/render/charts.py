@@ -27,7 +27,11 @@ SERIES_GLYPHS = ("━", "╍", "┈", "┅")
 
 
 def downsample(xs: Sequence[float], ys: Sequence[float], buckets: int) -> tuple[list[float], list[float]]:
-    """At most ``buckets`` points: the mean x and mean y of each run of consecutive points."""
+    """At most ``buckets`` points: first the points that share an x become one, at their mean y
+    (the 64 reachers of a rollout end their episodes on the same step, and a line through them
+    would only run up and down there), then the mean x and mean y of each run of consecutive
+    points."""
+    xs, ys = _merge_equal_x(xs, ys)
     n = len(xs)
     if n <= buckets or buckets <= 0:
         return list(xs), list(ys)
@@ -37,6 +41,21 @@ def downsample(xs: Sequence[float], ys: Sequence[float], buckets: int) -> tuple[
         if hi > lo:
             out_x.append(math.fsum(xs[lo:hi]) / (hi - lo))
             out_y.append(math.fsum(ys[lo:hi]) / (hi - lo))
+    return out_x, out_y
+
+
+def _merge_equal_x(xs: Sequence[float], ys: Sequence[float]) -> tuple[list[float], list[float]]:
+    """Each run of consecutive points with the same x as one point at their mean y."""
+    out_x: list[float] = []
+    out_y: list[float] = []
+    i = 0
+    while i < len(xs):
+        j = i + 1
+        while j < len(xs) and xs[j] == xs[i]:
+            j += 1
+        out_x.append(xs[i])
+        out_y.append(math.fsum(ys[i:j]) / (j - i))
+        i = j
     return out_x, out_y
 
 
@@ -141,9 +160,9 @@ def _quantile(sorted_values: list[float], q: float) -> float:
 
 def spread(runs: Sequence[ChartSeries], points: int, smooth: int = 10) -> dict[str, list[float]]:
     """The runs' median, quartiles, min and max at ``points`` evenly spaced x values, each run
-    first smoothed by a ``smooth``-episode moving average; a point counts the runs that have
-    reached it (``count``)."""
-    curves = [(s.xs, moving_average(s.ys, smooth)) for s in runs if s.xs]
+    first smoothed by a ``smooth``-episode moving average (then one point per x, as in
+    ``downsample``); a point counts the runs that have reached it (``count``)."""
+    curves = [_merge_equal_x(s.xs, moving_average(s.ys, smooth)) for s in runs if s.xs]
     out: dict[str, list[float]] = {k: [] for k in ("x", "median", "q25", "q75", "min", "max",
                                                      "count")}
     if not curves:

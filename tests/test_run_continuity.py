@@ -184,3 +184,21 @@ def test_the_train_title_fits_its_two_rows_with_fifteen_runs():
     assert len(title) <= TrainScreen.TITLE_ROOM and "▶PPO ε = 0.1 s0 (run 1 of 15" in title
     few = TrainScreen(histories[:2], "two").title_text()
     assert "▶PPO ε = 0.1 s0 · PPO ε = 0.2 s1" in few
+
+
+async def test_a_reacher_run_shows_its_last_evaluations_success_until_the_goal(runs_dir, tmp_path):
+    from mini_envs.catalog import REACHER
+
+    run = runs_dir / "ppo-reacher"
+    writer = rundir.RunWriter(run, "ppo", REACHER, parse_config("ppo", env_id=REACHER))
+    for i, success in enumerate((0.1, 0.4), start=1):
+        writer.record(EpisodeEvent(3200 * i, -9.0, 50, float(i)))
+        writer.record(UpdateEvent(3200 * i, i, float(i), {"eval_return": -9.0,
+                                                          "eval_success": success}))
+    writer.close("budget")
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.open_recorded([run])
+        await pilot.pause()
+        text = str(app.screen.status_text())
+        assert text.endswith("return -9.0  eval 40% success") and len(text) <= 80

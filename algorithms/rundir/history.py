@@ -102,6 +102,8 @@ class RunHistory:
         self.seconds_at_step: dict[float, float] = {}  # each update's wall time
         self._returns: deque[float] = deque(maxlen=RECENT_EPISODES)
         self._lengths: deque[int] = deque(maxlen=RECENT_EPISODES)
+        #: the latest periodic evaluation's value of the goal's metric (None: none yet, or no goal)
+        self.last_eval: float | None = None
 
     # --- the events -----------------------------------------------------------------------
     def add(self, event: dict[str, Any]) -> None:
@@ -129,6 +131,9 @@ class RunHistory:
             state.updates = int(event.get("update", state.updates + 1))
             metrics = event.get("metrics")
             state.last_metrics = dict(metrics) if isinstance(metrics, dict) else {}
+            if self.goal is not None and isinstance(
+                    state.last_metrics.get(self.goal.eval_metric), int | float):
+                self.last_eval = float(state.last_metrics[self.goal.eval_metric])
             if state.goal_step is None and self.goal is not None and self.goal.reached(
                     state.last_metrics):
                 state.goal_step = step

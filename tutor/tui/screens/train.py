@@ -222,6 +222,9 @@ class TrainScreen(TutorScreen):
         text = Text("  ".join(parts))
         if d.goal_step is not None and d.goal is not None:
             text.append(f"  goal {d.goal.short()} at {d.goal_step:,}", style="bold")
+        elif d.goal is not None and d.goal.metric == "success" and d.last_eval is not None:
+            # the training return does not tell a reacher's success: its last evaluation does
+            text.append(f"  eval {d.last_eval:.0%} success")
         if d.status in ("error", "broken"):
             return Text(f"{d.status}: {d.message}", style="bold red")
         if d.status == "interrupted":

@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from decimal import Context, Decimal, localcontext
+from fractions import Fraction
+from typing import Any
 
 from calculators import checks
 from calculators.derivation import Derivation, Step, fmt, fmtp
@@ -20,40 +22,57 @@ Matrix = list[list[float]]
 
 #: Enough digits that no test below sees rounding, and exponents no input can reach.
 _CONTEXT = Context(prec=40, Emax=10**6, Emin=-10**6)
-#: A pivot of the Cholesky factorisation at or below this fraction of its diagonal entry counts as
-#: zero: the matrix is singular to twelve digits, whatever its scale.
+#: A pivot of the factorisation at or below this fraction of its diagonal entry counts as zero:
+#: the matrix is singular to twelve digits, whatever its scale.
 PIVOT_TOLERANCE = Decimal("1e-12")
+#: Systems of up to this many unknowns are solved exactly, in fractions (``_solve``): at most a
+#: few hundredths of a second for these, where 16 unknowns with extreme exponents take a second.
+EXACT_SIZE = 8
 
 
-def _cholesky(a: list[list[Decimal]]) -> list[list[Decimal]]:
-    """Lower-triangular L with L·Lᵀ = a; ValueError if a is not positive definite (scale-free).
+def _ldl(a: list[list[Any]]) -> tuple[list[list[Any]], list[Any]]:
+    """Unit lower-triangular L and diagonal D with L·D·Lᵀ = a, without square roots, in the
+    number type of ``a`` (Decimal or Fraction); ValueError if a is not positive definite: a pivot
+    D_j at or below ``PIVOT_TOLERANCE`` of a_jj (scale-free; D_j is Cholesky's pivot).
 
-    Call it inside ``localcontext(_CONTEXT)``, as every Decimal function here.
+    With Decimals, call it inside ``localcontext(_CONTEXT)``, as every Decimal function here.
     """
     n = len(a)
-    lower = [[Decimal(0)] * n for _ in range(n)]
-    for i in range(n):
-        for j in range(i + 1):
-            s = a[i][j] - sum((lower[i][k] * lower[j][k] for k in range(j)), Decimal(0))
-            if i == j:
-                if a[i][i] <= 0 or s <= PIVOT_TOLERANCE * a[i][i]:
-                    raise ValueError("not positive definite")
-                lower[i][i] = s.sqrt()
-            else:
-                lower[i][j] = s / lower[j][j]
-    return lower
+    zero = a[0][0] * 0
+    tolerance = PIVOT_TOLERANCE if isinstance(zero, Decimal) else Fraction(PIVOT_TOLERANCE)
+    lower = [[zero] * n for _ in range(n)]
+    pivots = [zero] * n
+    for j in range(n):
+        pivot = a[j][j] - sum((lower[j][k] * lower[j][k] * pivots[k] for k in range(j)), zero)
+        if a[j][j] <= 0 or pivot <= tolerance * a[j][j]:
+            raise ValueError("not positive definite")
+        pivots[j] = pivot
+        lower[j][j] = zero + 1
+        for i in range(j + 1, n):
+            lower[i][j] = (a[i][j] - sum((lower[i][k] * lower[j][k] * pivots[k] for k in range(j)),
+                                         zero)) / pivot
+    return lower, pivots
 
 
 def _solve(a: list[list[Decimal]], b: Sequence[Decimal]) -> list[Decimal]:
-    """x with a·x = b for symmetric positive-definite a: Cholesky and two triangular solves."""
-    lower = _cholesky(a)
+    """x with a·x = b for symmetric positive-definite a: LDLᵀ and two triangular solves.
+
+    Up to ``EXACT_SIZE`` unknowns it is worked in fractions, exactly, and rounded to the context's
+    digits once at the end: an x that is 0 shows as 0, not as the 1e−41 that rounding on the way
+    would leave (F = [2,0.5;0.5,1], g = (1,2) gives x = (0, 2)). Beyond that, in decimals.
+    """
+    exact = len(b) <= EXACT_SIZE
+    kind = (lambda v: Fraction(v)) if exact else (lambda v: v)
+    lower, pivots = _ldl([[kind(v) for v in row] for row in a])
     n = len(b)
-    y = [Decimal(0)] * n
+    y = [kind(v) for v in b]
     for i in range(n):
-        y[i] = (b[i] - sum((lower[i][k] * y[k] for k in range(i)), Decimal(0))) / lower[i][i]
-    x = [Decimal(0)] * n
+        y[i] -= sum((lower[i][k] * y[k] for k in range(i)), y[i] * 0)
+    x = [y[i] / pivots[i] for i in range(n)]
     for i in reversed(range(n)):
-        x[i] = (y[i] - sum((lower[k][i] * x[k] for k in range(i + 1, n)), Decimal(0))) / lower[i][i]
+        x[i] -= sum((lower[k][i] * x[k] for k in range(i + 1, n)), x[i] * 0)
+    if exact:
+        return [Decimal(v.numerator) / Decimal(v.denominator) for v in x]
     return x
 
 
@@ -72,7 +91,7 @@ def _dot(u: Sequence[Decimal], v: Sequence[Decimal]) -> Decimal:
 
 
 def solve_spd(a: Matrix, b: Sequence[float]) -> list[float]:
-    """x with a·x = b for symmetric positive-definite a, by Cholesky and two triangular solves."""
+    """x with a·x = b for symmetric positive-definite a (``_solve``: exact up to EXACT_SIZE)."""
     with localcontext(_CONTEXT):
         return [float(x) for x in _solve(_symmetric(a), [Decimal(v) for v in b])]
 
@@ -99,7 +118,7 @@ def check_fisher(fisher: Sequence[Sequence[float]]) -> Matrix:
                     f"F[{j + 1},{i + 1}] = {rows[j][i]:g})")
     try:
         with localcontext(_CONTEXT):
-            _cholesky(_symmetric(rows))
+            _ldl(_symmetric(rows))
     except ValueError:
         raise checks.CalcInputError("fisher", "F must be positive definite (a Fisher matrix with a "
                                     "zero or negative direction has no inverse)") from None

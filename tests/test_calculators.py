@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import calculators as calc
 
@@ -359,3 +361,21 @@ def test_chapter_tables_render_as_the_calculators_table():
     assert shown == calc.clip_table([1.0, 0.8, 0.5, 1.5], -2).tables[0]
     (line,) = _styled_lines(shown, "1;33")  # the same highlighted row as `tutor calc` shows
     assert "0.80" in line and "edge" in line
+
+
+def test_npg_shows_a_zero_component_as_0_not_as_rounding():
+    # F⁻¹g = (0, 2) exactly; a 40-digit Cholesky left 7.071e−41 in the first entry
+    d = calc.npg([[2, 0.5], [0.5, 1]], [1, 2], delta=0.01)
+    assert d.value() == [0.0, 2.0]
+    assert "= (0, 2)" in d.to_plain() and "e−4" not in d.to_plain()
+
+
+@settings(max_examples=150, deadline=None)
+@given(data=st.data(), n=st.integers(2, 4))
+def test_fuzz_solve_spd_is_exact_for_small_integer_systems(data, n):
+    entries = st.integers(-4, 4)
+    m = np.array(data.draw(st.lists(st.lists(entries, min_size=n, max_size=n), min_size=n, max_size=n)))
+    fisher = m @ m.T + np.eye(n) * data.draw(st.sampled_from([1, 2, 0.5]))
+    x = data.draw(st.lists(st.sampled_from([0, 0, 1, -1, 2, 0.5, -0.25]), min_size=n, max_size=n))
+    g = fisher @ np.array(x, dtype=float)  # exact: small integers and halves
+    assert calc.solve_spd(fisher.tolist(), g.tolist()) == [float(v) for v in x]

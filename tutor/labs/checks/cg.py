@@ -1,6 +1,6 @@
 """Cases of the `cg` lab: chapter 2's Fisher, a 3×3 system, TRPO's ten iterations on it, g = 0, an
-ill-conditioned F, random systems. Expected values are ``calculators.solve_spd`` (Cholesky in
-40-digit decimals): after n iterations CG must agree with the exact solution.
+ill-conditioned F, random systems. Expected values are ``calculators.solve_spd`` (exact, in
+fractions, for these sizes): after n iterations CG must agree with the exact solution.
 """
 
 from __future__ import annotations

@@ -60,6 +60,28 @@ def total(what: str, values: Iterable[float], inputs: Mapping[str, float | Seque
         raise beyond_range(what, inputs) from None
 
 
+#: How many float roundings a sum's terms may carry before they are added (a product, then the
+#: sum): the bound below allows for a few, with room to spare.
+ROUNDINGS = 8
+
+
+def settled(value: float, *terms: float) -> float:
+    """``value``, a sum or difference of ``terms`` worked in floats, or 0.0 where it lies within
+    the rounding error of those terms: a 0 the float arithmetic could not hit exactly.
+
+    The inputs are decimals a float only approximates, so −0.3 + 0.2·1.5 comes out as 5.6e−17,
+    and ln p − ln q of two equal distributions as 6.6e−17. A result no larger than the error
+    bound ``ROUNDINGS · 2⁻⁵³ · n · max|terms|`` (n terms; it covers ``ROUNDINGS · 2⁻⁵³ · Σ|terms|``
+    and cannot overflow) is shown as the 0 it is. Any result this small but meant would need
+    inputs typed to more digits than a float holds.
+    """
+    sizes = [abs(t) for t in terms if math.isfinite(t)]
+    if not math.isfinite(value) or not sizes:
+        return value
+    bound = max(sizes) * 2.0**-53 * ROUNDINGS * len(sizes)
+    return 0.0 if abs(value) <= bound else value
+
+
 def finite(param: str, x: float) -> float:
     x = float(x)
     if not math.isfinite(x):

@@ -92,7 +92,7 @@ def _kl_terms(a: Sequence[float], la: Sequence[float], b: Sequence[float], lb: S
             if lai == -math.inf:  # aᵢ is 0 in floats, and so is its term
                 value, sub = 0.0, f"{an}{i} = 0, so the term is 0"
             else:
-                value = ai * (lai - lbi) / scale
+                value = ai * checks.settled(lai - lbi, lai, lbi) / scale
                 sub = f"{fmt(ai)} · ({fmt(lai)} − {fmtp(lbi)}){over}"
         else:
             formula = f"{an}{i} {log}({an}{i}/{bn}{i})"
@@ -101,7 +101,7 @@ def _kl_terms(a: Sequence[float], la: Sequence[float], b: Sequence[float], lb: S
             elif bi == 0:
                 value, sub = math.inf, f"{fmt(ai)} · {log}({fmt(ai)}/0)"
             else:
-                value = ai * (lai - lbi) / scale
+                value = ai * checks.settled(lai - lbi, lai, lbi) / scale
                 sub = f"{fmt(ai)} · {log}({fmt(ai)} / {fmtp(bi)})"
         steps.append(Step(f"{key}_term_{i}", f"term {i}", formula, sub, value))
     return steps

@@ -228,8 +228,8 @@ def polyak(target: Sequence[float], online: Sequence[float], tau: float = 0.005)
     new = checks.all_fit("τφ + (1 − τ)φ′", (tau * o + (1 - tau) * t
                                            for t, o in zip(target, online, strict=True)),
                          sources)
-    moved = checks.all_fit("the move", (n - t for n, t in zip(new, target, strict=True)),
-                           sources)
+    moved = checks.all_fit("the move", (checks.settled(n - t, n, t)
+                                        for n, t in zip(new, target, strict=True)), sources)
     # about 1/τ updates; a τ so small that 1/τ leaves the float range never moves the target
     horizon = 1 / tau if tau > 1 / 1.7976931348623157e308 else math.inf
     steps = (

@@ -84,6 +84,18 @@ def _headline(text: str) -> float | None:
     return None if m is None else float(m.group(0).replace("−", "-"))
 
 
+#: Below this size a nonzero number in an option is what float rounding left of a 0 (Σ ln(πold/πnew)
+#: of a swap, 1.11e−16): the questions draw their numbers on coarse grids, so no value they mean
+#: comes near it.
+ROUNDING_RESIDUE = 1e-12
+
+
+def _residue(text: str) -> bool:
+    """Whether an option shows a rounding residue (``ROUNDING_RESIDUE``) where its value is 0."""
+    return any(0 < abs(float(m.group(0).replace("−", "-"))) < ROUNDING_RESIDUE
+               for m in _VALUE.finditer(text))
+
+
 #: How much likelier the answer is to be shown as the smallest or the largest value than at a
 #: rank in between, where the numbers allow both extremes. An extreme needs every shown mistake on one side of
 #: the answer, which the numbers allow less often than a rank in between; the extra weight keeps
@@ -132,12 +144,15 @@ def _question(rng: random.Random, name: str, prompt: str, right: Choice,
     Every option is written by the templates with ``fmt``, the display rule of the whole tutor,
     so an option reads exactly as the chapters and ``tutor calc`` show that value. ``sane`` says
     which headline values a learner could rule out on sight (a negative KL, a probability above
-    1, ...): a mistake that fails it is never shown, since it would tell nothing about the idea."""
+    1, ...): a mistake that fails it is never shown, since it would tell nothing about the idea.
+    Nor is one whose number is float rounding's residue of a 0 (``ROUNDING_RESIDUE``)."""
     assert sane is None or sane(_headline(right.text)), (name, right.text)
+    if _residue(right.text):
+        return None  # the caller draws new numbers
     shown, kept = {right.text}, []
     for choice in wrong:
-        if choice.text in shown:
-            continue
+        if choice.text in shown or _residue(choice.text):
+            continue  # a residue of 0 would read as a strange number, or as a second 0
         if sane is not None and not sane(_headline(choice.text)):
             continue
         shown.add(choice.text)

@@ -32,7 +32,7 @@ def td3_target(r: float, gamma: float, q1: float, q2: float, done: bool = False,
             raise checks.CalcInputError("low", f"--low must be below --high (got {low:g}, {high:g})")
         raw = checks.fits("ε = σ·z", noise * z, {"noise": noise, "z": z})
         clipped = min(max(raw, -noise_clip), noise_clip)
-        action = min(max(mu_next + clipped, low), high)
+        action = min(max(checks.settled(mu_next + clipped, mu_next, clipped), low), high)
         steps += [
             Step("noise", "target-policy noise", "ε = σ·z, z ~ N(0, 1)", f"{fmt(noise)} × {fmtp(z)}", raw),
             Step("clipped_noise", "clipped noise", "clip(ε, −c, c)",
@@ -45,9 +45,12 @@ def td3_target(r: float, gamma: float, q1: float, q2: float, done: bool = False,
     min_q = min(q1, q2)
     not_done = 0.0 if done else 1.0
     sources = {"r": r, "q1": q1, "q2": q2}
-    target = checks.fits("y = r + γ(1 − d)·min Q′", r + gamma * not_done * min_q, sources)
-    single = checks.fits("r + γ(1 − d)·Q1′", r + gamma * not_done * q1, sources)
-    gap = checks.fits("DDPG − TD3", single - target, sources)
+    bootstrap, bootstrap_q1 = gamma * not_done * min_q, gamma * not_done * q1
+    target = checks.settled(checks.fits("y = r + γ(1 − d)·min Q′", r + bootstrap, sources),
+                            r, bootstrap)
+    single = checks.settled(checks.fits("r + γ(1 − d)·Q1′", r + bootstrap_q1, sources),
+                            r, bootstrap_q1)
+    gap = checks.settled(checks.fits("DDPG − TD3", single - target, sources), single, target)
     steps += [
         Step("min_q", "twin-critic minimum", "min(Q1′(s′,ã), Q2′(s′,ã))", f"min({fmt(q1)}, {fmt(q2)})",
              min_q),
@@ -78,9 +81,12 @@ def sac_target(r: float, gamma: float, q1: float, q2: float, alpha: float, logp:
     min_q = min(q1, q2)
     sources = {"r": r, "q1": q1, "q2": q2, "alpha": alpha, "logp": logp}
     bonus = checks.fits("−α log π(a′|s′)", -alpha * logp, {"alpha": alpha, "logp": logp}) + 0.0
-    soft = checks.fits("V(s′) = min Q′ − α log π(a′|s′)", min_q + bonus, sources)
+    soft = checks.settled(checks.fits("V(s′) = min Q′ − α log π(a′|s′)", min_q + bonus, sources),
+                          min_q, bonus)
     not_done = 0.0 if done else 1.0
-    target = checks.fits("y = r + γ(1 − d)·V(s′)", r + gamma * not_done * soft, sources)
+    bootstrap = gamma * not_done * soft
+    target = checks.settled(checks.fits("y = r + γ(1 − d)·V(s′)", r + bootstrap, sources),
+                            r, bootstrap)
     steps = (
         Step("min_q", "twin-critic minimum", "min(Q1′(s′,a′), Q2′(s′,a′))",
              f"min({fmt(q1)}, {fmt(q2)})", min_q),

@@ -379,3 +379,35 @@ def test_fuzz_solve_spd_is_exact_for_small_integer_systems(data, n):
     x = data.draw(st.lists(st.sampled_from([0, 0, 1, -1, 2, 0.5, -0.25]), min_size=n, max_size=n))
     g = fisher @ np.array(x, dtype=float)  # exact: small integers and halves
     assert calc.solve_spd(fisher.tolist(), g.tolist()) == [float(v) for v in x]
+
+
+@pytest.mark.parametrize(("work", "key", "shown"), [
+    # each is exactly 0 in decimals; floats left 5.6e−17, 1.1e−16 or −6.6e−17 before
+    (lambda: calc.td3_target(1, 0.99, 10, 9, mu_next=-0.3, noise=0.2, noise_clip=0.5, z=1.5),
+     "target_action", "= 0"),
+    (lambda: calc.sac_target(1.0, 0.99, 1.9, 0.9, alpha=0.75, logp=1.2), "soft_value", "= 0"),
+    (lambda: calc.kl(logits_p=[0.8, 0.4], logits_q=[1.1, 0.7]), "kl_pq", "= 0"),
+])
+def test_a_sum_that_cancels_shows_0_not_the_rounding_left(work, key, shown):
+    d = work()
+    assert d.value(key) == 0.0
+    line = next(line for line in d.to_plain().splitlines() if d.step(key).label in line)
+    assert line.rstrip().endswith(shown), line
+
+
+def test_polyak_with_equal_weights_moves_them_by_0():
+    from calculators.losses import polyak
+
+    d = polyak([0.9, -1.3, 0.7], [0.9, 1.2, -0.7])
+    assert d.value("moved")[0] == 0.0 and "e−" not in d.to_plain()
+
+
+@settings(max_examples=200, deadline=None)
+@given(a=st.floats(-1e6, 1e6), b=st.floats(-1e6, 1e6))
+def test_fuzz_settled_keeps_every_sum_larger_than_its_rounding(a, b):
+    from calculators.checks import settled
+
+    s = a + b
+    out = settled(s, a, b)
+    assert out == s or (out == 0.0 and abs(s) <= 8 * 2**-53 * 2 * max(abs(a), abs(b)))
+    assert settled(a - a, a, a) == 0.0

@@ -114,6 +114,14 @@ def _numbers(text: str) -> list[float]:
     return [float(t.replace("−", "-")) for t in _NUMBER.findall(text)]
 
 
+#: A number as ``fmt`` writes it, scientific notation (1.11e−16) included.
+_SCIENTIFIC = re.compile(r"−?[0-9]+(?:\.[0-9]+)?(?:e−?[0-9]+)?")
+
+
+def _scientific(text: str) -> list[float]:
+    return [float(t.replace("−", "-")) for t in _SCIENTIFIC.findall(text)]
+
+
 def _close(a, b) -> bool:
     if isinstance(a, tuple | list) or isinstance(b, tuple | list):
         return all(_close(x, y) for x, y in zip(a, b, strict=True))
@@ -143,6 +151,8 @@ def test_the_answer_is_the_calculators_and_every_mistake_is_named(name):
         assert right.mistake == "" and right.why.startswith("Right")
         texts = [c.text for c in q.choices]
         assert len(set(texts)) == len(texts) and 3 <= len(texts) <= 4, (seed, texts)
+        for text in (q.prompt, *texts, *(c.why for c in q.choices)):  # no float dust of a 0
+            assert not [x for x in _scientific(text) if 0 < abs(x) < 1e-12], (seed, text)
         for wrong in q.choices:
             if wrong is right:
                 continue

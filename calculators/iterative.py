@@ -2,8 +2,8 @@
 F x = g with only products F·v, and the backtracking line search that keeps a step inside the
 trust region.
 
-Conjugate gradient runs in the 40-digit decimals of ``natural_gradient`` (a Fisher of 1e−200 is
-as good as one of 1). The line search tries θ + cʲΔ for j = 0, 1, ... and keeps the first
+Conjugate gradient runs exactly, in fractions, up to ``natural_gradient.EXACT_SIZE`` unknowns, and
+in its 40-digit decimals beyond (a Fisher of 1e−200 is as good as one of 1 either way). The line search tries θ + cʲΔ for j = 0, 1, ... and keeps the first
 candidate whose measured KL is at most δ *and* whose surrogate rose; each candidate's KL and
 gain are given (``line_search``) or come from a model of one step direction
 (``line_search_model``: the gain f·s − ½f²h of a surrogate that bends down, a KL that is
@@ -20,11 +20,14 @@ from calculators import checks
 from calculators.derivation import Derivation, Step, Table, fmt, fmtp
 from calculators.natural_gradient import (
     _CONTEXT,
+    EXACT_SIZE,
     _dot,
     _matvec,
     _solve,
     _symmetric,
+    as_fractions,
     check_fisher,
+    rounded,
 )
 
 #: The most iterations the calculator works (TRPO runs 10).
@@ -57,19 +60,32 @@ def cg_iterates(fisher: Sequence[Sequence[float]], grad: Sequence[float],
         f = _symmetric(fisher)
         g = [Decimal(v) for v in grad]
         out = []
-        for x, *_ in _cg(f, g, iters):
+        for x, *_ in _cg_shown(f, g, iters):
             out.append([float(v) for v in x])
         return out
 
 
+def _cg_shown(f, g, iters):
+    """``_cg`` in decimals to be shown: up to ``EXACT_SIZE`` unknowns worked exactly in fractions
+    and each value rounded once, so the residual after n iterations of an n×n system is the 0
+    it is, not the 1e−40 that rounding on the way would leave; beyond that, in decimals."""
+    if len(g) > EXACT_SIZE:
+        yield from _cg(f, g, iters)
+        return
+    for x, alpha, beta, rr in _cg([as_fractions(row) for row in f], as_fractions(g), iters):
+        yield [rounded(v) for v in x], rounded(alpha), rounded(beta), rounded(rr)
+
+
 def _cg(f, g, iters):
-    """Yield (x, α, β, rᵀr) after each iteration, in decimals (call inside the context)."""
-    x = [Decimal(0)] * len(g)
+    """Yield (x, α, β, rᵀr) after each iteration, in the numbers' type (Decimals: call inside
+    the context)."""
+    zero = g[0] * 0
+    x = [zero] * len(g)
     r, p = list(g), list(g)
     rr = _dot(r, r)
     for _ in range(iters):
         if rr == 0:  # converged: every later direction is 0
-            yield list(x), Decimal(0), Decimal(0), rr
+            yield list(x), zero, zero, rr
             continue
         fp = _matvec(f, p)
         alpha = rr / _dot(p, fp)
@@ -99,7 +115,7 @@ def conjugate_gradient(fisher: Sequence[Sequence[float]], grad: Sequence[float],
         g = [Decimal(v) for v in grad]
         exact = _solve(f, g)
         x: list[Decimal] = [Decimal(0)] * len(g)
-        for k, (x, alpha, beta, rr) in enumerate(_cg(f, g, iters), 1):
+        for k, (x, alpha, beta, rr) in enumerate(_cg_shown(f, g, iters), 1):
             steps.append(Step(f"alpha_{k}", f"iteration {k}: step along p", "α = rᵀr / pᵀFp", "",
                               _floats(sources, "α", alpha), display=fmt(alpha)))
             steps.append(Step(f"x_{k}", f"iteration {k}: x", "x ← x + α·p", "",

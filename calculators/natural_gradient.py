@@ -72,7 +72,7 @@ def _solve(a: list[list[Decimal]], b: Sequence[Decimal]) -> list[Decimal]:
     for i in reversed(range(n)):
         x[i] -= sum((lower[k][i] * x[k] for k in range(i + 1, n)), x[i] * 0)
     if exact:
-        return [Decimal(v.numerator) / Decimal(v.denominator) for v in x]
+        return [rounded(v) for v in x]
     return x
 
 
@@ -86,8 +86,19 @@ def _matvec(a: Sequence[Sequence[Decimal]], v: Sequence[Decimal]) -> list[Decima
     return [_dot(row, v) for row in a]
 
 
-def _dot(u: Sequence[Decimal], v: Sequence[Decimal]) -> Decimal:
-    return sum((x * y for x, y in zip(u, v, strict=True)), Decimal(0))
+def _dot(u: Sequence[Any], v: Sequence[Any]) -> Any:
+    """uᵀv in the numbers' own type (Decimal, or Fraction for the exact solves)."""
+    return sum((x * y for x, y in zip(u, v, strict=True)), u[0] * 0 if u else Decimal(0))
+
+
+def as_fractions(values: Sequence[Decimal]) -> list[Fraction]:
+    """Decimals as the fractions they are (the exact solves' inputs)."""
+    return [Fraction(v) for v in values]
+
+
+def rounded(value: Fraction) -> Decimal:
+    """A fraction as a decimal of the context's digits (call inside ``localcontext(_CONTEXT)``)."""
+    return Decimal(value.numerator) / Decimal(value.denominator)
 
 
 def solve_spd(a: Matrix, b: Sequence[float]) -> list[float]:

@@ -411,3 +411,12 @@ def test_fuzz_settled_keeps_every_sum_larger_than_its_rounding(a, b):
     out = settled(s, a, b)
     assert out == s or (out == 0.0 and abs(s) <= 8 * 2**-53 * 2 * max(abs(a), abs(b)))
     assert settled(a - a, a, a) == 0.0
+
+
+def test_cg_ends_an_n_by_n_system_with_a_residual_of_exactly_0():
+    from calculators.iterative import conjugate_gradient
+
+    d = conjugate_gradient([[4.5, -2], [-2, 6]], [-1, 0], iters=3)
+    assert d.value("residual_2") == 0.0 and d.value("gap") == 0.0  # 1e−40 in decimals before
+    assert d.value("x") == pytest.approx([-6 / 23, -2 / 23], rel=1e-15)
+    assert "e−" not in d.to_plain()

@@ -198,3 +198,15 @@ def test_the_tuned_settings_parse_apply_for_their_env_only_and_yield_to_a_set():
         assert getattr(overridden, key) == other
         assert dataclasses.replace(overridden, **{key: getattr(config, key)}) == config
 
+
+
+def test_a_runs_label_names_what_differs_from_the_defaults_on_its_env():
+    from algorithms.rundir.layout import run_label
+    from mini_envs.catalog import CARTPOLE, REACHER
+
+    # the reacher's tuned settings are its defaults: a label of eight knobs named none of them
+    assert run_label("ppo", REACHER, parse_config("ppo", env_id=REACHER)) == "ppo Reacher s0"
+    assert run_label("td3", REACHER, parse_config("td3", env_id=REACHER, seed=2)) == "td3 Reacher s2"
+    changed = parse_config("ppo", ["learning_rate=0.001"], env_id=REACHER)  # PPO's usual α
+    assert run_label("ppo", REACHER, changed) == "ppo Reacher α=0.001 s0"
+    assert run_label("ppo", CARTPOLE, parse_config("ppo", ["clip_eps=0.1"])) == "ppo ε=0.1 s0"

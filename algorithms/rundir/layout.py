@@ -66,10 +66,12 @@ _UNLABELLED = ("total_steps", "seed", "eval_every", "eval_episodes")
 
 def run_label(algo: str, env_id: str, config: Any) -> str:
     """A short name a person can read, from what differs: the algorithm, the env when it is not
-    the family's usual one, every knob changed from its default (by its symbol where it has one),
-    and the seed. E.g. ``ppo ε=0.1 s0``, ``sac autotune_alpha=off s1``, ``td3 Reacher γ=0.95 s2``."""
+    the family's usual one, every knob changed from the default a run on that env starts from
+    (the Config's, with the settings tuned for the env, ``config.tuned``; by its symbol where it
+    has one), and the seed. E.g. ``ppo ε=0.1 s0``, ``sac autotune_alpha=off s1``,
+    ``td3 Reacher s2`` (its tuned γ = 0.95 is the reacher's default), ``ppo Reacher α=0.001 s0``."""
 
-    from algorithms.config import describe_fields
+    from algorithms.config import ConfigError, describe_fields, parse_config
     from algorithms.interface import family_of
     from mini_envs.catalog import default_env
 
@@ -77,9 +79,14 @@ def run_label(algo: str, env_id: str, config: Any) -> str:
     usual = default_env(family_of(algo))
     if env_id and env_id != usual:
         parts.append(re.sub(r"-v\d+$", "", env_id.split("/")[-1]))
+    try:
+        defaults = parse_config(algo, env_id=env_id or None)
+    except ConfigError:  # not one of ours (a test's stand-in): the class's own defaults
+        defaults = None
     for field in describe_fields(type(config)):
         value = getattr(config, field.name)
-        if field.name in _UNLABELLED or value == field.default:
+        default = getattr(defaults, field.name, field.default)
+        if field.name in _UNLABELLED or value == default:
             continue
         name = field.knob.symbol or field.name
         if isinstance(value, bool):

@@ -89,6 +89,17 @@ REGISTERED: tuple[str, ...] = tuple(env_id for env_id, info in ENVS.items() if i
 SHORT_NAMES: dict[str, str] = {ENVS[env_id].short: env_id for env_id in OURS}
 
 
+def goal_success(evaluation: object, env_id: object) -> float | None:
+    """A final evaluation's success rate (summary.json's ``eval``) where the env's goal is one,
+    else None: the lists of runs show it in place of the return, which does not say whether the
+    reacher's arm reached."""
+    goal = ENVS[env_id].goal if isinstance(env_id, str) and env_id in ENVS else None
+    rate = evaluation.get("success_rate") if isinstance(evaluation, dict) else None
+    if goal is None or goal.metric != "success" or not isinstance(rate, int | float):
+        return None
+    return float(rate)
+
+
 def resolve(name: str) -> str:
     """The env id for what a user typed: one of our short names, in any case, gives its id
     (``reacher`` -> ``mini_envs/Reacher-v0``); anything else is taken as an id, as it is."""

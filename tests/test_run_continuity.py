@@ -202,3 +202,26 @@ async def test_a_reacher_run_shows_its_last_evaluations_success_until_the_goal(r
         await pilot.pause()
         text = str(app.screen.status_text())
         assert text.endswith("return -9.0  eval 40% success") and len(text) <= 80
+
+
+async def test_the_lists_of_runs_give_a_reachers_final_evaluation_as_its_success(runs_dir,
+                                                                               tmp_path):
+    from mini_envs.catalog import REACHER
+    from tutor.tui.screens.runs import RunsScreen
+
+    writer = rundir.RunWriter(runs_dir / "reach", "ppo", REACHER, parse_config("ppo", env_id=REACHER))
+    writer.state.eval = {"episodes": 10, "mean_return": -6.5, "success_rate": 0.6}
+    writer.close("budget")
+    writer = rundir.RunWriter(runs_dir / "pole", "ppo", CARTPOLE, parse_config("ppo"))
+    writer.state.eval = {"episodes": 10, "mean_return": 480.0}
+    writer.close("budget")
+    listed = CliRunner().invoke(cli, ["runs"], env={"COLUMNS": "100"}).output
+    assert "60%" in next(line for line in listed.splitlines() if "reach" in line)
+    assert "480" in next(line for line in listed.splitlines() if "pole" in line)
+    app = TutorApp(progress_path=tmp_path / "p.json")
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(RunsScreen())
+        await pilot.pause()
+        shown = [str(app.screen.prompt(run)) for run in app.screen.runs]
+        assert any("eval 60% success" in text for text in shown), shown
+        assert any("eval 480.0" in text for text in shown), shown

@@ -73,13 +73,24 @@ def runs(
         table.add_row(
             s["name"], str(s.get("label") or s.get("algo", "")), str(s.get("status", "?")),
             "-" if s.get("status") == "broken" else f"{s.get('steps', 0):,}",
-            fmt_value(s.get("recent_return"), 4),
-            fmt_value(ev.get("mean_return"), 4) if isinstance(ev, dict) else "-",
+            fmt_value(s.get("recent_return"), 4), _eval_cell(ev, s.get("env_id", "")),
         )
     console.print(table)
     for s in listed:
         if s.get("status") == "broken":
             console.print(f"broken: {s['message']}", highlight=False, markup=False)
+
+
+def _eval_cell(ev, env_id: str) -> str:
+    """The final evaluation in the env's goal's terms: its success rate (80%) on a success-goal
+    env, else its mean return."""
+    from mini_envs.catalog import goal_success
+    from tutor.render.summary import fmt_value
+
+    if not isinstance(ev, dict):
+        return "-"
+    rate = goal_success(ev, env_id)
+    return f"{rate:.0%}" if rate is not None else fmt_value(ev.get("mean_return"), 4)
 
 
 @runs_app.command("show")

@@ -9,6 +9,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.widgets import Footer, OptionList, Static
 
+from mini_envs.catalog import goal_success
 from tutor.tui.screens.base import TutorScreen
 from tutor.tui.widgets.cursor_list import CursorList
 
@@ -71,8 +72,9 @@ class RunsScreen(TutorScreen):
         steps and returns (the cursor's ▶ goes in front, CursorList's column)."""
         recent = run.get("recent_return")
         recent = recent if isinstance(recent, int | float) else None
-        evaluation = run.get("eval") if isinstance(run.get("eval"), dict) else {}
-        evaluation = evaluation.get("mean_return")
+        final = run.get("eval") if isinstance(run.get("eval"), dict) else {}
+        success = goal_success(final, run.get("env_id", ""))
+        evaluation = final.get("mean_return")
         evaluation = evaluation if isinstance(evaluation, int | float) else None
         mark = "● " if run["path"] in self.marked else "  "
         label = str(run.get("label") or run.get("algo") or run["name"])
@@ -80,7 +82,9 @@ class RunsScreen(TutorScreen):
         details = [run["name"], status, f"{int(run.get('steps', 0)):,} steps"]
         if recent is not None:
             details.append(f"return {recent:.1f}")
-        if evaluation is not None:
+        if success is not None:
+            details.append(f"eval {success:.0%} success")
+        elif evaluation is not None:
             details.append(f"eval {evaluation:.1f}")
         return Text.assemble((mark, "bold"), (label, "bold"), "\n  ",
                              (" · ".join(details), "dim" if status != "running" else "yellow"))

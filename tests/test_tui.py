@@ -194,8 +194,14 @@ def test_progress_reset_cli(tmp_path, monkeypatch):
     target.write_text(json.dumps({"version": 1, "last_chapter": 3, "chapters": {}}))
     shown = CliRunner().invoke(app, ["progress"])
     assert shown.exit_code == 0 and "Continue at chapter 3" in shown.stdout
+    saved = target.read_text()
     result = CliRunner().invoke(app, ["progress", "--reset"])
     assert result.exit_code == 0 and not target.exists()
+    kept = target.with_name("progress.json.before-reset-1")  # a mistaken reset can be undone
+    assert kept.read_text() == saved and str(kept) in result.stdout
+    assert "No saved progress" in CliRunner().invoke(app, ["progress", "--reset"]).stdout
+    kept.rename(target)
+    assert "Continue at chapter 3" in CliRunner().invoke(app, ["progress"]).stdout
 
 
 def test_tui_start_does_not_import_jax_or_pymunk(tmp_path):

@@ -462,21 +462,27 @@ def new_seed() -> int:
     return secrets.randbits(32)
 
 
-def _aside_name(path: Path) -> Path:
+def _aside_name(path: Path, why: str = "corrupt") -> Path:
+    """The first free ``progress.json.<why>-N`` beside ``path``."""
     n = 1
     while True:
-        candidate = path.with_name(f"{path.name}.corrupt-{n}")
+        candidate = path.with_name(f"{path.name}.{why}-{n}")
         if not candidate.exists():
             return candidate
         n += 1
 
 
-def reset(path: Path | None = None) -> bool:
-    """Delete saved progress; True if there was any (ProgressPathError if the path is no file)."""
+def reset(path: Path | None = None) -> Path | None:
+    """Clear saved progress by moving the file aside, to ``progress.json.before-reset-N``, so a
+    reset typed by mistake can be undone by renaming it back; the kept file's path, or None if
+    there was no progress (ProgressPathError if the path is no file)."""
     path = path or default_path()
     check_path(path)
-    try:
-        path.unlink()
-        return True
-    except FileNotFoundError:
-        return False
+    if not path.exists():  # nor its folder, maybe: nothing to keep, and nowhere for a lock
+        return None
+    with _locked(path):  # not halfway through another tutor's save
+        if not path.exists():
+            return None
+        kept = _aside_name(path, "before-reset")
+        os.replace(path, kept)
+        return kept

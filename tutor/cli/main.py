@@ -187,7 +187,7 @@ def learn(
 
 @app.command()
 def progress(
-    reset: bool = typer.Option(False, "--reset", help="Delete all saved progress."),
+    reset: bool = typer.Option(False, "--reset", help="Clear all saved progress (the old file is kept beside it, to undo)."),
 ) -> None:
     """Show where saved progress lives and a summary of it; --reset clears it."""
     from tutor import progress as store
@@ -200,8 +200,12 @@ def progress(
     if reset:
         from tutor.labs.files import labs_dir
 
-        existed = store.reset(path)
-        print(f"Progress cleared ({path})." if existed else f"No saved progress at {path}.")
+        kept = store.reset(path)
+        if kept is None:
+            print(f"No saved progress at {path}.")
+        else:
+            print(f"Progress cleared. The old file is kept as {kept}: rename it back to "
+                  f"{path.name} to undo this.")
         print(f"Your code lab files in {labs_dir()} are kept; `tutor lab reset NAME` starts "
               "one over.")
         return

@@ -64,9 +64,15 @@ def test_rich_mode_colours_on_a_terminal():
     assert "\x1b[" in out and "2.4" in out
 
 
-def test_no_color_forces_plain(monkeypatch):
+def test_a_pipe_gets_plain_text_and_no_color_on_a_terminal_keeps_the_columns(monkeypatch):
     result = run("clip", "--r", "1.5", "--adv", "2", env={"NO_COLOR": "1"})
-    assert result.exit_code == 0 and "\x1b[" not in result.stdout
+    assert result.exit_code == 0 and "\x1b[" not in result.stdout  # a pipe: plain text
+    from tutor.cli import calc as calc_cli
+
+    monkeypatch.setenv("NO_COLOR", "1")
+    monkeypatch.setattr(calc_cli.sys.stdout, "isatty", lambda: True, raising=False)
+    assert calc_cli._mode(False, False) == "rich"  # Rich leaves the colour out, keeps the layout
+    assert calc_cli._mode(True, False) == "plain" and calc_cli._mode(False, True) == "json"
 
 
 def test_clip_sweep_prints_the_lecture_table():

@@ -56,6 +56,12 @@ def test_list_open_and_bad_names(home, monkeypatch):
     assert all(row[2:4] == ["ch", str(lab(row[0]).chapter)] for row in rows)
     narrow = _listed_at(monkeypatch, 80)
     assert max(len(line) for line in narrow[1:]) <= 80  # the first names the folder, as long as it is
+    import tutor.cli.lab as lab_cli
+
+    real = lab_cli.standing
+    monkeypatch.setattr(lab_cli, "standing", lambda *a: "solved before, changed since the last check")
+    assert max(len(line) for line in _listed_at(monkeypatch, 80)[1:]) <= 80
+    monkeypatch.setattr(lab_cli, "standing", real)
     for name in ORDER:  # each lab's row, then its title under it where the row is too long
         row = next(i for i, line in enumerate(narrow) if line.split()[:1] == [name])
         assert lab(name).title in narrow[row] or narrow[row + 1].strip() == lab(name).title

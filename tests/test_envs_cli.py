@@ -24,7 +24,9 @@ def test_envs_lists_every_env_with_its_spaces():
         assert name in result.output and env_id in result.output
     assert "Discrete(2)" in result.output
     assert "Box(-1, 1, (1,)) float32" in result.output and "Box(-1, 1, (2,)) float32" in result.output
-    assert "500 steps, solved at return 475" in result.output and "50 steps" in result.output
+    assert "500 steps, solved at return ≥ 475" in result.output
+    assert "50 steps, solved at success rate ≥ 80%" in result.output  # the catalog's goals
+    assert max(len(line) for line in result.output.splitlines()) <= 80
 
 
 def test_show_cartpole_plays_an_episode_and_prints_the_return():

@@ -25,7 +25,7 @@ app = typer.Typer(
 )
 
 # Output options shared by every command.
-PlainOpt = typer.Option(False, "--plain", help="Plain text (also when NO_COLOR is set or not a tty).")
+PlainOpt = typer.Option(False, "--plain", help="Plain text (also when stdout is not a terminal).")
 JsonOpt = typer.Option(False, "--json", help="JSON (schema rl-tutor.derivation/1, see README).")
 PlotOpt = typer.Option(False, "--plot", help="Draw a small terminal picture under the derivation.")
 AsciiOpt = typer.Option(False, "--ascii", help="Draw the picture with plain ASCII characters.")
@@ -51,7 +51,9 @@ def _checked() -> Iterator[None]:
 def _mode(plain: bool, as_json: bool) -> str:
     if as_json:
         return "json"
-    if plain or os.environ.get("NO_COLOR") or not sys.stdout.isatty():
+    # NO_COLOR on a terminal keeps the Rich layout, whose columns wrap within a narrow terminal
+    # (Rich leaves the colour out); plain text is for pipes and files, or asked for
+    if plain or not sys.stdout.isatty():
         return "plain"
     return "rich"
 

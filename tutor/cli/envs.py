@@ -66,23 +66,31 @@ def envs(ctx: typer.Context) -> None:
 
     mini_envs.register()
 
-    typer.echo("Mini envs on pymunk physics. In Python: import mini_envs; mini_envs.register(); gymnasium.make(ID)")
+    import textwrap
+
+    from mini_envs.catalog import goal_of
+
+    # every line fits 80 columns
+    typer.echo("Mini envs on pymunk physics, behind Gymnasium's API. In Python:")
+    typer.echo("  import mini_envs; mini_envs.register(); gymnasium.make(ID)")
     for name, env_id in _names().items():
         env = gym.make(env_id)
         spec = env.spec
         doc = (type(env.unwrapped).__doc__ or "").strip().splitlines()[0]
         limit = f"{spec.max_episode_steps} steps"
-        if spec.reward_threshold is not None:
-            limit += f", solved at return {spec.reward_threshold:g}"
+        goal = goal_of(env_id)
+        if goal is not None:
+            limit += f", solved at {goal.describe()}"
         typer.echo("")
         typer.echo(f"  {name:<21}{env_id}")
-        typer.echo(f"    {doc}")
+        typer.echo(textwrap.fill(doc, width=80, initial_indent="    ", subsequent_indent="    "))
         typer.echo(f"    actions       {_describe_space(env.action_space)}")
         typer.echo(f"    observations  {_describe_space(env.observation_space)}")
         typer.echo(f"    episodes      {limit}")
         env.close()
     typer.echo("")
-    typer.echo("Watch one: tutor envs show cartpole [--policy random|zero] [--episodes N] [--no-animate]")
+    typer.echo("Watch one: tutor envs show cartpole [--policy random|zero] [--episodes N]")
+    typer.echo("           [--no-animate]")
 
 
 def _is_terminal() -> bool:

@@ -131,9 +131,12 @@ def list_labs() -> None:
         head = f"  {lab.name:<16} {lab.kind:<6} ch {lab.chapter}  {standing(lab, saved):<24}"
         if width is None or len(f"{head}  {lab.title}{trains}") <= width:
             print(f"{head}  {lab.title}{trains}")
-        else:
+        elif len(f"{head}{trains}") <= width:
             print(f"{head}{trains}" if trains else head.rstrip())
             print(f"      {lab.title}")
+        else:  # a long standing ("solved before, changed since the last check")
+            print(head.rstrip())
+            print(f"      {lab.title}{trains}")
     print("write: write the functions the stubs describe.\n"
           "debug: a whole step runs but learns badly; find the one wrong line.")
     print("Start one: tutor lab open NAME --edit, then tutor lab check NAME")

@@ -9,7 +9,6 @@ calculators (standard library only), rich and typer, never jax, textual or pymun
 from __future__ import annotations
 
 import inspect
-import os
 import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager

@@ -225,3 +225,18 @@ async def test_the_lists_of_runs_give_a_reachers_final_evaluation_as_its_success
         shown = [str(app.screen.prompt(run)) for run in app.screen.runs]
         assert any("eval 60% success" in text for text in shown), shown
         assert any("eval 480.0" in text for text in shown), shown
+
+
+def test_a_seed_groups_summary_keeps_each_reacher_seeds_success(runs_dir):
+    from mini_envs.catalog import REACHER, goal_of
+
+    paths = []
+    for seed, rate in ((0, 0.9), (1, 0.4)):
+        writer = rundir.RunWriter(runs_dir / f"s{seed}", "ppo", REACHER,
+                                  parse_config("ppo", env_id=REACHER, seed=seed))
+        writer.state.eval = {"episodes": 10, "mean_return": -5.0, "success_rate": rate}
+        writer.close("budget")
+        paths.append(runs_dir / f"s{seed}")
+    group = rundir.write_group_summary(runs_dir, "g", paths, goal_of(REACHER))
+    assert [r["success"] for r in group["runs"]] == [0.9, 0.4]
+    assert [r["eval"] for r in group["runs"]] == [-5.0, -5.0]

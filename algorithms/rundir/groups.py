@@ -57,10 +57,13 @@ def write_group_summary(root: Path, group: str, run_dirs: list[Path], goal: Any)
         except RunDirError as exc:
             summary = {"status": "broken", "message": str(exc)}
         reached = goal_step(read_events(path), goal) if goal is not None else None
+        final = summary.get("eval") if isinstance(summary.get("eval"), dict) else {}
+        success = final.get("success_rate")
         runs.append({"run": path.name, "label": summary.get("label", ""),
                      "status": summary.get("status", ""), "steps": summary.get("steps", 0),
-                     "eval": (summary.get("eval") or {}).get("mean_return")
-                     if isinstance(summary.get("eval"), dict) else None,
+                     "eval": final.get("mean_return"),
+                     # the final evaluation's success rate, on an env that reports one
+                     "success": success if isinstance(success, int | float) else None,
                      "goal_step": reached})
     reached = sorted(r["goal_step"] for r in runs if r["goal_step"] is not None)
     data = {"group": group, "runs": runs,

@@ -87,9 +87,11 @@ def train_group(specs: list[RunSpec], root: Path, group: str, console=None) -> i
     goal = sessions[0].data.goal
     summary = rundir.write_group_summary(root, group, started, goal)
     table = Table("run", "label", "status", "final eval", "goal reached at", title_justify="left")
+    by_success = goal is not None and goal.metric == "success"  # the reacher: its rate, not return
     for run in summary["runs"]:
-        table.add_row(run["run"], str(run["label"]), str(run["status"]),
-                      "-" if run["eval"] is None else f"{run['eval']:.1f}",
+        final = (f"{run['success']:.0%} success" if by_success and run.get("success") is not None
+                 else "-" if run["eval"] is None else f"{run['eval']:.1f}")
+        table.add_row(run["run"], str(run["label"]), str(run["status"]), final,
                       "-" if run["goal_step"] is None else f"{run['goal_step']:,} steps")
     console.print(table)
     if goal is not None:

@@ -86,10 +86,13 @@ def train_group(specs: list[RunSpec], root: Path, group: str, console=None) -> i
     started = [s.run_dir for s in sessions if s.process is not None]
     goal = sessions[0].data.goal
     summary = rundir.write_group_summary(root, group, started, goal)
-    table = Table("run", "label", "status", "final eval", "goal reached at", title_justify="left")
+    table = Table(title_justify="left")
+    table.add_column("run", no_wrap=True)  # the name `tutor runs show` takes: never cut
+    for name in ("label", "status", "final eval", "goal reached at"):
+        table.add_column(name)
     by_success = goal is not None and goal.metric == "success"  # the reacher: its rate, not return
     for run in summary["runs"]:
-        final = (f"{run['success']:.0%} success" if by_success and run.get("success") is not None
+        final = (f"{run['success']:.0%}" if by_success and run.get("success") is not None
                  else "-" if run["eval"] is None else f"{run['eval']:.1f}")
         table.add_row(run["run"], str(run["label"]), str(run["status"]), final,
                       "-" if run["goal_step"] is None else f"{run['goal_step']:,} steps")

@@ -10,7 +10,18 @@ settings.register_profile("rl-tutor", deadline=None, print_blob=True)
 settings.load_profile("rl-tutor")
 
 
+_HOME: list[str] = []  # this process's stand-in for the user's data and state folders
+
+
 def pytest_configure(config):
+    # nothing a test does lands in the user's own folders (runs, labs, progress, the executables'
+    # key): each test process gets throwaway ones, which a test's own monkeypatch still overrides;
+    # the JAX cache (XDG_CACHE_HOME) stays the user's, as one_jax_cache_per_worker says
+    import tempfile
+
+    _HOME.append(tempfile.mkdtemp(prefix="rl-tutor-tests-"))
+    for variable, folder in (("XDG_DATA_HOME", "data"), ("XDG_STATE_HOME", "state")):
+        os.environ[variable] = os.path.join(_HOME[0], folder)
     # no background compiles from the tutors the tests open (tests/test_warmup.py turns it on)
     os.environ.setdefault("RL_TUTOR_WARMUP", "0")
     # programs compile through JAX's cache alone, which shares one compile among the many tests
@@ -23,6 +34,13 @@ def pytest_configure(config):
     import mini_envs
 
     mini_envs.register()
+
+
+def pytest_unconfigure(config):
+    import shutil
+
+    for home in _HOME:
+        shutil.rmtree(home, ignore_errors=True)
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -160,9 +160,10 @@ def evaluate(
     best = best_eval_words(loaded.summary.get("best_eval")) if which == "best" else ""
     source = f"best.npz, {best}" if best else f"{which} parameters"
     returns = ", ".join(f"{r:.1f}" for r in result["returns"])
-    console.print(f"{loaded.algo} on {loaded.env_id}, playing the {source}", soft_wrap=True)
-    console.print(f"mean return {result['mean_return']:.2f} over {episodes} episodes  [{returns}]",
-                  soft_wrap=True)
+    piped = not console.is_terminal  # piped: one line each, for grep; a terminal wraps words
+    console.print(f"{loaded.algo} on {loaded.env_id}, playing the {source}", soft_wrap=piped)
+    console.print(f"mean return {result['mean_return']:.2f} over {episodes} "
+                  f"episode{'s' if episodes != 1 else ''}  [{returns}]", soft_wrap=piped)
     if "success_rate" in result:
         console.print(f"success rate {result['success_rate']:.0%}")
 

@@ -2,8 +2,9 @@
 F x = g with only products F·v, and the backtracking line search that keeps a step inside the
 trust region.
 
-Conjugate gradient runs exactly, in fractions, up to ``natural_gradient.EXACT_SIZE`` unknowns, and
-in its 40-digit decimals beyond (a Fisher of 1e−200 is as good as one of 1 either way). The line search tries θ + cʲΔ for j = 0, 1, ... and keeps the first
+Conjugate gradient runs exactly, in fractions, up to ``natural_gradient.EXACT_SIZE`` unknowns,
+and in its 40-digit decimals beyond (a Fisher of 1e−200 is as good as one of 1 either way). The
+line search tries θ + cʲΔ for j = 0, 1, ... and keeps the first
 candidate whose measured KL is at most δ *and* whose surrogate rose; each candidate's KL and
 gain are given (``line_search``) or come from a model of one step direction
 (``line_search_model``: the gain f·s − ½f²h of a surrogate that bends down, a KL that is

@@ -174,3 +174,22 @@ def test_fuzz_nothing_done_in_either_tutor_is_lost(tmp_path_factory, actions):
         else:
             assert final.chapter(fact[1]).read, fact
     assert final.to_dict() == tutors["b"].to_dict()  # the last to save holds what it wrote
+
+
+def test_two_tutors_started_fresh_side_by_side_share_one_quiz_seed(tmp_path):
+    path = tmp_path / "progress.json"
+    a, b = Progress.load(path), Progress.load(path)  # neither found a file
+    a.claim()
+    b.claim()  # finds a's file and takes its seed before drawing a question
+    assert b.quiz_seed == a.quiz_seed
+    seed = a.quiz_seed
+    b.try_sim(1, "cliff")
+    b.save()
+    a.answer(2, "q", 0, True)
+    a.save()
+    b.save()
+    assert Progress.load(path).quiz_seed == a.quiz_seed == b.quiz_seed == seed
+    assert Progress.load(path).chapter(1).sims == ["cliff"]
+    loaded = Progress.load(path)
+    loaded.claim()  # read from a file: nothing to claim, nothing rewritten
+    assert loaded.quiz_seed == seed

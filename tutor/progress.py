@@ -258,6 +258,32 @@ class Progress:
             atomic_write_text(self.path, text)
             self._base = json.loads(text)  # a copy: to_dict's lists are the live ones
 
+    def claim(self) -> None:
+        """A tutor that found no progress file writes one at once, under the save lock; if another
+        tutor wrote one meanwhile, this one takes that file's progress instead. So two tutors
+        started side by side share one quiz seed before either draws a question. Otherwise each
+        would draw its own, and the one that saved second would change the other's fresh
+        questions. Nothing to do for progress read from a file, or one that is not saved."""
+        if not self.writable or self._base:
+            return
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            with _locked(self.path):
+                try:
+                    data = json.loads(self.path.read_text(encoding="utf-8"))
+                    self._take(Progress.from_dict(self.path, data))
+                    self._base = json.loads(json.dumps(self.to_dict()))
+                    return
+                except FileNotFoundError:
+                    pass
+                except (OSError, ValueError, TypeError, AttributeError):
+                    return  # a file another tutor is writing badly: the first save merges as ever
+                text = json.dumps(self.to_dict(), indent=1) + "\n"
+                atomic_write_text(self.path, text)
+                self._base = json.loads(text)
+        except OSError:
+            return  # not writable here: the first save says so, as before
+
     def _on_disk(self) -> dict[str, Any] | None:
         """The file's progress as saved now, if another process changed it since this one last
         read or wrote it; None when it did not, or when it cannot be read (this process's then

@@ -72,6 +72,7 @@ class TutorApp(App):
                  start_lab: str | None = None, start_verdict=None) -> None:
         super().__init__()
         self.progress = Progress.load(progress_path)
+        self.progress.claim()  # a first start writes its quiz seed at once (Progress.claim)
         self.start_chapter = start_chapter
         self.start_runs = start_runs or []  # RunSpecs to start training at once
         self.start_title = start_title

@@ -6,7 +6,11 @@ import pytest
 from hypothesis import settings
 
 # The 2-core CI machine is shared with other work; a per-example deadline only measures that.
-settings.register_profile("rl-tutor", deadline=None, print_blob=True)
+# Derandomized: every run of the suite draws the same examples, so CI passes or fails on the
+# code, not on the draw. A property that fails only on some draws is a bug to look for with
+# `python -m pytest --hypothesis-profile=explore` (fresh draws each run), not a coin CI tosses.
+settings.register_profile("rl-tutor", deadline=None, print_blob=True, derandomize=True)
+settings.register_profile("explore", deadline=None, print_blob=True)
 settings.load_profile("rl-tutor")
 
 

@@ -33,12 +33,6 @@ def test_polyak_small_tau_is_a_convex_combination():
     np.testing.assert_allclose(mixed["w"], 0.25 * online["w"] + 0.75 * target["w"], rtol=1e-6)
 
 
-def _integrate(f, lo, hi, n=200_001):
-    """Trapezoid rule on a uniform grid."""
-    x = np.linspace(lo, hi, n)
-    return np.trapezoid(f(x), x)
-
-
 @settings(max_examples=15, deadline=None)
 @given(
     mean=st.floats(-2.0, 2.0),
@@ -46,17 +40,24 @@ def _integrate(f, lo, hi, n=200_001):
     t=st.floats(-0.95, 0.95),
 )
 def test_squashed_density_integrates_to_the_gaussian_cdf(mean, log_std, t):
-    """∫_{-1}^{t} π(a) da must equal P(tanh u ≤ t) = Φ((atanh t − μ)/σ): change of variables."""
+    """∫_lo^t π(a) da must equal P(lo < tanh u ≤ t) = Φ(z(t)) − Φ(z(lo)), z(a) = (atanh a − μ)/σ:
+    change of variables, on an interval just inside (−1, t]."""
 
     def density(a):
         lp = squashed.log_prob(jnp.asarray(a[:, None]), jnp.float32(mean), jnp.float32(log_std))
         return np.exp(np.asarray(lp, dtype=np.float64))
 
-    # the density vanishes fast at ±1 for these σ; start just inside the open interval
-    mass = _integrate(density, -1 + 1e-6, t)
-    z = (math.atanh(t) - mean) / math.exp(log_std)
-    cdf = 0.5 * (1.0 + math.erf(z / math.sqrt(2.0)))
-    assert abs(mass - cdf) < 2e-3
+    def cdf(a):
+        z = (math.atanh(a) - mean) / math.exp(log_std)
+        return 0.5 * (1.0 + math.erf(z / math.sqrt(2.0)))
+
+    # with a wide σ the density piles up against −1 (μ = −2, σ = 2: π(a) ≈ 3000 at −1 + 1e−6), so
+    # the trapezoid's points are spread evenly in atanh a, which crowds them where it is steep,
+    # and the mass below the interval's start is left out of the expected value, not assumed 0
+    lo = -1 + 1e-6
+    a = np.tanh(np.linspace(math.atanh(lo), math.atanh(t), 20_001))
+    mass = np.trapezoid(density(a), a)
+    assert abs(mass - (cdf(t) - cdf(lo))) < 1e-4  # the worst over a grid of the ranges: 7e−7
 
 
 def test_scaled_squashed_density_has_unit_mass_in_two_dimensions():

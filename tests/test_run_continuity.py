@@ -223,7 +223,7 @@ async def test_the_lists_of_runs_give_a_reachers_final_evaluation_as_its_success
         app.push_screen(RunsScreen())
         await pilot.pause()
         shown = [str(app.screen.prompt(run)) for run in app.screen.runs]
-        assert any("eval 60% success" in text for text in shown), shown
+        assert any("eval 60%" in text for text in shown), shown
         assert any("eval 480.0" in text for text in shown), shown
 
 

@@ -83,7 +83,7 @@ class RunsScreen(TutorScreen):
         if recent is not None:
             details.append(f"return {recent:.1f}")
         if success is not None:
-            details.append(f"eval {success:.0%} success")
+            details.append(f"eval {success:.0%}")  # a rate: the % says it (80 columns)
         elif evaluation is not None:
             details.append(f"eval {evaluation:.1f}")
         return Text.assemble((mark, "bold"), (label, "bold"), "\n  ",

@@ -62,7 +62,7 @@ def _solve(a: list[list[Decimal]], b: Sequence[Decimal]) -> list[Decimal]:
     would leave (F = [2,0.5;0.5,1], g = (1,2) gives x = (0, 2)). Beyond that, in decimals.
     """
     exact = len(b) <= EXACT_SIZE
-    kind = (lambda v: Fraction(v)) if exact else (lambda v: v)
+    kind = Fraction if exact else (lambda v: v)
     lower, pivots = _ldl([[kind(v) for v in row] for row in a])
     n = len(b)
     y = [kind(v) for v in b]

@@ -40,28 +40,22 @@ def _why_not(root: Path, exc: OSError) -> str:
 def _print_knobs(algo: str, env: str | None = None) -> None:
     """ALGO's knobs with their defaults; with ``env``, the defaults a run there starts from (the
     settings tuned for it, ``config.tuned``, each marked with the general default it replaces)."""
-    from algorithms.config import config_class, describe_fields, value_to_text
+    from algorithms.config import config_class, describe_fields, parse_config, value_to_text
     from algorithms.config.tuned import tuned_settings
 
-    tuned = dict(pair.split("=", 1) for pair in tuned_settings(algo, env))
+    tuned = {pair.split("=", 1)[0] for pair in tuned_settings(algo, env)}
     if tuned:
         print(f"# {algo} on {env}: {len(tuned)} knobs tuned for it (bench/RESULTS.md), marked *")
+        on_env = parse_config(algo, env_id=env)  # what a run there starts from
     for f in describe_fields(config_class(algo)):
         symbol = f" ({f.knob.symbol})" if f.knob.symbol else ""
         rule = "" if f.type_name == "bool" else f"; {f.knob.rule()}"
         chapter = f"; chapter {f.knob.chapter}" if f.knob.chapter is not None else ""
         value = f.default_text()
         if f.name in tuned:
-            value = f"{value_to_text(_parsed(algo, f.name, tuned[f.name]))} *  (default {value})"
+            value = f"{value_to_text(getattr(on_env, f.name))} *  (default {value})"
         print(f"{f.name}{symbol} = {value}  [{f.type_name}{rule}{chapter}]")
         print(f"    {f.knob.doc}")
-
-
-def _parsed(algo: str, name: str, text: str):
-    """A tuned setting's value as the Config holds it (so it prints as a default does)."""
-    from algorithms.config import parse_config
-
-    return getattr(parse_config(algo, [f"{name}={text}"]), name)
 
 
 @app.command("train")
